@@ -1,0 +1,61 @@
+# wgpu-skybox: set-up, run, test and benchmark on a Debian machine (run as root or
+# with sudo for the one-time system packages). Every target is idempotent.
+
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+SYSTEM_PACKAGES := mesa-vulkan-drivers xvfb
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: setup system venv run test bench bench-accuracy lint format snapshot clean
+
+setup: system venv
+
+# Install lavapipe (software Vulkan) and Xvfb only when they are missing, so a
+# second run needs no network.
+system:
+	@missing=""; for p in $(SYSTEM_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing system packages:$$missing"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e ".[test]"
+	@touch $@
+
+# Opens the window when a display is available, else writes skybox.png.
+run: setup
+	@if [ -n "$$DISPLAY$$WAYLAND_DISPLAY" ]; then \
+	  $(VENV)/bin/wgpu-skybox window; \
+	else \
+	  $(VENV)/bin/wgpu-skybox snapshot skybox.png && \
+	  echo "no display: wrote $$(pwd)/skybox.png"; \
+	fi
+
+snapshot: setup
+	$(VENV)/bin/wgpu-skybox snapshot skybox.png --time 1
+
+test: setup
+	$(PY) -m pytest
+
+bench: setup
+	$(VENV)/bin/wgpu-skybox bench speed
+
+lint: venv
+	$(VENV)/bin/ruff check wgpu_skybox tests
+	$(VENV)/bin/ruff format --check wgpu_skybox tests
+
+format: venv
+	$(VENV)/bin/ruff format wgpu_skybox tests
+	$(VENV)/bin/ruff check --fix wgpu_skybox tests
+
+clean:
+	rm -rf $(VENV) build dist *.egg-info .pytest_cache

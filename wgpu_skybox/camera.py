@@ -1,0 +1,136 @@
+"""Camera maths in float64: look-at, a [0, 1]-depth perspective and the seed's orbit.
+
+Matrices are row-major numpy arrays acting on column vectors (``clip = P @ V @ p``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+WORLD_UP = np.array([0.0, 1.0, 0.0])
+ORBIT_TARGET = (0.0, 0.9, 0.0)
+ORBIT_RADIUS = 4.5
+ORBIT_HEIGHT = 2.2
+ORBIT_BOB = 0.6
+ORBIT_SPEED = 0.4  # radians per second
+DEFAULT_FOV = 70.0
+DEFAULT_NEAR = 0.1
+DEFAULT_FAR = 50.0
+MAX_COORDINATE = 1e6
+
+
+def _vector(value, name: str) -> np.ndarray:
+    v = np.asarray(value, dtype=np.float64)
+    if v.shape != (3,):
+        raise ValueError(f"{name} must have 3 components, not {value!r}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be finite, not {value!r}")
+    if np.any(np.abs(v) > MAX_COORDINATE):
+        raise ValueError(f"{name} components must lie within +-{MAX_COORDINATE:g}")
+    return v
+
+
+def look_at(eye, target, up=WORLD_UP) -> np.ndarray:
+    """Right-handed view matrix looking from ``eye`` towards ``target``.
+
+    When the view direction is (nearly) parallel to ``up``, the up vector falls
+    back to the world axis least aligned with the view, so the basis stays finite.
+    """
+    eye = np.asarray(eye, np.float64)
+    forward = np.asarray(target, np.float64) - eye
+    length = np.linalg.norm(forward)
+    if not length > 0.0:
+        raise ValueError("the eye and the target must be different points")
+    forward /= length
+    right = np.cross(forward, up)
+    if np.linalg.norm(right) < 1e-9:
+        fallback = np.eye(3)[int(np.argmin(np.abs(forward)))]
+        right = np.cross(forward, fallback)
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    view = np.eye(4)
+    view[0, :3], view[1, :3], view[2, :3] = right, true_up, -forward
+    view[:3, 3] = -view[:3, :3] @ eye
+    return view
+
+
+def perspective(fov_degrees: float, aspect: float, near: float, far: float):
+    """Right-handed perspective projection mapping view depth near..far to 0..1."""
+    f = 1.0 / math.tan(math.radians(fov_degrees) / 2.0)
+    proj = np.zeros((4, 4))
+    proj[0, 0] = f / aspect
+    proj[1, 1] = f
+    proj[2, 2] = far / (near - far)
+    proj[2, 3] = near * far / (near - far)
+    proj[3, 2] = -1.0
+    return proj
+
+
+def orbit_eye(time: float) -> np.ndarray:
+    """The seed's scripted orbit: eye position at time ``time`` seconds."""
+    # Reduce the angle modulo 2 pi in float64 so very long run times keep their
+    # precision before anything reaches the GPU in float32.
+    a = math.fmod(ORBIT_SPEED * float(time), 2.0 * math.pi)
+    return np.array(
+        [
+            ORBIT_RADIUS * math.cos(a),
+            ORBIT_HEIGHT + ORBIT_BOB * math.sin(2.0 * a),
+            ORBIT_RADIUS * math.sin(a),
+        ]
+    )
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera: position, look-at target and projection settings."""
+
+    eye: tuple = (ORBIT_RADIUS, ORBIT_HEIGHT, 0.0)
+    target: tuple = ORBIT_TARGET
+    fov: float = DEFAULT_FOV
+    near: float = DEFAULT_NEAR
+    far: float = DEFAULT_FAR
+    up: tuple = field(default=(0.0, 1.0, 0.0))
+
+    def __post_init__(self):
+        eye = _vector(self.eye, "the eye")
+        target = _vector(self.target, "the target")
+        object.__setattr__(self, "eye", tuple(float(x) for x in eye))
+        object.__setattr__(self, "target", tuple(float(x) for x in target))
+        if np.array_equal(eye, target):
+            raise ValueError("the eye and the target must be different points")
+        for name in ("fov", "near", "far"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number, not {value!r}")
+        if not 0.01 <= self.fov <= 179.99:
+            raise ValueError(f"fov must be within 0.01..179.99 degrees, not {self.fov}")
+        if not 1e-6 <= self.near <= 1e6:
+            raise ValueError(f"near must be within 1e-6..1e6, not {self.near}")
+        if not self.far <= 1e9:
+            raise ValueError(f"far must be at most 1e9, not {self.far}")
+        if not self.far > self.near:
+            raise ValueError(
+                f"far ({self.far}) must be greater than near ({self.near})"
+            )
+
+    @classmethod
+    def orbit(cls, time: float, **settings) -> Camera:
+        """The seed's orbiting camera at ``time`` seconds (other fields as given)."""
+        settings.setdefault("target", ORBIT_TARGET)
+        return cls(eye=tuple(orbit_eye(time)), **settings)
+
+    def view(self) -> np.ndarray:
+        """The world-to-view matrix."""
+        return look_at(self.eye, self.target, self.up)
+
+    def sky_view(self) -> np.ndarray:
+        """The rotation-only view: the same look-at from the origin."""
+        direction = np.subtract(self.target, self.eye)
+        return look_at(np.zeros(3), direction / np.linalg.norm(direction), self.up)
+
+    def projection(self, aspect: float) -> np.ndarray:
+        """The projection matrix for a frame of the given width / height."""
+        return perspective(self.fov, aspect, self.near, self.far)

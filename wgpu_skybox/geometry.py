@@ -1,0 +1,67 @@
+"""Vertex and index data of the skybox cube, the UV sphere and the floor quad."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+SPHERE_CENTER = (0.0, 1.05, 0.0)
+SPHERE_RADIUS = 1.0
+SPHERE_BANDS = 48  # latitude
+SPHERE_SEGMENTS = 64  # longitude
+FLOOR_HALF_SIZE = 9.0
+
+
+def skybox_cube() -> tuple[np.ndarray, np.ndarray]:
+    """The 8 corners of [-1, 1]^3 (float32, (8, 3)) and 36 uint32 indices."""
+    corners = np.array(
+        [[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], np.float32
+    )
+    # Corner index = 4 * (x > 0) + 2 * (y > 0) + (z > 0); two triangles a face.
+    quads = [
+        (4, 6, 7, 5),  # +X
+        (0, 1, 3, 2),  # -X
+        (2, 3, 7, 6),  # +Y
+        (0, 4, 5, 1),  # -Y
+        (1, 5, 7, 3),  # +Z
+        (0, 2, 6, 4),  # -Z
+    ]
+    indices = [i for a, b, c, d in quads for i in (a, b, c, a, c, d)]
+    return corners, np.array(indices, np.uint32)
+
+
+def uv_sphere(
+    bands: int = SPHERE_BANDS,
+    segments: int = SPHERE_SEGMENTS,
+    center=SPHERE_CENTER,
+    radius: float = SPHERE_RADIUS,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Interleaved (position, normal) float32 vertices, shape (V, 6), and uint32 indices."""
+    if bands < 2 or segments < 3:
+        raise ValueError("a UV sphere needs at least 2 bands and 3 segments")
+    th = np.arange(bands + 1) * (math.pi / bands)
+    ph = np.arange(segments + 1) * (2.0 * math.pi / segments)
+    th, ph = np.meshgrid(th, ph, indexing="ij")
+    normal = np.stack(
+        [np.sin(th) * np.cos(ph), np.cos(th), np.sin(th) * np.sin(ph)], axis=-1
+    ).reshape(-1, 3)
+    position = normal * radius + np.asarray(center)
+    vertices = np.concatenate([position, normal], axis=1).astype(np.float32)
+
+    row = segments + 1
+    i, j = np.meshgrid(np.arange(bands), np.arange(segments), indexing="ij")
+    a = (i * row + j).ravel()
+    b = a + row
+    quads = np.stack([a, b, a + 1, a + 1, b, b + 1], axis=1)
+    return vertices, quads.astype(np.uint32).ravel()
+
+
+def floor_quad(half_size: float = FLOOR_HALF_SIZE) -> tuple[np.ndarray, np.ndarray]:
+    """The plane y = 0 over [-h, h]^2 with normal +Y, as (position, normal) vertices."""
+    h = float(half_size)
+    vertices = np.array(
+        [[x, 0.0, z, 0.0, 1.0, 0.0] for x, z in ((-h, -h), (h, -h), (h, h), (-h, h))],
+        np.float32,
+    )
+    return vertices, np.array([0, 3, 2, 0, 2, 1], np.uint32)

@@ -1,0 +1,58 @@
+"""The sphere's metals and the seed's four-metal cycle."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+# (tint r, g, b, reflectivity)
+PRESETS = {
+    "chrome": (0.95, 0.96, 0.98, 1.00),
+    "gold": (1.00, 0.78, 0.34, 0.95),
+    "copper": (0.95, 0.55, 0.38, 0.92),
+    "steel": (0.70, 0.72, 0.76, 0.78),
+}
+CYCLE_ORDER = ("chrome", "gold", "copper", "steel")
+SECONDS_PER_METAL = 3.0
+CYCLE_PERIOD = SECONDS_PER_METAL * len(CYCLE_ORDER)
+MATERIAL_CHOICES = (*CYCLE_ORDER, "cycle")
+
+
+def cycle_material(time: float) -> np.ndarray:
+    """The cycling metal at ``time`` seconds: each preset for 3 s, blending into the next."""
+    # Reduce modulo the 12 s period in float64 first: long run times keep the
+    # same phase as short ones.
+    u = math.fmod(float(time), CYCLE_PERIOD) / SECONDS_PER_METAL
+    if u < 0.0:
+        u += len(CYCLE_ORDER)
+    base = math.floor(u)
+    f = u - base
+    a = np.array(PRESETS[CYCLE_ORDER[base % 4]])
+    b = np.array(PRESETS[CYCLE_ORDER[(base + 1) % 4]])
+    return a + (b - a) * f
+
+
+def material_at(material, time: float) -> np.ndarray:
+    """Resolve a material name ("cycle" or a preset) or an RGBA-like 4-tuple."""
+    if isinstance(material, str):
+        if material == "cycle":
+            return cycle_material(time)
+        if material in PRESETS:
+            return np.array(PRESETS[material])
+        raise ValueError(
+            f"unknown material {material!r}; choose one of {', '.join(MATERIAL_CHOICES)}"
+        )
+    value = np.asarray(material, dtype=np.float64)
+    if value.shape != (4,) or not np.all(np.isfinite(value)):
+        raise ValueError("a custom material is 4 finite numbers (r, g, b, reflectivity)")
+    if np.any(value < 0.0) or np.any(value > 1.0):
+        raise ValueError("material components must lie in [0, 1]")
+    return value
+
+
+def schlick_fresnel(f0, cos_theta):
+    """Schlick's approximation: f0 + (1 - f0) (1 - cos)^5, cos clamped to [0, 1]."""
+    c = np.clip(cos_theta, 0.0, 1.0)
+    m = 1.0 - c
+    return f0 + (1.0 - f0) * (m * m * m * m * m)
