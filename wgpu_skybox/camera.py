@@ -112,9 +112,7 @@ class Camera:
         if not self.far <= 1e9:
             raise ValueError(f"far must be at most 1e9, not {self.far}")
         if not self.far > self.near:
-            raise ValueError(
-                f"far ({self.far}) must be greater than near ({self.near})"
-            )
+            raise ValueError(f"far ({self.far}) must be greater than near ({self.near})")
 
     @classmethod
     def orbit(cls, time: float, **settings) -> Camera:

@@ -61,17 +61,11 @@ def direction_to_texel(directions, size: int):
     ax, ay, az = np.abs(x), np.abs(y), np.abs(z)
     use_x = (ax >= ay) & (ax >= az)
     use_y = ~use_x & (ay >= az)
-    face = np.where(
-        use_x, np.where(x >= 0, 0, 1), np.where(use_y, np.where(y >= 0, 2, 3), 0)
-    )
+    face = np.where(use_x, np.where(x >= 0, 0, 1), np.where(use_y, np.where(y >= 0, 2, 3), 0))
     face = np.where(~use_x & ~use_y, np.where(z >= 0, 4, 5), face)
     # (sc, tc, ma) per face, from the table: s = sc / ma, t = tc / ma.
-    sc = np.select(
-        [face == 0, face == 1, face == 2, face == 3, face == 4], [-z, z, x, x, x], -x
-    )
-    tc = np.select(
-        [face == 0, face == 1, face == 2, face == 3, face == 4], [-y, -y, z, -z, -y], -y
-    )
+    sc = np.select([face == 0, face == 1, face == 2, face == 3, face == 4], [-z, z, x, x, x], -x)
+    tc = np.select([face == 0, face == 1, face == 2, face == 3, face == 4], [-y, -y, z, -z, -y], -y)
     ma = np.select([face < 2, face < 4], [ax, ay], az)
     s = sc / ma
     t = tc / ma

@@ -27,9 +27,7 @@ def create_cube_texture(device, faces: np.ndarray, label: str = "sky cube textur
         {"offset": 0, "bytes_per_row": size * 4, "rows_per_image": size},
         (size, size, 6),
     )
-    view = texture.create_view(
-        label=f"{label} cube view", dimension="cube", array_layer_count=6
-    )
+    view = texture.create_view(label=f"{label} cube view", dimension="cube", array_layer_count=6)
     return texture, view
 
 

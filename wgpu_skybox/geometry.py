@@ -15,9 +15,7 @@ FLOOR_HALF_SIZE = 9.0
 
 def skybox_cube() -> tuple[np.ndarray, np.ndarray]:
     """The 8 corners of [-1, 1]^3 (float32, (8, 3)) and 36 uint32 indices."""
-    corners = np.array(
-        [[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], np.float32
-    )
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], np.float32)
     # Corner index = 4 * (x > 0) + 2 * (y > 0) + (z > 0); two triangles a face.
     quads = [
         (4, 6, 7, 5),  # +X

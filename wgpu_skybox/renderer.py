@@ -120,9 +120,7 @@ class SceneRenderer:
         )
 
     def _pipeline(self, name, vertex_entry, fragment_entry, layout, *, skybox=False):
-        module = self.device.create_shader_module(
-            label=f"{name} shader", code=shader_source(name)
-        )
+        module = self.device.create_shader_module(label=f"{name} shader", code=shader_source(name))
         return self.device.create_render_pipeline(
             label=f"{name} pipeline",
             layout=self.device.create_pipeline_layout(
@@ -146,12 +144,8 @@ class SceneRenderer:
         )
 
     def _create_pipelines(self) -> None:
-        self.sphere_pipeline = self._pipeline(
-            "sphere", "vs_surface", "fs_sphere", _SURFACE_LAYOUT
-        )
-        self.floor_pipeline = self._pipeline(
-            "floor", "vs_surface", "fs_floor", _SURFACE_LAYOUT
-        )
+        self.sphere_pipeline = self._pipeline("sphere", "vs_surface", "fs_sphere", _SURFACE_LAYOUT)
+        self.floor_pipeline = self._pipeline("floor", "vs_surface", "fs_floor", _SURFACE_LAYOUT)
         self.skybox_pipeline = self._pipeline(
             "skybox", "vs_skybox", "fs_skybox", _SKYBOX_LAYOUT, skybox=True
         )

@@ -1,0 +1,111 @@
+"""A small numpy ray tracer of the seed scene, written for the tests from the SPEC.
+
+It shares no camera, geometry or shading code with the package (only ``sky``,
+which test_sky.py checks against a scalar transcription of the formula).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wgpu_skybox import sky
+
+CENTER = np.array([0.0, 1.05, 0.0])
+RADIUS = 1.0
+HALF = 9.0
+SKY, SPHERE, FLOOR = 0, 1, 2
+
+
+def camera_rays(eye, target, fov, width, height, jitter=(0.5, 0.5)):
+    """Unit world-space rays through the pixel centres (or jittered sample points)."""
+    eye, target = np.asarray(eye, float), np.asarray(target, float)
+    forward = (target - eye) / np.linalg.norm(target - eye)
+    right = np.cross(forward, [0.0, 1.0, 0.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    tan_half = math.tan(math.radians(fov) / 2)
+    aspect = width / height
+    px = ((np.arange(width) + jitter[0]) / width * 2 - 1) * tan_half * aspect
+    py = (1 - (np.arange(height) + jitter[1]) / height * 2) * tan_half
+    d = (
+        px[None, :, None] * right
+        + py[:, None, None] * up
+        + forward[None, None, :] * np.ones((height, width, 1))
+    )
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def hit_sphere(eye, rays, center=CENTER, radius=RADIUS):
+    """Ray parameter of the first hit (inf on a miss) and the closest-approach distance."""
+    oc = np.asarray(eye, float) - center
+    b = rays @ oc
+    c = oc @ oc - radius * radius
+    disc = b * b - c
+    t = -b - np.sqrt(np.maximum(disc, 0.0))
+    t = np.where((disc >= 0) & (t > 0), t, np.inf)
+    closest = np.sqrt(np.maximum(oc @ oc - b * b, 0.0))
+    return t, closest
+
+
+def hit_floor(eye, rays, half=HALF):
+    """Ray parameter of the y = 0 plane inside |x|, |z| <= half (inf on a miss)."""
+    eye = np.asarray(eye, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = -eye[1] / rays[..., 1]
+    p = eye + rays * t[..., None]
+    inside = (t > 0) & (np.abs(p[..., 0]) <= half) & (np.abs(p[..., 2]) <= half)
+    return np.where(inside, t, np.inf), p
+
+
+def reflect(i, n):
+    return i - 2.0 * np.sum(i * n, axis=-1, keepdims=True) * n
+
+
+def shade(eye, rays, material, sun=None):
+    """Colours in [0, 1] (H, W, 3) and what each ray hit (SKY, SPHERE or FLOOR)."""
+    sky_of = (lambda d: sky(d)) if sun is None else (lambda d: sky(d, sun=sun))
+    eye = np.asarray(eye, float)
+    t_sphere, _ = hit_sphere(eye, rays)
+    t_floor, _ = hit_floor(eye, rays)
+    kind = np.full(rays.shape[:-1], SKY)
+    kind[t_floor < t_sphere] = FLOOR
+    kind[t_sphere <= t_floor] = SPHERE
+    kind[np.isinf(np.minimum(t_sphere, t_floor))] = SKY
+    colour = sky_of(rays)
+
+    v = -rays
+    s = kind == SPHERE
+    p = eye + rays[s] * t_sphere[s][:, None]
+    n = (p - CENTER) / RADIUS
+    c = np.clip(np.sum(n * v[s], axis=-1), 0.0, 1.0)
+    env = sky_of(reflect(rays[s], n))
+    f0 = np.asarray(material[:3]) * material[3]
+    colour[s] = env * (f0 + (1 - f0) * ((1 - c) ** 5)[:, None])
+
+    f = kind == FLOOR
+    p = eye + rays[f] * t_floor[f][:, None]
+    normal = np.array([0.0, 1.0, 0.0])
+    gx = np.floor(0.5 * p[:, 0] + 100)
+    gz = np.floor(0.5 * p[:, 2] + 100)
+    checker = np.where((gx + gz) % 2 == 0, 0.85, 0.28)
+    base = checker[:, None] * np.array([0.72, 0.74, 0.80])
+    env = sky_of(reflect(rays[f], normal))
+    w = 0.4 * (1 - np.clip(v[f][:, 1], 0.0, 1.0)) ** 4
+    colour[f] = base + (env - base) * w[:, None]
+    return colour, kind
+
+
+def trace(eye, target, fov, width, height, material, samples=1, sun=None):
+    """The scene traced at ``samples`` x ``samples`` points per pixel, averaged."""
+    total = np.zeros((height, width, 3))
+    kind = None
+    for i in range(samples):
+        for j in range(samples):
+            jitter = ((i + 0.5) / samples, (j + 0.5) / samples)
+            rays = camera_rays(eye, target, fov, width, height, jitter)
+            colour, k = shade(eye, rays, material, sun)
+            total += colour
+            kind = k if kind is None else kind
+    return total / samples**2, kind

@@ -1,0 +1,43 @@
+"""The metals, the cycle and Schlick's Fresnel."""
+
+import numpy as np
+import pytest
+import reference as ref
+
+from wgpu_skybox import PRESETS, cycle_material, material_at
+from wgpu_skybox.materials import schlick_fresnel
+
+
+@pytest.mark.parametrize("t", [0.0, 1.5, 3.0, 6.0, 11.9, 12.0, 40.25])
+def test_cycle_matches_the_spec_formula(t):
+    np.testing.assert_allclose(cycle_material(t), ref.material(t), atol=1e-12)
+
+
+def test_cycle_landmarks():
+    np.testing.assert_allclose(cycle_material(0.0), PRESETS["chrome"])
+    np.testing.assert_allclose(cycle_material(3.0), PRESETS["gold"])
+    np.testing.assert_allclose(cycle_material(6.0), PRESETS["copper"])
+    np.testing.assert_allclose(cycle_material(9.0), PRESETS["steel"])
+    halfway = (np.array(PRESETS["chrome"]) + PRESETS["gold"]) / 2
+    np.testing.assert_allclose(cycle_material(1.5), halfway)
+    # 11.9 s: almost all the way from steel back to chrome.
+    f = 11.9 / 3 - 3
+    expected = np.array(PRESETS["steel"]) * (1 - f) + np.array(PRESETS["chrome"]) * f
+    np.testing.assert_allclose(cycle_material(11.9), expected)
+
+
+def test_named_and_custom_materials():
+    np.testing.assert_allclose(material_at("gold", 5.0), PRESETS["gold"])
+    np.testing.assert_allclose(material_at((0.1, 0.2, 0.3, 0.4), 0.0), (0.1, 0.2, 0.3, 0.4))
+    for bad in ("brass", (1, 2, 3), (0.5, 0.5, 0.5, 2.0), (float("nan"),) * 4):
+        with pytest.raises(ValueError):
+            material_at(bad, 0.0)
+
+
+def test_schlick_head_on_is_f0_and_grazing_is_one():
+    f0 = np.array([0.95, 0.78, 0.34])
+    np.testing.assert_allclose(schlick_fresnel(f0, 1.0), f0)
+    np.testing.assert_allclose(schlick_fresnel(f0, 0.0), 1.0)
+    # Out-of-range cosines are clamped, never extrapolated.
+    np.testing.assert_allclose(schlick_fresnel(f0, 1.0000001), f0)
+    np.testing.assert_allclose(schlick_fresnel(f0, -0.3), 1.0)

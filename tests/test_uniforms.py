@@ -1,0 +1,48 @@
+"""The numpy uniform dtype mirrors the WGSL struct (WGSL's alignment rules)."""
+
+import re
+
+import numpy as np
+
+from wgpu_skybox.shaders import shader_folder
+from wgpu_skybox.uniforms import FRAME_DTYPE, frame_uniforms
+
+# (align, size) from the WGSL specification's memory layout table.
+WGSL_LAYOUT = {
+    "f32": (4, 4),
+    "vec2f": (8, 8),
+    "vec3f": (16, 12),
+    "vec4f": (16, 16),
+    "mat4x4f": (16, 64),
+}
+
+
+def wgsl_struct_layout(source: str, name: str):
+    body = re.search(r"struct\s+" + name + r"\s*\{(.*?)\};", source, re.S)[1]
+    fields = re.findall(r"(\w+)\s*:\s*(\w+)\s*,", re.sub(r"//.*", "", body))
+    offset, struct_align, layout = 0, 0, {}
+    for field, kind in fields:
+        align, size = WGSL_LAYOUT[kind]
+        offset = (offset + align - 1) // align * align
+        layout[field] = offset
+        offset += size
+        struct_align = max(struct_align, align)
+    size = (offset + struct_align - 1) // struct_align * struct_align
+    return layout, size
+
+
+def test_frame_dtype_matches_the_wgsl_struct():
+    source = (shader_folder() / "common.wgsl").read_text()
+    layout, size = wgsl_struct_layout(source, "Frame")
+    assert list(layout) == list(FRAME_DTYPE.names)
+    assert {n: FRAME_DTYPE.fields[n][1] for n in FRAME_DTYPE.names} == layout
+    assert FRAME_DTYPE.itemsize == size
+
+
+def test_matrices_are_stored_column_major():
+    m = np.arange(16.0).reshape(4, 4)
+    frame = frame_uniforms(m, m, (1, 2, 3), (0.1, 0.2, 0.3, 0.4), (0, 1, 0))
+    flat = np.frombuffer(frame.tobytes(), np.float32)
+    # WGSL reads column 0 first: m[0,0], m[1,0], m[2,0], m[3,0].
+    np.testing.assert_array_equal(flat[:4], m[:, 0])
+    np.testing.assert_array_equal(flat[32:36], [1, 2, 3, 1])

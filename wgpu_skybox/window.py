@@ -1,0 +1,236 @@
+"""The desktop window: the animated scene in a glfw window through rendercanvas.
+
+Keys: 1-4 pick a metal, C returns to the cycle, Space pauses, R resets the camera,
+Esc quits. Left-drag orbits the camera, the wheel zooms.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time as wallclock
+
+import numpy as np
+
+from .camera import ORBIT_TARGET, Camera
+from .gpu import get_device, quiet_runtime_dir
+from .materials import CYCLE_ORDER
+from .renderer import SceneRenderer
+from .timeline import FRAMES_PER_SECOND, scene_at
+
+TITLE = "wgpu-skybox  $fps fps"
+DRAG_RADIANS_PER_PIXEL = 0.01
+WHEEL_ZOOM_PER_NOTCH = 1.1  # one wheel notch is reported as dy = 100
+MAX_ELEVATION = math.radians(89.0)
+
+
+class NoDisplayError(ValueError):
+    """There is no display to open a window on."""
+
+
+def check_display() -> None:
+    """Raise NoDisplayError unless glfw can reach a display.
+
+    glfw must be probed before any canvas exists: creating a canvas without a
+    display aborts the whole process with an uncatchable C assertion.
+    """
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise NoDisplayError(
+            "no display (DISPLAY is not set): run it in a desktop session or under "
+            "xvfb-run, or use 'wgpu-skybox snapshot OUT.png' instead"
+        )
+    import warnings
+
+    import glfw
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # glfw warns as well as failing; we explain
+        opened = glfw.init()
+    if not opened:
+        raise NoDisplayError(
+            f"cannot open the display {os.environ.get('DISPLAY', '')!r}: check that the "
+            "X server is running, or use 'wgpu-skybox snapshot OUT.png' instead"
+        )
+
+
+def surface_format(context, adapter) -> str:
+    """The canvas's preferred format without sRGB encoding, as the seed's framebuffer."""
+    return context.get_preferred_format(adapter).removesuffix("-srgb")
+
+
+class OrbitControl:
+    """The camera: the seed's scripted orbit until the user drags, then a free orbit."""
+
+    def __init__(self):
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the scripted orbit at its normal distance."""
+        self.manual = False
+        self.azimuth = self.elevation = 0.0
+        self.zoom = 1.0
+
+    def camera(self, time: float) -> Camera:
+        """The camera at ``time``, with the user's orbit and zoom applied."""
+        target = np.array(ORBIT_TARGET)
+        if self.manual:
+            scripted = Camera.orbit(0.0)
+            radius = np.linalg.norm(np.subtract(scripted.eye, target))
+            offset = radius * np.array(
+                [
+                    math.cos(self.elevation) * math.cos(self.azimuth),
+                    math.sin(self.elevation),
+                    math.cos(self.elevation) * math.sin(self.azimuth),
+                ]
+            )
+        else:
+            offset = np.subtract(Camera.orbit(time).eye, target)
+        return Camera(eye=tuple(target + offset * self.zoom), target=tuple(target))
+
+    def drag(self, dx: float, dy: float, current: Camera) -> None:
+        """Orbit by a pointer movement of (dx, dy) pixels, taking over from the script."""
+        if not self.manual:
+            offset = np.subtract(current.eye, current.target)
+            self.azimuth = math.atan2(offset[2], offset[0])
+            self.elevation = math.asin(offset[1] / np.linalg.norm(offset))
+            self.manual = True
+        self.azimuth += dx * DRAG_RADIANS_PER_PIXEL
+        self.elevation = min(
+            MAX_ELEVATION, max(-MAX_ELEVATION, self.elevation + dy * DRAG_RADIANS_PER_PIXEL)
+        )
+
+    def wheel(self, dy: float) -> None:
+        """Zoom in (dy > 0) or out, within 0.2x .. 5x of the orbit distance."""
+        self.zoom = min(5.0, max(0.2, self.zoom * WHEEL_ZOOM_PER_NOTCH ** (-dy / 100.0)))
+
+
+class SkyboxWindow:
+    """The window application: owns the canvas, the renderer and the clock."""
+
+    def __init__(
+        self, size=(640, 480), material="cycle", max_frames=None, realtime=False, screenshot=None
+    ):
+        from rendercanvas.glfw import RenderCanvas
+
+        self.device = get_device()
+        self.canvas = RenderCanvas(
+            size=size, title=TITLE, update_mode="continuous", max_fps=60, vsync=False
+        )
+        self.context = self.canvas.get_context("wgpu")
+        fmt = surface_format(self.context, self.device.adapter)
+        self.context.configure(device=self.device, format=fmt)
+        self.renderer = SceneRenderer(self.device, fmt)
+
+        self.material = material
+        self.max_frames = max_frames
+        self.realtime = realtime
+        self.screenshot = screenshot
+        self.paused = False
+        self.frames_drawn = 0
+        self.clock_frames = 0  # the animation clock: frames / 60 unless --realtime
+        self._wall_start = wallclock.perf_counter()
+        self._wall_paused = 0.0
+        self._pause_started = None
+        self._drag_from = None
+        self.control = OrbitControl()
+        self.canvas.add_event_handler(self._on_key, "key_down")
+        self.canvas.add_event_handler(
+            self._on_pointer, "pointer_down", "pointer_move", "pointer_up"
+        )
+        self.canvas.add_event_handler(self._on_wheel, "wheel")
+        self.canvas.request_draw(self.draw)
+
+    def time(self) -> float:
+        """Seconds shown by the current frame."""
+        if self.realtime:
+            now = self._pause_started or wallclock.perf_counter()
+            return now - self._wall_start - self._wall_paused
+        return self.clock_frames / FRAMES_PER_SECOND  # integer count: no float drift
+
+    def draw(self) -> None:
+        """Draw one frame into the window's current texture."""
+        if self.max_frames is not None and self.frames_drawn >= self.max_frames:
+            self._finish()
+            return
+        width, height = self.canvas.get_physical_size()
+        if width < 1 or height < 1:
+            return  # minimised: nothing to draw into
+        camera, metal = scene_at(self.time(), self.control.camera(self.time()), self.material)
+        texture = self.context.get_current_texture()
+        self.renderer.resize(width, height)
+        self.renderer.update(camera, metal)
+        self.renderer.render(texture.create_view(label="window frame view"))
+        self.frames_drawn += 1
+        if not self.paused:
+            self.clock_frames += 1
+
+    def _finish(self) -> None:
+        if self.screenshot is not None:
+            self._grab_window(self.screenshot)
+            self.screenshot = None
+        self.canvas.close()
+
+    def _grab_window(self, path) -> None:
+        """Copy the window's pixels from the X server, as a person would see them."""
+        import glfw
+        from PIL import ImageGrab
+
+        from .png import write_png
+
+        window = self.canvas._window  # rendercanvas exposes no public glfw handle
+        glfw.poll_events()
+        wallclock.sleep(0.3)  # let the X server finish the last presented image
+        x, y = glfw.get_window_pos(window)
+        width, height = glfw.get_framebuffer_size(window)
+        image = ImageGrab.grab(
+            bbox=(x, y, x + width, y + height), xdisplay=os.environ.get("DISPLAY")
+        )
+        write_png(path, np.asarray(image.convert("RGB")))
+
+    def _on_key(self, event) -> None:
+        key = str(event.get("key", ""))
+        if key == "Escape":
+            self.canvas.close()
+        elif key in ("1", "2", "3", "4"):
+            self.material = CYCLE_ORDER[int(key) - 1]
+        elif key.lower() == "c":
+            self.material = "cycle"
+        elif key == " ":
+            self._toggle_pause()
+        elif key.lower() == "r":
+            self.control.reset()
+
+    def _toggle_pause(self) -> None:
+        self.paused = not self.paused
+        if self.paused:
+            self._pause_started = wallclock.perf_counter()
+        else:
+            self._wall_paused += wallclock.perf_counter() - self._pause_started
+            self._pause_started = None
+
+    def _on_pointer(self, event) -> None:
+        kind = event["event_type"]
+        position = (event["x"], event["y"])
+        if kind == "pointer_down" and event.get("button") == 1:
+            self._drag_from = position
+        elif kind == "pointer_up":
+            self._drag_from = None
+        elif kind == "pointer_move" and self._drag_from is not None:
+            dx, dy = position[0] - self._drag_from[0], position[1] - self._drag_from[1]
+            self._drag_from = position
+            self.control.drag(dx, dy, self.control.camera(self.time()))
+
+    def _on_wheel(self, event) -> None:
+        self.control.wheel(event.get("dy", 0.0))
+
+
+def run_window(
+    size=(640, 480), material="cycle", max_frames=None, realtime=False, screenshot=None
+) -> None:
+    """Open the window and run until it is closed (or after ``max_frames`` frames)."""
+    quiet_runtime_dir()
+    check_display()
+    from rendercanvas.glfw import loop
+
+    SkyboxWindow(size, material, max_frames, realtime, screenshot)
+    loop.run()
