@@ -12,6 +12,12 @@ class NoGPUError(RuntimeError):
     """No usable WebGPU adapter or device could be obtained."""
 
 
+_INSTALL_HINT = (
+    "install a GPU driver with Vulkan support, or Debian's mesa-vulkan-drivers for "
+    "software Vulkan (lavapipe)"
+)
+
+
 def quiet_runtime_dir() -> None:
     """Point XDG_RUNTIME_DIR at a private 0700 folder when it is unset or unusable.
 
@@ -45,9 +51,9 @@ def get_device():
     try:
         adapters = wgpu.gpu.enumerate_adapters_sync()
     except Exception as exc:  # noqa: BLE001 - any backend failure means "no GPU"
-        raise NoGPUError(f"no WebGPU adapter could be listed: {exc}") from exc
+        raise NoGPUError(f"no WebGPU adapter could be listed ({exc}): {_INSTALL_HINT}") from exc
     if not adapters:
-        raise NoGPUError("no WebGPU adapter was found")
+        raise NoGPUError(f"no WebGPU adapter was found: {_INSTALL_HINT}")
     # Vulkan (lavapipe on machines without a GPU) before OpenGL and the rest.
     order = {"Vulkan": 0, "Metal": 0, "D3D12": 1, "OpenGL": 2}
     adapters.sort(key=lambda a: order.get(a.info.get("backend_type"), 3))

@@ -1,0 +1,186 @@
+"""The command-line contract of SPEC section 2, run as real subprocesses."""
+
+import os
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import read_png, run_cli
+
+from wgpu_skybox import Camera, render
+
+NO_GPU = {
+    "VK_ICD_FILENAMES": "/nonexistent/icd.json",
+    "VK_DRIVER_FILES": "/nonexistent/icd.json",
+    "__EGL_VENDOR_LIBRARY_FILENAMES": "/nonexistent/egl.json",
+}
+
+
+def snapshot(tmp_path, *args, name="out.png"):
+    out = tmp_path / name
+    result = run_cli("snapshot", out, *args)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == "" and result.stderr == ""
+    return read_png(out)
+
+
+def test_defaults_write_a_640x480_png_and_print_nothing(device, tmp_path):
+    image = snapshot(tmp_path)
+    assert image.shape == (480, 640, 3)
+    # The CLI is a thin layer: its PNG is the library's frame at t = 0, orbit camera.
+    np.testing.assert_array_equal(image, render(time=0.0)[..., :3])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.png"]  # no temp file left
+
+
+def test_same_arguments_give_byte_identical_files(device, tmp_path):
+    args = ("--time", "2.5", "--size", "200x100", "--material", "copper")
+    for name in ("a.png", "b.png"):
+        assert run_cli("snapshot", tmp_path / name, *args).returncode == 0
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+
+
+def test_frame_n_equals_time_n_over_60(device, tmp_path):
+    by_frame = snapshot(tmp_path, "--frame", "90", "--size", "160x120", name="f.png")
+    by_time = snapshot(tmp_path, "--time", "1.5", "--size", "160x120", name="t.png")
+    np.testing.assert_array_equal(by_frame, by_time)
+    assert not np.array_equal(by_time, snapshot(tmp_path, "--size", "160x120"))
+
+
+def test_each_option_reaches_the_renderer(device, tmp_path):
+    size = (120, 90)
+    common = ("--size", "120x90", "--time", "4")
+    cases = {
+        "material": (("--material", "gold"), dict(material="gold")),
+        "eye": (("--eye", "-3,1,2"), dict(camera=Camera(eye=(-3, 1, 2)))),
+        "target": (
+            ("--target", "0,2,0"),
+            dict(camera=Camera.orbit(4.0, target=(0.0, 2.0, 0.0))),
+        ),
+        "fov": (("--fov", "40"), dict(camera=Camera.orbit(4.0, fov=40.0))),
+        "near-far": (
+            ("--near", "2", "--far", "9"),
+            dict(camera=Camera.orbit(4.0, near=2.0, far=9.0)),
+        ),
+    }
+    for name, (args, expected) in cases.items():
+        image = snapshot(tmp_path, *common, *args, name=f"{name}.png")
+        want = render(time=4.0, size=size, **expected)[..., :3]
+        np.testing.assert_array_equal(image, want, err_msg=name)
+
+
+def test_negative_values_work_in_both_spellings(device, tmp_path):
+    spaced = snapshot(tmp_path, "--eye", "-3,1,-2", "--target", "-0.5,1,0", name="a.png")
+    joined = snapshot(tmp_path, "--eye=-3,1,-2", "--target=-0.5,1,0", name="b.png")
+    np.testing.assert_array_equal(spaced, joined)
+
+
+def test_the_console_script_is_the_same_program(device, tmp_path):
+    script = shutil.which("wgpu-skybox", path=os.path.dirname(sys.executable))
+    assert script, "the wgpu-skybox console script is not installed beside python"
+    import subprocess
+
+    out = tmp_path / "script.png"
+    subprocess.run([script, "snapshot", out, "--size", "64x48"], check=True)
+    np.testing.assert_array_equal(read_png(out), render(size=(64, 48))[..., :3])
+
+
+BAD_INPUTS = {
+    "missing OUT": [],
+    "size zero": ["--size", "0x480"],
+    "size one number": ["--size", "640"],
+    "size negative": ["--size", "-5x3"],
+    "size three numbers": ["--size", "640x480x2"],
+    "size words": ["--size", "axb"],
+    "size above the device limit": ["--size", "40000x10"],
+    "time nan": ["--time", "nan"],
+    "time inf": ["--time", "inf"],
+    "time negative": ["--time", "-1"],
+    "time absurd": ["--time", "1e300"],
+    "time word": ["--time", "soon"],
+    "frame negative": ["--frame", "-1"],
+    "frame fraction": ["--frame", "1.5"],
+    "frame too large": ["--frame", "2147483648"],
+    "time and frame": ["--time", "1", "--frame", "2"],
+    "unknown material": ["--material", "brass"],
+    "eye two numbers": ["--eye", "1,2"],
+    "eye nan": ["--eye", "1,2,nan"],
+    "eye words": ["--eye", "a,b,c"],
+    "eye absurd": ["--eye", "1e300,0,0"],
+    "eye at the target": ["--eye", "0,0.9,0"],
+    "eye at a given target": ["--eye", "1,2,3", "--target", "1,2,3"],
+    "fov zero": ["--fov", "0"],
+    "fov 180": ["--fov", "180"],
+    "fov negative": ["--fov", "-10"],
+    "near zero": ["--near", "0"],
+    "near negative": ["--near", "-1"],
+    "near equals far": ["--near", "5", "--far", "5"],
+    "near beyond far": ["--near", "10", "--far", "1"],
+    "far absurd": ["--far", "1e300"],
+    "unknown option": ["--colour", "red"],
+}
+
+
+@pytest.mark.parametrize("args", BAD_INPUTS.values(), ids=BAD_INPUTS.keys())
+def test_bad_input_exits_2_with_an_error_line_and_writes_nothing(tmp_path, args):
+    out = tmp_path / "out.png"
+    result = run_cli("snapshot", *([out] if args else []), *args)
+    assert result.returncode == 2, result.stderr
+    assert "error:" in result.stderr
+    assert "Traceback" not in result.stderr
+    assert result.stdout == ""
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_input_leaves_an_existing_file_untouched(tmp_path):
+    out = tmp_path / "keep.png"
+    out.write_bytes(b"precious")
+    before = out.stat().st_mtime_ns
+    result = run_cli("snapshot", out, "--fov", "0")
+    assert result.returncode == 2
+    assert out.read_bytes() == b"precious" and out.stat().st_mtime_ns == before
+    assert list(tmp_path.iterdir()) == [out]
+
+
+@pytest.mark.parametrize(
+    "out,message",
+    [
+        ("missing-folder/out.png", "folder does not exist"),
+        (".", "folder"),
+        ("out.jpg", ".png"),
+    ],
+)
+def test_bad_output_paths(tmp_path, out, message):
+    result = run_cli("snapshot", tmp_path / out)
+    assert result.returncode == 2
+    assert message in result.stderr and "Traceback" not in result.stderr
+
+
+def test_an_unwritable_place_is_an_error_not_a_traceback(device):
+    result = run_cli("snapshot", "/proc/wgpu-skybox-test.png", "--size", "8x8")
+    assert result.returncode == 2, result.stderr
+    assert "error:" in result.stderr and "Traceback" not in result.stderr
+    assert not Path("/proc/wgpu-skybox-test.png").exists()
+
+
+def test_no_gpu_adapter_is_a_clear_error(tmp_path):
+    out = tmp_path / "out.png"
+    result = run_cli("snapshot", out, env=NO_GPU)
+    assert result.returncode == 2
+    assert "error:" in result.stderr and "adapter" in result.stderr
+    assert "mesa-vulkan-drivers" in result.stderr and "Traceback" not in result.stderr
+    assert not out.exists()
+
+
+def test_the_adapter_warning_is_silenced(tmp_path):
+    env = {"XDG_RUNTIME_DIR": ""}
+    result = run_cli("snapshot", tmp_path / "x.png", "--size", "8x8", env=env)
+    assert result.returncode == 0 and result.stderr == ""
+
+
+def test_help_lists_the_commands():
+    result = run_cli("--help")
+    assert result.returncode == 0
+    for word in ("snapshot", "window", "bench"):
+        assert word in result.stdout

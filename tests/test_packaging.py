@@ -1,0 +1,55 @@
+"""A real, non-editable wheel installed into a fresh venv renders (the shaders ship)."""
+
+import os
+import subprocess
+import sys
+import zipfile
+
+import pytest
+from conftest import REPO, read_png
+
+pytestmark = pytest.mark.slow
+
+
+def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
+    dist = tmp_path / "dist"
+    subprocess.run(
+        [sys.executable, "-m", "build", "--wheel", "--outdir", dist, REPO],
+        check=True,
+        capture_output=True,
+    )
+    (wheel,) = dist.glob("wgpu_skybox-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    for shader in ("common", "skybox", "sphere", "floor"):
+        assert f"wgpu_skybox/shaders/{shader}.wgsl" in names
+
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", venv], check=True)
+    pip = [venv / "bin" / "python", "-m", "pip", "install", "-q"]
+    subprocess.run([*pip, wheel], check=True, capture_output=True)
+
+    out = tmp_path / "installed.png"
+    # Run from a folder without the checkout, so only the installed package is found.
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    result = subprocess.run(
+        [venv / "bin" / "wgpu-skybox", "snapshot", out, "--size", "64x48", "--time", "1"],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 0, result.stderr
+    located = subprocess.run(
+        [
+            venv / "bin" / "python",
+            "-c",
+            "import wgpu_skybox.shaders as s; print(s.shader_folder())",
+        ],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
+    assert located.startswith(str(venv))
+    assert read_png(out).shape == (48, 64, 3)

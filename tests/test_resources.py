@@ -1,0 +1,33 @@
+"""A frame creates no lasting GPU object: it writes uniforms and encodes passes."""
+
+import gc
+
+import wgpu
+
+from wgpu_skybox import Camera
+
+
+def live_counts():
+    gc.collect()
+    counts = wgpu.diagnostics.object_counts.get_dict()
+    return {name: info["count"] for name, info in counts.items()}
+
+
+def test_object_counts_stay_flat_over_100_frames(offscreen):
+    offscreen.render(0.0, (64, 48))  # the first frame creates the target and depth
+    before = live_counts()
+    for frame in range(100):
+        offscreen.render(frame / 60, (64, 48))
+    after = live_counts()
+    assert after == before
+
+
+def test_depth_texture_is_recreated_on_resize_only(offscreen):
+    scene = offscreen.scene
+    camera = Camera()
+    offscreen.render(0.0, (64, 48), camera)
+    depth = scene._depth_view
+    offscreen.render(1.0, (64, 48), camera)
+    assert scene._depth_view is depth
+    offscreen.render(1.0, (65, 48), camera)
+    assert scene._depth_view is not depth

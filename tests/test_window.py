@@ -1,0 +1,70 @@
+"""The real glfw window under a real X server (Xvfb when DISPLAY is unset)."""
+
+import numpy as np
+import pytest
+from conftest import read_png, run_cli
+
+pytestmark = pytest.mark.window
+
+
+def test_window_runs_max_frames_and_exits_0(device, display, tmp_path):
+    result = run_cli("window", "--max-frames", "10", env={"DISPLAY": display})
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize("material", ["gold", "cycle"])
+def test_a_frame_grabbed_from_the_screen_equals_the_snapshot(device, display, tmp_path, material):
+    shot, snap = tmp_path / "window.png", tmp_path / "snapshot.png"
+    frames = 10
+    result = run_cli(
+        "window",
+        "--max-frames",
+        frames,
+        "--material",
+        material,
+        "--screenshot",
+        shot,
+        env={"DISPLAY": display},
+    )
+    assert result.returncode == 0, result.stderr
+    # Frames count from 0, so the last of 10 frames is frame 9 (t = 9 / 60).
+    result = run_cli("snapshot", snap, "--frame", frames - 1, "--material", material)
+    assert result.returncode == 0, result.stderr
+    window, snapshot = read_png(shot).astype(int), read_png(snap).astype(int)
+    assert window.shape == snapshot.shape == (480, 640, 3)
+    assert np.abs(window - snapshot).max() <= 2
+
+
+def test_window_size_option(device, display, tmp_path):
+    shot = tmp_path / "small.png"
+    result = run_cli(
+        "window",
+        "--size",
+        "320x200",
+        "--max-frames",
+        "3",
+        "--screenshot",
+        shot,
+        env={"DISPLAY": display},
+    )
+    assert result.returncode == 0, result.stderr
+    assert read_png(shot).shape == (200, 320, 3)
+
+
+def test_no_display_is_a_clear_error():
+    result = run_cli("window", "--max-frames", "1", env={"DISPLAY": "", "WAYLAND_DISPLAY": ""})
+    assert result.returncode == 2
+    assert "error:" in result.stderr and "display" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_an_unreachable_display_is_a_clear_error():
+    result = run_cli("window", "--max-frames", "1", env={"DISPLAY": ":239", "WAYLAND_DISPLAY": ""})
+    assert result.returncode == 2
+    assert "error:" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_screenshot_needs_max_frames(tmp_path):
+    result = run_cli("window", "--screenshot", tmp_path / "x.png", env={"DISPLAY": ":239"})
+    assert result.returncode == 2 and "--max-frames" in result.stderr
