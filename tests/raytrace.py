@@ -18,13 +18,20 @@ HALF = 9.0
 SKY, SPHERE, FLOOR = 0, 1, 2
 
 
-def camera_rays(eye, target, fov, width, height, jitter=(0.5, 0.5)):
-    """Unit world-space rays through the pixel centres (or jittered sample points)."""
+def camera_rays(eye, target, fov, width, height, jitter=(0.5, 0.5), view=None):
+    """Unit world-space rays through the pixel centres (or jittered sample points).
+
+    ``view`` (a 4x4 view matrix) gives the camera basis where the world up is
+    degenerate (looking straight up or down); otherwise it is derived here.
+    """
     eye, target = np.asarray(eye, float), np.asarray(target, float)
     forward = (target - eye) / np.linalg.norm(target - eye)
-    right = np.cross(forward, [0.0, 1.0, 0.0])
-    right /= np.linalg.norm(right)
-    up = np.cross(right, forward)
+    if view is not None:
+        right, up = view[0, :3], view[1, :3]
+    else:
+        right = np.cross(forward, [0.0, 1.0, 0.0])
+        right /= np.linalg.norm(right)
+        up = np.cross(right, forward)
     tan_half = math.tan(math.radians(fov) / 2)
     aspect = width / height
     px = ((np.arange(width) + jitter[0]) / width * 2 - 1) * tan_half * aspect
@@ -43,7 +50,10 @@ def hit_sphere(eye, rays, center=CENTER, radius=RADIUS):
     b = rays @ oc
     c = oc @ oc - radius * radius
     disc = b * b - c
-    t = -b - np.sqrt(np.maximum(disc, 0.0))
+    root = np.sqrt(np.maximum(disc, 0.0))
+    near, far = -b - root, -b + root
+    # From inside the sphere the first hit is the far root.
+    t = np.where(near > 0, near, far)
     t = np.where((disc >= 0) & (t > 0), t, np.inf)
     closest = np.sqrt(np.maximum(oc @ oc - b * b, 0.0))
     return t, closest
@@ -54,7 +64,7 @@ def hit_floor(eye, rays, half=HALF):
     eye = np.asarray(eye, float)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = -eye[1] / rays[..., 1]
-    p = eye + rays * t[..., None]
+        p = eye + rays * t[..., None]
     inside = (t > 0) & (np.abs(p[..., 0]) <= half) & (np.abs(p[..., 2]) <= half)
     return np.where(inside, t, np.inf), p
 

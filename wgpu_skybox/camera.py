@@ -36,8 +36,11 @@ def _vector(value, name: str) -> np.ndarray:
 def look_at(eye, target, up=WORLD_UP) -> np.ndarray:
     """Right-handed view matrix looking from ``eye`` towards ``target``.
 
-    When the view direction is (nearly) parallel to ``up``, the up vector falls
-    back to the world axis least aligned with the view, so the basis stays finite.
+    Straight along ``up`` (or against it) the usual cross product vanishes; the
+    basis then falls back to the world axis least aligned with the view, so it
+    stays finite. No fixed rule can be continuous on every direction (the hairy
+    ball theorem), so a camera that moves through the poles should carry its own
+    up from frame to frame: see ``Camera.moved_to``.
     """
     eye = np.asarray(eye, np.float64)
     forward = np.asarray(target, np.float64) - eye
@@ -45,7 +48,8 @@ def look_at(eye, target, up=WORLD_UP) -> np.ndarray:
     if not length > 0.0:
         raise ValueError("the eye and the target must be different points")
     forward /= length
-    right = np.cross(forward, up)
+    up = np.asarray(up, np.float64)
+    right = np.cross(forward, up / np.linalg.norm(up))
     if np.linalg.norm(right) < 1e-9:
         fallback = np.eye(3)[int(np.argmin(np.abs(forward)))]
         right = np.cross(forward, fallback)
@@ -101,6 +105,10 @@ class Camera:
         object.__setattr__(self, "target", tuple(float(x) for x in target))
         if np.array_equal(eye, target):
             raise ValueError("the eye and the target must be different points")
+        up = _vector(self.up, "the up vector")
+        if not np.linalg.norm(up) > 1e-12:
+            raise ValueError("the up vector must not be zero")
+        object.__setattr__(self, "up", tuple(float(x) for x in up))
         for name in ("fov", "near", "far"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -119,6 +127,24 @@ class Camera:
         """The seed's orbiting camera at ``time`` seconds (other fields as given)."""
         settings.setdefault("target", ORBIT_TARGET)
         return cls(eye=tuple(orbit_eye(time)), **settings)
+
+    def moved_to(self, eye, target=None) -> Camera:
+        """This camera at a new pose, keeping its current up vector.
+
+        The up vector is carried along (parallel transport), so over a sequence of
+        small moves the roll changes as little as the view direction does, even
+        straight through the zenith or the nadir where a fixed world up flips.
+        """
+        target = self.target if target is None else target
+        true_up = self.view()[1, :3]
+        return Camera(
+            eye=eye,
+            target=target,
+            fov=self.fov,
+            near=self.near,
+            far=self.far,
+            up=tuple(true_up),
+        )
 
     def view(self) -> np.ndarray:
         """The world-to-view matrix."""

@@ -120,7 +120,9 @@ class SceneRenderer:
         )
 
     def _pipeline(self, name, vertex_entry, fragment_entry, layout, *, skybox=False):
-        module = self.device.create_shader_module(label=f"{name} shader", code=shader_source(name))
+        module = self.device.create_shader_module(
+            label=f"{name} shader", code=shader_source("common", name)
+        )
         return self.device.create_render_pipeline(
             label=f"{name} pipeline",
             layout=self.device.create_pipeline_layout(

@@ -21,7 +21,7 @@ def shader_folder() -> Path:
 
 @cache
 def shader_source(*names: str) -> str:
-    """Concatenate ``common.wgsl`` and the named files (without .wgsl), read once."""
+    """Concatenate the named WGSL files (names without .wgsl), in order; read once."""
     folder = shader_folder()
-    parts = [(folder / f"{name}.wgsl").read_text() for name in ("common", *names)]
+    parts = [(folder / f"{name}.wgsl").read_text() for name in names]
     return "\n".join(parts)

@@ -42,3 +42,44 @@ def scene_at(time: float, camera: Camera | None = None, material="cycle"):
     if camera is None:
         camera = Camera.orbit(time)
     return camera, material_at(material, time)
+
+
+class FrameClock:
+    """The animation clock of the window: frames / 60 by default, or the wall clock.
+
+    The frame clock counts whole frames and divides once, so frame 2**31 - 1 shows
+    exactly the same time as ``snapshot --frame 2147483647``; adding 1/60 in
+    float32 would stall after about 3 days (at 2**24 / 60 s).
+    """
+
+    def __init__(self, realtime: bool = False, wallclock=None):
+        import time as _time
+
+        self.realtime = realtime
+        self.frames = 0
+        self.paused = False
+        self._now = wallclock or _time.perf_counter
+        self._start = self._now()
+        self._paused_total = 0.0
+        self._paused_at = None
+
+    def seconds(self) -> float:
+        """The time the next frame shows."""
+        if self.realtime:
+            now = self._paused_at if self._paused_at is not None else self._now()
+            return now - self._start - self._paused_total
+        return self.frames / FRAMES_PER_SECOND
+
+    def advance(self) -> None:
+        """Count one drawn frame (unless paused)."""
+        if not self.paused:
+            self.frames += 1
+
+    def toggle_pause(self) -> None:
+        """Pause or resume; paused wall-clock time is not counted."""
+        self.paused = not self.paused
+        if self.paused:
+            self._paused_at = self._now()
+        else:
+            self._paused_total += self._now() - self._paused_at
+            self._paused_at = None

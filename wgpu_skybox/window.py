@@ -16,7 +16,7 @@ from .camera import ORBIT_TARGET, Camera
 from .gpu import get_device, quiet_runtime_dir
 from .materials import CYCLE_ORDER
 from .renderer import SceneRenderer
-from .timeline import FRAMES_PER_SECOND, scene_at
+from .timeline import FrameClock, scene_at
 
 TITLE = "wgpu-skybox  $fps fps"
 DRAG_RADIANS_PER_PIXEL = 0.01
@@ -123,14 +123,9 @@ class SkyboxWindow:
 
         self.material = material
         self.max_frames = max_frames
-        self.realtime = realtime
         self.screenshot = screenshot
-        self.paused = False
+        self.clock = FrameClock(realtime)
         self.frames_drawn = 0
-        self.clock_frames = 0  # the animation clock: frames / 60 unless --realtime
-        self._wall_start = wallclock.perf_counter()
-        self._wall_paused = 0.0
-        self._pause_started = None
         self._drag_from = None
         self.control = OrbitControl()
         self.canvas.add_event_handler(self._on_key, "key_down")
@@ -140,13 +135,6 @@ class SkyboxWindow:
         self.canvas.add_event_handler(self._on_wheel, "wheel")
         self.canvas.request_draw(self.draw)
 
-    def time(self) -> float:
-        """Seconds shown by the current frame."""
-        if self.realtime:
-            now = self._pause_started or wallclock.perf_counter()
-            return now - self._wall_start - self._wall_paused
-        return self.clock_frames / FRAMES_PER_SECOND  # integer count: no float drift
-
     def draw(self) -> None:
         """Draw one frame into the window's current texture."""
         if self.max_frames is not None and self.frames_drawn >= self.max_frames:
@@ -155,14 +143,17 @@ class SkyboxWindow:
         width, height = self.canvas.get_physical_size()
         if width < 1 or height < 1:
             return  # minimised: nothing to draw into
-        camera, metal = scene_at(self.time(), self.control.camera(self.time()), self.material)
+        time = self.clock.seconds()
+        camera, metal = scene_at(time, self.control.camera(time), self.material)
         texture = self.context.get_current_texture()
+        # Size the depth buffer by the texture itself: during rapid resizes the
+        # canvas may report a size one event ahead of or behind the surface.
+        width, height = texture.size[:2]
         self.renderer.resize(width, height)
         self.renderer.update(camera, metal)
         self.renderer.render(texture.create_view(label="window frame view"))
         self.frames_drawn += 1
-        if not self.paused:
-            self.clock_frames += 1
+        self.clock.advance()
 
     def _finish(self) -> None:
         if self.screenshot is not None:
@@ -196,17 +187,9 @@ class SkyboxWindow:
         elif key.lower() == "c":
             self.material = "cycle"
         elif key == " ":
-            self._toggle_pause()
+            self.clock.toggle_pause()
         elif key.lower() == "r":
             self.control.reset()
-
-    def _toggle_pause(self) -> None:
-        self.paused = not self.paused
-        if self.paused:
-            self._pause_started = wallclock.perf_counter()
-        else:
-            self._wall_paused += wallclock.perf_counter() - self._pause_started
-            self._pause_started = None
 
     def _on_pointer(self, event) -> None:
         kind = event["event_type"]
@@ -218,7 +201,7 @@ class SkyboxWindow:
         elif kind == "pointer_move" and self._drag_from is not None:
             dx, dy = position[0] - self._drag_from[0], position[1] - self._drag_from[1]
             self._drag_from = position
-            self.control.drag(dx, dy, self.control.camera(self.time()))
+            self.control.drag(dx, dy, self.control.camera(self.clock.seconds()))
 
     def _on_wheel(self, event) -> None:
         self.control.wheel(event.get("dy", 0.0))

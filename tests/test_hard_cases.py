@@ -1,0 +1,393 @@
+"""Hard cases stay numerically stable: every legal input gives a correct, finite image.
+
+Each test compares against values computed from the SPEC formulas (tests/reference.py,
+tests/raytrace.py), not only that a run finished.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import raytrace as rt
+import reference as ref
+from conftest import run_cli
+
+from wgpu_skybox import Camera, OffscreenRenderer, bake_faces, look_at
+from wgpu_skybox.camera import orbit_eye
+from wgpu_skybox.cube_faces import cube_directions
+from wgpu_skybox.cube_lookup import sample_cube
+from wgpu_skybox.cube_texture import create_cube_texture
+from wgpu_skybox.materials import cycle_material
+from wgpu_skybox.sky import SUN_DISC_COS, normalize_sun, sky
+from wgpu_skybox.timeline import FrameClock
+
+SEED_MATERIAL = "chrome"
+
+
+def levels(image, expected01):
+    return np.abs(image[..., :3].astype(float) - 255.0 * np.asarray(expected01))
+
+
+def has_clear_pixels(image):
+    return bool(np.any(np.all(image[..., :3] == 0, axis=-1)))
+
+
+def direction(elevation_deg, azimuth_deg):
+    e, a = math.radians(elevation_deg), math.radians(azimuth_deg)
+    return np.array([math.cos(e) * math.cos(a), math.sin(e), math.cos(e) * math.sin(a)])
+
+
+# 1. Looking straight down and straight up -----------------------------------------
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+@pytest.mark.parametrize("offset_deg", [0.0, 1e-9, 1e-6, 0.01])
+def test_look_at_stays_orthonormal_at_the_poles(sign, offset_deg):
+    for azimuth in range(0, 360, 45):
+        f = direction(sign * (90.0 - offset_deg), azimuth)
+        view = look_at((0.0, 0.0, 0.0), f)
+        assert np.all(np.isfinite(view))
+        np.testing.assert_allclose(view[:3, :3] @ view[:3, :3].T, np.eye(3), atol=1e-9)
+        np.testing.assert_allclose(-view[2, :3], f, atol=1e-9)
+
+
+def roll_step_degrees(a: Camera, b: Camera) -> float:
+    """Angle between the right vectors of two frames."""
+    ra, rb = a.view()[0, :3], b.view()[0, :3]
+    return math.degrees(math.acos(np.clip(ra @ rb, -1.0, 1.0)))
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_a_camera_moving_through_the_pole_never_flips(sign):
+    # Tilt through the zenith (or the nadir) in steps of 0.01 degrees.
+    target = np.array([0.0, 1.0, 0.0])
+    camera = Camera(eye=tuple(target - direction(sign * 89.9, 30.0)), target=tuple(target))
+    worst = 0.0
+    for step in range(1, 2001):
+        elevation = sign * (89.9 + 0.01 * step)  # past 90: over the pole
+        f = direction(elevation, 30.0)
+        moved = camera.moved_to(tuple(target - f))
+        assert np.all(np.isfinite(moved.view()))
+        worst = max(worst, roll_step_degrees(camera, moved))
+        camera = moved
+    # A fixed world up would turn the image by 180 degrees at the pole.
+    assert worst < 0.02
+
+
+def test_a_fixed_up_does_flip_which_is_why_cameras_carry_theirs():
+    f1, f2 = direction(-89.995, 30.0), direction(-89.995, 210.0)  # 0.01 deg apart
+    r1, r2 = look_at((0, 0, 0), f1)[0, :3], look_at((0, 0, 0), f2)[0, :3]
+    assert r1 @ r2 < -0.99  # the naive look-at flips; Camera.moved_to avoids it
+
+
+def test_straight_up_and_down_render_the_sky_and_floor_exactly(offscreen):
+    size = (33, 33)
+    up = offscreen.render(0.0, size, Camera(eye=(5.0, 1.0, 5.0), target=(5.0, 9.0, 5.0)))
+    centre_up = up[16, 16]
+    assert levels(centre_up, ref.sky((0.0, 1.0, 0.0))).max() <= 2
+    down = offscreen.render(0.0, size, Camera(eye=(5.0, 1.0, 5.0), target=(5.0, -9.0, 5.0)))
+    # Head-on the floor reflects nothing: w = 0.4 (1 - 1)^4 = 0, so it is the checker.
+    expected = ref.floor_colour((5.0, 0.0, 5.0), (0.0, 1.0, 0.0), (0.0, 0.0, 0.0))
+    assert levels(down[16, 16], expected).max() <= 1
+    assert not has_clear_pixels(up) and not has_clear_pixels(down)
+
+
+# 2. Eye at the target ------------------------------------------------------------
+
+
+def test_eye_at_the_target_is_a_value_error_and_a_cli_error(tmp_path):
+    with pytest.raises(ValueError, match="different points"):
+        Camera(eye=(1.0, 2.0, 3.0), target=(1.0, 2.0, 3.0))
+    with pytest.raises(ValueError):
+        look_at((1, 2, 3), (1, 2, 3))
+    result = run_cli("snapshot", tmp_path / "x.png", "--eye", "1,2,3", "--target", "1,2,3")
+    assert result.returncode == 2 and "error:" in result.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+# 3. Inside the sphere, on its surface, below the floor -----------------------------
+
+
+def compare_with_tracer(offscreen, camera, size, material, margin_mask=None):
+    image = offscreen.render(0.0, size, camera, material)
+    expected, kind = rt.trace(camera.eye, camera.target, camera.fov, *size, ref.MATERIALS[material])
+    diff = levels(image, expected)
+    if margin_mask is not None:
+        diff = diff[margin_mask]
+    return image, diff, kind
+
+
+def test_eye_inside_the_sphere_sees_its_inside_as_a_full_mirror(offscreen):
+    # From inside, dot(n, v) < 0 is clamped to 0, so F = 1: the pure environment.
+    camera = Camera(eye=(0.2, 1.1, 0.1), target=(1.0, 1.3, 0.5))
+    size = (80, 60)
+    image, diff, kind = compare_with_tracer(offscreen, camera, size, "gold")
+    assert np.all(kind == rt.SPHERE)
+    assert not has_clear_pixels(image)
+    # The mesh is inscribed in the sphere: reflections differ a little near facets.
+    assert np.median(diff) <= 2.0 and np.percentile(diff, 95) <= 6.0
+
+
+def test_eye_on_the_sphere_surface_stays_finite_and_mostly_exact(offscreen):
+    point = np.array([0.0, 1.05, 0.0]) + np.array([1.0, 0.0, 0.0])
+    camera = Camera(eye=tuple(point), target=(3.0, 1.0, 2.0))
+    image = offscreen.render(0.0, (80, 60), camera, "steel")
+    assert not has_clear_pixels(image)
+    expected, kind = rt.trace(camera.eye, camera.target, 70.0, 80, 60, ref.MATERIALS["steel"])
+    # Rays leaving the surface outwards see the scene as from just outside.
+    rays = rt.camera_rays(camera.eye, camera.target, 70.0, 80, 60)
+    outward = rays @ np.array([1.0, 0.0, 0.0]) > 0.2
+    assert np.median(levels(image, expected)[outward]) <= 1.0
+
+
+def test_eye_below_the_floor_looking_up(offscreen):
+    camera = Camera(eye=(3.0, -2.0, 3.0), target=(1.0, 1.0, 0.0))
+    size = (96, 72)
+    image, diff, kind = compare_with_tracer(offscreen, camera, size, "copper")
+    assert (kind == rt.FLOOR).mean() > 0.3
+    assert not has_clear_pixels(image)
+    floor = kind == rt.FLOOR
+    # From below: dot(n, v) < 0 clamps to 0, so the reflection weight is 0.4.
+    assert np.median(diff[floor]) <= 1.0
+
+
+# 4. Grazing angles -----------------------------------------------------------------
+
+
+def test_sphere_silhouette_ring_is_finite_and_close_to_the_environment(offscreen):
+    camera = Camera(eye=(0.0, 1.05, 6.0), target=(0.0, 1.05, 0.0))
+    size = (201, 201)
+    image = offscreen.render(0.0, size, camera, "gold")
+    rays = rt.camera_rays(camera.eye, camera.target, camera.fov, *size)
+    t, closest = rt.hit_sphere(camera.eye, rays)
+    ring = (closest > 0.95) & (closest < 0.995)  # inside the inscribed mesh
+    assert ring.sum() > 50
+    expected, _ = rt.shade(camera.eye, rays, ref.MATERIALS["gold"])
+    diff = levels(image, expected)[ring]
+    # No ring pixel may fall below the darkest value the formulas allow: the ground's
+    # blue 0.05 times the smallest f0 channel (gold's 0.34 * 0.95). A NaN from pow()
+    # of a negative base would write 0 here.
+    darkest = math.floor(255 * 0.05 * 0.34 * 0.95)
+    assert image[ring][..., :3].min() >= darkest - 1
+    assert np.median(diff) <= 8.0, np.median(diff)
+
+
+def test_sphere_head_on_centre_is_exact_at_many_distances(offscreen):
+    for distance in (1.2, 2.0, 5.0, 20.0, 45.0):
+        camera = Camera(eye=(0.0, 1.05, 1.0 + distance), target=(0.0, 1.05, 0.0))
+        image = offscreen.render(0.0, (31, 31), camera, "copper")
+        expected = ref.sphere_colour(
+            (0, 0, 1), (0, 0, 1), ref.sky((0, 0, 1)), ref.MATERIALS["copper"]
+        )
+        assert levels(image[15, 15], expected).max() <= 3, distance
+
+
+def test_floor_seen_at_a_tenth_of_a_degree(offscreen):
+    # The centre ray meets the floor 0.1 degrees above its plane, mid-cell.
+    hit = np.array([1.0, 0.0, 3.0])
+    angle = math.radians(0.1)
+    distance = 2.0
+    eye = hit + distance * np.array([0.0, math.sin(angle), math.cos(angle)])
+    camera = Camera(eye=tuple(eye), target=tuple(hit))
+    image = offscreen.render(0.0, (41, 41), camera, "chrome")
+    ray = -np.array([0.0, math.sin(angle), math.cos(angle)])
+    env = ref.sky(tuple(ray * np.array([1, -1, 1])))
+    expected = ref.floor_colour(tuple(hit), tuple(-ray), env)
+    assert levels(image[20, 20], expected).max() <= 3
+    assert not has_clear_pixels(image)
+
+
+# 5. Cube seams and corners -----------------------------------------------------------
+
+
+def probe_faces(n):
+    """A cube whose texels encode (face, x, y) in their red, green and blue bytes."""
+    faces = np.zeros((6, n, n, 4), np.uint8)
+    faces[..., 0] = np.arange(6)[:, None, None]
+    faces[..., 1] = np.arange(n)[None, None, :]
+    faces[..., 2] = np.arange(n)[None, :, None]
+    faces[..., 3] = 255
+    return faces
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 16, 256])
+def test_the_gpu_samples_every_texel_centre_back_exactly(device, n):
+    faces = probe_faces(n)
+    _, view = create_cube_texture(device, faces, label=f"probe cube {n}")
+    directions = cube_directions(n, np.float32)
+    got = np.rint(sample_cube(device, view, directions, "nearest") * 255).astype(np.uint8)
+    mismatched = np.argwhere(np.any(got != faces, axis=-1))
+    assert mismatched.size == 0, f"{len(mismatched)} texels differ, first {mismatched[:3]}"
+
+
+CORNERS = [np.array([x, y, z]) / math.sqrt(3) for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]
+
+
+def edge_directions(count=64):
+    """Directions exactly on the 12 cube edges (two coordinates of equal magnitude)."""
+    out = []
+    u = np.linspace(-0.95, 0.95, count)
+    for a, b, c in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        for sa in (-1, 1):
+            for sb in (-1, 1):
+                d = np.zeros((count, 3))
+                d[:, a], d[:, b], d[:, c] = sa, sb, u
+                out.append(d / np.linalg.norm(d, axis=1, keepdims=True))
+    return np.concatenate(out)
+
+
+def test_edges_and_corners_sample_the_sky_without_seams(device):
+    n = 256
+    faces = bake_faces(n)
+    _, view = create_cube_texture(device, faces, label="seam test cube")
+    directions = np.concatenate([edge_directions(), np.array(CORNERS)])
+    got = sample_cube(device, view, directions, "linear")[:, :3]
+    expected = np.array([ref.sky(tuple(d)) for d in directions])
+    assert np.all(np.isfinite(got))
+    # Clamp-to-edge on each face: an edge sample is a texel half a texel in; the sky
+    # changes by less than a level over that, so truncation (1) plus that stays <= 2.
+    assert np.abs(got - expected).max() * 255 <= 2.0
+
+
+def test_baked_faces_agree_across_every_shared_edge():
+    n = 64
+    faces = bake_faces(n).astype(int)
+    dirs = cube_directions(n)
+    # For every border texel, find the nearest border texel of every other face and
+    # compare those whose centres are less than a texel apart (the shared edges).
+    border = np.zeros((n, n), bool)
+    border[0, :] = border[-1, :] = border[:, 0] = border[:, -1] = True
+    pairs = 0
+    for f in range(6):
+        for g in range(f + 1, 6):
+            a, b = dirs[f][border], dirs[g][border]
+            cos = a @ b.T
+            i, j = np.nonzero(cos > math.cos(1.5 * 2.0 / n))
+            if len(i) == 0:
+                continue
+            pairs += len(i)
+            ca, cb = faces[f][border][i, :3], faces[g][border][j, :3]
+            # No step beyond what the continuous sky itself has between the two
+            # texel centres, plus one level of truncation.
+            step = 255 * np.abs(sky(a[i]) - sky(b[j]))
+            assert np.all(np.abs(ca - cb) <= step + 1.0), (f, g)
+    assert pairs >= 12 * n  # all twelve edges were found
+
+
+# 6. The sun anywhere ------------------------------------------------------------------
+
+
+def texel_solid_angles(n):
+    """Exact solid angle of every texel of one face (the same for all six faces)."""
+
+    def corner(x, y):
+        return np.arctan2(x * y, np.sqrt(x * x + y * y + 1))
+
+    e = np.linspace(-1.0, 1.0, n + 1)
+    x0, x1 = e[None, :-1], e[None, 1:]
+    y0, y1 = e[:-1, None], e[1:, None]
+    return corner(x0, y0) - corner(x0, y1) - corner(x1, y0) + corner(x1, y1)
+
+
+SUNS = {
+    "seed": (0.45, 0.55, 0.85),
+    "face edge": (1.0, 1.0, 0.0),
+    "cube corner": (1.0, 1.0, 1.0),
+    "zenith": (0.0, 1.0, 0.0),
+    "below the horizon": (0.3, -0.4, -0.8),
+    "face centre": (0.0, 0.0, -1.0),
+}
+
+
+@pytest.mark.parametrize("sun", SUNS.values(), ids=SUNS.keys())
+def test_the_baked_sun_disc_keeps_its_solid_angle(sun):
+    n = 256
+    faces = bake_faces(n, sun=sun)
+    disc = np.all(faces[..., :3] == [255, 242, 216], axis=-1)  # floor(255 * disc colour)
+    area = (disc * texel_solid_angles(n)[None]).sum()
+    expected = 2 * math.pi * (1 - SUN_DISC_COS)
+    assert abs(area / expected - 1) < 0.05, area / expected
+    # Round: every disc texel is within the cap, every texel well inside it is disc.
+    cos = cube_directions(n) @ normalize_sun(sun)
+    assert np.all(cos[disc] > SUN_DISC_COS)
+    assert np.all(disc[cos > SUN_DISC_COS + 2e-5])
+
+
+@pytest.mark.parametrize(
+    "sun",
+    [SUNS["face edge"], SUNS["cube corner"], SUNS["zenith"]],
+    ids=["face edge", "cube corner", "zenith"],
+)
+def test_the_rendered_sun_disc_is_round_across_seams(device, sun):
+    renderer = OffscreenRenderer(device, sun=sun)
+    s = normalize_sun(sun)
+    camera = Camera(eye=(0.0, 30.0, 0.0), target=tuple(np.array([0.0, 30.0, 0.0]) + s), fov=20.0)
+    size = (121, 121)
+    image = renderer.render(0.0, size, camera, "chrome")
+    rays = rt.camera_rays(camera.eye, camera.target, camera.fov, *size, view=camera.view())
+    # Linear filtering blurs the rim over one texel (2/256 rad at most), which is
+    # sin(acos 0.998) * 2/256 = 5e-4 in cosine: round to within that.
+    rim = math.sin(math.acos(SUN_DISC_COS)) * 2.0 / 256
+    inside = rays @ s > SUN_DISC_COS + rim
+    outside = rays @ s < SUN_DISC_COS - rim
+    disc = np.all(image[..., :3] == [255, 242, 216], axis=-1)
+    assert np.all(disc[inside]) and not np.any(disc[outside])
+    assert inside.sum() > 100
+
+
+def test_a_sun_below_the_horizon_lights_the_ground_side():
+    faces = bake_faces(64, sun=SUNS["below the horizon"])
+    assert np.any(np.all(faces[..., :3] == [255, 242, 216], axis=-1))
+    with pytest.raises(ValueError):
+        bake_faces(8, sun=(0.0, 0.0, 0.0))
+    with pytest.raises(ValueError):
+        bake_faces(8, sun=(float("nan"), 1.0, 0.0))
+
+
+# 7. Long running times --------------------------------------------------------------
+
+
+@pytest.mark.parametrize("t", [1e5, 1e7, 12345678.9, (2**31 - 1) / 60])
+def test_long_times_show_the_same_image_as_their_phase(offscreen, t):
+    size = (96, 72)
+    image = offscreen.render(t, size)
+    # The same frame built from the SPEC formulas in float64, directly from t.
+    a = 0.4 * t
+    eye = (4.5 * math.cos(a), 2.2 + 0.6 * math.sin(2 * a), 4.5 * math.sin(a))
+    expected = offscreen.render(0.0, size, Camera(eye=eye), ref.material(t))
+    assert levels(image, expected[..., :3] / 255.0).max() <= 1
+    # And the host reduced the phases in float64 before float32.
+    np.testing.assert_allclose(orbit_eye(t), eye, atol=1e-7)
+    np.testing.assert_allclose(cycle_material(t), ref.material(t), atol=1e-7)
+
+
+def test_the_largest_frame_number_renders(tmp_path, device):
+    out = tmp_path / "last.png"
+    result = run_cli("snapshot", out, "--frame", 2**31 - 1, "--size", "32x24")
+    assert result.returncode == 0, result.stderr
+    result = run_cli("snapshot", tmp_path / "next.png", "--frame", 2**31)
+    assert result.returncode == 2
+
+
+def test_the_window_clock_counts_frames_not_float_increments():
+    clock = FrameClock()
+    clock.frames = 2**31 - 2
+    clock.advance()
+    assert clock.seconds() == (2**31 - 1) / 60  # exactly snapshot --frame 2**31-1
+    clock.toggle_pause()
+    clock.advance()
+    assert clock.frames == 2**31 - 1  # paused: the clock stands still
+
+
+def test_the_realtime_clock_leaves_out_paused_time():
+    now = [100.0]
+    clock = FrameClock(realtime=True, wallclock=lambda: now[0])
+    now[0] = 101.5
+    clock.toggle_pause()
+    now[0] = 200.0
+    assert clock.seconds() == 1.5
+    clock.toggle_pause()
+    now[0] = 201.0
+    assert clock.seconds() == 2.5
