@@ -13,8 +13,10 @@ import pytest
 import raytrace as rt
 import reference as ref
 from conftest import run_cli
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
-from wgpu_skybox import Camera, OffscreenRenderer, bake_faces, look_at
+from wgpu_skybox import Camera, OffscreenRenderer, bake_faces, look_at, render
 from wgpu_skybox.camera import orbit_eye
 from wgpu_skybox.cube_faces import cube_directions
 from wgpu_skybox.cube_lookup import sample_cube
@@ -391,3 +393,147 @@ def test_the_realtime_clock_leaves_out_paused_time():
     clock.toggle_pause()
     now[0] = 201.0
     assert clock.seconds() == 2.5
+
+
+# 8. Extreme frames ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("size", [(1, 1), (3, 2048), (2048, 3)])
+def test_extreme_aspect_ratios_render_the_traced_scene(offscreen, size):
+    camera = Camera.orbit(1.0)
+    image = offscreen.render(1.0, size, None, "cycle")
+    assert image.shape == (size[1], size[0], 4)
+    assert not has_clear_pixels(image)
+    expected, _ = rt.trace(camera.eye, camera.target, 70.0, *size, ref.material(1.0))
+    assert np.median(levels(image, expected)) <= 1.0
+
+
+def test_the_device_limit_renders_and_one_more_is_an_error(offscreen, device):
+    limit = device.limits["max-texture-dimension-2d"]
+    image = offscreen.render(0.0, (limit, 2))
+    assert image.shape == (2, limit, 4) and not has_clear_pixels(image)
+    with pytest.raises(ValueError, match=str(limit)):
+        offscreen.render(0.0, (limit + 1, 2))
+    with pytest.raises(ValueError, match=str(limit)):
+        render(size=(2, limit + 1))
+
+
+@pytest.mark.parametrize("fov", [1.0, 179.0])
+def test_extreme_fields_of_view(offscreen, fov):
+    camera = Camera(eye=(4.0, 2.0, 3.0), target=(0.0, 1.05, 0.0), fov=fov)
+    size = (64, 48)
+    image = offscreen.render(0.0, size, camera, "gold")
+    assert not has_clear_pixels(image)
+    expected, _ = rt.trace(camera.eye, camera.target, fov, *size, ref.MATERIALS["gold"])
+    assert np.median(levels(image, expected)) <= 1.5
+
+
+def test_a_tiny_near_and_a_huge_far_keep_the_depth_order(offscreen):
+    camera = Camera(eye=(3.0, 1.5, 3.0), target=(0.0, 1.0, 0.0), near=1e-4, far=1e6)
+    size = (96, 72)
+    image = offscreen.render(0.0, size, camera, "steel")
+    expected, _ = rt.trace(camera.eye, camera.target, 70.0, *size, ref.MATERIALS["steel"])
+    assert np.median(levels(image, expected)) <= 1.0
+    assert not has_clear_pixels(image)
+
+
+@pytest.mark.parametrize("near,far", [(1.0, 1.0), (2.0, 1.0)])
+def test_near_not_below_far_is_an_error(near, far):
+    with pytest.raises(ValueError, match="greater than near"):
+        Camera(near=near, far=far)
+
+
+@pytest.mark.parametrize("depth_format", ["depth24plus", "depth32float"])
+def test_the_skybox_fills_every_background_pixel_at_200_orientations(device, depth_format):
+    # z = w gives exactly 1.0 after the divide on lavapipe, so less-equal passes
+    # against the cleared 1.0 with both formats; no bias is needed.
+    renderer = OffscreenRenderer(device, depth_format=depth_format)
+    rng = np.random.default_rng(200)
+    failures = []
+    for i in range(200):
+        d = rng.normal(size=3)
+        eye = rng.uniform([-6, 0.3, -6], [6, 6, 6])
+        camera = Camera(eye=tuple(eye), target=tuple(eye + d), fov=rng.uniform(20, 120))
+        image = renderer.render(0.0, (48, 32), camera, "chrome")
+        if has_clear_pixels(image):
+            failures.append(i)
+    assert failures == []
+
+
+# 9. Non-finite or absurd inputs -----------------------------------------------------------
+
+BAD_CALLS = {
+    "nan time": dict(time=float("nan")),
+    "inf time": dict(time=float("inf")),
+    "absurd time": dict(time=1e300),
+    "negative time": dict(time=-1.0),
+    "negative size": dict(size=(-4, 4)),
+    "zero size": dict(size=(0, 0)),
+    "fractional size": dict(size=(10.5, 4)),
+    "nan material": dict(material=(float("nan"), 0, 0, 1)),
+    "unknown material": dict(material="brass"),
+}
+
+
+@pytest.mark.parametrize("call", BAD_CALLS.values(), ids=BAD_CALLS.keys())
+def test_bad_library_calls_raise_value_error(device, call):
+    with pytest.raises(ValueError):
+        render(**call)
+
+
+BAD_CAMERAS = {
+    "nan eye": dict(eye=(float("nan"), 1, 1)),
+    "inf target": dict(target=(0, float("inf"), 0)),
+    "absurd eye": dict(eye=(1e300, 0, 0)),
+    "zero fov": dict(fov=0.0),
+    "negative fov": dict(fov=-30.0),
+    "nan fov": dict(fov=float("nan")),
+    "zero near": dict(near=0.0),
+    "inf far": dict(far=float("inf")),
+    "zero up": dict(up=(0.0, 0.0, 0.0)),
+}
+
+
+@pytest.mark.parametrize("settings", BAD_CAMERAS.values(), ids=BAD_CAMERAS.keys())
+def test_bad_cameras_raise_value_error(settings):
+    with pytest.raises(ValueError):
+        Camera(**settings)
+
+
+finite = st.floats(-50, 50, allow_nan=False)
+
+
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    eye=st.tuples(finite, st.floats(-5, 20), finite),
+    target=st.tuples(finite, finite, finite),
+    fov=st.floats(1.0, 179.0),
+    time=st.floats(0.0, 1e8),
+)
+def test_any_legal_camera_gives_a_finite_image_without_holes(offscreen, eye, target, fov, time):
+    try:
+        camera = Camera(eye=eye, target=target, fov=fov)
+    except ValueError:
+        return  # only eye == target is illegal in this space
+    image = offscreen.render(time, (40, 30), camera)
+    assert not has_clear_pixels(image)
+
+
+@given(
+    values=st.lists(
+        st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.just(1e300)),
+        min_size=3,
+        max_size=3,
+    )
+)
+@settings(max_examples=200, deadline=None)
+def test_any_camera_either_validates_or_raises_value_error(values):
+    for field in ("eye", "target", "up"):
+        try:
+            camera = Camera(**{field: tuple(values)})
+        except ValueError:
+            continue
+        assert np.all(np.isfinite(camera.view()))
+        assert np.all(np.isfinite(camera.projection(4 / 3)))

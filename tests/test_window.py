@@ -68,3 +68,42 @@ def test_an_unreachable_display_is_a_clear_error():
 def test_screenshot_needs_max_frames(tmp_path):
     result = run_cli("window", "--screenshot", tmp_path / "x.png", env={"DISPLAY": ":239"})
     assert result.returncode == 2 and "--max-frames" in result.stderr
+
+
+def test_minimise_tiny_and_50_rapid_resizes_then_a_correct_frame(device, display, tmp_path):
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from conftest import REPO
+
+    shot = tmp_path / "resized.png"
+    result = subprocess.run(
+        [sys.executable, REPO / "tests" / "window_driver.py", shot],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "DISPLAY": display},
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""  # no validation error, no draw error was logged
+    report = json.loads(result.stdout)
+    assert report["minimised_skipped"]
+    assert report["drawn"] >= 52
+    width, height = report["size"]
+    snap = tmp_path / "snap.png"
+    snapped = run_cli(
+        "snapshot",
+        snap,
+        "--frame",
+        report["frame"],
+        "--material",
+        "gold",
+        "--size",
+        f"{width}x{height}",
+    )
+    assert snapped.returncode == 0, snapped.stderr
+    window, snapshot = read_png(shot).astype(int), read_png(snap).astype(int)
+    assert window.shape == snapshot.shape == (height, width, 3)
+    assert np.abs(window - snapshot).max() <= 2
