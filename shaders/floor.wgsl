@@ -1,21 +1,29 @@
-// The floor pass: a checkerboard with a faint Fresnel reflection of the sky.
+// The floor pass: a checkerboard with a faint Fresnel reflection of the environment.
 
-const CHECKER_LIGHT: f32 = 0.85;
-const CHECKER_DARK: f32 = 0.28;
-const FLOOR_TINT: vec3f = vec3f(0.72, 0.74, 0.80);
-const FLOOR_REFLECTION: f32 = 0.4;
+struct FloorVertex {
+    @builtin(position) position: vec4f,
+    @location(0) world: vec3f,
+};
+
+@vertex
+fn vs_floor(@location(0) corner: vec2f) -> FloorVertex {
+    let half_size = frame.floor_tint.a;
+    let world = vec3f(corner.x * half_size, 0.0, corner.y * half_size);
+    var out: FloorVertex;
+    out.position = frame.view_proj * vec4f(world, 1.0);
+    out.world = world;
+    return out;
+}
 
 @fragment
-fn fs_floor(in: SurfaceVertex) -> @location(0) vec4f {
-    // Cells of 2 x 2 world units; +100 keeps floor() away from zero for |x| < 200.
-    let cell = floor(0.5 * in.world.xz + vec2f(100.0));
+fn fs_floor(in: FloorVertex) -> @location(0) vec4f {
+    // With the seed's 2-unit cells: gx = floor(0.5 x + 100); the offset keeps floor()
+    // of negative coordinates consistent for |x| < 200 cells.
+    let cell = floor(in.world.xz / frame.floor_checker.z + vec2f(100.0));
     let even = (i32(cell.x) + i32(cell.y)) % 2 == 0;
-    let base = select(CHECKER_DARK, CHECKER_LIGHT, even) * FLOOR_TINT;
-
-    let n = normalize(in.normal);
+    let base = select(frame.floor_checker.y, frame.floor_checker.x, even) * frame.floor_tint.rgb;
+    let n = vec3f(0.0, 1.0, 0.0);
     let v = normalize(frame.eye.xyz - in.world);
-    let env = environment(reflect(-v, n));
-    let m = 1.0 - cos_between(n, v);
-    let w = FLOOR_REFLECTION * m * m * m * m;
-    return vec4f(mix(base, env, w), 1.0);
+    let w = frame.floor_checker.w * pow4(1.0 - cos_between(n, v));
+    return vec4f(mix(base, environment(reflect(-v, n)), w), 1.0);
 }

@@ -1,12 +1,39 @@
-// The sphere pass: a mirror metal with Schlick's Fresnel, reflecting the sky cube.
+// The sphere pass: instanced mirror-metal spheres with Schlick's Fresnel.
+
+struct SphereInstance {
+    @location(1) center_radius: vec4f,  // xyz: centre, w: radius
+    @location(2) material: vec4f,       // rgb: metal tint, a: reflectivity
+};
+
+struct SphereVertex {
+    @builtin(position) position: vec4f,
+    @location(0) world: vec3f,
+    @location(1) normal: vec3f,
+    @location(2) @interpolate(flat) material: vec4f,
+};
+
+fn shade_metal(n: vec3f, v: vec3f, material: vec4f) -> vec3f {
+    let c = cos_between(n, v);
+    let f0 = material.rgb * material.a;
+    let fresnel = f0 + (vec3f(1.0) - f0) * pow5(1.0 - c);
+    return environment(reflect(-v, n)) * fresnel;
+}
+
+// The mesh is a unit UV sphere: its vertex positions are its normals.
+@vertex
+fn vs_sphere(@location(0) normal: vec3f, instance: SphereInstance) -> SphereVertex {
+    let world = instance.center_radius.xyz + instance.center_radius.w * normal;
+    var out: SphereVertex;
+    out.position = frame.view_proj * vec4f(world, 1.0);
+    out.world = world;
+    out.normal = normal;
+    out.material = instance.material;
+    return out;
+}
 
 @fragment
-fn fs_sphere(in: SurfaceVertex) -> @location(0) vec4f {
+fn fs_sphere(in: SphereVertex) -> @location(0) vec4f {
     let n = normalize(in.normal);
     let v = normalize(frame.eye.xyz - in.world);
-    let c = cos_between(n, v);
-    let env = environment(reflect(-v, n));
-    let f0 = frame.material.rgb * frame.material.a;
-    let fresnel = f0 + (vec3f(1.0) - f0) * pow5(1.0 - c);
-    return vec4f(env * fresnel, 1.0);
+    return vec4f(shade_metal(n, v, in.material), 1.0);
 }

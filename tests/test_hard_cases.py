@@ -20,8 +20,9 @@ from wgpu_skybox import Camera, OffscreenRenderer, bake_faces, look_at, render
 from wgpu_skybox.camera import orbit_eye
 from wgpu_skybox.cube_faces import cube_directions
 from wgpu_skybox.cube_lookup import sample_cube
-from wgpu_skybox.cube_texture import create_cube_texture
+from wgpu_skybox.cube_texture import upload_cube
 from wgpu_skybox.materials import cycle_material
+from wgpu_skybox.settings import RenderSettings
 from wgpu_skybox.sky import SUN_DISC_COS, normalize_sun, sky
 from wgpu_skybox.timeline import FrameClock
 
@@ -217,7 +218,7 @@ def probe_faces(n):
 @pytest.mark.parametrize("n", [1, 2, 3, 16, 256])
 def test_the_gpu_samples_every_texel_centre_back_exactly(device, n):
     faces = probe_faces(n)
-    _, view = create_cube_texture(device, faces, label=f"probe cube {n}")
+    _, view = upload_cube(device, faces, label=f"probe cube {n}")
     directions = cube_directions(n, np.float32)
     got = np.rint(sample_cube(device, view, directions, "nearest") * 255).astype(np.uint8)
     mismatched = np.argwhere(np.any(got != faces, axis=-1))
@@ -243,7 +244,7 @@ def edge_directions(count=64):
 def test_edges_and_corners_sample_the_sky_without_seams(device):
     n = 256
     faces = bake_faces(n)
-    _, view = create_cube_texture(device, faces, label="seam test cube")
+    _, view = upload_cube(device, faces, label="seam test cube")
     directions = np.concatenate([edge_directions(), np.array(CORNERS)])
     got = sample_cube(device, view, directions, "linear")[:, :3]
     expected = np.array([ref.sky(tuple(d)) for d in directions])
@@ -447,7 +448,7 @@ def test_near_not_below_far_is_an_error(near, far):
 def test_the_skybox_fills_every_background_pixel_at_200_orientations(device, depth_format):
     # z = w gives exactly 1.0 after the divide on lavapipe, so less-equal passes
     # against the cleared 1.0 with both formats; no bias is needed.
-    renderer = OffscreenRenderer(device, depth_format=depth_format)
+    renderer = OffscreenRenderer(device, settings=RenderSettings(depth_format=depth_format))
     rng = np.random.default_rng(200)
     failures = []
     for i in range(200):

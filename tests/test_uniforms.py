@@ -5,7 +5,7 @@ import re
 import numpy as np
 
 from wgpu_skybox.shaders import shader_folder
-from wgpu_skybox.uniforms import FRAME_DTYPE, frame_uniforms
+from wgpu_skybox.uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE, frame_uniforms
 
 # (align, size) from the WGSL specification's memory layout table.
 WGSL_LAYOUT = {
@@ -39,9 +39,21 @@ def test_frame_dtype_matches_the_wgsl_struct():
     assert FRAME_DTYPE.itemsize == size
 
 
+def test_sphere_instance_dtype_matches_the_vertex_attributes():
+    source = (shader_folder() / "sphere.wgsl").read_text()
+    body = re.search(r"struct\s+SphereInstance\s*\{(.*?)\};", source, re.S)[1]
+    attributes = re.findall(r"@location\((\d+)\)\s+(\w+)\s*:\s*(\w+)", body)
+    assert [name for _, name, _ in attributes] == list(SPHERE_INSTANCE_DTYPE.names)
+    offset = 0
+    for _, name, kind in attributes:
+        assert SPHERE_INSTANCE_DTYPE.fields[name][1] == offset
+        offset += WGSL_LAYOUT[kind][1]
+    assert SPHERE_INSTANCE_DTYPE.itemsize == offset
+
+
 def test_matrices_are_stored_column_major():
     m = np.arange(16.0).reshape(4, 4)
-    frame = frame_uniforms(m, m, (1, 2, 3), (0.1, 0.2, 0.3, 0.4), (0, 1, 0))
+    frame = frame_uniforms(m, m, (1, 2, 3), (0, 1, 0))
     flat = np.frombuffer(frame.tobytes(), np.float32)
     # WGSL reads column 0 first: m[0,0], m[1,0], m[2,0], m[3,0].
     np.testing.assert_array_equal(flat[:4], m[:, 0])

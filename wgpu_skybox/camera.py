@@ -20,6 +20,8 @@ DEFAULT_FOV = 70.0
 DEFAULT_NEAR = 0.1
 DEFAULT_FAR = 50.0
 MAX_COORDINATE = 1e6
+# Closer than this the view direction is lost in rounding (or underflows).
+MIN_VIEW_DISTANCE = 1e-9
 
 
 def _vector(value, name: str) -> np.ndarray:
@@ -45,7 +47,7 @@ def look_at(eye, target, up=WORLD_UP) -> np.ndarray:
     eye = np.asarray(eye, np.float64)
     forward = np.asarray(target, np.float64) - eye
     length = np.linalg.norm(forward)
-    if not length > 0.0:
+    if not length >= MIN_VIEW_DISTANCE:
         raise ValueError("the eye and the target must be different points")
     forward /= length
     up = np.asarray(up, np.float64)
@@ -73,18 +75,18 @@ def perspective(fov_degrees: float, aspect: float, near: float, far: float):
     return proj
 
 
-def orbit_eye(time: float) -> np.ndarray:
-    """The seed's scripted orbit: eye position at time ``time`` seconds."""
+def orbit_eye(
+    time: float,
+    radius: float = ORBIT_RADIUS,
+    height: float = ORBIT_HEIGHT,
+    bob: float = ORBIT_BOB,
+    speed: float = ORBIT_SPEED,
+) -> np.ndarray:
+    """The scripted orbit (the seed's by default): eye position at ``time`` seconds."""
     # Reduce the angle modulo 2 pi in float64 so very long run times keep their
     # precision before anything reaches the GPU in float32.
-    a = math.fmod(ORBIT_SPEED * float(time), 2.0 * math.pi)
-    return np.array(
-        [
-            ORBIT_RADIUS * math.cos(a),
-            ORBIT_HEIGHT + ORBIT_BOB * math.sin(2.0 * a),
-            ORBIT_RADIUS * math.sin(a),
-        ]
-    )
+    a = math.fmod(speed * float(time), 2.0 * math.pi)
+    return np.array([radius * math.cos(a), height + bob * math.sin(2.0 * a), radius * math.sin(a)])
 
 
 @dataclass(frozen=True)
@@ -103,8 +105,11 @@ class Camera:
         target = _vector(self.target, "the target")
         object.__setattr__(self, "eye", tuple(float(x) for x in eye))
         object.__setattr__(self, "target", tuple(float(x) for x in target))
-        if np.array_equal(eye, target):
-            raise ValueError("the eye and the target must be different points")
+        if not np.linalg.norm(target - eye) >= MIN_VIEW_DISTANCE:
+            raise ValueError(
+                f"the eye and the target must be different points, at least "
+                f"{MIN_VIEW_DISTANCE:g} apart"
+            )
         up = _vector(self.up, "the up vector")
         if not np.linalg.norm(up) > 1e-12:
             raise ValueError("the up vector must not be zero")

@@ -1,4 +1,8 @@
-"""The command line: ``wgpu-skybox snapshot | window | bench``, a thin layer over the library."""
+"""The command line: ``wgpu-skybox snapshot | window | plan | bench``.
+
+A thin layer over the library: it parses and validates, builds a Scene and
+RenderSettings, and calls the same render path the library and the tests use.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +11,16 @@ import math
 import re
 import sys
 
-from .camera import DEFAULT_FAR, DEFAULT_FOV, DEFAULT_NEAR, ORBIT_TARGET, Camera
 from .materials import MATERIAL_CHOICES
+from .settings import (
+    BAKE_MODES,
+    MAX_SUPERSAMPLE,
+    MSAA_COUNTS,
+    QUANTIZE_MODES,
+    SKY_MODES,
+    SPHERE_MODES,
+    TEXEL_FORMATS,
+)
 
 EXIT_USAGE = 2
 _MAX_PIXELS_PER_SIDE = 65536
@@ -38,14 +50,27 @@ def _vector(text: str) -> tuple[float, float, float]:
     return tuple(_finite(p.strip()) for p in parts)
 
 
-def _size(text: str) -> tuple[int, int]:
+def _pair(text: str, example: str) -> tuple[int, int]:
     match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
     if not match:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT like 640x480, got {text!r}")
-    width, height = int(match[1]), int(match[2])
+        raise argparse.ArgumentTypeError(f"expected two whole numbers like {example}, got {text!r}")
+    return int(match[1]), int(match[2])
+
+
+def _size(text: str) -> tuple[int, int]:
+    width, height = _pair(text, "640x480")
     if not (1 <= width <= _MAX_PIXELS_PER_SIDE and 1 <= height <= _MAX_PIXELS_PER_SIDE):
         raise argparse.ArgumentTypeError(f"width and height must be at least 1, got {text!r}")
     return width, height
+
+
+def _tessellation(text: str) -> tuple[int, int]:
+    bands, segments = _pair(text, "48x64")
+    if not (2 <= bands <= 4096 and 3 <= segments <= 4096):
+        raise argparse.ArgumentTypeError(
+            f"expected BANDSxSEGMENTS with 2..4096 bands and 3..4096 segments, got {text!r}"
+        )
+    return bands, segments
 
 
 def _count(text: str) -> int:
@@ -65,6 +90,18 @@ def _positive_count(text: str) -> int:
     return value
 
 
+def _choice_int(choices):
+    def parse(text: str) -> int:
+        value = _count(text)
+        if value not in choices:
+            raise argparse.ArgumentTypeError(
+                f"expected one of {', '.join(map(str, choices))}, got {text!r}"
+            )
+        return value
+
+    return parse
+
+
 def join_signed_values(argv: list[str]) -> list[str]:
     """Turn ``--eye -3,1,2`` into ``--eye=-3,1,2`` so argparse does not read an option."""
     out: list[str] = []
@@ -78,6 +115,61 @@ def join_signed_values(argv: list[str]) -> list[str]:
             out.append(token)
             i += 1
     return out
+
+
+def _add_scene_options(parser, *, snapshot: bool) -> None:
+    parser.add_argument(
+        "--scene", metavar="FILE", help="a TOML scene file (default: the seed's scene)"
+    )
+    quality = parser.add_argument_group("quality (defaults are the seed's)")
+    quality.add_argument(
+        "--sky",
+        choices=SKY_MODES,
+        default="cube",
+        help="cube map, or the sky formula per pixel (default cube)",
+    )
+    quality.add_argument(
+        "--sphere",
+        choices=SPHERE_MODES,
+        default="mesh",
+        help="UV-sphere mesh, or a per-pixel ray cast (default mesh)",
+    )
+    quality.add_argument(
+        "--face-size",
+        type=_positive_count,
+        metavar="N",
+        help="cube map face size (default the scene's, 256)",
+    )
+    quality.add_argument("--texel-format", choices=TEXEL_FORMATS, default="rgba8unorm")
+    quality.add_argument("--quantize", choices=QUANTIZE_MODES, default="truncate")
+    quality.add_argument(
+        "--bake",
+        choices=BAKE_MODES,
+        default="cpu",
+        help="bake the cube map with numpy or a compute shader",
+    )
+    quality.add_argument(
+        "--tessellation",
+        type=_tessellation,
+        default=(48, 64),
+        metavar="BxS",
+        help="sphere latitude bands x longitude segments",
+    )
+    quality.add_argument(
+        "--msaa",
+        type=_choice_int(MSAA_COUNTS),
+        default=1,
+        metavar="N",
+        help="multisample count, 1 or 4",
+    )
+    if snapshot:
+        quality.add_argument(
+            "--supersample",
+            type=_positive_count,
+            default=1,
+            metavar="K",
+            help=f"render K x K samples per pixel and average (1..{MAX_SUPERSAMPLE})",
+        )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -106,43 +198,39 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="frame number of the seed's 60 fps clock (t = N / 60)",
     )
-    snap.add_argument("--material", choices=MATERIAL_CHOICES, default="cycle")
+    snap.add_argument(
+        "--material",
+        choices=MATERIAL_CHOICES,
+        default=None,
+        help="every sphere's metal (default: the scene's; the seed cycles)",
+    )
     snap.add_argument(
         "--eye",
         type=_vector,
         metavar="X,Y,Z",
-        help="camera position (default: the scripted orbit)",
+        help="camera position (default: the scene's, the seed's orbit)",
     )
     snap.add_argument(
         "--target",
         type=_vector,
         metavar="X,Y,Z",
-        help=f"look-at point (default {','.join(map(str, ORBIT_TARGET))})",
+        help="look-at point (default: the scene's, 0,0.9,0)",
     )
     snap.add_argument(
-        "--fov",
-        type=_finite,
-        default=DEFAULT_FOV,
-        metavar="DEG",
-        help="vertical field of view in degrees (default 70)",
+        "--fov", type=_finite, metavar="DEG", help="vertical field of view in degrees (default 70)"
     )
-    snap.add_argument("--near", type=_finite, default=DEFAULT_NEAR, metavar="N")
-    snap.add_argument("--far", type=_finite, default=DEFAULT_FAR, metavar="F")
+    snap.add_argument("--near", type=_finite, metavar="N", help="near plane (default 0.1)")
+    snap.add_argument("--far", type=_finite, metavar="F", help="far plane (default 50)")
+    _add_scene_options(snap, snapshot=True)
 
     win = commands.add_parser("window", help="open the animated scene in a window")
     win.add_argument("--size", type=_size, default=(640, 480), metavar="WxH")
     win.add_argument(
-        "--max-frames",
-        type=_positive_count,
-        default=None,
-        metavar="N",
-        help="close after N frames",
+        "--max-frames", type=_positive_count, default=None, metavar="N", help="close after N frames"
     )
-    win.add_argument("--material", choices=MATERIAL_CHOICES, default="cycle")
+    win.add_argument("--material", choices=MATERIAL_CHOICES, default=None)
     win.add_argument(
-        "--realtime",
-        action="store_true",
-        help="animate with the wall clock instead of frames / 60",
+        "--realtime", action="store_true", help="animate with the wall clock instead of frames / 60"
     )
     win.add_argument(
         "--screenshot",
@@ -150,37 +238,84 @@ def build_parser() -> argparse.ArgumentParser:
         help="with --max-frames: grab the window's last frame from the "
         "screen into OUT.png before closing",
     )
+    _add_scene_options(win, snapshot=False)
 
-    bench = commands.add_parser("bench", help="measure speed")
-    bench.add_argument("which", choices=("speed",), nargs="?", default="speed")
-    bench.add_argument("--frames", type=_positive_count, default=200)
+    plan = commands.add_parser("plan", help="print what the renderer builds for a scene")
+    plan.add_argument("--json", action="store_true", help="print the plan as JSON")
+    _add_scene_options(plan, snapshot=False)
+
+    bench = commands.add_parser("bench", help="measure speed and accuracy")
+    bench.add_argument("which", choices=("speed", "accuracy", "scenes"), nargs="?", default="speed")
+    bench.add_argument(
+        "--frames", type=_positive_count, default=200, help="frames per timing (speed, scenes)"
+    )
+    bench.add_argument(
+        "--quick", action="store_true", help="accuracy: fewer values per knob (a couple of minutes)"
+    )
+    bench.add_argument("--json", metavar="OUT.json", help="accuracy: write the rows as JSON")
+    bench.add_argument("--plot", metavar="OUT.png", help="accuracy: plot error against time")
+    bench.add_argument(
+        "--size",
+        type=_size,
+        default=None,
+        metavar="WxH",
+        help="accuracy: frame size (default 320x240)",
+    )
     return parser
 
 
+def scene_and_settings(args):
+    """The Scene and RenderSettings that the parsed options describe."""
+    from .scene import SEED_SCENE
+    from .scene_file import load_scene
+    from .settings import RenderSettings
+
+    scene = load_scene(args.scene) if args.scene else SEED_SCENE
+    if args.face_size is not None:
+        if scene.sky is None:
+            raise UsageError("--face-size needs a scene with a [sky]")
+        scene = scene.with_sky(face_size=args.face_size)
+    settings = RenderSettings(
+        texel_format=args.texel_format,
+        quantize=args.quantize,
+        bake=args.bake,
+        sphere_bands=args.tessellation[0],
+        sphere_segments=args.tessellation[1],
+        msaa=args.msaa,
+        sky=args.sky,
+        sphere=args.sphere,
+        supersample=getattr(args, "supersample", 1),
+    )
+    return scene, settings
+
+
 def _snapshot(args) -> None:
+    from .camera import Camera
     from .offscreen import render
     from .png import check_output_path, write_png
-    from .timeline import check_time, frame_time, scene_at
+    from .timeline import check_time, frame_time
 
     check_output_path(args.out)
     time = frame_time(args.frame) if args.frame is not None else (args.time or 0.0)
     time = check_time(time)
-    camera = None
-    if args.eye is not None or args.target is not None or _projection_given(args):
-        orbit, _ = scene_at(time)
-        camera = Camera(
-            eye=args.eye if args.eye is not None else orbit.eye,
-            target=args.target if args.target is not None else ORBIT_TARGET,
-            fov=args.fov,
-            near=args.near,
-            far=args.far,
-        )
-    image = render(time=time, size=args.size, camera=camera, material=args.material)
+    scene, settings = scene_and_settings(args)
+    base = scene.camera.at(time)
+    camera = Camera(
+        eye=args.eye if args.eye is not None else base.eye,
+        target=args.target if args.target is not None else base.target,
+        fov=args.fov if args.fov is not None else base.fov,
+        near=args.near if args.near is not None else base.near,
+        far=args.far if args.far is not None else base.far,
+    )
+    image = render(
+        time=time,
+        size=args.size,
+        camera=camera,
+        material=args.material,
+        scene=scene,
+        settings=settings,
+    )
     write_png(args.out, image)
-
-
-def _projection_given(args) -> bool:
-    return (args.fov, args.near, args.far) != (DEFAULT_FOV, DEFAULT_NEAR, DEFAULT_FAR)
 
 
 def _window(args) -> None:
@@ -192,19 +327,54 @@ def _window(args) -> None:
         if args.max_frames is None:
             raise UsageError("--screenshot needs --max-frames N")
         check_output_path(args.screenshot)
+    scene, settings = scene_and_settings(args)
     run_window(
         size=args.size,
         material=args.material,
         max_frames=args.max_frames,
         realtime=args.realtime,
         screenshot=args.screenshot,
+        scene=scene,
+        settings=settings,
     )
 
 
-def _bench(args) -> None:
-    from .bench import run_speed_bench
+def _plan(args) -> None:
+    import json
 
-    run_speed_bench(frames=args.frames)
+    from .plan import make_plan
+
+    plan = make_plan(*scene_and_settings(args))
+    print(json.dumps(plan.to_json(), indent=2) if args.json else plan.describe())
+
+
+def _bench(args) -> None:
+    if args.which == "speed":
+        from .bench import run_speed_bench
+
+        run_speed_bench(frames=args.frames)
+    elif args.which == "scenes":
+        from .bench import run_scene_bench
+
+        run_scene_bench(frames=args.frames)
+    else:
+        from .accuracy import run_accuracy_bench
+
+        if args.plot is not None or args.json is not None:
+            from pathlib import Path
+
+            from .png import check_output_path
+
+            if args.plot is not None:
+                check_output_path(args.plot)
+            if args.json is not None and not Path(args.json).parent.is_dir():
+                raise UsageError(f"the folder of {args.json!r} does not exist")
+        run_accuracy_bench(
+            quick=args.quick,
+            json_path=args.json,
+            plot_path=args.plot,
+            size=args.size or (320, 240),
+        )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -213,9 +383,9 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(join_signed_values(list(sys.argv[1:] if argv is None else argv)))
-    handler = {"snapshot": _snapshot, "window": _window, "bench": _bench}[args.command]
+    handler = {"snapshot": _snapshot, "window": _window, "plan": _plan, "bench": _bench}
     try:
-        handler(args)
+        handler[args.command](args)
     except (UsageError, ValueError, NoGPUError) as exc:
         print(f"{parser.prog} {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -5,40 +5,94 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
+from .bake import TEXEL_BYTES, TEXEL_DTYPES
 
-def create_cube_texture(device, faces: np.ndarray, label: str = "sky cube texture"):
-    """Upload RGBA8 faces of shape (6, N, N, 4) into one 6-layer texture.
 
-    Returns ``(texture, cube_view)``.
-    """
-    if faces.dtype != np.uint8 or faces.ndim != 4 or faces.shape[0] != 6:
-        raise ValueError("faces must be uint8 of shape (6, N, N, 4)")
-    size = faces.shape[1]
-    texture = device.create_texture(
+def create_cube_texture(
+    device, size: int, texel_format: str = "rgba8unorm", label: str = "sky cube texture"
+):
+    """An empty 6-layer texture for a cube map; writable by upload and by compute."""
+    usage = wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST
+    usage |= wgpu.TextureUsage.STORAGE_BINDING | wgpu.TextureUsage.COPY_SRC
+    return device.create_texture(
         label=label,
         size=(size, size, 6),
-        format=wgpu.TextureFormat.rgba8unorm,
-        usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST,
+        format=texel_format,
+        usage=usage,
         mip_level_count=1,
     )
+
+
+def cube_view(texture, label: str = "sky cube view"):
+    """The ``cube`` view of a 6-layer texture."""
+    return texture.create_view(label=label, dimension="cube", array_layer_count=6)
+
+
+def upload_cube(device, faces: np.ndarray, label: str = "sky cube texture"):
+    """Upload faces of shape (6, N, N, 4) into a new cube texture; returns (texture, view).
+
+    The dtype picks the format: uint8 -> rgba8unorm, float16 -> rgba16float,
+    float32 -> rgba32float.
+    """
+    formats = {np.dtype(v): k for k, v in TEXEL_DTYPES.items()}
+    if faces.ndim != 4 or faces.shape[0] != 6 or faces.shape[3] != 4:
+        raise ValueError("faces must have shape (6, N, N, 4)")
+    if faces.dtype not in formats:
+        raise ValueError("faces must be uint8, float16 or float32")
+    texel_format = formats[faces.dtype]
+    size = faces.shape[1]
+    texture = create_cube_texture(device, size, texel_format, label)
     device.queue.write_texture(
         {"texture": texture, "origin": (0, 0, 0), "mip_level": 0},
         np.ascontiguousarray(faces),
-        {"offset": 0, "bytes_per_row": size * 4, "rows_per_image": size},
+        {
+            "offset": 0,
+            "bytes_per_row": size * TEXEL_BYTES[texel_format],
+            "rows_per_image": size,
+        },
         (size, size, 6),
     )
-    view = texture.create_view(label=f"{label} cube view", dimension="cube", array_layer_count=6)
-    return texture, view
+    return texture, cube_view(texture, f"{label} cube view")
 
 
-def create_sky_sampler(device):
-    """Linear filtering, clamp-to-edge on u, v and w so face edges do not bleed."""
+def create_sky_sampler(device, linear: bool = True):
+    """Linear filtering, clamp-to-edge on u, v and w so face edges do not bleed.
+
+    ``linear=False`` gives nearest filtering, for formats the device cannot filter.
+    """
+    filter_mode = "linear" if linear else "nearest"
     return device.create_sampler(
         label="sky sampler",
-        mag_filter="linear",
-        min_filter="linear",
+        mag_filter=filter_mode,
+        min_filter=filter_mode,
         mipmap_filter="nearest",
         address_mode_u="clamp-to-edge",
         address_mode_v="clamp-to-edge",
         address_mode_w="clamp-to-edge",
     )
+
+
+def texture_bytes(texture) -> int:
+    """The memory a texture's texels take (one mip level, as created here)."""
+    width, height, layers = texture.size
+    bytes_per_texel = {
+        "rgba8unorm": 4,
+        "rgba16float": 8,
+        "rgba32float": 16,
+        "depth24plus": 4,
+        "depth32float": 4,
+    }
+    texel = bytes_per_texel.get(str(texture.format), 4)
+    return width * height * layers * texel * texture.sample_count
+
+
+def read_cube(device, texture) -> np.ndarray:
+    """Read a cube texture back as (6, N, N, 4) in its texel dtype."""
+    size = texture.size[0]
+    fmt = str(texture.format)
+    data = device.queue.read_texture(
+        {"texture": texture, "origin": (0, 0, 0), "mip_level": 0},
+        {"offset": 0, "bytes_per_row": size * TEXEL_BYTES[fmt], "rows_per_image": size},
+        (size, size, 6),
+    )
+    return np.frombuffer(data, TEXEL_DTYPES[fmt]).reshape(6, size, size, 4).copy()

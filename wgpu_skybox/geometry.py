@@ -55,11 +55,15 @@ def uv_sphere(
     return vertices, quads.astype(np.uint32).ravel()
 
 
-def floor_quad(half_size: float = FLOOR_HALF_SIZE) -> tuple[np.ndarray, np.ndarray]:
-    """The plane y = 0 over [-h, h]^2 with normal +Y, as (position, normal) vertices."""
-    h = float(half_size)
-    vertices = np.array(
-        [[x, 0.0, z, 0.0, 1.0, 0.0] for x, z in ((-h, -h), (h, -h), (h, h), (-h, h))],
-        np.float32,
-    )
-    return vertices, np.array([0, 3, 2, 0, 2, 1], np.uint32)
+def unit_sphere(
+    bands: int = SPHERE_BANDS, segments: int = SPHERE_SEGMENTS
+) -> tuple[np.ndarray, np.ndarray]:
+    """The UV sphere of radius 1 at the origin: float32 normals (V, 3) = positions."""
+    vertices, indices = uv_sphere(bands, segments, center=(0.0, 0.0, 0.0), radius=1.0)
+    return np.ascontiguousarray(vertices[:, 3:]), indices
+
+
+def floor_quad() -> tuple[np.ndarray, np.ndarray]:
+    """The unit square's corners (x, z) in [-1, 1]^2; the shader scales by the half size."""
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], np.float32)
+    return corners, np.array([0, 3, 2, 0, 2, 1], np.uint32)

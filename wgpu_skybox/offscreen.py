@@ -5,28 +5,29 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from .bake import DEFAULT_FACE_SIZE
 from .camera import Camera
 from .gpu import get_device
 from .renderer import SceneRenderer
-from .sky import SUN_DIRECTION, normalize_sun
-from .timeline import scene_at
+from .scene import SEED_SCENE, Scene
+from .settings import SEED_SETTINGS, RenderSettings
+from .timeline import check_time
 
 OFFSCREEN_FORMAT = "rgba8unorm"  # non-sRGB: bytes are 255 * formula, as in the seed
 
 
-def check_size(size, device=None) -> tuple[int, int]:
+def check_size(size, device=None, supersample: int = 1) -> tuple[int, int]:
     """Validate a (width, height) frame size against the device's texture limit."""
     try:
         width, height = (int(v) for v in size)
-        valid = all(int(v) == v for v in size)
+        valid = len(size) == 2 and all(int(v) == v for v in size)
     except (TypeError, ValueError):
         raise ValueError(f"size must be (width, height), not {size!r}") from None
     if not valid or width < 1 or height < 1:
         raise ValueError(f"width and height must be positive integers, not {size!r}")
     limit = (device or get_device()).limits["max-texture-dimension-2d"]
-    if width > limit or height > limit:
-        raise ValueError(f"width and height must be at most {limit} on this device")
+    if width * supersample > limit or height * supersample > limit:
+        extra = f" / supersample {supersample}" if supersample > 1 else ""
+        raise ValueError(f"width and height must be at most {limit}{extra} on this device")
     return width, height
 
 
@@ -72,12 +73,31 @@ class OffscreenTarget:
         return image
 
 
+def downsample(image: np.ndarray, factor: int) -> np.ndarray:
+    """Box-filter an HxWx4 uint8 image by ``factor`` in each direction (rounded)."""
+    if factor == 1:
+        return image
+    h, w = image.shape[0] // factor, image.shape[1] // factor
+    blocks = image.reshape(h, factor, w, factor, 4).astype(np.uint32).sum(axis=(1, 3))
+    n = factor * factor
+    return ((blocks + n // 2) // n).astype(np.uint8)
+
+
 class OffscreenRenderer:
     """A SceneRenderer with offscreen targets, reused across calls of every size."""
 
-    def __init__(self, device=None, **renderer_options):
+    def __init__(
+        self,
+        device=None,
+        scene: Scene = SEED_SCENE,
+        settings: RenderSettings = SEED_SETTINGS,
+        **scene_changes,
+    ):
         self.device = device or get_device()
-        self.scene = SceneRenderer(self.device, OFFSCREEN_FORMAT, **renderer_options)
+        if scene_changes:  # sun=..., face_size=...: shorthands for the sky's fields
+            scene = scene.with_sky(**scene_changes)
+        self.scene = SceneRenderer(self.device, OFFSCREEN_FORMAT, scene, settings)
+        self.settings = settings
         self._targets: dict[tuple[int, int], OffscreenTarget] = {}
 
     def target(self, width: int, height: int) -> OffscreenTarget:
@@ -89,24 +109,31 @@ class OffscreenRenderer:
             self._targets[key] = OffscreenTarget(self.device, width, height)
         return self._targets[key]
 
+    def encode_frame(self, time, size, camera=None, material=None, timestamp_writes=None):
+        """Write uniforms and record one frame; returns (encoder, target)."""
+        time = check_time(time)
+        k = self.settings.supersample
+        width, height = check_size(size, self.device, k)
+        camera = camera if camera is not None else self.scene.scene.camera.at(time)
+        target = self.target(width * k, height * k)
+        self.scene.resize(width * k, height * k)
+        self.scene.update(camera, time, material)
+        encoder = self.device.create_command_encoder(label="offscreen frame encoder")
+        self.scene.encode(encoder, target.view, timestamp_writes)
+        return encoder, target
+
     def render(
         self,
         time: float = 0.0,
         size=(640, 480),
         camera: Camera | None = None,
-        material="cycle",
+        material=None,
     ) -> np.ndarray:
         """Render the frame at ``time`` and return it as an HxWx4 uint8 array."""
-        width, height = check_size(size, self.device)
-        camera, metal = scene_at(time, camera, material)
-        target = self.target(width, height)
-        self.scene.resize(width, height)
-        self.scene.update(camera, metal)
-        encoder = self.device.create_command_encoder(label="offscreen frame encoder")
-        self.scene.encode(encoder, target.view)
+        encoder, target = self.encode_frame(time, size, camera, material)
         target.encode_copy(encoder)
         self.device.queue.submit([encoder.finish()])
-        return target.read()
+        return downsample(target.read(), self.settings.supersample)
 
 
 _renderers: dict[tuple, OffscreenRenderer] = {}
@@ -116,18 +143,25 @@ def render(
     time: float = 0.0,
     size=(640, 480),
     camera: Camera | None = None,
-    material="cycle",
+    material=None,
     *,
-    face_size: int = DEFAULT_FACE_SIZE,
-    sun=SUN_DIRECTION,
+    scene: Scene = SEED_SCENE,
+    settings: RenderSettings = SEED_SETTINGS,
+    **sky_changes,
 ) -> np.ndarray:
-    """Render the scene offscreen and return an HxWx4 uint8 RGBA image.
+    """Render a scene offscreen and return an HxWx4 uint8 RGBA image.
 
     ``time`` is in seconds (frame N of the seed is N / 60); ``camera=None`` is the
-    seed's orbit; ``material`` is a preset name, "cycle" or (r, g, b, reflectivity).
-    Renderers are cached per (face_size, sun), so repeated calls only render.
+    scene's camera (the seed's orbit); ``material`` (a preset name, "cycle" or
+    (r, g, b, reflectivity)) overrides every sphere's. ``sun=`` and ``face_size=``
+    change the sky. Renderers are cached per scene and settings, so repeated calls
+    only render.
     """
-    key = (int(face_size), tuple(normalize_sun(sun)))
+    if sky_changes:
+        scene = scene.with_sky(**sky_changes)
+    key = (scene, settings)
     if key not in _renderers:
-        _renderers[key] = OffscreenRenderer(face_size=face_size, sun=sun)
+        if len(_renderers) >= 8:
+            _renderers.pop(next(iter(_renderers)))
+        _renderers[key] = OffscreenRenderer(scene=scene, settings=settings)
     return _renderers[key].render(time, size, camera, material)

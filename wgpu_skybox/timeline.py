@@ -6,9 +6,6 @@ import math
 
 import numpy as np
 
-from .camera import Camera
-from .materials import material_at
-
 FRAMES_PER_SECOND = 60
 MAX_TIME = 1e9  # seconds (~32 years): float64 still resolves microseconds there
 MAX_FRAME = 2**31 - 1
@@ -31,17 +28,6 @@ def frame_time(frame: int) -> float:
     if not 0 <= frame <= MAX_FRAME:
         raise ValueError(f"a frame number must lie in 0..{MAX_FRAME}")
     return int(frame) / FRAMES_PER_SECOND
-
-
-def scene_at(time: float, camera: Camera | None = None, material="cycle"):
-    """The camera and the material (tint rgb, reflectivity) shown at ``time``.
-
-    ``camera=None`` is the seed's orbiting camera.
-    """
-    time = check_time(time)
-    if camera is None:
-        camera = Camera.orbit(time)
-    return camera, material_at(material, time)
 
 
 class FrameClock:

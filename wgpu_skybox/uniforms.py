@@ -1,24 +1,40 @@
-"""The per-frame uniform block, laid out once as a numpy dtype beside its WGSL struct.
+"""GPU data layouts, written once as numpy dtypes beside their WGSL structs.
 
-Must match ``struct Frame`` in ``shaders/common.wgsl`` (tests check size and offsets).
-Matrices are stored column-major, as WGSL reads them.
+``FRAME_DTYPE`` must match ``struct Frame`` in ``shaders/common.wgsl`` and
+``SPHERE_INSTANCE_DTYPE`` the instance attributes of ``shaders/sphere.wgsl``
+(tests check sizes and offsets). Matrices are stored column-major, as WGSL reads them.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+_VEC4 = "<4f4"
+_MAT4 = ("<f4", (4, 4))
+
 FRAME_DTYPE = np.dtype(
     {
-        "names": ["view_proj", "sky_view_proj", "eye", "material", "sun"],
-        "formats": [("<f4", (4, 4)), ("<f4", (4, 4)), "<4f4", "<4f4", "<4f4"],
-        "offsets": [0, 64, 128, 144, 160],
-        "itemsize": 176,
+        "names": [
+            "view_proj",
+            "sky_view_proj",
+            "eye",
+            "sun",
+            "background",
+            "floor_tint",
+            "floor_checker",
+        ],
+        "formats": [_MAT4, _MAT4, _VEC4, _VEC4, _VEC4, _VEC4, _VEC4],
+        "offsets": [0, 64, 128, 144, 160, 176, 192],
+        "itemsize": 208,
     }
 )
 
+SPHERE_INSTANCE_DTYPE = np.dtype(
+    {"names": ["center_radius", "material"], "formats": [_VEC4, _VEC4], "offsets": [0, 16]}
+)
 
-def frame_uniforms(view_proj, sky_view_proj, eye, material, sun) -> np.ndarray:
+
+def frame_uniforms(view_proj, sky_view_proj, eye, sun, background=(0, 0, 0), floor=None):
     """Pack one frame's values (float64 on the host) into a FRAME_DTYPE record."""
     frame = np.zeros((), FRAME_DTYPE)
     # numpy matrices are row-major; WGSL mat4x4f is column-major: store transposed.
@@ -26,6 +42,20 @@ def frame_uniforms(view_proj, sky_view_proj, eye, material, sun) -> np.ndarray:
     frame["sky_view_proj"] = np.asarray(sky_view_proj).T
     frame["eye"][:3] = eye
     frame["eye"][3] = 1.0
-    frame["material"] = material
     frame["sun"][:3] = sun
+    frame["background"][:3] = background
+    frame["background"][3] = 1.0
+    if floor is not None:
+        frame["floor_tint"] = (*floor.tint, floor.half_size)
+        frame["floor_checker"] = (floor.light, floor.dark, floor.cell_size, floor.reflection)
     return frame
+
+
+def sphere_instances(spheres, materials) -> np.ndarray:
+    """One SPHERE_INSTANCE_DTYPE record per sphere, with the given (N, 4) materials."""
+    instances = np.zeros(max(len(spheres), 1), SPHERE_INSTANCE_DTYPE)
+    for i, sphere in enumerate(spheres):
+        instances[i]["center_radius"] = (*sphere.center, sphere.radius)
+    if len(spheres):
+        instances["material"][: len(spheres)] = materials
+    return instances

@@ -12,11 +12,13 @@ import time as wallclock
 
 import numpy as np
 
-from .camera import ORBIT_TARGET, Camera
+from .camera import Camera
 from .gpu import get_device, quiet_runtime_dir
 from .materials import CYCLE_ORDER
 from .renderer import SceneRenderer
-from .timeline import FrameClock, scene_at
+from .scene import SEED_SCENE, CameraRig
+from .settings import SEED_SETTINGS
+from .timeline import FrameClock, check_time
 
 TITLE = "wgpu-skybox  $fps fps"
 DRAG_RADIANS_PER_PIXEL = 0.01
@@ -59,9 +61,10 @@ def surface_format(context, adapter) -> str:
 
 
 class OrbitControl:
-    """The camera: the seed's scripted orbit until the user drags, then a free orbit."""
+    """The camera: the scene's (scripted) camera until the user drags, then a free orbit."""
 
-    def __init__(self):
+    def __init__(self, rig: CameraRig | None = None):
+        self.rig = rig or CameraRig()
         self.reset()
 
     def reset(self) -> None:
@@ -72,10 +75,10 @@ class OrbitControl:
 
     def camera(self, time: float) -> Camera:
         """The camera at ``time``, with the user's orbit and zoom applied."""
-        target = np.array(ORBIT_TARGET)
+        scripted = self.rig.at(time)
+        target = np.array(scripted.target)
         if self.manual:
-            scripted = Camera.orbit(0.0)
-            radius = np.linalg.norm(np.subtract(scripted.eye, target))
+            radius = np.linalg.norm(np.subtract(self.rig.at(0.0).eye, target))
             offset = radius * np.array(
                 [
                     math.cos(self.elevation) * math.cos(self.azimuth),
@@ -84,8 +87,14 @@ class OrbitControl:
                 ]
             )
         else:
-            offset = np.subtract(Camera.orbit(time).eye, target)
-        return Camera(eye=tuple(target + offset * self.zoom), target=tuple(target))
+            offset = np.subtract(scripted.eye, target)
+        return Camera(
+            eye=tuple(target + offset * self.zoom),
+            target=tuple(target),
+            fov=scripted.fov,
+            near=scripted.near,
+            far=scripted.far,
+        )
 
     def drag(self, dx: float, dy: float, current: Camera) -> None:
         """Orbit by a pointer movement of (dx, dy) pixels, taking over from the script."""
@@ -108,18 +117,25 @@ class SkyboxWindow:
     """The window application: owns the canvas, the renderer and the clock."""
 
     def __init__(
-        self, size=(640, 480), material="cycle", max_frames=None, realtime=False, screenshot=None
+        self,
+        size=(640, 480),
+        material=None,
+        max_frames=None,
+        realtime=False,
+        screenshot=None,
+        scene=SEED_SCENE,
+        settings=SEED_SETTINGS,
     ):
         from rendercanvas.glfw import RenderCanvas
 
         self.device = get_device()
         self.canvas = RenderCanvas(
-            size=size, title=TITLE, update_mode="continuous", max_fps=60, vsync=False
+            size=size, title=TITLE, update_mode="ondemand", max_fps=60, vsync=False
         )
         self.context = self.canvas.get_context("wgpu")
         fmt = surface_format(self.context, self.device.adapter)
         self.context.configure(device=self.device, format=fmt)
-        self.renderer = SceneRenderer(self.device, fmt)
+        self.renderer = SceneRenderer(self.device, fmt, scene, settings)
 
         self.material = material
         self.max_frames = max_frames
@@ -127,7 +143,8 @@ class SkyboxWindow:
         self.clock = FrameClock(realtime)
         self.frames_drawn = 0
         self._drag_from = None
-        self.control = OrbitControl()
+        self.control = OrbitControl(scene.camera)
+        self._update_mode()
         self.canvas.add_event_handler(self._on_key, "key_down")
         self.canvas.add_event_handler(
             self._on_pointer, "pointer_down", "pointer_move", "pointer_up"
@@ -143,17 +160,33 @@ class SkyboxWindow:
         width, height = self.canvas.get_physical_size()
         if width < 1 or height < 1:
             return  # minimised: nothing to draw into
-        time = self.clock.seconds()
-        camera, metal = scene_at(time, self.control.camera(time), self.material)
+        time = check_time(self.clock.seconds())
+        camera = self.control.camera(time)
         texture = self.context.get_current_texture()
         # Size the depth buffer by the texture itself: during rapid resizes the
         # canvas may report a size one event ahead of or behind the surface.
         width, height = texture.size[:2]
         self.renderer.resize(width, height)
-        self.renderer.update(camera, metal)
+        self.renderer.update(camera, time, self.material)
         self.renderer.render(texture.create_view(label="window frame view"))
         self.frames_drawn += 1
         self.clock.advance()
+
+    def animated(self) -> bool:
+        """True when frames differ over time: something moves and time runs."""
+        scene = self.renderer.scene
+        if self.material is None:
+            metals_change = any(s.animated for s in scene.spheres)
+        else:
+            metals_change = self.material == "cycle" and bool(scene.spheres)
+        moving = metals_change or not scene.camera.fixed
+        return (moving and not self.clock.paused) or self.max_frames is not None
+
+    def _update_mode(self) -> None:
+        # A still scene (fixed camera and metals) is drawn on demand: on resize,
+        # on input, never continuously.
+        mode = "continuous" if self.animated() else "ondemand"
+        self.canvas.set_update_mode(mode, max_fps=60)
 
     def _finish(self) -> None:
         if self.screenshot is not None:
@@ -190,6 +223,8 @@ class SkyboxWindow:
             self.clock.toggle_pause()
         elif key.lower() == "r":
             self.control.reset()
+        self._update_mode()
+        self.canvas.request_draw()
 
     def _on_pointer(self, event) -> None:
         kind = event["event_type"]
@@ -202,18 +237,26 @@ class SkyboxWindow:
             dx, dy = position[0] - self._drag_from[0], position[1] - self._drag_from[1]
             self._drag_from = position
             self.control.drag(dx, dy, self.control.camera(self.clock.seconds()))
+            self.canvas.request_draw()
 
     def _on_wheel(self, event) -> None:
         self.control.wheel(event.get("dy", 0.0))
+        self.canvas.request_draw()
 
 
 def run_window(
-    size=(640, 480), material="cycle", max_frames=None, realtime=False, screenshot=None
+    size=(640, 480),
+    material=None,
+    max_frames=None,
+    realtime=False,
+    screenshot=None,
+    scene=SEED_SCENE,
+    settings=SEED_SETTINGS,
 ) -> None:
     """Open the window and run until it is closed (or after ``max_frames`` frames)."""
     quiet_runtime_dir()
     check_display()
     from rendercanvas.glfw import loop
 
-    SkyboxWindow(size, material, max_frames, realtime, screenshot)
+    SkyboxWindow(size, material, max_frames, realtime, screenshot, scene, settings)
     loop.run()

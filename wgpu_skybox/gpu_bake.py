@@ -1,0 +1,73 @@
+"""Baking the sky on the GPU: a compute pass writing all six layers at once."""
+
+from __future__ import annotations
+
+import numpy as np
+import wgpu
+
+from .cube_texture import create_cube_texture, cube_view
+from .settings import QUANTIZE_MODES, TEXEL_FORMATS
+from .shaders import shader_source
+from .sky import normalize_sun
+
+_BINDING = {"rgba8unorm": 1, "rgba16float": 2, "rgba32float": 3}
+
+
+class GPUBaker:
+    """Compiled once per (format, quantisation); ``bake`` then only dispatches."""
+
+    def __init__(self, device, texel_format: str = "rgba8unorm", quantize: str = "truncate"):
+        if texel_format not in TEXEL_FORMATS or quantize not in QUANTIZE_MODES:
+            raise ValueError(f"cannot bake {texel_format} with {quantize}")
+        self.device = device
+        self.texel_format = texel_format
+        module = device.create_shader_module(
+            label="sky bake shader", code=shader_source("sky", "bake")
+        )
+        self.pipeline = device.create_compute_pipeline(
+            label=f"sky bake pipeline ({texel_format}, {quantize})",
+            layout="auto",
+            compute={
+                "module": module,
+                "entry_point": f"cs_bake_{texel_format}",
+                "constants": {"truncate": 1 if quantize == "truncate" else 0},
+            },
+        )
+        self.params = device.create_buffer(
+            label="sky bake parameters",
+            size=32,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
+        )
+
+    def encode(self, encoder, texture, sun) -> None:
+        """Record the bake of the sky into ``texture`` (6 layers, storage usage)."""
+        size = texture.size[0]
+        params = np.zeros(8, np.float32)
+        params[:3] = normalize_sun(sun)
+        params[4:5] = np.array([size], np.uint32).view(np.float32)
+        self.device.queue.write_buffer(self.params, 0, params)
+        storage = texture.create_view(
+            label="sky bake storage view", dimension="2d-array", array_layer_count=6
+        )
+        bind_group = self.device.create_bind_group(
+            label="sky bake bind group",
+            layout=self.pipeline.get_bind_group_layout(0),
+            entries=[
+                {"binding": 0, "resource": {"buffer": self.params}},
+                {"binding": _BINDING[self.texel_format], "resource": storage},
+            ],
+        )
+        compute = encoder.begin_compute_pass(label="sky bake pass")
+        compute.set_pipeline(self.pipeline)
+        compute.set_bind_group(0, bind_group)
+        groups = (size + 7) // 8
+        compute.dispatch_workgroups(groups, groups, 6)
+        compute.end()
+
+    def bake(self, size: int, sun, label: str = "sky cube texture"):
+        """A new cube texture with the sky baked into it; returns (texture, view)."""
+        texture = create_cube_texture(self.device, size, self.texel_format, label)
+        encoder = self.device.create_command_encoder(label="sky bake encoder")
+        self.encode(encoder, texture, sun)
+        self.device.queue.submit([encoder.finish()])
+        return texture, cube_view(texture, f"{label} cube view")

@@ -1,0 +1,195 @@
+"""The render plan: derived from a scene and the settings, it decides what exists.
+
+Nothing the plan leaves out is created: no cube map without a sky, no pipeline,
+buffer or draw for an absent floor or for zero spheres, no cube binding for a floor
+that does not reflect. ``wgpu-skybox plan`` prints it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+from .bake import TEXEL_BYTES
+from .scene import SEED_SCENE, Scene
+from .settings import SEED_SETTINGS, RenderSettings
+
+
+@dataclass(frozen=True)
+class CubemapPlan:
+    """The sky cube map: its size, format and how it is made."""
+
+    size: int
+    format: str
+    bake: str  # "cpu" or "gpu"
+    quantize: str
+    sun: tuple
+
+    @property
+    def memory_bytes(self) -> int:
+        """Bytes of texel memory the cube map takes."""
+        return 6 * self.size * self.size * TEXEL_BYTES[self.format]
+
+
+@dataclass(frozen=True)
+class PassPlan:
+    """One draw of the frame's render pass."""
+
+    name: str
+    pipeline: str
+    features: tuple
+    instances: int
+    per_frame: tuple
+    environment: str  # which environment source its shader is built with
+    shader: tuple = field(default=())  # the WGSL files joined for its module
+
+
+@dataclass(frozen=True)
+class RenderPlan:
+    """What the renderer builds for a scene, and what each frame does."""
+
+    cubemap: CubemapPlan | None
+    passes: tuple
+    per_frame: tuple  # what a frame writes before it draws
+    static: bool  # True: nothing changes with time, draw on demand
+
+    def pass_named(self, name: str) -> PassPlan | None:
+        """The pass called ``name``, or None when the plan leaves it out."""
+        return next((p for p in self.passes if p.name == name), None)
+
+    def to_json(self) -> dict:
+        """The plan as plain JSON data (keys ``cubemap`` and ``passes``)."""
+        cubemap = None
+        if self.cubemap is not None:
+            cubemap = asdict(self.cubemap) | {"memory_bytes": self.cubemap.memory_bytes}
+        passes = [
+            {
+                "name": p.name,
+                "pipeline": p.pipeline,
+                "features": list(p.features),
+                "instances": p.instances,
+                "per_frame": list(p.per_frame),
+                "shader": list(p.shader),
+            }
+            for p in self.passes
+        ]
+        return {
+            "cubemap": cubemap,
+            "passes": passes,
+            "per_frame": list(self.per_frame),
+            "static": self.static,
+        }
+
+    def describe(self) -> str:
+        """A human-readable summary, one line a pass."""
+        lines = []
+        if self.cubemap is None:
+            lines.append("cubemap: none")
+        else:
+            c = self.cubemap
+            lines.append(
+                f"cubemap: 6 x {c.size}x{c.size} {c.format}, baked on the {c.bake.upper()}"
+                f" ({c.quantize}), {c.memory_bytes / 2**20:.2f} MiB"
+            )
+        for p in self.passes:
+            per_frame = ", ".join(p.per_frame) or "nothing"
+            lines.append(
+                f"pass {p.name}: pipeline {p.pipeline!r}, {p.instances} instance(s), "
+                f"features [{', '.join(p.features)}], per frame: {per_frame}"
+            )
+        lines.append(
+            "each frame writes: " + (", ".join(self.per_frame) or "nothing (drawn on demand)")
+        )
+        return "\n".join(lines)
+
+
+def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> RenderPlan:
+    """Derive the render plan of ``scene`` under ``settings``."""
+    has_sky = scene.sky is not None
+    if not has_sky:
+        environment = "flat"
+    elif settings.sky == "analytic":
+        environment = "analytic"
+    else:
+        environment = "cube"
+    env_files = {
+        "cube": ("environment_cube",),
+        "analytic": ("sky", "environment_sky"),
+        "flat": ("environment_flat",),
+    }
+    env_feature = {"cube": "env", "analytic": "env-analytic", "flat": "background"}
+
+    camera_moves = not scene.camera.fixed
+    animated = any(s.animated for s in scene.spheres)
+    passes = []
+    uses_cube = False
+
+    if scene.spheres:
+        raycast = settings.sphere == "analytic"
+        per_frame = ("camera",) if camera_moves else ()
+        if animated:
+            per_frame += ("materials",)
+        features = ("fresnel", env_feature[environment], "instanced")
+        features += ("raycast", "frag-depth") if raycast else ("mesh",)
+        passes.append(
+            PassPlan(
+                name="sphere",
+                pipeline="sphere raycast" if raycast else "sphere mesh",
+                features=features,
+                instances=len(scene.spheres),
+                per_frame=per_frame,
+                environment=environment,
+                shader=("common", *env_files[environment], "sphere")
+                + (("sphere_raycast",) if raycast else ()),
+            )
+        )
+        uses_cube |= environment == "cube"
+
+    if scene.floor is not None:
+        reflects = scene.floor.reflection > 0.0
+        floor_env = environment if reflects else "flat"
+        features = ("checker",)
+        if reflects:
+            features += (env_feature[environment] if has_sky else "reflection",)
+        passes.append(
+            PassPlan(
+                name="floor",
+                pipeline="floor" if reflects else "floor matte",
+                features=features,
+                instances=1,
+                per_frame=("camera",) if camera_moves else (),
+                environment=floor_env,
+                shader=("common", *env_files[floor_env], "floor"),
+            )
+        )
+        uses_cube |= floor_env == "cube"
+
+    if has_sky:
+        passes.append(
+            PassPlan(
+                name="skybox",
+                pipeline="skybox",
+                features=(env_feature[environment], "depth=1.0"),
+                instances=1,
+                per_frame=("camera",) if camera_moves else (),
+                environment=environment,
+                shader=("common", *env_files[environment], "skybox"),
+            )
+        )
+        uses_cube |= environment == "cube"
+
+    cubemap = None
+    if uses_cube:
+        cubemap = CubemapPlan(
+            size=scene.sky.face_size,
+            format=settings.texel_format,
+            bake=settings.bake,
+            quantize=settings.quantize,
+            sun=scene.sky.sun,
+        )
+    per_frame = (("camera",) if camera_moves else ()) + (("materials",) if animated else ())
+    return RenderPlan(
+        cubemap=cubemap,
+        passes=tuple(passes),
+        per_frame=per_frame,
+        static=not per_frame,
+    )

@@ -1,0 +1,193 @@
+"""What a scene holds: sky, camera, spheres and floor. The seed's scene is the default.
+
+Scenes are plain frozen dataclasses; ``scene_file.py`` reads them from TOML and
+``plan.py`` derives from one what the renderer builds and runs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .camera import (
+    DEFAULT_FAR,
+    DEFAULT_FOV,
+    DEFAULT_NEAR,
+    ORBIT_BOB,
+    ORBIT_HEIGHT,
+    ORBIT_RADIUS,
+    ORBIT_SPEED,
+    ORBIT_TARGET,
+    Camera,
+    orbit_eye,
+)
+from .geometry import FLOOR_HALF_SIZE, SPHERE_CENTER, SPHERE_RADIUS
+from .materials import material_at
+from .sky import SUN_DIRECTION, normalize_sun
+
+MAX_FACE_SIZE = 16384
+
+
+def _finite_number(value) -> bool:
+    return (
+        isinstance(value, (int, float, np.floating))
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+    )
+
+
+def _finite_vector(value, name: str) -> tuple:
+    try:
+        v = tuple(float(x) for x in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be 3 numbers, not {value!r}") from None
+    if len(v) != 3 or not all(math.isfinite(x) and abs(x) <= 1e6 for x in v):
+        raise ValueError(f"{name} must be 3 finite numbers within +-1e6, not {value!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class Sky:
+    """The procedural sky: where the sun is, and the cube map's face size."""
+
+    sun: tuple = tuple(SUN_DIRECTION)
+    face_size: int = 256
+
+    def __post_init__(self):
+        object.__setattr__(self, "sun", tuple(normalize_sun(self.sun)))
+        if isinstance(self.face_size, bool) or not isinstance(self.face_size, int):
+            raise ValueError(f"face_size must be a whole number, not {self.face_size!r}")
+        if not 1 <= self.face_size <= MAX_FACE_SIZE:
+            raise ValueError(f"face_size must lie in 1..{MAX_FACE_SIZE}, not {self.face_size}")
+
+
+@dataclass(frozen=True)
+class Sphere:
+    """A mirror-metal sphere; ``reflects`` is "sky" (the seed) or "scene"."""
+
+    center: tuple = SPHERE_CENTER
+    radius: float = SPHERE_RADIUS
+    material: object = "cycle"
+    reflects: str = "sky"
+
+    def __post_init__(self):
+        object.__setattr__(self, "center", _finite_vector(self.center, "a sphere's center"))
+        if not _finite_number(self.radius) or not 1e-4 <= self.radius <= 1e4:
+            raise ValueError(f"a sphere's radius must lie in 1e-4..1e4, not {self.radius!r}")
+        material_at(self.material, 0.0)  # validates
+        if not isinstance(self.material, str):
+            object.__setattr__(self, "material", tuple(float(x) for x in self.material))
+        if self.reflects not in ("sky", "scene"):
+            raise ValueError(f'reflects must be "sky" or "scene", not {self.reflects!r}')
+
+    @property
+    def animated(self) -> bool:
+        """True when the material changes with time."""
+        return self.material == "cycle"
+
+
+@dataclass(frozen=True)
+class Floor:
+    """The polished checker floor y = 0 over [-half_size, half_size]^2."""
+
+    half_size: float = FLOOR_HALF_SIZE
+    reflection: float = 0.4
+    cell_size: float = 2.0
+    light: float = 0.85
+    dark: float = 0.28
+    tint: tuple = (0.72, 0.74, 0.80)
+
+    def __post_init__(self):
+        for name, low, high in (
+            ("half_size", 1e-3, 1e5),
+            ("reflection", 0.0, 1.0),
+            ("cell_size", 1e-3, 1e5),
+            ("light", 0.0, 1.0),
+            ("dark", 0.0, 1.0),
+        ):
+            value = getattr(self, name)
+            if not _finite_number(value) or not low <= value <= high:
+                raise ValueError(f"floor {name} must lie in {low:g}..{high:g}, not {value!r}")
+        tint = _finite_vector(self.tint, "the floor tint")
+        if any(not 0.0 <= c <= 1.0 for c in tint):
+            raise ValueError("the floor tint must have components in [0, 1]")
+        object.__setattr__(self, "tint", tint)
+        # floor(x / cell + 100) must stay exact in float32 over the whole floor.
+        if self.half_size / self.cell_size > 99:
+            raise ValueError("the floor may span at most 99 cells from its centre")
+
+
+@dataclass(frozen=True)
+class CameraRig:
+    """A fixed camera (``eye`` given) or a scripted orbit around ``target``."""
+
+    eye: tuple | None = None
+    target: tuple = ORBIT_TARGET
+    fov: float = DEFAULT_FOV
+    near: float = DEFAULT_NEAR
+    far: float = DEFAULT_FAR
+    orbit_radius: float = ORBIT_RADIUS
+    orbit_height: float = ORBIT_HEIGHT
+    orbit_bob: float = ORBIT_BOB
+    orbit_speed: float = ORBIT_SPEED
+
+    def __post_init__(self):
+        for name in ("orbit_radius", "orbit_height", "orbit_bob", "orbit_speed"):
+            value = getattr(self, name)
+            if not _finite_number(value) or abs(value) > 1e6:
+                raise ValueError(f"camera {name} must be a finite number within +-1e6")
+        self.at(0.0)  # validates eye, target and the projection
+
+    @property
+    def fixed(self) -> bool:
+        """True when the camera does not move with time."""
+        return self.eye is not None or self.orbit_speed == 0.0
+
+    def at(self, time: float) -> Camera:
+        """The camera at ``time`` seconds."""
+        eye = self.eye
+        if eye is None:  # the seed's orbit circles the world's y axis
+            eye = tuple(
+                orbit_eye(
+                    time, self.orbit_radius, self.orbit_height, self.orbit_bob, self.orbit_speed
+                )
+            )
+        return Camera(eye=eye, target=self.target, fov=self.fov, near=self.near, far=self.far)
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything drawn: a sky (or none), a camera, any number of spheres, a floor (or none)."""
+
+    background: tuple = (0.0, 0.0, 0.0)
+    sky: Sky | None = field(default_factory=Sky)
+    camera: CameraRig = field(default_factory=CameraRig)
+    spheres: tuple = (Sphere(),)
+    floor: Floor | None = field(default_factory=Floor)
+
+    def __post_init__(self):
+        background = _finite_vector(self.background, "the background")
+        if any(not 0.0 <= c <= 1.0 for c in background):
+            raise ValueError("the background must have components in [0, 1]")
+        object.__setattr__(self, "background", background)
+        object.__setattr__(self, "spheres", tuple(self.spheres))
+        if len(self.spheres) > 4096:
+            raise ValueError("a scene may hold at most 4096 spheres")
+
+    @property
+    def sun(self) -> tuple:
+        """The sun direction (the seed's when there is no sky)."""
+        return self.sky.sun if self.sky is not None else tuple(SUN_DIRECTION)
+
+    def with_material(self, material) -> Scene:
+        """The same scene with every sphere made of ``material``."""
+        return replace(self, spheres=tuple(replace(s, material=material) for s in self.spheres))
+
+    def with_sky(self, **changes) -> Scene:
+        """The same scene with sky fields replaced (no effect without a sky)."""
+        return self if self.sky is None else replace(self, sky=replace(self.sky, **changes))
+
+
+SEED_SCENE = Scene()

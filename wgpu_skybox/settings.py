@@ -1,0 +1,61 @@
+"""Quality settings: how exactly the renderer computes what a scene shows.
+
+Every knob defaults to the seed's choice; ``wgpu-skybox bench accuracy`` measures
+what each one costs in time and gains in accuracy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+TEXEL_FORMATS = ("rgba8unorm", "rgba16float", "rgba32float")
+QUANTIZE_MODES = ("truncate", "round")
+BAKE_MODES = ("cpu", "gpu")
+SKY_MODES = ("cube", "analytic")
+SPHERE_MODES = ("mesh", "analytic")
+MSAA_COUNTS = (1, 4)
+DEPTH_FORMATS = ("depth24plus", "depth32float")
+MAX_SUPERSAMPLE = 8
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    """The renderer's quality knobs (the scene's sky sets the cube face size)."""
+
+    texel_format: str = "rgba8unorm"
+    quantize: str = "truncate"
+    bake: str = "cpu"
+    sphere_bands: int = 48
+    sphere_segments: int = 64
+    msaa: int = 1
+    sky: str = "cube"
+    sphere: str = "mesh"
+    supersample: int = 1
+    depth_format: str = "depth24plus"
+
+    def __post_init__(self):
+        for name, choices in (
+            ("texel_format", TEXEL_FORMATS),
+            ("quantize", QUANTIZE_MODES),
+            ("bake", BAKE_MODES),
+            ("sky", SKY_MODES),
+            ("sphere", SPHERE_MODES),
+            ("msaa", MSAA_COUNTS),
+            ("depth_format", DEPTH_FORMATS),
+        ):
+            if getattr(self, name) not in choices:
+                raise ValueError(
+                    f"{name} must be one of {', '.join(map(str, choices))}, "
+                    f"not {getattr(self, name)!r}"
+                )
+        for name, low, high in (
+            ("sphere_bands", 2, 4096),
+            ("sphere_segments", 3, 4096),
+            ("supersample", 1, MAX_SUPERSAMPLE),
+        ):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+                raise ValueError(f"{name} must be a whole number in {low}..{high}, not {value!r}")
+
+
+SEED_SETTINGS = RenderSettings()
