@@ -1,5 +1,6 @@
-// The GPU bake: one invocation per texel, all six layers written through a 2d-array
-// storage view. One entry point per texel format, since WGSL storage types name it.
+// The GPU bake: all six layers written through a 2d-array storage view. Each
+// invocation bakes one (x, y) of all six faces, sharing the normalisation. One entry
+// point per texel format, since a WGSL storage texture type names its format.
 
 override truncate: bool = true;  // floor(255 c) as the seed does, else round
 
@@ -13,11 +14,22 @@ struct BakeParams {
 @group(0) @binding(2) var faces_rgba16float: texture_storage_2d_array<rgba16float, write>;
 @group(0) @binding(3) var faces_rgba32float: texture_storage_2d_array<rgba32float, write>;
 
-fn texel_colour(id: vec3u) -> vec3f {
+// Every face direction is a signed permutation of (1, s, t) (see face_direction),
+// so 1 / |(1, s, t)| serves all six.
+fn six_texels(x: u32, y: u32) -> array<vec3f, 6> {
     let n = f32(params.size);
-    let s = (f32(id.x) + 0.5) / n * 2.0 - 1.0;
-    let t = (f32(id.y) + 0.5) / n * 2.0 - 1.0;
-    return sky(normalize(face_direction(id.z, s, t)), params.sun.xyz);
+    let s = (f32(x) + 0.5) / n * 2.0 - 1.0;
+    let t = (f32(y) + 0.5) / n * 2.0 - 1.0;
+    let k = inverseSqrt(1.0 + s * s + t * t);
+    let sun = params.sun.xyz;
+    return array<vec3f, 6>(
+        sky(vec3f(1.0, -t, -s) * k, sun),
+        sky(vec3f(-1.0, -t, s) * k, sun),
+        sky(vec3f(s, 1.0, t) * k, sun),
+        sky(vec3f(s, -1.0, -t) * k, sun),
+        sky(vec3f(s, -t, 1.0) * k, sun),
+        sky(vec3f(-s, -t, -1.0) * k, sun),
+    );
 }
 
 fn in_face(id: vec3u) -> bool {
@@ -29,12 +41,15 @@ fn cs_bake_rgba8unorm(@builtin(global_invocation_id) id: vec3u) {
     if !in_face(id) {
         return;
     }
-    // Quantise here; k / 255 then converts back to exactly the byte k.
-    var levels = texel_colour(id) * 255.0;
-    if !truncate {
-        levels += vec3f(0.5);
+    let colours = six_texels(id.x, id.y);
+    for (var face = 0u; face < 6u; face++) {
+        // Quantise here; k / 255 then converts back to exactly the byte k.
+        var levels = colours[face] * 255.0;
+        if !truncate {
+            levels += vec3f(0.5);
+        }
+        textureStore(faces_rgba8unorm, id.xy, face, vec4f(floor(levels) / 255.0, 1.0));
     }
-    textureStore(faces_rgba8unorm, id.xy, id.z, vec4f(floor(levels) / 255.0, 1.0));
 }
 
 // Round towards zero to half precision: keep the top 10 of float32's 23 mantissa
@@ -48,11 +63,14 @@ fn cs_bake_rgba16float(@builtin(global_invocation_id) id: vec3u) {
     if !in_face(id) {
         return;
     }
-    var colour = texel_colour(id);
-    if truncate {
-        colour = truncate_to_half(colour);
+    let colours = six_texels(id.x, id.y);
+    for (var face = 0u; face < 6u; face++) {
+        var colour = colours[face];
+        if truncate {
+            colour = truncate_to_half(colour);
+        }
+        textureStore(faces_rgba16float, id.xy, face, vec4f(colour, 1.0));
     }
-    textureStore(faces_rgba16float, id.xy, id.z, vec4f(colour, 1.0));
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -60,5 +78,8 @@ fn cs_bake_rgba32float(@builtin(global_invocation_id) id: vec3u) {
     if !in_face(id) {
         return;
     }
-    textureStore(faces_rgba32float, id.xy, id.z, vec4f(texel_colour(id), 1.0));
+    let colours = six_texels(id.x, id.y);
+    for (var face = 0u; face < 6u; face++) {
+        textureStore(faces_rgba32float, id.xy, face, vec4f(colours[face], 1.0));
+    }
 }

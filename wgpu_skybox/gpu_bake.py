@@ -39,7 +39,7 @@ class GPUBaker:
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
         )
 
-    def encode(self, encoder, texture, sun) -> None:
+    def encode(self, encoder, texture, sun, timestamp_writes=None) -> None:
         """Record the bake of the sky into ``texture`` (6 layers, storage usage)."""
         size = texture.size[0]
         params = np.zeros(8, np.float32)
@@ -57,11 +57,13 @@ class GPUBaker:
                 {"binding": _BINDING[self.texel_format], "resource": storage},
             ],
         )
-        compute = encoder.begin_compute_pass(label="sky bake pass")
+        compute = encoder.begin_compute_pass(
+            label="sky bake pass", timestamp_writes=timestamp_writes
+        )
         compute.set_pipeline(self.pipeline)
         compute.set_bind_group(0, bind_group)
         groups = (size + 7) // 8
-        compute.dispatch_workgroups(groups, groups, 6)
+        compute.dispatch_workgroups(groups, groups, 1)  # each invocation: six faces
         compute.end()
 
     def bake(self, size: int, sun, label: str = "sky cube texture"):
@@ -71,3 +73,42 @@ class GPUBaker:
         self.encode(encoder, texture, sun)
         self.device.queue.submit([encoder.finish()])
         return texture, cube_view(texture, f"{label} cube view")
+
+
+def evaluate_sky(device, directions, sun) -> np.ndarray:
+    """The WGSL ``sky()`` at unit directions (N, 3), computed on the GPU: float32 (N, 3)."""
+    d = np.zeros((len(directions), 4), np.float32)
+    d[:, :3] = directions
+    if len(d) > 65535 * 64:
+        raise ValueError("at most 4194240 directions at once")
+    module = device.create_shader_module(
+        label="sky evaluation shader", code=shader_source("sky", "sky_eval")
+    )
+    pipeline = device.create_compute_pipeline(
+        label="sky evaluation pipeline",
+        layout="auto",
+        compute={"module": module, "entry_point": "cs_sky"},
+    )
+    params = np.zeros(4, np.float32)
+    params[:3] = normalize_sun(sun)
+    buffers = [
+        device.create_buffer_with_data(data=params, usage=wgpu.BufferUsage.UNIFORM),
+        device.create_buffer_with_data(data=d, usage=wgpu.BufferUsage.STORAGE),
+        device.create_buffer(
+            size=d.nbytes, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
+        ),
+    ]
+    kinds = [{"buffer": b} for b in buffers]
+    bind_group = device.create_bind_group(
+        layout=pipeline.get_bind_group_layout(0),
+        entries=[{"binding": i, "resource": r} for i, r in enumerate(kinds)],
+    )
+    encoder = device.create_command_encoder(label="sky evaluation encoder")
+    compute = encoder.begin_compute_pass(label="sky evaluation pass")
+    compute.set_pipeline(pipeline)
+    compute.set_bind_group(0, bind_group)
+    compute.dispatch_workgroups((len(d) + 63) // 64)
+    compute.end()
+    device.queue.submit([encoder.finish()])
+    out = np.frombuffer(device.queue.read_buffer(buffers[2]), np.float32).reshape(-1, 4)
+    return out[:, :3].copy()

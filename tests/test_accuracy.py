@@ -1,0 +1,206 @@
+"""Exact reference modes and quality knobs: properties, not timings."""
+
+import json
+
+import numpy as np
+import pytest
+import raytrace as rt
+import reference as ref
+from conftest import read_png, run_cli
+
+from wgpu_skybox import OffscreenRenderer, bake_faces, sky
+from wgpu_skybox.accuracy import GROUND_TRUTH, STUDY_TIME, ground_truth, image_error
+from wgpu_skybox.cube_texture import read_cube
+from wgpu_skybox.gpu_bake import GPUBaker, evaluate_sky
+from wgpu_skybox.scene import SEED_SCENE
+from wgpu_skybox.settings import SEED_SETTINGS, RenderSettings
+from wgpu_skybox.sky import SUN_DIRECTION, SUN_DISC_COS
+
+
+def test_the_wgsl_sky_equals_the_numpy_sky_at_10000_directions(device):
+    rng = np.random.default_rng(10)
+    d = rng.normal(size=(8000, 3))
+    near_sun = SUN_DIRECTION + 0.15 * rng.normal(size=(2000, 3))  # the glow's steep part
+    d = np.concatenate([d, near_sun])
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    # float32 may round a direction across the disc's edge; those few are a step,
+    # not an error of the formula, and are left out.
+    d = d[np.abs(d @ SUN_DIRECTION - SUN_DISC_COS) > 1e-6]
+    assert len(d) > 9900
+    gpu = evaluate_sky(device, d.astype(np.float32), SUN_DIRECTION)
+    np.testing.assert_allclose(gpu, sky(d), atol=1e-5, rtol=0)
+
+
+def test_the_wgsl_sky_follows_a_moved_sun(device):
+    sun = np.array([0.0, -0.6, 0.8])
+    d = np.array([sun, [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
+    np.testing.assert_allclose(evaluate_sky(device, d, sun), sky(d, sun=sun), atol=1e-5)
+
+
+@pytest.mark.parametrize("fmt", ["rgba8unorm", "rgba16float", "rgba32float"])
+@pytest.mark.parametrize("mode", ["truncate", "round"])
+@pytest.mark.parametrize("n", [1, 7, 256])
+def test_cpu_and_gpu_bakes_agree_within_one_level(device, fmt, mode, n):
+    texture, _ = GPUBaker(device, fmt, mode).bake(n, SUN_DIRECTION)
+    gpu = read_cube(device, texture).astype(np.float64)
+    cpu = bake_faces(n, SUN_DIRECTION, mode, fmt).astype(np.float64)
+    scale = 1.0 if fmt == "rgba8unorm" else 255.0
+    assert np.abs(gpu - cpu).max() * scale <= 1.0
+
+
+def test_float_formats_keep_more_of_the_sky_than_bytes():
+    from wgpu_skybox.cube_faces import cube_directions
+
+    n = 32
+    truth = sky(cube_directions(n))
+    errors = {}
+    for fmt in ("rgba8unorm", "rgba16float", "rgba32float"):
+        texels = bake_faces(n, texel_format=fmt)[..., :3].astype(np.float64)
+        if fmt == "rgba8unorm":
+            texels /= 255.0
+        errors[fmt] = np.abs(texels - truth).max()
+    assert errors["rgba8unorm"] <= 1 / 255 + 1e-6
+    # Truncation loses under one half-precision ulp, 2^-11 just below 1.0.
+    assert errors["rgba16float"] <= 2**-11 + 4e-6
+    assert errors["rgba32float"] <= 4e-6  # the float32 evaluation itself
+
+
+def test_the_ground_truth_agrees_with_an_independent_ray_tracer(device):
+    size = (64, 48)
+    truth = ground_truth(device, size)
+    camera = SEED_SCENE.camera.at(STUDY_TIME)
+    traced, _ = rt.trace(
+        camera.eye, camera.target, camera.fov, *size, ref.material(STUDY_TIME), samples=4
+    )
+    diff = np.abs(truth[..., :3] - 255.0 * traced)
+    assert diff.mean() <= 0.5, diff.mean()
+
+
+@pytest.mark.parametrize(
+    "settings",
+    [
+        RenderSettings(sky="analytic", sphere="analytic"),
+        RenderSettings(sky="analytic", sphere="analytic", msaa=4),
+    ],
+    ids=["1 sample", "msaa 4"],
+)
+def test_the_analytic_modes_are_within_one_level_of_the_ground_truth(device, settings):
+    # At the study's size; what remains is aliasing, which shrinks as pixels do.
+    size = (320, 240)
+    truth = ground_truth(device, size)
+    image = OffscreenRenderer(device, settings=settings).render(STUDY_TIME, size)
+    assert image_error(image, truth)["mean"] <= 1.0
+
+
+def test_the_analytic_sphere_writes_its_depth_so_the_floor_meets_it(device):
+    # Low camera: the floor passes in front of the lower half of the sphere.
+    from wgpu_skybox import Camera
+
+    camera = Camera(eye=(3.0, 0.4, 2.0), target=(0.0, 0.8, 0.0))
+    size = (120, 90)
+    analytic = OffscreenRenderer(device, settings=RenderSettings(sphere="analytic"))
+    image = analytic.render(0.0, size, camera, "gold")
+    expected, kind = rt.trace(camera.eye, camera.target, 70.0, *size, ref.MATERIALS["gold"])
+    assert (kind == rt.SPHERE).sum() > 500
+    sphere = kind == rt.SPHERE
+    diff = np.abs(image[..., :3] - 255.0 * expected)
+    assert np.median(diff[sphere]) <= 1.0
+    # Floor pixels right below the sphere are floor, not sphere, and vice versa.
+    assert np.median(diff[kind == rt.FLOOR]) <= 1.0
+
+
+def _study_errors(device, rows):
+    size = (160, 120)
+    truth = ground_truth(device, size)
+    errors = []
+    for scene, settings in rows:
+        image = OffscreenRenderer(device, scene=scene, settings=settings).render(STUDY_TIME, size)
+        errors.append(image_error(image, truth)["mean"])
+    return errors
+
+
+def test_the_error_does_not_rise_as_the_face_size_grows(device):
+    sizes = (8, 32, 128, 512)
+    errors = _study_errors(
+        device, [(SEED_SCENE.with_sky(face_size=n), SEED_SETTINGS) for n in sizes]
+    )
+    assert all(b <= a + 1e-3 for a, b in zip(errors, errors[1:])), errors
+    assert errors[0] > errors[-1] + 0.05  # and it does fall
+
+
+def test_the_error_does_not_rise_as_the_tessellation_grows(device):
+    grids = ((4, 6), (12, 16), (48, 64), (128, 192))
+    rows = [(SEED_SCENE, RenderSettings(sphere_bands=b, sphere_segments=s)) for b, s in grids]
+    errors = _study_errors(device, rows)
+    assert all(b <= a + 1e-3 for a, b in zip(errors, errors[1:])), errors
+    assert errors[0] > errors[-1] + 0.05
+
+
+def test_supersampling_and_msaa_reduce_the_error(device):
+    rows = [
+        (SEED_SCENE, SEED_SETTINGS),
+        (SEED_SCENE, RenderSettings(msaa=4)),
+        (SEED_SCENE, RenderSettings(supersample=4)),
+    ]
+    plain, msaa, supersampled = _study_errors(device, rows)
+    assert msaa < plain and supersampled < msaa
+
+
+def test_the_quick_study_writes_json_and_a_plot(device, tmp_path):
+    out, plot = tmp_path / "study.json", tmp_path / "study.png"
+    result = run_cli(
+        "bench",
+        "accuracy",
+        "--quick",
+        "--size",
+        "96x72",
+        "--json",
+        out,
+        "--plot",
+        plot,
+        timeout=600,
+    )
+    assert result.returncode == 0, result.stderr
+    rows = json.loads(out.read_text())["rows"]
+    keys = {
+        "knob",
+        "value",
+        "default",
+        "bake_ms",
+        "frame_ms",
+        "memory_bytes",
+        "mean",
+        "p99",
+        "max",
+        "psnr",
+    }
+    assert all(keys <= set(r) for r in rows)
+    knobs = {r["knob"] for r in rows}
+    assert knobs == {"face_size", "format", "quantize", "bake", "sphere", "msaa", "sky"}
+    assert len([r for r in rows if r["knob"] == "face_size"]) >= 4
+    for knob in knobs:  # every knob marks exactly one seed default
+        assert sum(r["default"] for r in rows if r["knob"] == knob) == 1, knob
+    assert all(r["frame_ms"] > 0 and r["mean"] >= 0 for r in rows)
+    image = read_png(plot)
+    assert image.shape[0] > 300 and image.shape[1] > 600
+    assert "face_size" in result.stdout and "PSNR" in result.stdout
+
+
+def test_bad_knob_values_are_clear_errors(tmp_path):
+    for args in (
+        ["--face-size", "0"],
+        ["--texel-format", "rgb9e5ufloat"],
+        ["--msaa", "2"],
+        ["--tessellation", "1x3"],
+        ["--supersample", "9"],
+        ["--sky", "photo"],
+    ):
+        result = run_cli("snapshot", tmp_path / "x.png", *args)
+        assert result.returncode == 2, args
+        assert "error:" in result.stderr and "Traceback" not in result.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_ground_truth_settings_are_the_analytic_modes_supersampled():
+    assert GROUND_TRUTH.sky == "analytic" and GROUND_TRUTH.sphere == "analytic"
+    assert GROUND_TRUTH.supersample == 4

@@ -1,0 +1,344 @@
+"""``wgpu-skybox bench accuracy``: what each quality knob costs in time and buys in accuracy.
+
+Every setting renders the seed's frame at t = 1 s and is compared with a ground
+truth rendered with the analytic sky and the analytic sphere at 4x4 supersampling.
+Each row changes one knob from the seed's settings.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import statistics
+import sys
+import time
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+
+from .gpu import adapter_summary, get_device
+from .gpu_bake import GPUBaker
+from .gpu_timer import GPUTimer
+from .offscreen import OffscreenRenderer
+from .scene import SEED_SCENE
+from .settings import SEED_SETTINGS, TEXEL_FORMATS, RenderSettings
+
+STUDY_TIME = 1.0
+GROUND_TRUTH = RenderSettings(sky="analytic", sphere="analytic", supersample=4)
+KNOBS = ("face_size", "format", "quantize", "bake", "sphere", "msaa", "sky")
+
+
+@dataclass
+class Row:
+    """One measured setting (the JSON row)."""
+
+    knob: str
+    value: str
+    default: bool
+    bake_ms: float | None
+    frame_ms: float
+    memory_bytes: int
+    mean: float
+    p99: float
+    max: float
+    psnr: float
+    interior_mean: float  # the same error away from geometric edges (no aliasing)
+    interior_max: float
+
+
+def _settings_sweep(quick: bool):
+    """(knob, value label, settings, face size, is default) for every row."""
+    rows = []
+    sizes = (16, 64, 256, 1024) if quick else (16, 32, 64, 128, 256, 512, 1024, 2048)
+    for n in sizes:
+        rows.append(("face_size", str(n), SEED_SETTINGS, n, n == 256))
+    for fmt in TEXEL_FORMATS:
+        rows.append(
+            ("format", fmt, replace(SEED_SETTINGS, texel_format=fmt), 256, fmt == "rgba8unorm")
+        )
+    for fmt in TEXEL_FORMATS:
+        for mode in ("truncate", "round"):
+            settings = replace(SEED_SETTINGS, texel_format=fmt, quantize=mode)
+            is_default = fmt == "rgba8unorm" and mode == "truncate"
+            rows.append(("quantize", f"{mode} ({fmt})", settings, 256, is_default))
+    for bake in ("cpu", "gpu"):
+        rows.append(("bake", bake, replace(SEED_SETTINGS, bake=bake), 256, bake == "cpu"))
+    tessellations = (
+        ((6, 8), (24, 32), (48, 64), (192, 256))
+        if quick
+        else ((6, 8), (12, 16), (24, 32), (48, 64), (96, 128), (192, 256))
+    )
+    for bands, segments in tessellations:
+        settings = replace(SEED_SETTINGS, sphere_bands=bands, sphere_segments=segments)
+        rows.append(("sphere", f"{bands}x{segments}", settings, 256, (bands, segments) == (48, 64)))
+    rows.append(("sphere", "analytic", replace(SEED_SETTINGS, sphere="analytic"), 256, False))
+    for samples in (1, 4):
+        rows.append(("msaa", str(samples), replace(SEED_SETTINGS, msaa=samples), 256, samples == 1))
+    for sky in ("cube", "analytic"):
+        rows.append(("sky", sky, replace(SEED_SETTINGS, sky=sky), 256, sky == "cube"))
+    both = replace(SEED_SETTINGS, sky="analytic", sphere="analytic")
+    rows.append(("sky", "analytic + analytic sphere", both, 256, False))
+    return rows
+
+
+def image_error(image: np.ndarray, truth: np.ndarray, interior=None) -> dict:
+    """Mean, 99th percentile and max absolute difference in levels, and PSNR in dB.
+
+    ``interior`` (an HxW mask) adds the mean and max over those pixels only.
+    """
+    diff = np.abs(image[..., :3].astype(np.float64) - truth[..., :3].astype(np.float64))
+    mse = float(np.mean(diff**2))
+    error = {
+        "mean": float(diff.mean()),
+        "p99": float(np.percentile(diff, 99)),
+        "max": float(diff.max()),
+        "psnr": math.inf if mse == 0 else 10 * math.log10(255.0**2 / mse),
+    }
+    if interior is not None:
+        error["interior_mean"] = float(diff[interior].mean())
+        error["interior_max"] = float(diff[interior].max())
+    return error
+
+
+def interior_mask(truth: np.ndarray, single_sample: np.ndarray) -> np.ndarray:
+    """Pixels away from geometric edges: where one sample already equals the 4x4 mean.
+
+    Edge pixels (where supersampling changes the value by more than 2 levels) and
+    their neighbours are left out, so what remains measures shading, not aliasing.
+    """
+    diff = np.abs(truth[..., :3].astype(int) - single_sample[..., :3].astype(int)).max(axis=-1)
+    edge = diff > 2
+    grown = edge.copy()
+    grown[1:] |= edge[:-1]
+    grown[:-1] |= edge[1:]
+    grown[:, 1:] |= edge[:, :-1]
+    grown[:, :-1] |= edge[:, 1:]
+    return ~grown
+
+
+def _bake_ms(device, settings: RenderSettings, face_size: int, repeats: int) -> float:
+    """Median time to have the cube map ready on the GPU, bake and upload included."""
+    from .bake import bake_faces
+    from .cube_texture import upload_cube
+
+    sun = SEED_SCENE.sun
+    baker = GPUBaker(device, settings.texel_format, settings.quantize)
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        if settings.bake == "gpu":
+            texture, _ = baker.bake(face_size, sun)
+        else:
+            texture, _ = upload_cube(
+                device, bake_faces(face_size, sun, settings.quantize, settings.texel_format)
+            )
+        # Wait for the GPU: a one-texel read completes only after the bake or upload.
+        device.queue.read_texture(
+            {"texture": texture, "origin": (0, 0, 0), "mip_level": 0},
+            {"offset": 0, "bytes_per_row": 256},
+            (1, 1, 1),
+        )
+        samples.append(time.perf_counter() - start)
+        texture.destroy()
+    return 1000 * statistics.median(samples)
+
+
+def measure(
+    device, scene, settings, size, truth, frames: int, interior=None
+) -> tuple[dict, np.ndarray]:
+    """Render ``frames`` frames; return timings, memory and the error against ``truth``."""
+    renderer = OffscreenRenderer(device, scene=scene, settings=settings)
+    image = renderer.render(STUDY_TIME, size)
+    timer = GPUTimer(device, "study frame")
+    frame_ms = []
+    for _ in range(frames):
+        encoder, _ = renderer.encode_frame(STUDY_TIME, size, timestamp_writes=timer.pass_writes())
+        timer.encode_resolve(encoder)
+        device.queue.submit([encoder.finish()])
+        frame_ms.append(timer.read_ms())
+    memory = renderer.scene.texture_memory_bytes
+    result = {"frame_ms": statistics.median(frame_ms), "memory_bytes": memory}
+    result |= image_error(image, truth, interior)
+    return result, image
+
+
+def ground_truth(device, size) -> np.ndarray:
+    """The reference frame: analytic sky and sphere, 4x4 samples per pixel."""
+    return OffscreenRenderer(device, settings=GROUND_TRUTH).render(STUDY_TIME, size)
+
+
+class _Progress:
+    def __init__(self, total: int, stream=sys.stderr):
+        self.total, self.done, self.stream = total, 0, stream
+        self.tty = stream.isatty()
+
+    def step(self, label: str) -> None:
+        self.done += 1
+        width = 30
+        filled = width * self.done // self.total
+        line = f"[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} {label}"
+        if self.tty:
+            self.stream.write("\r" + line.ljust(78)[:78])
+            if self.done == self.total:
+                self.stream.write("\n")
+        else:
+            self.stream.write(line + "\n")
+        self.stream.flush()
+
+
+def run_study(quick: bool = False, size=(320, 240), frames: int | None = None, progress=True):
+    """Measure every row of the sweep; returns a list of Row."""
+    device = get_device()
+    frames = frames or (5 if quick else 15)
+    sweep = _settings_sweep(quick)
+    bar = _Progress(len(sweep) + 1) if progress else None
+    truth = ground_truth(device, size)
+    single = OffscreenRenderer(device, settings=replace(GROUND_TRUTH, supersample=1))
+    interior = interior_mask(truth, single.render(STUDY_TIME, size))
+    if bar:
+        bar.step("ground truth")
+    rows = []
+    for knob, value, settings, face_size, is_default in sweep:
+        scene = SEED_SCENE.with_sky(face_size=face_size)
+        measured, _ = measure(device, scene, settings, size, truth, frames, interior)
+        uses_cube = settings.sky == "cube"
+        bake_ms = _bake_ms(device, settings, face_size, 3 if quick else 5) if uses_cube else None
+        rows.append(Row(knob=knob, value=value, default=is_default, bake_ms=bake_ms, **measured))
+        if bar:
+            bar.step(f"{knob}={value}")
+    return rows
+
+
+def format_table(rows) -> str:
+    """The rows as an aligned text table."""
+    header = (
+        "knob",
+        "value",
+        "bake ms",
+        "frame ms",
+        "memory MiB",
+        "mean",
+        "p99",
+        "max",
+        "PSNR dB",
+        "inner mean",
+        "inner max",
+    )
+    lines = [header]
+    for r in rows:
+        lines.append(
+            (
+                r.knob,
+                r.value + (" *" if r.default else ""),
+                "-" if r.bake_ms is None else f"{r.bake_ms:.2f}",
+                f"{r.frame_ms:.2f}",
+                f"{r.memory_bytes / 2**20:.2f}",
+                f"{r.mean:.3f}",
+                f"{r.p99:.1f}",
+                f"{r.max:.0f}",
+                "inf" if math.isinf(r.psnr) else f"{r.psnr:.1f}",
+                f"{r.interior_mean:.3f}",
+                f"{r.interior_max:.0f}",
+            )
+        )
+    widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
+    out = [
+        "  ".join(c.ljust(w) if i < 2 else c.rjust(w) for i, (c, w) in enumerate(zip(line, widths)))
+        for line in lines
+    ]
+    out.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(out) + (
+        "\n(* = the seed's setting; errors in 8-bit levels against the 4x4-supersampled"
+        " analytic frame;\n inner = pixels away from geometric edges, i.e. without aliasing)"
+    )
+
+
+def plot_rows(rows, path) -> None:
+    """Error against time, log axes, one series per knob, the defaults ringed.
+
+    Columns: GPU frame time and cube-map bake time; rows: the mean error over the
+    whole frame and over the pixels away from edges (shading error alone).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .png import write_png
+
+    fig, axes = plt.subplots(2, 2, figsize=(12, 9), dpi=100)
+    markers = "osD^vP*"
+    for column, (key, xlabel) in enumerate(
+        (("frame_ms", "GPU frame time (ms)"), ("bake_ms", "cube map bake + upload (ms)"))
+    ):
+        for row, (metric, ylabel) in enumerate(
+            (("mean", "mean error, whole frame"), ("interior_mean", "mean error, away from edges"))
+        ):
+            ax = axes[row][column]
+            for k, knob in enumerate(KNOBS):
+                series = [r for r in rows if r.knob == knob and getattr(r, key) is not None]
+                if not series:
+                    continue
+                x = [getattr(r, key) for r in series]
+                y = [max(getattr(r, metric), 1e-3) for r in series]  # log axes cannot show 0
+                colour = plt.cm.tab10(k)
+                ax.plot(x, y, marker=markers[k], color=colour, label=knob, alpha=0.85)
+                for r, xi, yi in zip(series, x, y):
+                    if r.default:
+                        ax.plot(xi, yi, "o", ms=14, mfc="none", mec="black")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(f"{ylabel} (8-bit levels)")
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(fontsize=8)
+    fig.suptitle(
+        f"wgpu-skybox: accuracy against time on {adapter_summary()}\n"
+        "against the analytic frame at 4x4 supersampling; ringed: the seed's setting"
+    )
+    fig.tight_layout()
+    fig.canvas.draw()
+    image = np.asarray(fig.canvas.buffer_rgba())
+    plt.close(fig)
+    write_png(path, image)
+
+
+def write_json(rows, path) -> None:
+    """Write ``{"rows": [...]}`` atomically (temporary file, then rename)."""
+    import os
+    import tempfile
+    from pathlib import Path
+
+    path = Path(path)
+    data = {
+        "adapter": adapter_summary(),
+        "rows": [
+            {
+                k: (None if isinstance(v, float) and math.isinf(v) else v)
+                for k, v in asdict(r).items()
+            }
+            for r in rows
+        ],
+    }
+    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as file:
+            json.dump(data, file, indent=2)
+        os.replace(temporary, path)
+    except BaseException:
+        os.unlink(temporary)
+        raise
+
+
+def run_accuracy_bench(quick=False, json_path=None, plot_path=None, size=(320, 240)):
+    """Run the study and report it: table on stdout, optional JSON and plot."""
+    rows = run_study(quick=quick, size=size)
+    print(
+        f"wgpu-skybox accuracy at {size[0]}x{size[1]}, t = {STUDY_TIME} s, on {adapter_summary()}"
+    )
+    print(format_table(rows))
+    if json_path:
+        write_json(rows, json_path)
+    if plot_path:
+        plot_rows(rows, plot_path)
+    return rows
