@@ -119,3 +119,72 @@ def trace(eye, target, fov, width, height, material, samples=1, sun=None):
             total += colour
             kind = k if kind is None else kind
     return total / samples**2, kind
+
+
+# -- scenes: several spheres, floors and skies, probes -----------------------------
+
+
+def trace_scene(scene, eye, rays, time=0.0, skip=None):
+    """Colours in [0, 1] for rays from ``eye`` through a wgpu_skybox Scene.
+
+    A sphere with reflects = "scene" shows what a ray from its centre along the
+    reflected direction meets (its probe), with the other spheres reflecting the
+    sky there: one bounce, as the renderer defines it. ``skip`` leaves a sphere out.
+    """
+    from wgpu_skybox.materials import material_at
+
+    eye = np.asarray(eye, float)
+    shape = rays.shape[:-1]
+    rays = rays.reshape(-1, 3)
+    if scene.sky is not None:
+        colour = sky(rays, sun=np.array(scene.sky.sun))
+    else:
+        colour = np.broadcast_to(np.array(scene.background), rays.shape).copy()
+    nearest = np.full(len(rays), np.inf)
+    hit_index = np.full(len(rays), -1)
+    for i, s in enumerate(scene.spheres):
+        if i == skip:
+            continue
+        t, _ = hit_sphere(eye, rays, np.array(s.center), s.radius)
+        closer = t < nearest
+        nearest[closer], hit_index[closer] = t[closer], i
+    if scene.floor is not None:
+        t_floor, _ = hit_floor(eye, rays, scene.floor.half_size)
+        floor = t_floor < nearest
+        nearest[floor], hit_index[floor] = t_floor[floor], len(scene.spheres)
+
+    def environment(directions):
+        if scene.sky is not None:
+            return sky(directions, sun=np.array(scene.sky.sun))
+        return np.broadcast_to(np.array(scene.background), directions.shape)
+
+    for i, s in enumerate(scene.spheres):
+        m = hit_index == i
+        if not m.any():
+            continue
+        center = np.array(s.center)
+        p = eye + rays[m] * nearest[m][:, None]
+        n = (p - center) / s.radius
+        v = -rays[m]
+        c = np.clip(np.sum(n * v, axis=-1), 0.0, 1.0)
+        r = reflect(rays[m], n)
+        if s.reflects == "scene" and skip is None:
+            env, _ = trace_scene(scene, center, r, time, skip=i)
+        else:
+            env = environment(r)
+        material = material_at(s.material, time)
+        f0 = material[:3] * material[3]
+        colour[m] = env * (f0 + (1 - f0) * ((1 - c) ** 5)[:, None])
+    f = hit_index == len(scene.spheres)
+    if f.any():
+        fl = scene.floor
+        p = eye + rays[f] * nearest[f][:, None]
+        cell = np.floor(p[:, [0, 2]] / fl.cell_size + 100)
+        light = (cell[:, 0] + cell[:, 1]) % 2 == 0
+        base = np.where(light, fl.light, fl.dark)[:, None] * np.array(fl.tint)
+        v = eye - p
+        v /= np.linalg.norm(v, axis=-1, keepdims=True)
+        w = fl.reflection * (1 - np.clip(v[:, 1], 0.0, 1.0)) ** 4
+        env = environment(reflect(-v, np.array([0.0, 1.0, 0.0])))
+        colour[f] = base + (env - base) * w[:, None]
+    return colour.reshape(*shape, 3), hit_index.reshape(shape)

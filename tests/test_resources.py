@@ -23,7 +23,7 @@ def test_object_counts_stay_flat_over_100_frames(offscreen):
 
 
 def test_depth_texture_is_recreated_on_resize_only(offscreen):
-    scene = offscreen.scene
+    scene = offscreen.renderer
     camera = Camera()
     offscreen.render(0.0, (64, 48), camera)
     depth = scene._depth_view

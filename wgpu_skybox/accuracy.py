@@ -156,7 +156,7 @@ def measure(
         timer.encode_resolve(encoder)
         device.queue.submit([encoder.finish()])
         frame_ms.append(timer.read_ms())
-    memory = renderer.scene.texture_memory_bytes
+    memory = renderer.renderer.texture_memory_bytes
     result = {"frame_ms": statistics.median(frame_ms), "memory_bytes": memory}
     result |= image_error(image, truth, interior)
     return result, image

@@ -96,7 +96,7 @@ class OffscreenRenderer:
         self.device = device or get_device()
         if scene_changes:  # sun=..., face_size=...: shorthands for the sky's fields
             scene = scene.with_sky(**scene_changes)
-        self.scene = SceneRenderer(self.device, OFFSCREEN_FORMAT, scene, settings)
+        self.renderer = SceneRenderer(self.device, OFFSCREEN_FORMAT, scene, settings)
         self.settings = settings
         self._targets: dict[tuple[int, int], OffscreenTarget] = {}
 
@@ -114,12 +114,12 @@ class OffscreenRenderer:
         time = check_time(time)
         k = self.settings.supersample
         width, height = check_size(size, self.device, k)
-        camera = camera if camera is not None else self.scene.scene.camera.at(time)
+        camera = camera if camera is not None else self.renderer.scene.camera.at(time)
         target = self.target(width * k, height * k)
-        self.scene.resize(width * k, height * k)
-        self.scene.update(camera, time, material)
+        self.renderer.resize(width * k, height * k)
+        self.renderer.update(camera, time, material)
         encoder = self.device.create_command_encoder(label="offscreen frame encoder")
-        self.scene.encode(encoder, target.view, timestamp_writes)
+        self.renderer.encode(encoder, target.view, timestamp_writes)
         return encoder, target
 
     def render(

@@ -123,23 +123,58 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     passes = []
     uses_cube = False
 
-    if scene.spheres:
-        raycast = settings.sphere == "analytic"
-        per_frame = ("camera",) if camera_moves else ()
-        if animated:
-            per_frame += ("materials",)
-        features = ("fresnel", env_feature[environment], "instanced")
-        features += ("raycast", "frag-depth") if raycast else ("mesh",)
+    sky_spheres = [s for s in scene.spheres if s.reflects == "sky"]
+    probe_spheres = [s for s in scene.spheres if s.reflects == "scene"]
+    raycast = settings.sphere == "analytic"
+    sphere_files = ("sphere",) + (("sphere_raycast",) if raycast else ())
+    sphere_pipeline = "sphere raycast" if raycast else "sphere mesh"
+    shape = ("raycast", "frag-depth") if raycast else ("mesh",)
+    sphere_per_frame = ("camera",) if camera_moves else ()
+    if animated:
+        sphere_per_frame += ("materials",)
+
+    if sky_spheres:
         passes.append(
             PassPlan(
                 name="sphere",
-                pipeline="sphere raycast" if raycast else "sphere mesh",
-                features=features,
-                instances=len(scene.spheres),
-                per_frame=per_frame,
+                pipeline=sphere_pipeline,
+                features=("fresnel", env_feature[environment], "instanced", *shape),
+                instances=len(sky_spheres),
+                per_frame=sphere_per_frame,
                 environment=environment,
-                shader=("common", *env_files[environment], "sphere")
-                + (("sphere_raycast",) if raycast else ()),
+                shader=("common", *env_files[environment], *sphere_files),
+            )
+        )
+        uses_cube |= environment == "cube"
+
+    if probe_spheres:
+        # What a probe sees moves only when another sphere's metal changes: the
+        # probe sits at its sphere's centre, independent of the camera.
+        sees_motion = any(
+            other.animated
+            for probe in probe_spheres
+            for other in scene.spheres
+            if other is not probe
+        )
+        passes.append(
+            PassPlan(
+                name="sphere probe",
+                pipeline="the scene's own pipelines, into 6 cube faces each",
+                features=("cube-render", "floor", "spheres", "sky" if has_sky else "background"),
+                instances=len(probe_spheres),
+                per_frame=("re-render",) if sees_motion else (),
+                environment=environment,
+            )
+        )
+        passes.append(
+            PassPlan(
+                name="sphere scene-reflection",
+                pipeline=f"{sphere_pipeline} (probe)",
+                features=("fresnel", "env-probe", *shape),
+                instances=len(probe_spheres),
+                per_frame=sphere_per_frame,
+                environment="cube",
+                shader=("common", "environment_cube", *sphere_files),
             )
         )
         uses_cube |= environment == "cube"
@@ -178,7 +213,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         uses_cube |= environment == "cube"
 
     cubemap = None
-    if uses_cube:
+    if uses_cube and has_sky:
         cubemap = CubemapPlan(
             size=scene.sky.face_size,
             format=settings.texel_format,
@@ -187,6 +222,8 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             sun=scene.sky.sun,
         )
     per_frame = (("camera",) if camera_moves else ()) + (("materials",) if animated else ())
+    if any("re-render" in p.per_frame for p in passes):
+        per_frame += ("probes",)
     return RenderPlan(
         cubemap=cubemap,
         passes=tuple(passes),

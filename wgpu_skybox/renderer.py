@@ -7,6 +7,8 @@ comes from the render plan (``plan.py``): nothing the plan leaves out is created
 
 from __future__ import annotations
 
+import time as wallclock
+
 import numpy as np
 import wgpu
 
@@ -17,12 +19,12 @@ from .geometry import floor_quad, skybox_cube, unit_sphere
 from .gpu_bake import GPUBaker
 from .materials import material_at
 from .plan import RenderPlan, make_plan
+from .probe import SceneProbe
 from .scene import SEED_SCENE, Scene
 from .settings import SEED_SETTINGS, RenderSettings
 from .shaders import shader_source
+from .sky_cache import load_faces, store_faces
 from .uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE, frame_uniforms, sphere_instances
-
-DEPTH_FORMATS = ("depth24plus", "depth32float")
 
 
 def _vertex_layout(stride: int, formats, step_mode="vertex", first_location=0):
@@ -52,10 +54,32 @@ class _Mesh:
         )
         self.index_count = int(indices.size)
 
-    def draw(self, pass_encoder, instances: int = 1) -> None:
+    def draw(self, pass_encoder, instances: int = 1, first_instance: int = 0) -> None:
         pass_encoder.set_vertex_buffer(0, self.vertex_buffer)
         pass_encoder.set_index_buffer(self.index_buffer, wgpu.IndexFormat.uint32)
-        pass_encoder.draw_indexed(self.index_count, instances)
+        pass_encoder.draw_indexed(self.index_count, instances, 0, 0, first_instance)
+
+
+def create_environment_layout(device, filterable: bool = True):
+    """Group 1: a cube texture and its sampler (the sky, or a sphere's probe)."""
+    return device.create_bind_group_layout(
+        label="environment bind group layout",
+        entries=[
+            {
+                "binding": 0,
+                "visibility": wgpu.ShaderStage.FRAGMENT,
+                "texture": {
+                    "sample_type": "float" if filterable else "unfilterable-float",
+                    "view_dimension": "cube",
+                },
+            },
+            {
+                "binding": 1,
+                "visibility": wgpu.ShaderStage.FRAGMENT,
+                "sampler": {"type": "filtering" if filterable else "non-filtering"},
+            },
+        ],
+    )
 
 
 class SceneRenderer:
@@ -69,6 +93,7 @@ class SceneRenderer:
         settings: RenderSettings = SEED_SETTINGS,
         *,
         faces: np.ndarray | None = None,
+        use_cache: bool = True,
     ):
         self.device = device
         self.color_format = color_format
@@ -78,18 +103,17 @@ class SceneRenderer:
         self.draw_skybox = True
         self.pipelines_created = 0
         self.bake_seconds = 0.0
+        self.cube_source = None  # "cpu", "gpu", "cache" or "given"
+        self.probe_renders = 0
+        self.uniform_writes = 0  # buffer writes so far (static scenes write once)
         self._depth_view = None
         self._msaa_view = None
         self._size = (0, 0)
         self._last_frame = None  # the uniform bytes last written
         self._last_materials = None
-        self.uniform_writes = 0  # buffer writes so far (static scenes write once)
+        self._probes_stale = True
+        self._pipelines: dict[tuple, object] = {}
 
-        self.uniform_buffer = device.create_buffer(
-            label="frame uniform buffer",
-            size=FRAME_DTYPE.itemsize,
-            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
-        )
         self.frame_layout = device.create_bind_group_layout(
             label="frame bind group layout",
             entries=[
@@ -100,60 +124,87 @@ class SceneRenderer:
                 }
             ],
         )
-        self.frame_bind_group = device.create_bind_group(
-            label="frame bind group",
-            layout=self.frame_layout,
-            entries=[{"binding": 0, "resource": {"buffer": self.uniform_buffer}}],
-        )
+        self.uniform_buffer, self.frame_bind_group = self.create_frame_binding("frame")
         self.cube_texture = None
         self.environment_bind_group = None
+        self.environment_layout = None
+        if any(p.environment == "cube" for p in self.plan.passes):
+            fmt = self.plan.cubemap.format if self.plan.cubemap else "rgba8unorm"
+            filterable = fmt != "rgba32float" or "float32-filterable" in device.features
+            self.environment_layout = create_environment_layout(device, filterable)
+            self.sampler = create_sky_sampler(device, linear=filterable)
         if self.plan.cubemap is not None:
-            self._create_cubemap(faces)
-        self._passes = [self._create_pass(p) for p in self.plan.passes]
+            self._create_cubemap(faces, use_cache)
+
+        # Spheres in instance order: those reflecting the sky first (one instanced
+        # draw), then those with their own probe (one draw each, own cube bound).
+        spheres = scene.spheres
+        self.sphere_order = [i for i, s in enumerate(spheres) if s.reflects == "sky"]
+        self.sphere_order += [i for i, s in enumerate(spheres) if s.reflects == "scene"]
+        self._sky_sphere_count = sum(s.reflects == "sky" for s in spheres)
+        self._draws = {}
+        for plan in self.plan.passes:
+            self._create_pass(plan)
+        self.probes = [
+            SceneProbe(self, instance, spheres[index])
+            for instance, index in enumerate(self.sphere_order)
+            if spheres[index].reflects == "scene"
+        ]
 
     # -- creation -------------------------------------------------------------------
 
-    def _create_cubemap(self, faces) -> None:
-        import time
+    def create_frame_binding(self, label: str):
+        """A uniform buffer for FRAME_DTYPE and its group-0 bind group."""
+        buffer = self.device.create_buffer(
+            label=f"{label} uniform buffer",
+            size=FRAME_DTYPE.itemsize,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
+        )
+        bind_group = self.device.create_bind_group(
+            label=f"{label} bind group",
+            layout=self.frame_layout,
+            entries=[{"binding": 0, "resource": {"buffer": buffer}}],
+        )
+        return buffer, bind_group
 
+    def environment_binding(self, cube_view, label: str):
+        """A group-1 bind group sampling ``cube_view``."""
+        return self.device.create_bind_group(
+            label=f"{label} bind group",
+            layout=self.environment_layout,
+            entries=[
+                {"binding": 0, "resource": cube_view},
+                {"binding": 1, "resource": self.sampler},
+            ],
+        )
+
+    def _create_cubemap(self, faces, use_cache: bool) -> None:
         cube = self.plan.cubemap
-        start = time.perf_counter()
+        start = wallclock.perf_counter()
+        if faces is None and use_cache and cube.bake == "cpu":
+            faces = load_faces(cube)
+            self.cube_source = "cache" if faces is not None else None
+        else:
+            self.cube_source = "given" if faces is not None else None
         if faces is not None:
             self.cube_texture, view = upload_cube(self.device, faces)
         elif cube.bake == "gpu":
             baker = GPUBaker(self.device, cube.format, cube.quantize)
             self.cube_texture, view = baker.bake(cube.size, cube.sun)
+            self.cube_source = "gpu"
         else:
             texels = bake_faces(cube.size, cube.sun, cube.quantize, cube.format)
+            if use_cache:
+                store_faces(cube, texels)
             self.cube_texture, view = upload_cube(self.device, texels)
-        self.bake_seconds = time.perf_counter() - start
-        filterable = cube.format != "rgba32float" or "float32-filterable" in self.device.features
-        self.environment_layout = self.device.create_bind_group_layout(
-            label="environment bind group layout",
-            entries=[
-                {
-                    "binding": 0,
-                    "visibility": wgpu.ShaderStage.FRAGMENT,
-                    "texture": {
-                        "sample_type": "float" if filterable else "unfilterable-float",
-                        "view_dimension": "cube",
-                    },
-                },
-                {
-                    "binding": 1,
-                    "visibility": wgpu.ShaderStage.FRAGMENT,
-                    "sampler": {"type": "filtering" if filterable else "non-filtering"},
-                },
-            ],
-        )
-        sampler = create_sky_sampler(self.device, linear=filterable)
-        self.environment_bind_group = self.device.create_bind_group(
-            label="environment bind group",
-            layout=self.environment_layout,
-            entries=[{"binding": 0, "resource": view}, {"binding": 1, "resource": sampler}],
-        )
+            self.cube_source = "cpu"
+        self.bake_seconds = wallclock.perf_counter() - start
+        self.environment_bind_group = self.environment_binding(view, "sky environment")
 
     def _pipeline(self, plan, vertex_entry, fragment_entry, buffers, *, skybox=False):
+        key = (plan.shader, vertex_entry, fragment_entry, skybox)
+        if key in self._pipelines:  # identical shaders share one pipeline
+            return self._pipelines[key]
         layouts = [self.frame_layout]
         if plan.environment == "cube":
             layouts.append(self.environment_layout)
@@ -161,7 +212,7 @@ class SceneRenderer:
             label=f"{plan.pipeline} shader", code=shader_source(*plan.shader)
         )
         self.pipelines_created += 1
-        return self.device.create_render_pipeline(
+        pipeline = self.device.create_render_pipeline(
             label=f"{plan.pipeline} pipeline",
             layout=self.device.create_pipeline_layout(
                 label=f"{plan.pipeline} pipeline layout", bind_group_layouts=layouts
@@ -182,60 +233,64 @@ class SceneRenderer:
                 "targets": [{"format": self.color_format}],
             },
         )
+        self._pipelines[key] = pipeline
+        return pipeline
 
-    def _create_pass(self, plan):
-        """(plan, pipeline, draw function) for one planned pass."""
-        if plan.name == "sphere":
-            return self._create_sphere_pass(plan)
+    def _create_pass(self, plan) -> None:
         if plan.name == "floor":
             mesh = _Mesh(self.device, "floor", *floor_quad())
             pipeline = self._pipeline(plan, "vs_floor", "fs_floor", [_CORNER_LAYOUT])
-            return plan, pipeline, mesh.draw
-        mesh = _Mesh(self.device, "skybox", *skybox_cube())
-        pipeline = self._pipeline(plan, "vs_skybox", "fs_skybox", [_POSITION_LAYOUT], skybox=True)
-        return plan, pipeline, mesh.draw
+            self._draws["floor"] = (pipeline, mesh)
+        elif plan.name == "skybox":
+            mesh = _Mesh(self.device, "skybox", *skybox_cube())
+            pipeline = self._pipeline(
+                plan, "vs_skybox", "fs_skybox", [_POSITION_LAYOUT], skybox=True
+            )
+            self._draws["skybox"] = (pipeline, mesh)
+        elif plan.name in ("sphere", "sphere scene-reflection"):
+            if not hasattr(self, "instance_buffer"):
+                self._create_sphere_buffers()
+            if self.settings.sphere == "analytic":
+                entries = ("vs_sphere_raycast", "fs_sphere_raycast")
+            else:
+                entries = ("vs_sphere", "fs_sphere")
+            buffers = [_POSITION_LAYOUT, _SPHERE_INSTANCE_LAYOUT]
+            self._draws[plan.name] = (self._pipeline(plan, *entries, buffers), self.sphere_mesh)
 
-    def _create_sphere_pass(self, plan):
-        spheres = self.scene.spheres
+    def _create_sphere_buffers(self) -> None:
+        count = len(self.scene.spheres)
         self.instance_buffer = self.device.create_buffer(
             label="sphere instance buffer",
-            size=SPHERE_INSTANCE_DTYPE.itemsize * len(spheres),
+            size=SPHERE_INSTANCE_DTYPE.itemsize * count,
             usage=wgpu.BufferUsage.VERTEX | wgpu.BufferUsage.COPY_DST,
         )
-        self._write_materials(0.0)
-        buffers = [_POSITION_LAYOUT, _SPHERE_INSTANCE_LAYOUT]
         if self.settings.sphere == "analytic":
-            mesh = _Mesh(self.device, "sphere proxy", *skybox_cube())
-            pipeline = self._pipeline(plan, "vs_sphere_raycast", "fs_sphere_raycast", buffers)
+            self.sphere_mesh = _Mesh(self.device, "sphere proxy", *skybox_cube())
         else:
             bands, segments = self.settings.sphere_bands, self.settings.sphere_segments
-            mesh = _Mesh(self.device, "sphere", *unit_sphere(bands, segments))
-            pipeline = self._pipeline(plan, "vs_sphere", "fs_sphere", buffers)
-        count = len(spheres)
-
-        def draw(pass_encoder):
-            pass_encoder.set_vertex_buffer(1, self.instance_buffer)
-            mesh.draw(pass_encoder, count)
-
-        return plan, pipeline, draw
+            self.sphere_mesh = _Mesh(self.device, "sphere", *unit_sphere(bands, segments))
+        self._write_materials(0.0)
 
     # -- per frame --------------------------------------------------------------------
 
     def _write_materials(self, time: float, material=None) -> None:
-        spheres = self.scene.spheres
+        spheres = [self.scene.spheres[i] for i in self.sphere_order]
         materials = np.array([material_at(material or s.material, time) for s in spheres])
-        self.device.queue.write_buffer(
-            self.instance_buffer, 0, sphere_instances(spheres, materials)
-        )
+        data = sphere_instances(spheres, materials).tobytes()
+        if data != self._last_materials:
+            self.device.queue.write_buffer(self.instance_buffer, 0, data)
+            self._last_materials = data
+            self._probes_stale = True  # what the probes see has changed
+            self.uniform_writes += 1
 
     @property
     def texture_memory_bytes(self) -> int:
-        """Bytes held by the cube map and the size-dependent attachments."""
+        """Bytes held by the cube maps and the size-dependent attachments."""
         total = texture_bytes(self.cube_texture) if self.cube_texture is not None else 0
         for view in (self._depth_view, self._msaa_view):
             if view is not None:
                 total += texture_bytes(view.texture)
-        return total
+        return total + sum(p.memory_bytes for p in self.probes)
 
     def resize(self, width: int, height: int) -> None:
         """Re-create the depth (and multisample) textures, only when the size changed."""
@@ -243,34 +298,35 @@ class SceneRenderer:
             return
         if width < 1 or height < 1:
             raise ValueError(f"cannot render a {width}x{height} frame")
+        self._depth_view, self._msaa_view = self.create_attachments(width, height, "frame")
+        self._size = (width, height)
+
+    def create_attachments(self, width: int, height: int, label: str):
+        """(depth view, multisample colour view or None) of one size."""
         samples = self.settings.msaa
         depth = self.device.create_texture(
-            label="depth texture",
+            label=f"{label} depth texture",
             size=(width, height, 1),
             format=self.settings.depth_format,
             usage=wgpu.TextureUsage.RENDER_ATTACHMENT,
             sample_count=samples,
         )
-        self._depth_view = depth.create_view(label="depth view")
+        msaa = None
         if samples > 1:
             colour = self.device.create_texture(
-                label="multisample colour texture",
+                label=f"{label} multisample colour texture",
                 size=(width, height, 1),
                 format=self.color_format,
                 usage=wgpu.TextureUsage.RENDER_ATTACHMENT,
                 sample_count=samples,
             )
-            self._msaa_view = colour.create_view(label="multisample colour view")
-        self._size = (width, height)
+            msaa = colour.create_view(label=f"{label} multisample colour view")
+        return depth.create_view(label=f"{label} depth view"), msaa
 
-    def update(self, camera: Camera, time: float = 0.0, material=None) -> None:
-        """Write this frame's uniforms: the camera, and the materials when they change.
-
-        ``material`` (a preset name, "cycle" or 4 numbers) overrides every sphere's.
-        """
-        width, height = self._size
-        projection = camera.projection(width / max(height, 1))
-        frame = frame_uniforms(
+    def frame_data(self, camera: Camera, aspect: float) -> bytes:
+        """The FRAME_DTYPE bytes for ``camera`` at ``aspect``."""
+        projection = camera.projection(aspect)
+        return frame_uniforms(
             view_proj=projection @ camera.view(),
             sky_view_proj=projection @ camera.sky_view(),
             eye=camera.eye,
@@ -278,6 +334,14 @@ class SceneRenderer:
             background=self.scene.background,
             floor=self.scene.floor,
         ).tobytes()
+
+    def update(self, camera: Camera, time: float = 0.0, material=None) -> None:
+        """Write this frame's uniforms: the camera, and the materials when they change.
+
+        ``material`` (a preset name, "cycle" or 4 numbers) overrides every sphere's.
+        """
+        width, height = self._size
+        frame = self.frame_data(camera, width / max(height, 1))
         if frame != self._last_frame:  # a still scene writes its uniforms once
             self.device.queue.write_buffer(self.uniform_buffer, 0, frame)
             self._last_frame = frame
@@ -285,38 +349,99 @@ class SceneRenderer:
         if self.scene.spheres and (material is not None or "materials" in self.plan.per_frame):
             self._write_materials(time, material)
 
+    def draw_scene(self, render_pass, frame_bind_group, skip_instance=None) -> None:
+        """Draw every planned pass into an open render pass.
+
+        Inside a probe (``skip_instance`` set) the probe's own sphere is left out and
+        the other spheres reflect the sky: one bounce.
+        """
+        render_pass.set_bind_group(0, frame_bind_group)
+        if self.environment_bind_group is not None:
+            render_pass.set_bind_group(1, self.environment_bind_group)
+        in_probe = skip_instance is not None
+        for plan in self.plan.passes:
+            name = plan.name
+            if name == "sphere probe" or (name == "skybox" and not self.draw_skybox):
+                continue
+            if name == "sphere scene-reflection":
+                if in_probe:
+                    self._draw_probe_spheres_as_sky(render_pass, skip_instance)
+                    continue
+                pipeline, mesh = self._draws[name]
+                render_pass.set_pipeline(pipeline)
+                render_pass.set_vertex_buffer(1, self.instance_buffer)
+                for probe in self.probes:
+                    render_pass.set_bind_group(1, probe.bind_group)
+                    mesh.draw(render_pass, 1, probe.instance)
+                if self.environment_bind_group is not None:
+                    render_pass.set_bind_group(1, self.environment_bind_group)
+                continue
+            pipeline, mesh = self._draws[name]
+            render_pass.set_pipeline(pipeline)
+            if name == "sphere":
+                render_pass.set_vertex_buffer(1, self.instance_buffer)
+                mesh.draw(render_pass, self._sky_sphere_count)
+            else:
+                mesh.draw(render_pass)
+
+    def _draw_probe_spheres_as_sky(self, render_pass, skip_instance: int) -> None:
+        """Inside a probe, the other probe spheres are drawn reflecting the sky."""
+        if "sphere" in self._draws:
+            pipeline, mesh = self._draws["sphere"]
+        else:  # no sky-reflecting sphere: borrow the probe pipeline with the sky cube
+            pipeline, mesh = self._draws["sphere scene-reflection"]
+            if self.environment_bind_group is None:
+                return  # no sky to reflect: they are left out of the probe
+        render_pass.set_pipeline(pipeline)
+        render_pass.set_vertex_buffer(1, self.instance_buffer)
+        for probe in self.probes:
+            if probe.instance != skip_instance:
+                mesh.draw(render_pass, 1, probe.instance)
+
     def encode(self, encoder, target_view, timestamp_writes=None) -> None:
-        """Record the frame's render pass into ``encoder``, drawing into ``target_view``."""
+        """Record the frame into ``encoder``, drawing into ``target_view``.
+
+        Probes whose view changed are re-rendered first, in passes of their own.
+        """
         if self._depth_view is None:
             raise RuntimeError("call resize(width, height) before rendering")
+        if self.probes and self._probes_stale:
+            for probe in self.probes:
+                probe.encode(encoder)
+            self._probes_stale = False
+            self.probe_renders += 1
+        render_pass = self.begin_pass(
+            encoder,
+            target_view,
+            self._depth_view,
+            self._msaa_view,
+            "scene pass",
+            timestamp_writes,
+        )
+        self.draw_scene(render_pass, self.frame_bind_group)
+        render_pass.end()
+
+    def begin_pass(self, encoder, view, depth_view, msaa_view, label, timestamp_writes=None):
+        """A render pass clearing to the background and depth 1.0."""
         colour = {
-            "view": target_view,
+            "view": view,
             "clear_value": (*self.scene.background, 1.0),
             "load_op": "clear",
             "store_op": "store",
         }
-        if self._msaa_view is not None:
-            colour.update(view=self._msaa_view, resolve_target=target_view, store_op="discard")
-        render_pass = encoder.begin_render_pass(
-            label="scene pass",
+        if msaa_view is not None:
+            colour.update(view=msaa_view, resolve_target=view, store_op="discard")
+        return encoder.begin_render_pass(
+            label=label,
             color_attachments=[colour],
             depth_stencil_attachment={
-                "view": self._depth_view,
+                "view": depth_view,
                 "depth_clear_value": 1.0,
                 "depth_load_op": "clear",
                 "depth_store_op": "discard",
             },
             timestamp_writes=timestamp_writes,
         )
-        render_pass.set_bind_group(0, self.frame_bind_group)
-        if self.environment_bind_group is not None:
-            render_pass.set_bind_group(1, self.environment_bind_group)
-        for plan, pipeline, draw in self._passes:
-            if plan.name == "skybox" and not self.draw_skybox:
-                continue
-            render_pass.set_pipeline(pipeline)
-            draw(render_pass)
-        render_pass.end()
 
     def render(self, target_view) -> None:
         """Encode and submit one frame into ``target_view``."""

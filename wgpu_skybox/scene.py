@@ -71,6 +71,7 @@ class Sphere:
     radius: float = SPHERE_RADIUS
     material: object = "cycle"
     reflects: str = "sky"
+    probe_size: int = 128  # face size of the cube map a "scene" sphere renders
 
     def __post_init__(self):
         object.__setattr__(self, "center", _finite_vector(self.center, "a sphere's center"))
@@ -81,6 +82,14 @@ class Sphere:
             object.__setattr__(self, "material", tuple(float(x) for x in self.material))
         if self.reflects not in ("sky", "scene"):
             raise ValueError(f'reflects must be "sky" or "scene", not {self.reflects!r}')
+        if (
+            isinstance(self.probe_size, bool)
+            or not isinstance(self.probe_size, int)
+            or not 1 <= self.probe_size <= 2048
+        ):
+            raise ValueError(
+                f"probe_size must be a whole number in 1..2048, not {self.probe_size!r}"
+            )
 
     @property
     def animated(self) -> bool:

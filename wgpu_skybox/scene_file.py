@@ -93,6 +93,7 @@ _SCHEMA = {
         "radius": (_check_number, "radius"),
         "material": (_check_material, "material"),
         "reflects": (_check_reflects, "reflects"),
+        "probe_size": (_check_integer, "probe_size"),
     },
     "floor": {
         "half_size": (_check_number, "half_size"),

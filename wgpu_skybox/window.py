@@ -185,8 +185,8 @@ class SkyboxWindow:
     def _update_mode(self) -> None:
         # A still scene (fixed camera and metals) is drawn on demand: on resize,
         # on input, never continuously.
-        mode = "continuous" if self.animated() else "ondemand"
-        self.canvas.set_update_mode(mode, max_fps=60)
+        self.update_mode = "continuous" if self.animated() else "ondemand"
+        self.canvas.set_update_mode(self.update_mode, max_fps=60)
 
     def _finish(self) -> None:
         if self.screenshot is not None:

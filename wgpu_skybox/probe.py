@@ -1,0 +1,109 @@
+"""A sphere's own environment: the scene rendered into a cube map at its centre.
+
+Spheres with ``reflects = "scene"`` get one, so their mirror shows the floor and the
+other spheres, not only the sky. A probe is re-rendered only when something it sees
+changes (another sphere's metal); the camera does not matter, as the probe sits at
+the sphere's centre.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import wgpu
+
+from .camera import perspective
+from .cube_texture import texture_bytes
+
+# For each face (layer order +X, -X, +Y, -Y, +Z, -Z): the view axis and the world
+# directions of the image's right and up, read off the face table: right is
+# d(direction)/ds and up is -d(direction)/dt, since texture rows run downwards.
+# Seen from inside, each basis is mirrored; culling is off, so that is harmless.
+FACE_BASES = (
+    ((1, 0, 0), (0, 0, -1), (0, 1, 0)),
+    ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+    ((0, 1, 0), (1, 0, 0), (0, 0, -1)),
+    ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
+    ((0, 0, 1), (1, 0, 0), (0, 1, 0)),
+    ((0, 0, -1), (-1, 0, 0), (0, 1, 0)),
+)
+
+
+class _FaceCamera:
+    """The minimum of Camera that frame uniforms need, for one cube face."""
+
+    def __init__(self, eye, face: int, near: float, far: float):
+        forward, right, up = (np.array(v, float) for v in FACE_BASES[face])
+        self.eye = tuple(eye)
+        rotation = np.eye(4)
+        rotation[0, :3], rotation[1, :3], rotation[2, :3] = right, up, -forward
+        self._rotation = rotation
+        self._view = rotation.copy()
+        self._view[:3, 3] = -rotation[:3, :3] @ np.asarray(eye, float)
+        self.near, self.far = near, far
+
+    def view(self):
+        return self._view
+
+    def sky_view(self):
+        return self._rotation
+
+    def projection(self, aspect):
+        return perspective(90.0, 1.0, self.near, self.far)
+
+
+class SceneProbe:
+    """The cube map of one sphere, with everything needed to render its six faces."""
+
+    def __init__(self, renderer, instance: int, sphere):
+        self.renderer = renderer
+        self.instance = instance  # the sphere's index in the instance buffer
+        device = renderer.device
+        size = sphere.probe_size
+        self.texture = device.create_texture(
+            label=f"sphere {instance} probe cube texture",
+            size=(size, size, 6),
+            format=renderer.color_format,
+            usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING,
+        )
+        self.face_views = [
+            self.texture.create_view(
+                label=f"sphere {instance} probe face {f}",
+                dimension="2d",
+                base_array_layer=f,
+                array_layer_count=1,
+            )
+            for f in range(6)
+        ]
+        cube = self.texture.create_view(
+            label=f"sphere {instance} probe cube view", dimension="cube", array_layer_count=6
+        )
+        self.bind_group = renderer.environment_binding(cube, f"sphere {instance} probe")
+        self.depth_view, self.msaa_view = renderer.create_attachments(
+            size, size, f"sphere {instance} probe"
+        )
+        # Just outside the sphere itself, out to the scene camera's far plane.
+        near = max(1e-4, 0.01 * sphere.radius)
+        far = max(renderer.scene.camera.far, 10.0 * sphere.radius)
+        self.bindings = []
+        for face in range(6):
+            buffer, bind_group = renderer.create_frame_binding(f"sphere {instance} face {face}")
+            camera = _FaceCamera(sphere.center, face, near, far)
+            device.queue.write_buffer(buffer, 0, renderer.frame_data(camera, 1.0))
+            self.bindings.append(bind_group)
+
+    @property
+    def memory_bytes(self) -> int:
+        """Texel memory of the probe's cube and attachments."""
+        total = texture_bytes(self.texture) + texture_bytes(self.depth_view.texture)
+        if self.msaa_view is not None:
+            total += texture_bytes(self.msaa_view.texture)
+        return total
+
+    def encode(self, encoder) -> None:
+        """Record the six face renders."""
+        for face, view in enumerate(self.face_views):
+            render_pass = self.renderer.begin_pass(
+                encoder, view, self.depth_view, self.msaa_view, f"probe face {face} pass"
+            )
+            self.renderer.draw_scene(render_pass, self.bindings[face], self.instance)
+            render_pass.end()
