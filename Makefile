@@ -46,8 +46,15 @@ snapshot: setup
 test: setup
 	$(PY) -m pytest
 
+# Speed, the cost of each scene effect, and the quick accuracy study (a few minutes).
 bench: setup
 	$(VENV)/bin/wgpu-skybox bench speed
+	$(VENV)/bin/wgpu-skybox bench scenes
+	$(VENV)/bin/wgpu-skybox bench accuracy --quick
+
+# The full accuracy study, as shown in the README: table, docs/accuracy.json and .png.
+bench-accuracy: setup
+	$(VENV)/bin/wgpu-skybox bench accuracy --json docs/accuracy.json --plot docs/accuracy.png
 
 lint: venv
 	$(VENV)/bin/ruff check wgpu_skybox tests

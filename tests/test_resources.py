@@ -31,3 +31,22 @@ def test_depth_texture_is_recreated_on_resize_only(offscreen):
     assert scene._depth_view is depth
     offscreen.render(1.0, (65, 48), camera)
     assert scene._depth_view is not depth
+
+
+def test_probe_re_renders_create_nothing_either(device):
+    from wgpu_skybox import OffscreenRenderer, Scene, Sphere
+
+    scene = Scene(
+        spheres=(
+            Sphere(material="chrome", reflects="scene", probe_size=32),
+            Sphere(center=(2.0, 0.5, 0.0), radius=0.5, material="cycle"),
+        )
+    )
+    renderer = OffscreenRenderer(device, scene=scene)
+    renderer.render(0.0, (48, 32))
+    before = live_counts()
+    for frame in range(100):
+        renderer.render(frame / 60, (48, 32))
+    assert live_counts() == before
+    # Frame 0 repeats t = 0, so nothing it sees changed; every later frame it did.
+    assert renderer.renderer.probe_renders == 100

@@ -1,4 +1,8 @@
-"""``wgpu-skybox bench speed``: frame, bake and start-up times, measured side by side."""
+"""``wgpu-skybox bench speed`` and ``bench scenes``: times measured side by side in one run.
+
+Timings on shared machines are noisy; every figure is a median, and the ratios
+compare things measured in the same run.
+"""
 
 from __future__ import annotations
 
@@ -7,17 +11,25 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from .bake import bake_faces
-from .gpu import adapter_summary
+from .cube_texture import create_cube_texture
+from .gpu import adapter_summary, get_device
+from .gpu_bake import GPUBaker
+from .gpu_timer import GPUTimer
 from .offscreen import OffscreenRenderer
+from .scene import SEED_SCENE, CameraRig, Floor, Scene, Sphere
 
 _BARE_DEVICE = (
     "from wgpu_skybox.gpu import quiet_runtime_dir; quiet_runtime_dir(); import wgpu; "
     "wgpu.gpu.request_adapter_sync(power_preference='high-performance')"
     ".request_device_sync()"
 )
+
+
+BAKE_SIZES = (256, 1024, 2048)
 
 
 def _median_seconds(function, repeats: int) -> float:
@@ -30,7 +42,7 @@ def _median_seconds(function, repeats: int) -> float:
 
 
 def frame_seconds(renderer: OffscreenRenderer, frames: int, size=(640, 480)) -> float:
-    """Mean seconds per frame over ``frames`` frames, each a full render and readback."""
+    """Mean wall seconds per frame over ``frames`` frames, each rendered and read back."""
     renderer.render(0.0, size)  # warm up: pipelines, targets
     start = time.perf_counter()
     for frame in range(frames):
@@ -38,12 +50,50 @@ def frame_seconds(renderer: OffscreenRenderer, frames: int, size=(640, 480)) -> 
     return (time.perf_counter() - start) / frames
 
 
+def gpu_frame_ms(renderer: OffscreenRenderer, frames: int, size=(640, 480)) -> float:
+    """Median GPU time of the frame's passes (timestamp queries), in ms."""
+    timer = GPUTimer(renderer.device, "bench frame")
+    renderer.render(0.0, size)
+    samples = []
+    for frame in range(frames):
+        encoder, _ = renderer.encode_frame(frame / 60.0, size, timestamp_writes=timer.pass_writes())
+        timer.encode_resolve(encoder)
+        renderer.device.queue.submit([encoder.finish()])
+        samples.append(timer.read_ms())
+    return statistics.median(samples) if samples[0] is not None else float("nan")
+
+
+def gpu_bake_seconds(device, size: int, repeats: int = 5) -> float:
+    """Median wall seconds of the GPU bake, from dispatch until the texels are ready."""
+    baker = GPUBaker(device)
+    texture = create_cube_texture(device, size)
+    sun = SEED_SCENE.sun
+
+    def bake():
+        encoder = device.create_command_encoder(label="bench bake encoder")
+        baker.encode(encoder, texture, sun)
+        device.queue.submit([encoder.finish()])
+        device.queue.read_texture(  # returns once the bake has finished
+            {"texture": texture, "origin": (0, 0, 0), "mip_level": 0},
+            {"offset": 0, "bytes_per_row": 256},
+            (1, 1, 1),
+        )
+
+    bake()  # warm up
+    return _median_seconds(bake, repeats)
+
+
 def run_speed_bench(frames: int = 200) -> dict:
     """Print and return the speed table."""
-    renderer = OffscreenRenderer()
+    device = get_device()
+    renderer = OffscreenRenderer(device)
     rows = {}
-    rows["frame 640x480 (render + readback)"] = frame_seconds(renderer, frames)
-    rows["numpy bake, six 256x256 faces"] = _median_seconds(lambda: bake_faces(256), 7)
+    rows["frame 640x480, render + readback (wall)"] = frame_seconds(renderer, frames)
+    rows["frame 640x480, GPU passes (timestamps)"] = gpu_frame_ms(renderer, 50) / 1000
+    for n in BAKE_SIZES:
+        repeats = 7 if n == 256 else 3
+        rows[f"numpy bake, six {n}x{n} faces"] = _median_seconds(lambda n=n: bake_faces(n), repeats)
+        rows[f"GPU bake, six {n}x{n} faces"] = gpu_bake_seconds(device, n, repeats)
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "bench.png"
         snapshot = [sys.executable, "-m", "wgpu_skybox", "snapshot", str(out)]
@@ -55,12 +105,81 @@ def run_speed_bench(frames: int = 200) -> dict:
     rows["bare import wgpu + adapter + device"] = statistics.median(bare_times)
     rows["wgpu-skybox snapshot (whole command)"] = statistics.median(snap_times)
 
-    print(f"wgpu-skybox speed on {adapter_summary()}")
+    print(f"wgpu-skybox speed on {adapter_summary()} (medians)")
     width = max(map(len, rows))
     for name, seconds in rows.items():
         print(f"  {name:<{width}}  {seconds * 1000:9.2f} ms")
+    for n in BAKE_SIZES:
+        ratio = rows[f"numpy bake, six {n}x{n} faces"] / rows[f"GPU bake, six {n}x{n} faces"]
+        print(f"  GPU bake speed-up over numpy at {n}: {ratio:.1f}x")
     overhead = (
         rows["wgpu-skybox snapshot (whole command)"] / rows["bare import wgpu + adapter + device"]
     )
     print(f"  snapshot / bare device start-up: {overhead:.2f}x")
+    return rows
+
+
+def scene_variants() -> dict:
+    """The scenes whose frame times show what each effect costs."""
+    fixed = CameraRig(eye=(4.5, 2.2, 0.0))
+    seed = replace(SEED_SCENE, camera=fixed)
+    grid = tuple(
+        Sphere(
+            center=(1.6 * (i % 4) - 2.4, 0.35, 1.6 * (i // 4) - 2.4),
+            radius=0.35,
+            material=("chrome", "gold", "copper", "steel")[i % 4],
+        )
+        for i in range(16)
+    )
+    return {
+        "full (the seed)": seed,
+        "floor without reflection": replace(seed, floor=Floor(reflection=0.0)),
+        "no floor": replace(seed, floor=None),
+        "sky only": Scene(camera=fixed, spheres=(), floor=None),
+        "spheres only (no sky, no floor)": replace(seed, sky=None, floor=None),
+        "16 spheres": replace(seed, spheres=grid),
+        "one reflects = scene sphere": replace(
+            seed,
+            spheres=(
+                Sphere(reflects="scene"),
+                Sphere(center=(2, 0.5, 1), radius=0.5, material="cycle"),
+            ),
+        ),
+    }
+
+
+def run_scene_bench(frames: int = 100, size=(640, 480)) -> dict:
+    """Print and return the frame time of each scene variant.
+
+    "frame" is the wall time of a whole frame read back (probe renders included);
+    "main pass" is the GPU time of the scene pass alone, from timestamps.
+    """
+    device = get_device()
+    renderers = {
+        name: OffscreenRenderer(device, scene=scene) for name, scene in scene_variants().items()
+    }
+    walls = {name: [] for name in renderers}
+    gpus = {name: [] for name in renderers}
+    for _ in range(5):  # rounds interleave the variants, so load drifts hit all alike
+        for name, renderer in renderers.items():
+            walls[name].append(1000 * frame_seconds(renderer, max(frames // 5, 1), size))
+            gpus[name].append(gpu_frame_ms(renderer, max(frames // 5, 1), size))
+    rows = {
+        name: (
+            statistics.median(walls[name]),
+            statistics.median(gpus[name]),
+            renderer.renderer.pipelines_created,
+            len(renderer.renderer.plan.passes),
+        )
+        for name, renderer in renderers.items()
+    }
+    print(f"wgpu-skybox scene variants at {size[0]}x{size[1]} on {adapter_summary()} (medians)")
+    width = max(map(len, rows))
+    print(f"  {'scene':<{width}}  frame ms  main pass ms  pipelines  passes  frame / seed")
+    base = rows["full (the seed)"][0]
+    for name, (wall, gpu, pipelines, passes) in rows.items():
+        print(
+            f"  {name:<{width}}  {wall:8.2f}  {gpu:12.2f}  {pipelines:9d}  {passes:6d}"
+            f"  {wall / base:11.2f}x"
+        )
     return rows

@@ -343,9 +343,18 @@ def _plan(args) -> None:
     import json
 
     from .plan import make_plan
+    from .sky_cache import cache_path
 
     plan = make_plan(*scene_and_settings(args))
-    print(json.dumps(plan.to_json(), indent=2) if args.json else plan.describe())
+    data = plan.to_json()
+    text = plan.describe()
+    if plan.cubemap is not None and plan.cubemap.bake == "cpu":
+        path = cache_path(plan.cubemap)
+        cached = path is not None and path.is_file()
+        data["cubemap"]["cached"] = cached
+        if cached:
+            text = text.replace("\n", f"\n  (cached: {path}, no bake needed)\n", 1)
+    print(json.dumps(data, indent=2) if args.json else text)
 
 
 def _bench(args) -> None:
