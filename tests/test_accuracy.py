@@ -204,3 +204,13 @@ def test_bad_knob_values_are_clear_errors(tmp_path):
 def test_ground_truth_settings_are_the_analytic_modes_supersampled():
     assert GROUND_TRUTH.sky == "analytic" and GROUND_TRUTH.sphere == "analytic"
     assert GROUND_TRUTH.supersample == 4
+
+
+def test_the_face_size_goes_from_1_to_the_device_limit(device):
+    from wgpu_skybox import SceneRenderer
+
+    image = OffscreenRenderer(device, scene=SEED_SCENE.with_sky(face_size=1)).render(0.0, (16, 12))
+    assert not np.any(np.all(image[..., :3] == 0, axis=-1))
+    limit = device.limits["max-texture-dimension-2d"]
+    with pytest.raises(ValueError, match=str(limit)):
+        SceneRenderer(device, scene=SEED_SCENE.with_sky(face_size=limit + 1))

@@ -61,35 +61,46 @@ def to_half(colours: np.ndarray, mode: str = "truncate") -> np.ndarray:
     return c.astype(np.float16)
 
 
-def _face_colours(size: int, sun: np.ndarray) -> np.ndarray:
-    """float32 sky colours at every texel centre, shape (6, size, size, 3)."""
+def _blocks(size: int, sun: np.ndarray):
+    """Yield (face, first row, float32 colours of a block of rows) over all six faces."""
     c = texel_coordinates(size, np.float32)
-    s, t = c[None, :], c[:, None]
-    inv = 1.0 / np.sqrt(1.0 + s * s + t * t)  # (N, N), shared by all six faces
-    out = np.empty((6, size, size, 3), np.float32)
-    horizon, zenith, ground = (np.asarray(v, np.float32) for v in (HORIZON, ZENITH, GROUND))
-    glow_colour = (GLOW_STRENGTH * GLOW_COLOUR).astype(np.float32)
-    for face, table in enumerate(FACE_TABLE):
-        # d = table @ (1, s, t) * inv; only d.y and dot(d, sun) are needed.
-        ky = table[1]
-        ks = sun @ table
-        y = np.clip((ky[0] + ky[1] * s + ky[2] * t) * inv, -1.0, 1.0).astype(np.float32)
-        cos_sun = ((ks[0] + ks[1] * s + ks[2] * t) * inv).astype(np.float32)
-        e = y * np.float32(0.5) + np.float32(0.5)
-        g = np.clip(y * np.float32(-GROUND_FALLOFF), 0.0, 1.0)
-        sun_s = np.clip(cos_sun, 0.0, 1.0)
-        glow = sun_s * sun_s
-        for _ in range(4):  # s^32 by five squarings
-            np.multiply(glow, glow, out=glow)
-        disc = sun_s > SUN_DISC_COS
-        for ch in range(3):
-            col = e * (zenith[ch] - horizon[ch])
-            col += horizon[ch]
-            col += (ground[ch] - col) * g
-            col += glow_colour[ch] * glow
-            col[disc] = SUN_DISC_COLOUR[ch]
-            out[face, :, :, ch] = col
-    return np.clip(out, 0.0, 1.0, out=out)
+    # Blocks of rows keep the temporaries in cache on large faces.
+    rows = max(1, _BLOCK_TEXELS // size)
+    for top in range(0, size, rows):
+        s, t = c[None, :], c[top : top + rows, None]
+        inv = 1.0 / np.sqrt(1.0 + s * s + t * t)  # shared by all six faces
+        for face, table in enumerate(FACE_TABLE):
+            yield face, top, np.clip(_sky_block(table, sun, s, t, inv), 0.0, 1.0)
+
+
+_BLOCK_TEXELS = 1 << 16
+_HORIZON, _ZENITH, _GROUND = (np.asarray(v, np.float32) for v in (HORIZON, ZENITH, GROUND))
+_GLOW = (GLOW_STRENGTH * GLOW_COLOUR).astype(np.float32)
+
+
+def _sky_block(table, sun, s, t, inv) -> np.ndarray:
+    """The sky for one block of one face: d = table @ (1, s, t) * inv."""
+    # Only the height d.y and the sun's cosine dot(d, sun) are needed.
+    ky = table[1]
+    ks = sun @ table
+    y = np.clip((ky[0] + ky[1] * s + ky[2] * t) * inv, -1.0, 1.0).astype(np.float32)
+    cos_sun = ((ks[0] + ks[1] * s + ks[2] * t) * inv).astype(np.float32)
+    e = y * np.float32(0.5) + np.float32(0.5)
+    g = np.clip(y * np.float32(-GROUND_FALLOFF), 0.0, 1.0)
+    sun_s = np.clip(cos_sun, 0.0, 1.0)
+    glow = sun_s * sun_s
+    for _ in range(4):  # s^32 by five squarings
+        np.multiply(glow, glow, out=glow)
+    disc = sun_s > SUN_DISC_COS
+    block = np.empty((*y.shape, 3), np.float32)
+    for ch in range(3):
+        col = e * (_ZENITH[ch] - _HORIZON[ch])
+        col += _HORIZON[ch]
+        col += (_GROUND[ch] - col) * g
+        col += _GLOW[ch] * glow
+        col[disc] = SUN_DISC_COLOUR[ch]
+        block[..., ch] = col
+    return block
 
 
 def bake_faces(
@@ -111,15 +122,15 @@ def bake_faces(
         raise ValueError(f"texel_format must be one of {', '.join(TEXEL_FORMATS)}")
     if quantize_mode not in QUANTIZE_MODES:
         raise ValueError(f"quantize must be one of {', '.join(QUANTIZE_MODES)}")
-    colours = _face_colours(int(size), normalize_sun(sun))
+    size = int(size)
     texels = np.empty((6, size, size, 4), TEXEL_DTYPES[texel_format])
-    if texel_format == "rgba8unorm":
-        texels[..., :3] = quantize(colours, quantize_mode)
-        texels[..., 3] = 255
-    elif texel_format == "rgba16float":
-        texels[..., :3] = to_half(colours, quantize_mode)
-        texels[..., 3] = 1.0
-    else:
-        texels[..., :3] = colours
-        texels[..., 3] = 1.0
+    texels[..., 3] = 255 if texel_format == "rgba8unorm" else 1.0
+    for face, top, colours in _blocks(size, normalize_sun(sun)):
+        rows = texels[face, top : top + colours.shape[0], :, :3]
+        if texel_format == "rgba8unorm":
+            rows[...] = quantize(colours, quantize_mode)
+        elif texel_format == "rgba16float":
+            rows[...] = to_half(colours, quantize_mode)
+        else:
+            rows[...] = colours
     return texels

@@ -100,6 +100,9 @@ class SceneRenderer:
         self.scene = scene
         self.settings = settings
         self.plan: RenderPlan = make_plan(scene, settings)
+        limit = device.limits["max-texture-dimension-2d"]
+        if self.plan.cubemap is not None and self.plan.cubemap.size > limit:
+            raise ValueError(f"the cube map face size must be at most {limit} on this device")
         self.draw_skybox = True
         self.pipelines_created = 0
         self.bake_seconds = 0.0

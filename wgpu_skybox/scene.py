@@ -27,7 +27,7 @@ from .geometry import FLOOR_HALF_SIZE, SPHERE_CENTER, SPHERE_RADIUS
 from .materials import material_at
 from .sky import SUN_DIRECTION, normalize_sun
 
-MAX_FACE_SIZE = 16384
+MAX_FACE_SIZE = 65536  # the device may allow less: the renderer checks
 
 
 def _finite_number(value) -> bool:
