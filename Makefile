@@ -44,6 +44,8 @@ snapshot: setup
 	$(VENV)/bin/wgpu-skybox snapshot skybox.png --time 1
 
 test: setup
+	$(VENV)/bin/ruff check wgpu_skybox tests
+	$(VENV)/bin/ruff format --check wgpu_skybox tests
 	$(PY) -m pytest
 
 # Speed, the cost of each scene effect, and the quick accuracy study (a few minutes).

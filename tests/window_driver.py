@@ -13,12 +13,18 @@ from wgpu_skybox.window import SkyboxWindow, check_display
 
 
 def settle(app, width, height):
-    """Resize the real window and pump events until glfw reports the new size."""
+    """Resize the real window and pump events until the canvas has seen the new size.
+
+    glfw's query answers at once, but the canvas learns of the size from the X
+    server's configure event, which may come a poll later.
+    """
     window = app.canvas._window
     glfw.set_window_size(window, width, height)
-    for _ in range(200):
+    for _ in range(400):
         glfw.poll_events()
-        if glfw.get_framebuffer_size(window) == (width, height):
+        if glfw.get_framebuffer_size(window) == (width, height) and tuple(
+            app.canvas.get_physical_size()
+        ) == (width, height):
             return
         time.sleep(0.005)
     raise RuntimeError(f"the window did not reach {width}x{height}")
@@ -37,8 +43,7 @@ def main(out):
     app.draw()
     app.canvas.force_draw()
     minimised_skipped = app.frames_drawn == drawn
-    settle(app, 640, 480)
-    app.canvas._determine_size()
+    app.canvas._determine_size()  # restored: the canvas reads the real size again
 
     settle(app, 1, 1)
     app.canvas.force_draw()
