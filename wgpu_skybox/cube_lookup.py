@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
+from .cube_texture import create_sky_sampler
 from .shaders import shader_source
 
 _WORKGROUP = 64
@@ -21,14 +22,9 @@ def sample_cube(device, cube_view, directions, filter: str = "nearest") -> np.nd
     shape = d.shape[:-1]
     flat = d.reshape(-1, 3)
     out = np.empty((flat.shape[0], 4), np.float32)
-    sampler = device.create_sampler(
-        label="cube lookup sampler",
-        mag_filter=filter,
-        min_filter=filter,
-        address_mode_u="clamp-to-edge",
-        address_mode_v="clamp-to-edge",
-        address_mode_w="clamp-to-edge",
-    )
+    if filter not in ("nearest", "linear"):
+        raise ValueError(f'filter must be "nearest" or "linear", not {filter!r}')
+    sampler = create_sky_sampler(device, linear=filter == "linear")
     module = device.create_shader_module(
         label="cube lookup shader", code=shader_source("cube_lookup")
     )

@@ -1,4 +1,4 @@
-"""What the scene shows at a moment: the time base, the camera and the metal."""
+"""The time base: seconds from frame numbers, checks on times, and the window's clock."""
 
 from __future__ import annotations
 

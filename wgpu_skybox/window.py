@@ -244,19 +244,15 @@ class SkyboxWindow:
         self.canvas.request_draw()
 
 
-def run_window(
-    size=(640, 480),
-    material=None,
-    max_frames=None,
-    realtime=False,
-    screenshot=None,
-    scene=SEED_SCENE,
-    settings=SEED_SETTINGS,
-) -> None:
-    """Open the window and run until it is closed (or after ``max_frames`` frames)."""
+def run_window(**options) -> None:
+    """Open the window and run until it is closed (or after ``max_frames`` frames).
+
+    ``options`` are SkyboxWindow's: size, material, max_frames, realtime,
+    screenshot, scene and settings.
+    """
     quiet_runtime_dir()
     check_display()
     from rendercanvas.glfw import loop
 
-    SkyboxWindow(size, material, max_frames, realtime, screenshot, scene, settings)
+    SkyboxWindow(**options)
     loop.run()
