@@ -20,8 +20,10 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
     )
     (wheel,) = dist.glob("wgpu_skybox-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    for shader in ("common", "skybox", "sphere", "floor"):
-        assert f"wgpu_skybox/shaders/{shader}.wgsl" in names
+    shaders = sorted(p.name for p in (REPO / "shaders").glob("*.wgsl"))
+    assert len(shaders) >= 10
+    for shader in shaders:
+        assert f"wgpu_skybox/shaders/{shader}" in names, shader
 
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", venv], check=True)

@@ -52,6 +52,28 @@ def test_window_size_option(device, display, tmp_path):
     assert read_png(shot).shape == (200, 320, 3)
 
 
+def test_a_scene_file_with_quality_options_in_the_window(device, display, tmp_path):
+    from conftest import REPO
+
+    shot, snap = tmp_path / "window.png", tmp_path / "snapshot.png"
+    options = [
+        "--scene",
+        REPO / "docs" / "scenes" / "mirror.toml",
+        "--msaa",
+        "4",
+        "--sphere",
+        "analytic",
+        "--size",
+        "200x150",
+    ]
+    result = run_cli(
+        "window", "--max-frames", "4", "--screenshot", shot, *options, env={"DISPLAY": display}
+    )
+    assert result.returncode == 0, result.stderr
+    assert run_cli("snapshot", snap, "--frame", "3", *options).returncode == 0
+    assert np.abs(read_png(shot).astype(int) - read_png(snap).astype(int)).max() <= 2
+
+
 def test_no_display_is_a_clear_error():
     result = run_cli("window", "--max-frames", "1", env={"DISPLAY": "", "WAYLAND_DISPLAY": ""})
     assert result.returncode == 2
