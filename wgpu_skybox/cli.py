@@ -140,8 +140,19 @@ def _add_scene_options(parser, *, snapshot: bool) -> None:
         metavar="N",
         help="cube map face size (default the scene's, 256)",
     )
-    quality.add_argument("--texel-format", choices=TEXEL_FORMATS, default="rgba8unorm")
-    quality.add_argument("--quantize", choices=QUANTIZE_MODES, default="truncate")
+    quality.add_argument(
+        "--texel-format",
+        choices=TEXEL_FORMATS,
+        default="rgba8unorm",
+        help="cube map texel format (default rgba8unorm)",
+    )
+    quality.add_argument(
+        "--quantize",
+        choices=QUANTIZE_MODES,
+        default="truncate",
+        help="how the bake rounds to the format: floor(255 c) as the "
+        "seed does (default), or to nearest",
+    )
     quality.add_argument(
         "--bake",
         choices=BAKE_MODES,
@@ -182,7 +193,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     snap = commands.add_parser("snapshot", help="render one frame to a PNG file")
     snap.add_argument("out", metavar="OUT.png", help="the PNG file to write")
-    snap.add_argument("--size", type=_size, default=(640, 480), metavar="WxH")
+    snap.add_argument(
+        "--size",
+        type=_size,
+        default=(640, 480),
+        metavar="WxH",
+        help="image size in pixels (default 640x480)",
+    )
     when = snap.add_mutually_exclusive_group()
     when.add_argument(
         "--time",
@@ -224,7 +241,13 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scene_options(snap, snapshot=True)
 
     win = commands.add_parser("window", help="open the animated scene in a window")
-    win.add_argument("--size", type=_size, default=(640, 480), metavar="WxH")
+    win.add_argument(
+        "--size",
+        type=_size,
+        default=(640, 480),
+        metavar="WxH",
+        help="window size in pixels (default 640x480)",
+    )
     win.add_argument(
         "--max-frames", type=_positive_count, default=None, metavar="N", help="close after N frames"
     )
