@@ -466,3 +466,22 @@ def test_the_plan_command_prints_json(tmp_path):
     assert [p["name"] for p in seed["passes"]] == ["sphere", "floor", "skybox"]
     assert all("env" in p["features"] for p in seed["passes"])
     assert run_cli("plan").stdout.startswith("cubemap: 6 x 256x256")
+
+
+def test_two_probe_spheres_without_a_sky_see_each_other(device):
+    scene = Scene(
+        background=(0.3, 0.4, 0.5),
+        sky=None,
+        spheres=(
+            Sphere(center=(-1.1, 1.0, 0.0), material="chrome", reflects="scene"),
+            Sphere(center=(1.1, 1.0, 0.0), material="gold", reflects="scene"),
+        ),
+    )
+    camera = Camera(eye=(0.0, 1.6, 4.5), target=(0.0, 1.0, 0.0))
+    size = (160, 120)
+    image, renderer = render(scene, camera, size=size, device=device)
+    assert renderer.pipelines_created == 3  # sphere, probe-reflecting sphere, floor
+    expected, hit = traced(scene, camera, size=size)
+    mirrors = (hit >= 0) & (hit < 2) & ~_near(hit >= 2) & ~_near(hit < 0)
+    diff = levels(image, expected)[mirrors]
+    assert np.median(diff) <= 2.0 and diff.mean() <= 4.0

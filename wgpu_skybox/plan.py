@@ -164,6 +164,9 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                 instances=len(probe_spheres),
                 per_frame=("re-render",) if sees_motion else (),
                 environment=environment,
+                # Inside a probe the other spheres reflect the sky: the plain sphere
+                # pipeline (shared with the "sphere" pass when there is one).
+                shader=("common", *env_files[environment], *sphere_files),
             )
         )
         passes.append(

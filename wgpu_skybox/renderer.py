@@ -250,7 +250,7 @@ class SceneRenderer:
                 plan, "vs_skybox", "fs_skybox", [_POSITION_LAYOUT], skybox=True
             )
             self._draws["skybox"] = (pipeline, mesh)
-        elif plan.name in ("sphere", "sphere scene-reflection"):
+        elif plan.name in ("sphere", "sphere scene-reflection", "sphere probe"):
             if not hasattr(self, "instance_buffer"):
                 self._create_sphere_buffers()
             if self.settings.sphere == "analytic":
@@ -389,12 +389,7 @@ class SceneRenderer:
 
     def _draw_probe_spheres_as_sky(self, render_pass, skip_instance: int) -> None:
         """Inside a probe, the other probe spheres are drawn reflecting the sky."""
-        if "sphere" in self._draws:
-            pipeline, mesh = self._draws["sphere"]
-        else:  # no sky-reflecting sphere: borrow the probe pipeline with the sky cube
-            pipeline, mesh = self._draws["sphere scene-reflection"]
-            if self.environment_bind_group is None:
-                return  # no sky to reflect: they are left out of the probe
+        pipeline, mesh = self._draws["sphere probe"]
         render_pass.set_pipeline(pipeline)
         render_pass.set_vertex_buffer(1, self.instance_buffer)
         for probe in self.probes:
