@@ -2,7 +2,9 @@
 
 struct FloorVertex {
     @builtin(position) position: vec4f,
-    @location(0) world: vec3f,
+    // Interpolated at each sample: with MSAA the checker's edges, which lie inside
+    // the floor's two triangles, are shaded per sample and so antialiased too.
+    @location(0) @interpolate(perspective, sample) world: vec3f,
 };
 
 @vertex

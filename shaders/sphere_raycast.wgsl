@@ -4,7 +4,9 @@
 
 struct RaycastVertex {
     @builtin(position) position: vec4f,
-    @location(0) world: vec3f,
+    // Interpolated at each sample, so with MSAA every sample casts its own ray and
+    // the silhouette is antialiased too (at one sample a pixel, the centre as usual).
+    @location(0) @interpolate(perspective, sample) world: vec3f,
     @location(1) @interpolate(flat) center_radius: vec4f,
     @location(2) @interpolate(flat) material: vec4f,
 };
