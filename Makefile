@@ -4,7 +4,9 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
-SYSTEM_PACKAGES := mesa-vulkan-drivers xvfb
+# lavapipe (software Vulkan), Xvfb, and the X libraries glfw loads at run time.
+SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 xvfb libx11-6 libxrandr2 libxcursor1 \
+	libxi6 libxinerama1
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: setup system venv run test bench bench-accuracy lint format snapshot clean
@@ -17,6 +19,7 @@ system:
 	@missing=""; for p in $(SYSTEM_PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
+	python3 -c "import ensurepip, venv" 2>/dev/null || missing="$$missing python3-venv"; \
 	if [ -n "$$missing" ]; then \
 	  echo "installing system packages:$$missing"; \
 	  $(SUDO) apt-get update -qq && \
