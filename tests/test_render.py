@@ -126,3 +126,28 @@ def test_library_render_returns_an_rgba_image(device):
         render(size=(0, 10))
     with pytest.raises(ValueError):
         render(time=float("nan"))
+
+
+def test_a_rendercanvas_offscreen_canvas_draws_the_same_frame(device):
+    # The same SceneRenderer drawing into rendercanvas's offscreen canvas (imported
+    # directly: rendercanvas.auto would pick glfw) gives the library's bytes exactly.
+    from rendercanvas.offscreen import RenderCanvas
+
+    from wgpu_skybox import SceneRenderer
+
+    canvas = RenderCanvas(size=(160, 120), pixel_ratio=1)
+    context = canvas.get_context("wgpu")
+    # The canvas prefers rgba8unorm-srgb; the seed's look is the non-sRGB format.
+    assert context.get_preferred_format(device.adapter).endswith("-srgb")
+    context.configure(device=device, format="rgba8unorm")
+    renderer = SceneRenderer(device, "rgba8unorm")
+
+    def draw():
+        texture = context.get_current_texture()
+        renderer.resize(*texture.size[:2])
+        renderer.update(Camera.orbit(1.0), 1.0)
+        renderer.render(texture.create_view())
+
+    canvas.request_draw(draw)
+    image = np.asarray(canvas.draw())
+    np.testing.assert_array_equal(image, render(time=1.0, size=(160, 120)))
