@@ -20,7 +20,8 @@ def settle(app, width, height):
     """
     window = app.canvas._window
     glfw.set_window_size(window, width, height)
-    for _ in range(400):
+    deadline = time.monotonic() + 15.0  # generous: the machine may be busy
+    while time.monotonic() < deadline:
         glfw.poll_events()
         if glfw.get_framebuffer_size(window) == (width, height) and tuple(
             app.canvas.get_physical_size()

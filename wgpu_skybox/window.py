@@ -202,14 +202,21 @@ class SkyboxWindow:
         from .png import write_png
 
         window = self.canvas._window  # rendercanvas exposes no public glfw handle
-        glfw.poll_events()
-        wallclock.sleep(0.3)  # let the X server finish the last presented image
         x, y = glfw.get_window_pos(window)
         width, height = glfw.get_framebuffer_size(window)
-        image = ImageGrab.grab(
-            bbox=(x, y, x + width, y + height), xdisplay=os.environ.get("DISPLAY")
-        )
-        write_png(path, np.asarray(image.convert("RGB")))
+        box = (x, y, x + width, y + height)
+        display = os.environ.get("DISPLAY")
+        # The last frame reaches the server asynchronously: grab until two grabs
+        # a moment apart agree (at most about 3 s).
+        previous = None
+        for _ in range(30):
+            glfw.poll_events()
+            wallclock.sleep(0.1)
+            image = np.asarray(ImageGrab.grab(bbox=box, xdisplay=display).convert("RGB"))
+            if previous is not None and np.array_equal(image, previous):
+                break
+            previous = image
+        write_png(path, image)
 
     def _on_key(self, event) -> None:
         key = str(event.get("key", ""))
