@@ -38,3 +38,9 @@ def test_bench_scenes_reports_every_variant(device):
     for name, pipelines in expected_pipelines.items():
         columns = lines[name].split()
         assert int(columns[-3]) == pipelines, name
+
+
+def test_accuracy_options_on_other_benchmarks_are_errors():
+    result = run_cli("bench", "scenes", "--json", "out.json")
+    assert result.returncode == 2
+    assert "only apply to 'bench accuracy'" in result.stderr

@@ -381,6 +381,15 @@ def _plan(args) -> None:
 
 
 def _bench(args) -> None:
+    accuracy_only = {
+        "--quick": args.quick,
+        "--json": args.json,
+        "--plot": args.plot,
+        "--size": args.size,
+    }
+    given = [name for name, value in accuracy_only.items() if value]
+    if given and args.which != "accuracy":
+        raise UsageError(f"{', '.join(given)} only apply to 'bench accuracy'")
     if args.which == "speed":
         from .bench import run_speed_bench
 
