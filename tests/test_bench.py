@@ -43,4 +43,4 @@ def test_bench_scenes_reports_every_variant(device):
 def test_accuracy_options_on_other_benchmarks_are_errors():
     result = run_cli("bench", "scenes", "--json", "out.json")
     assert result.returncode == 2
-    assert "only apply to 'bench accuracy'" in result.stderr
+    assert "--json applies only to 'bench accuracy'" in result.stderr

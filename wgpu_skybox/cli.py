@@ -389,7 +389,8 @@ def _bench(args) -> None:
     }
     given = [name for name, value in accuracy_only.items() if value]
     if given and args.which != "accuracy":
-        raise UsageError(f"{', '.join(given)} only apply to 'bench accuracy'")
+        verb = "applies" if len(given) == 1 else "apply"
+        raise UsageError(f"{', '.join(given)} {verb} only to 'bench accuracy'")
     if args.which == "speed":
         from .bench import run_speed_bench
 
