@@ -11,13 +11,13 @@ import json
 import math
 import statistics
 import sys
-import time
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from .atomic_file import write_atomically
+from .bench import bake_seconds
 from .gpu import adapter_summary, get_device
-from .gpu_bake import GPUBaker
 from .gpu_timer import GPUTimer
 from .offscreen import OffscreenRenderer
 from .scene import SEED_SCENE
@@ -116,33 +116,6 @@ def interior_mask(truth: np.ndarray, single_sample: np.ndarray) -> np.ndarray:
     return ~grown
 
 
-def _bake_ms(device, settings: RenderSettings, face_size: int, repeats: int) -> float:
-    """Median time to have the cube map ready on the GPU, bake and upload included."""
-    from .bake import bake_faces
-    from .cube_texture import upload_cube
-
-    sun = SEED_SCENE.sun
-    baker = GPUBaker(device, settings.texel_format, settings.quantize)
-    samples = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        if settings.bake == "gpu":
-            texture, _ = baker.bake(face_size, sun)
-        else:
-            texture, _ = upload_cube(
-                device, bake_faces(face_size, sun, settings.quantize, settings.texel_format)
-            )
-        # Wait for the GPU: a one-texel read completes only after the bake or upload.
-        device.queue.read_texture(
-            {"texture": texture, "origin": (0, 0, 0), "mip_level": 0},
-            {"offset": 0, "bytes_per_row": 256},
-            (1, 1, 1),
-        )
-        samples.append(time.perf_counter() - start)
-        texture.destroy()
-    return 1000 * statistics.median(samples)
-
-
 def measure(
     device, scene, settings, size, truth, frames: int, interior=None
 ) -> tuple[dict, np.ndarray]:
@@ -202,7 +175,9 @@ def run_study(quick: bool = False, size=(320, 240), frames: int | None = None, p
         scene = SEED_SCENE.with_sky(face_size=face_size)
         measured, _ = measure(device, scene, settings, size, truth, frames, interior)
         uses_cube = settings.sky == "cube"
-        bake_ms = _bake_ms(device, settings, face_size, 3 if quick else 5) if uses_cube else None
+        bake_ms = None
+        if uses_cube:
+            bake_ms = 1000 * bake_seconds(device, face_size, settings, 3 if quick else 5)
         rows.append(Row(knob=knob, value=value, default=is_default, bake_ms=bake_ms, **measured))
         if bar:
             bar.step(f"{knob}={value}")
@@ -304,12 +279,7 @@ def plot_rows(rows, path) -> None:
 
 
 def write_json(rows, path) -> None:
-    """Write ``{"rows": [...]}`` atomically (temporary file, then rename)."""
-    import os
-    import tempfile
-    from pathlib import Path
-
-    path = Path(path)
+    """Write ``{"adapter": ..., "rows": [...]}`` atomically; an infinite PSNR is null."""
     data = {
         "adapter": adapter_summary(),
         "rows": [
@@ -320,14 +290,8 @@ def write_json(rows, path) -> None:
             for r in rows
         ],
     }
-    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as file:
-            json.dump(data, file, indent=2)
-        os.replace(temporary, path)
-    except BaseException:
-        os.unlink(temporary)
-        raise
+    text = json.dumps(data, indent=2).encode()
+    write_atomically(path, lambda file: file.write(text))
 
 
 def run_accuracy_bench(quick=False, json_path=None, plot_path=None, size=(320, 240)):

@@ -11,18 +11,7 @@ import numpy as np
 
 from .cube_faces import texel_coordinates
 from .settings import QUANTIZE_MODES, TEXEL_FORMATS
-from .sky import (
-    GLOW_COLOUR,
-    GLOW_STRENGTH,
-    GROUND,
-    GROUND_FALLOFF,
-    HORIZON,
-    SUN_DIRECTION,
-    SUN_DISC_COLOUR,
-    SUN_DISC_COS,
-    ZENITH,
-    normalize_sun,
-)
+from .sky import SUN_DIRECTION, normalize_sun, sky_from
 
 DEFAULT_FACE_SIZE = 256
 
@@ -70,12 +59,10 @@ def _blocks(size: int, sun: np.ndarray):
         s, t = c[None, :], c[top : top + rows, None]
         inv = 1.0 / np.sqrt(1.0 + s * s + t * t)  # shared by all six faces
         for face, table in enumerate(FACE_TABLE):
-            yield face, top, np.clip(_sky_block(table, sun, s, t, inv), 0.0, 1.0)
+            yield face, top, _sky_block(table, sun, s, t, inv)
 
 
 _BLOCK_TEXELS = 1 << 16
-_HORIZON, _ZENITH, _GROUND = (np.asarray(v, np.float32) for v in (HORIZON, ZENITH, GROUND))
-_GLOW = (GLOW_STRENGTH * GLOW_COLOUR).astype(np.float32)
 
 
 def _sky_block(table, sun, s, t, inv) -> np.ndarray:
@@ -83,24 +70,9 @@ def _sky_block(table, sun, s, t, inv) -> np.ndarray:
     # Only the height d.y and the sun's cosine dot(d, sun) are needed.
     ky = table[1]
     ks = sun @ table
-    y = np.clip((ky[0] + ky[1] * s + ky[2] * t) * inv, -1.0, 1.0).astype(np.float32)
+    height = ((ky[0] + ky[1] * s + ky[2] * t) * inv).astype(np.float32)
     cos_sun = ((ks[0] + ks[1] * s + ks[2] * t) * inv).astype(np.float32)
-    e = y * np.float32(0.5) + np.float32(0.5)
-    g = np.clip(y * np.float32(-GROUND_FALLOFF), 0.0, 1.0)
-    sun_s = np.clip(cos_sun, 0.0, 1.0)
-    glow = sun_s * sun_s
-    for _ in range(4):  # s^32 by five squarings
-        np.multiply(glow, glow, out=glow)
-    disc = sun_s > SUN_DISC_COS
-    block = np.empty((*y.shape, 3), np.float32)
-    for ch in range(3):
-        col = e * (_ZENITH[ch] - _HORIZON[ch])
-        col += _HORIZON[ch]
-        col += (_GROUND[ch] - col) * g
-        col += _GLOW[ch] * glow
-        col[disc] = SUN_DISC_COLOUR[ch]
-        block[..., ch] = col
-    return block
+    return sky_from(height, cos_sun)
 
 
 def bake_faces(

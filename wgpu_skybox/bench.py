@@ -15,12 +15,13 @@ from dataclasses import replace
 from pathlib import Path
 
 from .bake import bake_faces
-from .cube_texture import create_cube_texture
+from .cube_texture import create_cube_texture, wait_for_texture, write_cube
 from .gpu import adapter_summary, get_device
 from .gpu_bake import GPUBaker
 from .gpu_timer import GPUTimer
 from .offscreen import OffscreenRenderer
 from .scene import SEED_SCENE, CameraRig, Floor, Scene, Sphere
+from .settings import SEED_SETTINGS
 
 _BARE_DEVICE = (
     "from wgpu_skybox.gpu import quiet_runtime_dir; quiet_runtime_dir(); import wgpu; "
@@ -63,24 +64,29 @@ def gpu_frame_ms(renderer: OffscreenRenderer, frames: int, size=(640, 480)) -> f
     return statistics.median(samples) if samples[0] is not None else float("nan")
 
 
-def gpu_bake_seconds(device, size: int, repeats: int = 5) -> float:
-    """Median wall seconds of the GPU bake, from dispatch until the texels are ready."""
-    baker = GPUBaker(device)
-    texture = create_cube_texture(device, size)
+def bake_seconds(device, size: int, settings=SEED_SETTINGS, repeats: int = 5) -> float:
+    """Median wall seconds until a baked cube map is ready on the GPU.
+
+    CPU: the numpy bake and its upload; GPU: the compute pass; both up to the wait.
+    """
+    texture = create_cube_texture(device, size, settings.texel_format, "bench cube texture")
     sun = SEED_SCENE.sun
+    baker = GPUBaker(device, settings.texel_format, settings.quantize)
 
     def bake():
-        encoder = device.create_command_encoder(label="bench bake encoder")
-        baker.encode(encoder, texture, sun)
-        device.queue.submit([encoder.finish()])
-        device.queue.read_texture(  # returns once the bake has finished
-            {"texture": texture, "origin": (0, 0, 0), "mip_level": 0},
-            {"offset": 0, "bytes_per_row": 256},
-            (1, 1, 1),
-        )
+        if settings.bake == "gpu":
+            encoder = device.create_command_encoder(label="bench bake encoder")
+            baker.encode(encoder, texture, sun)
+            device.queue.submit([encoder.finish()])
+        else:
+            faces = bake_faces(size, sun, settings.quantize, settings.texel_format)
+            write_cube(device, texture, faces)
+        wait_for_texture(device, texture)
 
     bake()  # warm up
-    return _median_seconds(bake, repeats)
+    seconds = _median_seconds(bake, repeats)
+    texture.destroy()
+    return seconds
 
 
 def run_speed_bench(frames: int = 200) -> dict:
@@ -93,7 +99,8 @@ def run_speed_bench(frames: int = 200) -> dict:
     for n in BAKE_SIZES:
         repeats = 7 if n == 256 else 3
         rows[f"numpy bake, six {n}x{n} faces"] = _median_seconds(lambda n=n: bake_faces(n), repeats)
-        rows[f"GPU bake, six {n}x{n} faces"] = gpu_bake_seconds(device, n, repeats)
+        gpu = replace(SEED_SETTINGS, bake="gpu")
+        rows[f"GPU bake, six {n}x{n} faces"] = bake_seconds(device, n, gpu, repeats)
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "bench.png"
         snapshot = [sys.executable, "-m", "wgpu_skybox", "snapshot", str(out)]

@@ -24,13 +24,26 @@ MAX_COORDINATE = 1e6
 MIN_VIEW_DISTANCE = 1e-9
 
 
-def _vector(value, name: str) -> np.ndarray:
-    v = np.asarray(value, dtype=np.float64)
-    if v.shape != (3,):
+def is_finite_number(value) -> bool:
+    """True for a finite int or float (numpy's too), False for bools and the rest."""
+    return (
+        isinstance(value, (int, float, np.floating))
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+    )
+
+
+def finite_vector(value, name: str) -> tuple:
+    """``value`` as 3 floats, or a ValueError naming ``name`` and what was expected."""
+    try:
+        v = tuple(float(x) for x in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be 3 numbers, not {value!r}") from None
+    if len(v) != 3:
         raise ValueError(f"{name} must have 3 components, not {value!r}")
-    if not np.all(np.isfinite(v)):
+    if not all(math.isfinite(x) for x in v):
         raise ValueError(f"{name} must be finite, not {value!r}")
-    if np.any(np.abs(v) > MAX_COORDINATE):
+    if any(abs(x) > MAX_COORDINATE for x in v):
         raise ValueError(f"{name} components must lie within +-{MAX_COORDINATE:g}")
     return v
 
@@ -101,22 +114,20 @@ class Camera:
     up: tuple = field(default=(0.0, 1.0, 0.0))
 
     def __post_init__(self):
-        eye = _vector(self.eye, "the eye")
-        target = _vector(self.target, "the target")
-        object.__setattr__(self, "eye", tuple(float(x) for x in eye))
-        object.__setattr__(self, "target", tuple(float(x) for x in target))
+        object.__setattr__(self, "eye", finite_vector(self.eye, "the eye"))
+        object.__setattr__(self, "target", finite_vector(self.target, "the target"))
+        eye, target = np.array(self.eye), np.array(self.target)
         if not np.linalg.norm(target - eye) >= MIN_VIEW_DISTANCE:
             raise ValueError(
                 f"the eye and the target must be different points, at least "
                 f"{MIN_VIEW_DISTANCE:g} apart"
             )
-        up = _vector(self.up, "the up vector")
-        if not np.linalg.norm(up) > 1e-12:
+        object.__setattr__(self, "up", finite_vector(self.up, "the up vector"))
+        if not np.linalg.norm(self.up) > 1e-12:
             raise ValueError("the up vector must not be zero")
-        object.__setattr__(self, "up", tuple(float(x) for x in up))
         for name in ("fov", "near", "far"):
             value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
+            if not is_finite_number(value):
                 raise ValueError(f"{name} must be a finite number, not {value!r}")
         if not 0.01 <= self.fov <= 179.99:
             raise ValueError(f"fov must be within 0.01..179.99 degrees, not {self.fov}")

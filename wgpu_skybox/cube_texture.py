@@ -39,20 +39,33 @@ def upload_cube(device, faces: np.ndarray, label: str = "sky cube texture"):
         raise ValueError("faces must have shape (6, N, N, 4)")
     if faces.dtype not in formats:
         raise ValueError("faces must be uint8, float16 or float32")
-    texel_format = formats[faces.dtype]
-    size = faces.shape[1]
-    texture = create_cube_texture(device, size, texel_format, label)
+    texture = create_cube_texture(device, faces.shape[1], formats[faces.dtype], label)
+    write_cube(device, texture, faces)
+    return texture, cube_view(texture, f"{label} cube view")
+
+
+def write_cube(device, texture, faces: np.ndarray) -> None:
+    """Upload (6, N, N, 4) texels of the texture's own format into all six layers."""
+    size = texture.size[0]
     device.queue.write_texture(
         {"texture": texture, "origin": (0, 0, 0), "mip_level": 0},
         np.ascontiguousarray(faces),
         {
             "offset": 0,
-            "bytes_per_row": size * TEXEL_BYTES[texel_format],
+            "bytes_per_row": size * TEXEL_BYTES[str(texture.format)],
             "rows_per_image": size,
         },
         (size, size, 6),
     )
-    return texture, cube_view(texture, f"{label} cube view")
+
+
+def wait_for_texture(device, texture) -> None:
+    """Return once all work writing ``texture`` is done: a one-texel read waits for it."""
+    device.queue.read_texture(
+        {"texture": texture, "origin": (0, 0, 0), "mip_level": 0},
+        {"offset": 0, "bytes_per_row": 256},
+        (1, 1, 1),
+    )
 
 
 def create_sky_sampler(device, linear: bool = True):
@@ -75,14 +88,7 @@ def create_sky_sampler(device, linear: bool = True):
 def texture_bytes(texture) -> int:
     """The memory a texture's texels take (one mip level, as created here)."""
     width, height, layers = texture.size
-    bytes_per_texel = {
-        "rgba8unorm": 4,
-        "rgba16float": 8,
-        "rgba32float": 16,
-        "depth24plus": 4,
-        "depth32float": 4,
-    }
-    texel = bytes_per_texel.get(str(texture.format), 4)
+    texel = TEXEL_BYTES.get(str(texture.format), 4)  # colour formats; depth is 4 bytes
     return width * height * layers * texel * texture.sample_count
 
 

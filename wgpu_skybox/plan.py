@@ -121,7 +121,6 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     camera_moves = not scene.camera.fixed
     animated = any(s.animated for s in scene.spheres)
     passes = []
-    uses_cube = False
 
     sky_spheres = [s for s in scene.spheres if s.reflects == "sky"]
     probe_spheres = [s for s in scene.spheres if s.reflects == "scene"]
@@ -145,7 +144,6 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                 shader=("common", *env_files[environment], *sphere_files),
             )
         )
-        uses_cube |= environment == "cube"
 
     if probe_spheres:
         # What a probe sees moves only when another sphere's metal changes: the
@@ -180,7 +178,6 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                 shader=("common", "environment_cube", *sphere_files),
             )
         )
-        uses_cube |= environment == "cube"
 
     if scene.floor is not None:
         reflects = scene.floor.reflection > 0.0
@@ -199,7 +196,6 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                 shader=("common", *env_files[floor_env], "floor"),
             )
         )
-        uses_cube |= floor_env == "cube"
 
     if has_sky:
         passes.append(
@@ -213,10 +209,9 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                 shader=("common", *env_files[environment], "skybox"),
             )
         )
-        uses_cube |= environment == "cube"
 
     cubemap = None
-    if uses_cube and has_sky:
+    if environment == "cube":  # a sky sampled from a cube: the skybox pass needs it
         cubemap = CubemapPlan(
             size=scene.sky.face_size,
             format=settings.texel_format,

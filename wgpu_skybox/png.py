@@ -1,13 +1,14 @@
-"""Writing PNG files atomically: a temporary file in the same folder, then a rename."""
+"""PNG output: checking where it goes, and writing it atomically."""
 
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
+
+from .atomic_file import write_atomically
 
 
 def check_output_path(path) -> Path:
@@ -32,14 +33,5 @@ def write_png(path, image: np.ndarray) -> None:
     path = check_output_path(path)
     if image.ndim == 3 and image.shape[2] == 4 and np.all(image[..., 3] == 255):
         image = image[..., :3]  # opaque: RGB is smaller and reads the same
-    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as file:
-            Image.fromarray(np.ascontiguousarray(image)).save(file, format="PNG")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)
-        os.replace(temporary, path)
-    except BaseException:
-        os.unlink(temporary)
-        raise
+    picture = Image.fromarray(np.ascontiguousarray(image))
+    write_atomically(path, lambda file: picture.save(file, format="PNG"))

@@ -144,7 +144,6 @@ class SceneRenderer:
         spheres = scene.spheres
         self.sphere_order = [i for i, s in enumerate(spheres) if s.reflects == "sky"]
         self.sphere_order += [i for i, s in enumerate(spheres) if s.reflects == "scene"]
-        self._sky_sphere_count = sum(s.reflects == "sky" for s in spheres)
         self._draws = {}
         for plan in self.plan.passes:
             self._create_pass(plan)
@@ -383,7 +382,7 @@ class SceneRenderer:
             render_pass.set_pipeline(pipeline)
             if name == "sphere":
                 render_pass.set_vertex_buffer(1, self.instance_buffer)
-                mesh.draw(render_pass, self._sky_sphere_count)
+                mesh.draw(render_pass, plan.instances)  # the sky spheres come first
             else:
                 mesh.draw(render_pass)
 

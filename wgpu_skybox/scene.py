@@ -6,10 +6,7 @@ Scenes are plain frozen dataclasses; ``scene_file.py`` reads them from TOML and
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
-
-import numpy as np
 
 from .camera import (
     DEFAULT_FAR,
@@ -21,6 +18,8 @@ from .camera import (
     ORBIT_SPEED,
     ORBIT_TARGET,
     Camera,
+    finite_vector,
+    is_finite_number,
     orbit_eye,
 )
 from .geometry import FLOOR_HALF_SIZE, SPHERE_CENTER, SPHERE_RADIUS
@@ -28,24 +27,6 @@ from .materials import material_at
 from .sky import SUN_DIRECTION, normalize_sun
 
 MAX_FACE_SIZE = 65536  # the device may allow less: the renderer checks
-
-
-def _finite_number(value) -> bool:
-    return (
-        isinstance(value, (int, float, np.floating))
-        and not isinstance(value, bool)
-        and math.isfinite(value)
-    )
-
-
-def _finite_vector(value, name: str) -> tuple:
-    try:
-        v = tuple(float(x) for x in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be 3 numbers, not {value!r}") from None
-    if len(v) != 3 or not all(math.isfinite(x) and abs(x) <= 1e6 for x in v):
-        raise ValueError(f"{name} must be 3 finite numbers within +-1e6, not {value!r}")
-    return v
 
 
 @dataclass(frozen=True)
@@ -74,8 +55,8 @@ class Sphere:
     probe_size: int = 128  # face size of the cube map a "scene" sphere renders
 
     def __post_init__(self):
-        object.__setattr__(self, "center", _finite_vector(self.center, "a sphere's center"))
-        if not _finite_number(self.radius) or not 1e-4 <= self.radius <= 1e4:
+        object.__setattr__(self, "center", finite_vector(self.center, "a sphere's center"))
+        if not is_finite_number(self.radius) or not 1e-4 <= self.radius <= 1e4:
             raise ValueError(f"a sphere's radius must lie in 1e-4..1e4, not {self.radius!r}")
         material_at(self.material, 0.0)  # validates
         if not isinstance(self.material, str):
@@ -117,9 +98,9 @@ class Floor:
             ("dark", 0.0, 1.0),
         ):
             value = getattr(self, name)
-            if not _finite_number(value) or not low <= value <= high:
+            if not is_finite_number(value) or not low <= value <= high:
                 raise ValueError(f"floor {name} must lie in {low:g}..{high:g}, not {value!r}")
-        tint = _finite_vector(self.tint, "the floor tint")
+        tint = finite_vector(self.tint, "the floor tint")
         if any(not 0.0 <= c <= 1.0 for c in tint):
             raise ValueError("the floor tint must have components in [0, 1]")
         object.__setattr__(self, "tint", tint)
@@ -145,7 +126,7 @@ class CameraRig:
     def __post_init__(self):
         for name in ("orbit_radius", "orbit_height", "orbit_bob", "orbit_speed"):
             value = getattr(self, name)
-            if not _finite_number(value) or abs(value) > 1e6:
+            if not is_finite_number(value) or abs(value) > 1e6:
                 raise ValueError(f"camera {name} must be a finite number within +-1e6")
         self.at(0.0)  # validates eye, target and the projection
 
@@ -177,7 +158,7 @@ class Scene:
     floor: Floor | None = field(default_factory=Floor)
 
     def __post_init__(self):
-        background = _finite_vector(self.background, "the background")
+        background = finite_vector(self.background, "the background")
         if any(not 0.0 <= c <= 1.0 for c in background):
             raise ValueError("the background must have components in [0, 1]")
         object.__setattr__(self, "background", background)

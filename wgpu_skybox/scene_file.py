@@ -25,6 +25,7 @@ from pathlib import Path
 
 import tomllib
 
+from .camera import is_finite_number
 from .materials import MATERIAL_CHOICES
 from .scene import CameraRig, Floor, Scene, Sky, Sphere
 
@@ -52,7 +53,7 @@ def _check_vector(length):
         if (
             not isinstance(value, list)
             or len(value) != length
-            or not all(_number(v) and math.isfinite(v) for v in value)
+            or not all(is_finite_number(v) for v in value)
         ):
             return f"a list of {length} finite numbers"
         return None

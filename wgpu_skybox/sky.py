@@ -33,28 +33,36 @@ def sky(directions, sun=SUN_DIRECTION) -> np.ndarray:
     """Evaluate the sky colour for unit directions of shape (..., 3).
 
     Returns colours in [0, 1] with the same leading shape. The arithmetic runs in
-    the dtype of ``directions`` (float32 input stays float32, which is what the
-    bake uses for speed).
+    the dtype of ``directions`` (float32 input stays float32, as in the bake).
     """
     d = np.asarray(directions)
     if not np.issubdtype(d.dtype, np.floating):
         d = d.astype(np.float64)
-    dtype = d.dtype
-    sun = normalize_sun(sun).astype(dtype)
+    return sky_from(d[..., 1], d @ normalize_sun(sun).astype(d.dtype))
 
-    a = np.clip(d[..., 1], -1.0, 1.0)
-    e = np.clip(0.5 * a + 0.5, 0.0, 1.0)[..., None]
-    horizon, zenith, ground = (c.astype(dtype) for c in (HORIZON, ZENITH, GROUND))
-    col = horizon + (zenith - horizon) * e
 
-    g = np.clip(-GROUND_FALLOFF * a, 0.0, 1.0)[..., None]  # zero where a >= 0
-    col += (ground - col) * g
+def sky_from(height, cos_sun) -> np.ndarray:
+    """The sky from the only two things it depends on: d.y and dot(d, sun).
 
-    s = np.clip(d @ sun, 0.0, 1.0)
+    Both are arrays of one shape; returns colours of that shape plus (3,), in
+    their dtype, clamped to [0, 1]. SPEC section 1, steps 1 to 7.
+    """
+    dtype = np.result_type(height, cos_sun)
+    shape = np.shape(height)
+    a = np.clip(np.atleast_1d(height), -1.0, 1.0).astype(dtype)
+    e = a * dtype.type(0.5) + dtype.type(0.5)
+    g = np.clip(a * dtype.type(-GROUND_FALLOFF), 0.0, 1.0)  # zero where a >= 0
+    s = np.clip(np.atleast_1d(cos_sun), 0.0, 1.0).astype(dtype)
     glow = s * s  # s^32 by five squarings: exact powers, no pow()
     for _ in range(4):
-        glow *= glow
-    col += (GLOW_STRENGTH * GLOW_COLOUR).astype(dtype) * glow[..., None]
-
-    col = np.where((s > SUN_DISC_COS)[..., None], SUN_DISC_COLOUR.astype(dtype), col)
-    return np.clip(col, 0.0, 1.0, out=col)
+        np.multiply(glow, glow, out=glow)
+    disc = s > SUN_DISC_COS
+    colours = np.empty((*a.shape, 3), dtype)
+    for ch in range(3):
+        col = e * dtype.type(ZENITH[ch] - HORIZON[ch])
+        col += dtype.type(HORIZON[ch])
+        col += (dtype.type(GROUND[ch]) - col) * g
+        col += dtype.type(GLOW_STRENGTH * GLOW_COLOUR[ch]) * glow
+        col[disc] = SUN_DISC_COLOUR[ch]
+        colours[..., ch] = col
+    return np.clip(colours, 0.0, 1.0, out=colours).reshape(*shape, 3)

@@ -10,11 +10,11 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from .atomic_file import write_atomically
 from .bake import TEXEL_DTYPES
 
 CACHE_VERSION = 1  # bump when the sky formula or the bake changes
@@ -62,13 +62,6 @@ def store_faces(cube, faces: np.ndarray) -> None:
         return
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, temporary = tempfile.mkstemp(prefix=".sky-", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as file:
-                np.save(file, faces, allow_pickle=False)
-            os.replace(temporary, path)
-        except BaseException:
-            os.unlink(temporary)
-            raise
+        write_atomically(path, lambda file: np.save(file, faces, allow_pickle=False))
     except OSError:
         pass  # a read-only home folder only costs the next run a bake
