@@ -57,9 +57,11 @@ bench: setup
 	$(VENV)/bin/wgpu-skybox bench scenes
 	$(VENV)/bin/wgpu-skybox bench accuracy --quick
 
-# The full accuracy study, as shown in the README: table, docs/accuracy.json and .png.
+# The full accuracy study, as shown in the README: the table, the plot in docs/, and
+# the rows as JSON in bench-results/ (measurements of one machine, not committed).
 bench-accuracy: setup
-	$(VENV)/bin/wgpu-skybox bench accuracy --json docs/accuracy.json --plot docs/accuracy.png
+	mkdir -p bench-results
+	$(VENV)/bin/wgpu-skybox bench accuracy --json bench-results/accuracy.json --plot docs/accuracy.png
 
 lint: venv
 	$(VENV)/bin/ruff check wgpu_skybox tests

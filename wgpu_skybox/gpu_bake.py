@@ -6,6 +6,7 @@ import numpy as np
 import wgpu
 
 from .cube_texture import create_cube_texture, cube_view
+from .direction_pass import map_directions
 from .settings import QUANTIZE_MODES, TEXEL_FORMATS
 from .shaders import shader_source
 from .sky import normalize_sun
@@ -76,39 +77,13 @@ class GPUBaker:
 
 
 def evaluate_sky(device, directions, sun) -> np.ndarray:
-    """The WGSL ``sky()`` at unit directions (N, 3), computed on the GPU: float32 (N, 3)."""
-    d = np.zeros((len(directions), 4), np.float32)
-    d[:, :3] = directions
-    if len(d) > 65535 * 64:
-        raise ValueError("at most 4194240 directions at once")
-    module = device.create_shader_module(
-        label="sky evaluation shader", code=shader_source("sky", "sky_eval")
-    )
-    pipeline = device.create_compute_pipeline(
-        label="sky evaluation pipeline",
-        layout="auto",
-        compute={"module": module, "entry_point": "cs_sky"},
-    )
+    """The WGSL ``sky()`` at unit directions (..., 3), computed on the GPU: float32 (..., 3)."""
     params = np.zeros(4, np.float32)
     params[:3] = normalize_sun(sun)
-    buffers = [
-        device.create_buffer_with_data(data=params, usage=wgpu.BufferUsage.UNIFORM),
-        device.create_buffer_with_data(data=d, usage=wgpu.BufferUsage.STORAGE),
-        device.create_buffer(
-            size=d.nbytes, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
-        ),
-    ]
-    kinds = [{"buffer": b} for b in buffers]
-    bind_group = device.create_bind_group(
-        layout=pipeline.get_bind_group_layout(0),
-        entries=[{"binding": i, "resource": r} for i, r in enumerate(kinds)],
+    uniform = device.create_buffer_with_data(
+        label="sky evaluation parameters", data=params, usage=wgpu.BufferUsage.UNIFORM
     )
-    encoder = device.create_command_encoder(label="sky evaluation encoder")
-    compute = encoder.begin_compute_pass(label="sky evaluation pass")
-    compute.set_pipeline(pipeline)
-    compute.set_bind_group(0, bind_group)
-    compute.dispatch_workgroups((len(d) + 63) // 64)
-    compute.end()
-    device.queue.submit([encoder.finish()])
-    out = np.frombuffer(device.queue.read_buffer(buffers[2]), np.float32).reshape(-1, 4)
-    return out[:, :3].copy()
+    colours = map_directions(
+        device, "sky evaluation", ("sky", "sky_eval"), "cs_sky", [{"buffer": uniform}], directions
+    )
+    return colours[..., :3].copy()

@@ -1,0 +1,60 @@
+"""A compute pass that maps directions to colours, for checking the GPU against numpy.
+
+Its shaders read ``array<vec4f>`` directions at binding k and write one vec4f each at
+binding k + 1, after k bindings of their own, with a workgroup size of 64.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import wgpu
+
+from .shaders import shader_source
+
+WORKGROUP = 64
+_MAX_BATCH = 65535 * WORKGROUP  # one dispatch dimension holds 65535 workgroups
+
+
+def map_directions(device, label: str, shaders, entry: str, resources, directions):
+    """Run ``entry`` over directions (..., 3); returns float32 (..., 4).
+
+    ``shaders`` names the WGSL files to join; ``resources`` are the resources of the
+    shader's first bindings (0, 1, ...), in order.
+    """
+    d = np.asarray(directions, np.float32)
+    shape = d.shape[:-1]
+    flat = d.reshape(-1, 3)
+    module = device.create_shader_module(label=f"{label} shader", code=shader_source(*shaders))
+    pipeline = device.create_compute_pipeline(
+        label=f"{label} pipeline",
+        layout="auto",
+        compute={"module": module, "entry_point": entry},
+    )
+    out = np.empty((flat.shape[0], 4), np.float32)
+    for start in range(0, flat.shape[0], _MAX_BATCH):
+        batch = np.zeros((min(_MAX_BATCH, flat.shape[0] - start), 4), np.float32)
+        batch[:, :3] = flat[start : start + len(batch)]
+        source = device.create_buffer_with_data(
+            label=f"{label} directions", data=batch, usage=wgpu.BufferUsage.STORAGE
+        )
+        result = device.create_buffer(
+            label=f"{label} results",
+            size=batch.nbytes,
+            usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC,
+        )
+        entries = [*resources, {"buffer": source}, {"buffer": result}]
+        bind_group = device.create_bind_group(
+            label=f"{label} bind group",
+            layout=pipeline.get_bind_group_layout(0),
+            entries=[{"binding": i, "resource": r} for i, r in enumerate(entries)],
+        )
+        encoder = device.create_command_encoder(label=f"{label} encoder")
+        compute = encoder.begin_compute_pass(label=f"{label} pass")
+        compute.set_pipeline(pipeline)
+        compute.set_bind_group(0, bind_group)
+        compute.dispatch_workgroups((len(batch) + WORKGROUP - 1) // WORKGROUP)
+        compute.end()
+        device.queue.submit([encoder.finish()])
+        data = device.queue.read_buffer(result)
+        out[start : start + len(batch)] = np.frombuffer(data, np.float32).reshape(-1, 4)
+    return out.reshape(*shape, 4)
