@@ -45,6 +45,9 @@ def device():
     except NoGPUError as exc:
         if IN_CI:
             pytest.fail(f"CI=true and no GPU adapter: {exc}")
+        # Skip, not fail, only outside CI: someone running pytest without `make test`
+        # on a machine with no Vulkan driver gets told what to install; every test
+        # that needs the device is then skipped, and CI (above) fails instead.
         pytest.skip(f"no GPU adapter here (install mesa-vulkan-drivers): {exc}")
 
 
@@ -75,6 +78,8 @@ def display():
     if shutil.which("Xvfb") is None:
         if IN_CI:
             pytest.fail("CI=true and Xvfb is missing (apt-get install xvfb)")
+        # Outside CI only, as for the device: the window tests need an X server and
+        # say which package gives one; `make test` installs it, and CI fails above.
         pytest.skip("Xvfb is not installed (apt-get install xvfb)")
     number = _free_display()
     server = subprocess.Popen(
