@@ -9,16 +9,14 @@ from __future__ import annotations
 
 import json
 import math
-import statistics
 import sys
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
 from .atomic_file import write_atomically
-from .bench import bake_seconds
+from .bench import bake_seconds, gpu_frame_ms
 from .gpu import adapter_summary, get_device
-from .gpu_timer import GPUTimer
 from .offscreen import OffscreenRenderer
 from .scene import SEED_SCENE
 from .settings import SEED_SETTINGS, TEXEL_FORMATS, RenderSettings
@@ -116,23 +114,15 @@ def interior_mask(truth: np.ndarray, single_sample: np.ndarray) -> np.ndarray:
     return ~grown
 
 
-def measure(
-    device, scene, settings, size, truth, frames: int, interior=None
-) -> tuple[dict, np.ndarray]:
-    """Render ``frames`` frames; return timings, memory and the error against ``truth``."""
+def measure(device, scene, settings, size, truth, frames: int, interior=None) -> dict:
+    """GPU frame time over ``frames`` frames, memory, and the error against ``truth``."""
     renderer = OffscreenRenderer(device, scene=scene, settings=settings)
     image = renderer.render(STUDY_TIME, size)
-    timer = GPUTimer(device, "study frame")
-    frame_ms = []
-    for _ in range(frames):
-        encoder, _ = renderer.encode_frame(STUDY_TIME, size, timestamp_writes=timer.pass_writes())
-        timer.encode_resolve(encoder)
-        device.queue.submit([encoder.finish()])
-        frame_ms.append(timer.read_ms())
-    memory = renderer.renderer.texture_memory_bytes
-    result = {"frame_ms": statistics.median(frame_ms), "memory_bytes": memory}
-    result |= image_error(image, truth, interior)
-    return result, image
+    result = {
+        "frame_ms": gpu_frame_ms(renderer, frames, size, time=STUDY_TIME),
+        "memory_bytes": renderer.renderer.texture_memory_bytes,
+    }
+    return result | image_error(image, truth, interior)
 
 
 def ground_truth(device, size) -> np.ndarray:
@@ -173,10 +163,9 @@ def run_study(quick: bool = False, size=(320, 240), frames: int | None = None, p
     rows = []
     for knob, value, settings, face_size, is_default in sweep:
         scene = SEED_SCENE.with_sky(face_size=face_size)
-        measured, _ = measure(device, scene, settings, size, truth, frames, interior)
-        uses_cube = settings.sky == "cube"
+        measured = measure(device, scene, settings, size, truth, frames, interior)
         bake_ms = None
-        if uses_cube:
+        if settings.sky == "cube":
             bake_ms = 1000 * bake_seconds(device, face_size, settings, 3 if quick else 5)
         rows.append(Row(knob=knob, value=value, default=is_default, bake_ms=bake_ms, **measured))
         if bar:

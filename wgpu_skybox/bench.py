@@ -51,13 +51,17 @@ def frame_seconds(renderer: OffscreenRenderer, frames: int, size=(640, 480)) -> 
     return (time.perf_counter() - start) / frames
 
 
-def gpu_frame_ms(renderer: OffscreenRenderer, frames: int, size=(640, 480)) -> float:
-    """Median GPU time of the frame's passes (timestamp queries), in ms."""
+def gpu_frame_ms(renderer: OffscreenRenderer, frames: int, size=(640, 480), time=None) -> float:
+    """Median GPU time of the scene pass (timestamp queries), in ms.
+
+    Frame N shows ``time``, or N / 60 when ``time`` is None.
+    """
     timer = GPUTimer(renderer.device, "bench frame")
-    renderer.render(0.0, size)
+    renderer.render(0.0, size)  # warm up: pipelines, targets
     samples = []
     for frame in range(frames):
-        encoder, _ = renderer.encode_frame(frame / 60.0, size, timestamp_writes=timer.pass_writes())
+        t = frame / 60.0 if time is None else time
+        encoder, _ = renderer.encode_frame(t, size, timestamp_writes=timer.pass_writes())
         timer.encode_resolve(encoder)
         renderer.device.queue.submit([encoder.finish()])
         samples.append(timer.read_ms())
