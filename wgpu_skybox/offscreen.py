@@ -97,7 +97,6 @@ class OffscreenRenderer:
         if scene_changes:  # sun=..., face_size=...: shorthands for the sky's fields
             scene = scene.with_sky(**scene_changes)
         self.renderer = SceneRenderer(self.device, OFFSCREEN_FORMAT, scene, settings)
-        self.settings = settings
         self._targets: dict[tuple[int, int], OffscreenTarget] = {}
 
     def target(self, width: int, height: int) -> OffscreenTarget:
@@ -112,7 +111,7 @@ class OffscreenRenderer:
     def encode_frame(self, time, size, camera=None, material=None, timestamp_writes=None):
         """Write uniforms and record one frame; returns (encoder, target)."""
         time = check_time(time)
-        k = self.settings.supersample
+        k = self.renderer.settings.supersample
         width, height = check_size(size, self.device, k)
         camera = camera if camera is not None else self.renderer.scene.camera.at(time)
         target = self.target(width * k, height * k)
@@ -133,7 +132,7 @@ class OffscreenRenderer:
         encoder, target = self.encode_frame(time, size, camera, material)
         target.encode_copy(encoder)
         self.device.queue.submit([encoder.finish()])
-        return downsample(target.read(), self.settings.supersample)
+        return downsample(target.read(), self.renderer.settings.supersample)
 
 
 _renderers: dict[tuple, OffscreenRenderer] = {}
