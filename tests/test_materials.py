@@ -5,7 +5,6 @@ import pytest
 import reference as ref
 
 from wgpu_skybox import PRESETS, cycle_material, material_at
-from wgpu_skybox.materials import schlick_fresnel
 
 
 @pytest.mark.parametrize("t", [0.0, 1.5, 3.0, 6.0, 11.9, 12.0, 40.25])
@@ -32,12 +31,3 @@ def test_named_and_custom_materials():
     for bad in ("brass", (1, 2, 3), (0.5, 0.5, 0.5, 2.0), (float("nan"),) * 4):
         with pytest.raises(ValueError):
             material_at(bad, 0.0)
-
-
-def test_schlick_head_on_is_f0_and_grazing_is_one():
-    f0 = np.array([0.95, 0.78, 0.34])
-    np.testing.assert_allclose(schlick_fresnel(f0, 1.0), f0)
-    np.testing.assert_allclose(schlick_fresnel(f0, 0.0), 1.0)
-    # Out-of-range cosines are clamped, never extrapolated.
-    np.testing.assert_allclose(schlick_fresnel(f0, 1.0000001), f0)
-    np.testing.assert_allclose(schlick_fresnel(f0, -0.3), 1.0)

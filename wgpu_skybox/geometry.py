@@ -29,38 +29,26 @@ def skybox_cube() -> tuple[np.ndarray, np.ndarray]:
     return corners, np.array(indices, np.uint32)
 
 
-def uv_sphere(
-    bands: int = SPHERE_BANDS,
-    segments: int = SPHERE_SEGMENTS,
-    center=SPHERE_CENTER,
-    radius: float = SPHERE_RADIUS,
+def unit_sphere(
+    bands: int = SPHERE_BANDS, segments: int = SPHERE_SEGMENTS
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Interleaved (position, normal) float32 vertices, shape (V, 6), and uint32 indices."""
+    """The UV sphere of radius 1 at the origin: float32 normals (V, 3), uint32 indices.
+
+    On a unit sphere the normals are the positions; each sphere instance places it.
+    """
     if bands < 2 or segments < 3:
         raise ValueError("a UV sphere needs at least 2 bands and 3 segments")
     th = np.arange(bands + 1) * (math.pi / bands)
     ph = np.arange(segments + 1) * (2.0 * math.pi / segments)
     th, ph = np.meshgrid(th, ph, indexing="ij")
-    normal = np.stack(
-        [np.sin(th) * np.cos(ph), np.cos(th), np.sin(th) * np.sin(ph)], axis=-1
-    ).reshape(-1, 3)
-    position = normal * radius + np.asarray(center)
-    vertices = np.concatenate([position, normal], axis=1).astype(np.float32)
+    normals = np.stack([np.sin(th) * np.cos(ph), np.cos(th), np.sin(th) * np.sin(ph)], axis=-1)
 
     row = segments + 1
     i, j = np.meshgrid(np.arange(bands), np.arange(segments), indexing="ij")
     a = (i * row + j).ravel()
     b = a + row
     quads = np.stack([a, b, a + 1, a + 1, b, b + 1], axis=1)
-    return vertices, quads.astype(np.uint32).ravel()
-
-
-def unit_sphere(
-    bands: int = SPHERE_BANDS, segments: int = SPHERE_SEGMENTS
-) -> tuple[np.ndarray, np.ndarray]:
-    """The UV sphere of radius 1 at the origin: float32 normals (V, 3) = positions."""
-    vertices, indices = uv_sphere(bands, segments, center=(0.0, 0.0, 0.0), radius=1.0)
-    return np.ascontiguousarray(vertices[:, 3:]), indices
+    return normals.reshape(-1, 3).astype(np.float32), quads.astype(np.uint32).ravel()
 
 
 def floor_quad() -> tuple[np.ndarray, np.ndarray]:

@@ -49,10 +49,3 @@ def material_at(material, time: float) -> np.ndarray:
     if np.any(value < 0.0) or np.any(value > 1.0):
         raise ValueError("material components must lie in [0, 1]")
     return value
-
-
-def schlick_fresnel(f0, cos_theta):
-    """Schlick's approximation: f0 + (1 - f0) (1 - cos)^5, cos clamped to [0, 1]."""
-    c = np.clip(cos_theta, 0.0, 1.0)
-    m = 1.0 - c
-    return f0 + (1.0 - f0) * (m * m * m * m * m)
