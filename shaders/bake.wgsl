@@ -14,22 +14,23 @@ struct BakeParams {
 @group(0) @binding(2) var faces_rgba16float: texture_storage_2d_array<rgba16float, write>;
 @group(0) @binding(3) var faces_rgba32float: texture_storage_2d_array<rgba32float, write>;
 
-// Every face direction is a signed permutation of (1, s, t) (see face_direction),
-// so 1 / |(1, s, t)| serves all six.
-fn six_texels(x: u32, y: u32) -> array<vec3f, 6> {
+// Every face direction is a signed permutation of (1, s, t) (see face_direction in
+// sky.wgsl), so the normalisation k = 1 / |(1, s, t)| serves all six faces.
+struct TexelGrid {
+    s: f32,
+    t: f32,
+    k: f32,
+};
+
+fn texel_grid(id: vec3u) -> TexelGrid {
     let n = f32(params.size);
-    let s = (f32(x) + 0.5) / n * 2.0 - 1.0;
-    let t = (f32(y) + 0.5) / n * 2.0 - 1.0;
-    let k = inverseSqrt(1.0 + s * s + t * t);
-    let sun = params.sun.xyz;
-    return array<vec3f, 6>(
-        sky(vec3f(1.0, -t, -s) * k, sun),
-        sky(vec3f(-1.0, -t, s) * k, sun),
-        sky(vec3f(s, 1.0, t) * k, sun),
-        sky(vec3f(s, -1.0, -t) * k, sun),
-        sky(vec3f(s, -t, 1.0) * k, sun),
-        sky(vec3f(-s, -t, -1.0) * k, sun),
-    );
+    let s = (f32(id.x) + 0.5) / n * 2.0 - 1.0;
+    let t = (f32(id.y) + 0.5) / n * 2.0 - 1.0;
+    return TexelGrid(s, t, inverseSqrt(1.0 + s * s + t * t));
+}
+
+fn face_colour(grid: TexelGrid, face: u32) -> vec3f {
+    return sky(face_direction(face, grid.s, grid.t) * grid.k, params.sun.xyz);
 }
 
 fn in_face(id: vec3u) -> bool {
@@ -41,10 +42,10 @@ fn cs_bake_rgba8unorm(@builtin(global_invocation_id) id: vec3u) {
     if !in_face(id) {
         return;
     }
-    let colours = six_texels(id.x, id.y);
+    let grid = texel_grid(id);
     for (var face = 0u; face < 6u; face++) {
         // Quantise here; k / 255 then converts back to exactly the byte k.
-        var levels = colours[face] * 255.0;
+        var levels = face_colour(grid, face) * 255.0;
         if !truncate {
             levels += vec3f(0.5);
         }
@@ -63,9 +64,9 @@ fn cs_bake_rgba16float(@builtin(global_invocation_id) id: vec3u) {
     if !in_face(id) {
         return;
     }
-    let colours = six_texels(id.x, id.y);
+    let grid = texel_grid(id);
     for (var face = 0u; face < 6u; face++) {
-        var colour = colours[face];
+        var colour = face_colour(grid, face);
         if truncate {
             colour = truncate_to_half(colour);
         }
@@ -78,8 +79,8 @@ fn cs_bake_rgba32float(@builtin(global_invocation_id) id: vec3u) {
     if !in_face(id) {
         return;
     }
-    let colours = six_texels(id.x, id.y);
+    let grid = texel_grid(id);
     for (var face = 0u; face < 6u; face++) {
-        textureStore(faces_rgba32float, id.xy, face, vec4f(colours[face], 1.0));
+        textureStore(faces_rgba32float, id.xy, face, vec4f(face_colour(grid, face), 1.0));
     }
 }
