@@ -129,3 +129,22 @@ def test_minimise_tiny_and_50_rapid_resizes_then_a_correct_frame(device, display
     window, snapshot = read_png(shot).astype(int), read_png(snap).astype(int)
     assert window.shape == snapshot.shape == (height, width, 3)
     assert np.abs(window - snapshot).max() <= 2
+
+
+def test_dragging_takes_over_the_orbit_without_a_jump():
+    from wgpu_skybox.window import OrbitControl
+
+    control = OrbitControl()
+    scripted = control.camera(7.3)
+    control.drag(0.0, 0.0, scripted)  # grabbing the camera leaves it where it was
+    np.testing.assert_allclose(control.camera(7.3).eye, scripted.eye, atol=1e-12)
+    control.drag(30.0, 0.0, control.camera(7.3))  # then it turns about the target
+    moved = control.camera(7.3)
+    distance = np.linalg.norm(np.subtract(moved.eye, moved.target))
+    assert distance == pytest.approx(np.linalg.norm(np.subtract(scripted.eye, scripted.target)))
+    assert not np.allclose(moved.eye, scripted.eye)
+    control.wheel(100.0)  # one notch in: 1 / 1.1 of the distance
+    zoomed = control.camera(7.3)
+    assert np.linalg.norm(np.subtract(zoomed.eye, zoomed.target)) == pytest.approx(distance / 1.1)
+    control.reset()
+    np.testing.assert_allclose(control.camera(7.3).eye, scripted.eye)

@@ -70,7 +70,7 @@ class OrbitControl:
     def reset(self) -> None:
         """Back to the scripted orbit at its normal distance."""
         self.manual = False
-        self.azimuth = self.elevation = 0.0
+        self.azimuth = self.elevation = self.radius = 0.0
         self.zoom = 1.0
 
     def camera(self, time: float) -> Camera:
@@ -78,8 +78,7 @@ class OrbitControl:
         scripted = self.rig.at(time)
         target = np.array(scripted.target)
         if self.manual:
-            radius = np.linalg.norm(np.subtract(self.rig.at(0.0).eye, target))
-            offset = radius * np.array(
+            offset = self.radius * np.array(
                 [
                     math.cos(self.elevation) * math.cos(self.azimuth),
                     math.sin(self.elevation),
@@ -100,8 +99,10 @@ class OrbitControl:
         """Orbit by a pointer movement of (dx, dy) pixels, taking over from the script."""
         if not self.manual:
             offset = np.subtract(current.eye, current.target)
+            distance = np.linalg.norm(offset)
             self.azimuth = math.atan2(offset[2], offset[0])
-            self.elevation = math.asin(offset[1] / np.linalg.norm(offset))
+            self.elevation = math.asin(offset[1] / distance)
+            self.radius = distance / self.zoom  # take over where the script left off
             self.manual = True
         self.azimuth += dx * DRAG_RADIANS_PER_PIXEL
         self.elevation = min(
