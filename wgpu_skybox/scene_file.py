@@ -30,12 +30,8 @@ from .materials import MATERIAL_CHOICES
 from .scene import CameraRig, Floor, Scene, Sky, Sphere
 
 
-def _number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
 def _check_number(value):
-    if not _number(value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
         return "a number"
     if not math.isfinite(value):
         return "a finite number"
@@ -62,13 +58,8 @@ def _check_vector(length):
 
 
 def _check_material(value):
-    if isinstance(value, str):
-        if value not in MATERIAL_CHOICES:
-            return f"one of {', '.join(MATERIAL_CHOICES)} or [r, g, b, reflectivity]"
-        return None
-    return _check_vector(4)(value) and (
-        f"one of {', '.join(MATERIAL_CHOICES)} or [r, g, b, reflectivity]"
-    )
+    valid = value in MATERIAL_CHOICES if isinstance(value, str) else not _check_vector(4)(value)
+    return None if valid else f"one of {', '.join(MATERIAL_CHOICES)} or [r, g, b, reflectivity]"
 
 
 def _check_reflects(value):
