@@ -53,9 +53,7 @@ def frame_uniforms(view_proj, sky_view_proj, eye, sun, background=(0, 0, 0), flo
 
 def sphere_instances(spheres, materials) -> np.ndarray:
     """One SPHERE_INSTANCE_DTYPE record per sphere, with the given (N, 4) materials."""
-    instances = np.zeros(max(len(spheres), 1), SPHERE_INSTANCE_DTYPE)
-    for i, sphere in enumerate(spheres):
-        instances[i]["center_radius"] = (*sphere.center, sphere.radius)
-    if len(spheres):
-        instances["material"][: len(spheres)] = materials
+    instances = np.zeros(len(spheres), SPHERE_INSTANCE_DTYPE)
+    instances["center_radius"] = [(*s.center, s.radius) for s in spheres]
+    instances["material"] = materials
     return instances
