@@ -470,7 +470,6 @@ BAD_CALLS = {
     "negative time": dict(time=-1.0),
     "negative size": dict(size=(-4, 4)),
     "zero size": dict(size=(0, 0)),
-    "fractional size": dict(size=(10.5, 4)),
     "nan material": dict(material=(float("nan"), 0, 0, 1)),
     "unknown material": dict(material="brass"),
 }
@@ -480,6 +479,11 @@ BAD_CALLS = {
 def test_bad_library_calls_raise_value_error(device, call):
     with pytest.raises(ValueError):
         render(**call)
+
+
+def test_a_fractional_size_is_the_wrong_type(device):
+    with pytest.raises(TypeError, match="size must be a whole number"):
+        render(size=(10.5, 4))
 
 
 BAD_CAMERAS = {

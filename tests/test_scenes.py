@@ -380,7 +380,7 @@ BAD_SCENES = {
     "face size zero": ("[sky]\nface_size = 0", "face_size must lie in 1..65536"),
     "face size bool": ("[sky]\nface_size = true", "[sky] face_size: expected a whole number"),
     "camera fov string": ('[camera]\nfov = "wide"', "[camera] fov: expected a number"),
-    "camera fov zero": ("[camera]\nfov = 0", "fov must be within"),
+    "camera fov zero": ("[camera]\nfov = 0", "fov must lie in 0.01..179.99"),
     "camera eye at target": ("[camera]\neye = [0, 0.9, 0]", "different points"),
     "camera near beyond far": ("[camera]\nnear = 5\nfar = 1", "must be greater than near"),
     "camera unknown key": ("[camera]\nzoom = 2", "[camera]: unknown key 'zoom'"),
@@ -406,7 +406,7 @@ BAD_SCENES = {
     ),
     "probe size too big": (
         "[[sphere]]\nprobe_size = 9999",
-        "probe_size must be a whole number in 1..2048",
+        "probe_size must lie in 1..2048, not 9999",
     ),
     "floor reflection above 1": ("[floor]\nreflection = 2", "floor reflection must lie in 0..1"),
     "floor tint short": ("[floor]\ntint = [1, 1]", "[floor] tint: expected a list of 3"),

@@ -3,53 +3,80 @@
 The library behind the ``wgpu-skybox`` command: ``render()`` returns a frame as a
 numpy image; ``SceneRenderer`` is the render path the window, the snapshot command
 and the tests share; scenes, settings and the render plan say what is drawn and how.
+
+Names are imported on first use, so ``import wgpu_skybox`` (and the command line's
+start-up) does not load numpy or wgpu before they are needed.
 """
 
-from .bake import bake_faces
-from .camera import Camera, look_at, perspective
-from .cube_faces import direction_to_texel, face_directions
-from .gpu import NoGPUError, get_device
-from .materials import PRESETS, cycle_material, material_at
-from .offscreen import OffscreenRenderer, render
-from .plan import RenderPlan, make_plan
-from .renderer import SceneRenderer
-from .scene import SEED_SCENE, CameraRig, Floor, Scene, Sky, Sphere
-from .scene_file import SceneFileError, load_scene, parse_scene
-from .settings import SEED_SETTINGS, RenderSettings
-from .sky import SUN_DIRECTION, sky
-from .timeline import frame_time
+from __future__ import annotations
 
-__version__ = "0.1.0"
+import importlib
+import sys
+import types
 
-__all__ = [
-    "PRESETS",
-    "SEED_SCENE",
-    "SEED_SETTINGS",
-    "SUN_DIRECTION",
-    "Camera",
-    "CameraRig",
-    "Floor",
-    "NoGPUError",
-    "OffscreenRenderer",
-    "RenderPlan",
-    "RenderSettings",
-    "Scene",
-    "SceneFileError",
-    "SceneRenderer",
-    "Sky",
-    "Sphere",
-    "bake_faces",
-    "cycle_material",
-    "direction_to_texel",
-    "face_directions",
-    "frame_time",
-    "get_device",
-    "load_scene",
-    "look_at",
-    "make_plan",
-    "material_at",
-    "parse_scene",
-    "perspective",
-    "render",
-    "sky",
-]
+__version__ = "0.2.0"
+
+# public name -> the module that defines it
+_EXPORTS = {
+    "bake_faces": "bake",
+    "Camera": "camera",
+    "look_at": "camera",
+    "perspective": "camera",
+    "direction_to_texel": "cube_faces",
+    "face_directions": "cube_faces",
+    "NoGPUError": "gpu",
+    "get_device": "gpu",
+    "PRESETS": "materials",
+    "cycle_material": "materials",
+    "material_at": "materials",
+    "OffscreenRenderer": "offscreen",
+    "render": "offscreen",
+    "RenderPlan": "plan",
+    "make_plan": "plan",
+    "SceneRenderer": "renderer",
+    "SEED_SCENE": "scene",
+    "CameraRig": "scene",
+    "Floor": "scene",
+    "Scene": "scene",
+    "Sky": "scene",
+    "Sphere": "scene",
+    "SceneFileError": "scene_file",
+    "load_scene": "scene_file",
+    "parse_scene": "scene_file",
+    "SEED_SETTINGS": "settings",
+    "RenderSettings": "settings",
+    "SUN_DIRECTION": "sky",
+    "sky": "sky",
+    "frame_time": "timeline",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'wgpu_skybox' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))
+
+
+class _Package(types.ModuleType):
+    """Keeps ``wgpu_skybox.sky`` the sky function when its module is first imported.
+
+    Importing a submodule binds it on the package; the module ``sky`` would then
+    hide the function ``sky`` of the same name that the package exports.
+    """
+
+    def __setattr__(self, name, value):
+        if name in _EXPORTS and isinstance(value, types.ModuleType):
+            value = getattr(value, name)
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

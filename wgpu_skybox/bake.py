@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from .arguments import check_choice, check_integer
 from .cube_faces import texel_coordinates
 from .settings import QUANTIZE_MODES, TEXEL_FORMATS
 from .sky import SUN_DIRECTION, normalize_sun, sky_from
 
 DEFAULT_FACE_SIZE = 256
+MAX_BAKE_SIZE = 16384  # 6 x 16384^2 texels: 6 GiB of rgba8 already
 
 # Face direction = FACE_TABLE[f] @ (1, s, t), from the table in cube_faces.py.
 FACE_TABLE = np.array(
@@ -33,8 +35,7 @@ TEXEL_BYTES = {"rgba8unorm": 4, "rgba16float": 8, "rgba32float": 16}
 
 def quantize(colours: np.ndarray, mode: str = "truncate") -> np.ndarray:
     """Turn colours in [0, 1] into bytes: floor(255 c) as the seed does, or round."""
-    if mode not in QUANTIZE_MODES:
-        raise ValueError(f"quantize must be one of {', '.join(QUANTIZE_MODES)}")
+    check_choice(mode, "mode", QUANTIZE_MODES)
     scaled = np.clip(colours, 0.0, 1.0) * np.asarray(255.0, colours.dtype)
     if mode == "round":
         scaled += np.asarray(0.5, colours.dtype)
@@ -88,13 +89,9 @@ def bake_faces(
     rounded), float16 for rgba16float (rounded towards zero, or to nearest) and
     float32 for rgba32float (the float32 evaluation, whichever mode).
     """
-    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
-        raise ValueError(f"the face size must be a positive integer, not {size!r}")
-    if texel_format not in TEXEL_FORMATS:
-        raise ValueError(f"texel_format must be one of {', '.join(TEXEL_FORMATS)}")
-    if quantize_mode not in QUANTIZE_MODES:
-        raise ValueError(f"quantize must be one of {', '.join(QUANTIZE_MODES)}")
-    size = int(size)
+    size = check_integer(size, "size", 1, MAX_BAKE_SIZE)
+    check_choice(texel_format, "texel_format", TEXEL_FORMATS)
+    check_choice(quantize_mode, "quantize_mode", QUANTIZE_MODES)
     texels = np.empty((6, size, size, 4), TEXEL_DTYPES[texel_format])
     texels[..., 3] = 255 if texel_format == "rgba8unorm" else 1.0
     for face, top, colours in _blocks(size, normalize_sun(sun)):

@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .arguments import check_number, check_vector
+
 WORLD_UP = np.array([0.0, 1.0, 0.0])
 ORBIT_TARGET = (0.0, 0.9, 0.0)
 ORBIT_RADIUS = 4.5
@@ -24,30 +26,6 @@ MAX_COORDINATE = 1e6
 MIN_VIEW_DISTANCE = 1e-9
 
 
-def is_finite_number(value) -> bool:
-    """True for a finite int or float (numpy's too), False for bools and the rest."""
-    return (
-        isinstance(value, (int, float, np.floating))
-        and not isinstance(value, bool)
-        and math.isfinite(value)
-    )
-
-
-def finite_vector(value, name: str) -> tuple:
-    """``value`` as 3 floats, or a ValueError naming ``name`` and what was expected."""
-    try:
-        v = tuple(float(x) for x in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be 3 numbers, not {value!r}") from None
-    if len(v) != 3:
-        raise ValueError(f"{name} must have 3 components, not {value!r}")
-    if not all(math.isfinite(x) for x in v):
-        raise ValueError(f"{name} must be finite, not {value!r}")
-    if any(abs(x) > MAX_COORDINATE for x in v):
-        raise ValueError(f"{name} components must lie within +-{MAX_COORDINATE:g}")
-    return v
-
-
 def look_at(eye, target, up=WORLD_UP) -> np.ndarray:
     """Right-handed view matrix looking from ``eye`` towards ``target``.
 
@@ -57,14 +35,17 @@ def look_at(eye, target, up=WORLD_UP) -> np.ndarray:
     ball theorem), so a camera that moves through the poles should carry its own
     up from frame to frame: see ``Camera.moved_to``.
     """
-    eye = np.asarray(eye, np.float64)
-    forward = np.asarray(target, np.float64) - eye
+    eye = np.array(check_vector(eye, "eye", limit=MAX_COORDINATE))
+    forward = np.array(check_vector(target, "target", limit=MAX_COORDINATE)) - eye
+    up = np.array(check_vector(up, "up"))
     length = np.linalg.norm(forward)
     if not length >= MIN_VIEW_DISTANCE:
         raise ValueError("the eye and the target must be different points")
+    up_length = np.linalg.norm(up)
+    if not 1e-12 < up_length < 1e150:
+        raise ValueError("up must be a non-zero vector")
     forward /= length
-    up = np.asarray(up, np.float64)
-    right = np.cross(forward, up / np.linalg.norm(up))
+    right = np.cross(forward, up / up_length)
     if np.linalg.norm(right) < 1e-9:
         fallback = np.eye(3)[int(np.argmin(np.abs(forward)))]
         right = np.cross(forward, fallback)
@@ -78,6 +59,12 @@ def look_at(eye, target, up=WORLD_UP) -> np.ndarray:
 
 def perspective(fov_degrees: float, aspect: float, near: float, far: float):
     """Right-handed perspective projection mapping view depth near..far to 0..1."""
+    fov_degrees = check_number(fov_degrees, "fov_degrees", 0.01, 179.99)
+    aspect = check_number(aspect, "aspect", 1e-9, 1e9)
+    near = check_number(near, "near", 1e-6, 1e6)
+    far = check_number(far, "far", near, 1e9)
+    if not far > near:
+        raise ValueError(f"far ({far}) must be greater than near ({near})")
     f = 1.0 / math.tan(math.radians(fov_degrees) / 2.0)
     proj = np.zeros((4, 4))
     proj[0, 0] = f / aspect
@@ -114,27 +101,22 @@ class Camera:
     up: tuple = field(default=(0.0, 1.0, 0.0))
 
     def __post_init__(self):
-        object.__setattr__(self, "eye", finite_vector(self.eye, "the eye"))
-        object.__setattr__(self, "target", finite_vector(self.target, "the target"))
+        object.__setattr__(self, "eye", check_vector(self.eye, "eye", limit=MAX_COORDINATE))
+        object.__setattr__(
+            self, "target", check_vector(self.target, "target", limit=MAX_COORDINATE)
+        )
         eye, target = np.array(self.eye), np.array(self.target)
         if not np.linalg.norm(target - eye) >= MIN_VIEW_DISTANCE:
             raise ValueError(
                 f"the eye and the target must be different points, at least "
                 f"{MIN_VIEW_DISTANCE:g} apart"
             )
-        object.__setattr__(self, "up", finite_vector(self.up, "the up vector"))
+        object.__setattr__(self, "up", check_vector(self.up, "up", limit=MAX_COORDINATE))
         if not np.linalg.norm(self.up) > 1e-12:
             raise ValueError("the up vector must not be zero")
-        for name in ("fov", "near", "far"):
-            value = getattr(self, name)
-            if not is_finite_number(value):
-                raise ValueError(f"{name} must be a finite number, not {value!r}")
-        if not 0.01 <= self.fov <= 179.99:
-            raise ValueError(f"fov must be within 0.01..179.99 degrees, not {self.fov}")
-        if not 1e-6 <= self.near <= 1e6:
-            raise ValueError(f"near must be within 1e-6..1e6, not {self.near}")
-        if not self.far <= 1e9:
-            raise ValueError(f"far must be at most 1e9, not {self.far}")
+        object.__setattr__(self, "fov", check_number(self.fov, "fov", 0.01, 179.99))
+        object.__setattr__(self, "near", check_number(self.near, "near", 1e-6, 1e6))
+        object.__setattr__(self, "far", check_number(self.far, "far", None, 1e9))
         if not self.far > self.near:
             raise ValueError(f"far ({self.far}) must be greater than near ({self.near})")
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import stat
 import tempfile
-from functools import cache
+import threading
 
 
 class NoGPUError(RuntimeError):
@@ -40,31 +40,110 @@ def quiet_runtime_dir() -> None:
 
 # Optional features we use when the adapter has them (timings in the benchmarks).
 WANTED_FEATURES = ("timestamp-query", "float32-filterable")
+ADAPTER_ENV = "WGPU_SKYBOX_ADAPTER"
+# Hardware first: a machine with a GPU and lavapipe renders on the GPU.
+_TYPE_ORDER = {"DiscreteGPU": 0, "IntegratedGPU": 1, "CPU": 3}
+_BACKEND_ORDER = {"Vulkan": 0, "Metal": 0, "D3D12": 1, "OpenGL": 2}
+
+_device_lock = threading.Lock()
+_devices: dict[str, object] = {}
+_preference: str | None = None
+_queue_locks: dict[int, threading.RLock] = {}
 
 
-@cache
-def get_device():
-    """Return the process-wide ``wgpu.GPUDevice``, or raise NoGPUError."""
+def adapter_name(adapter) -> str:
+    """'device via backend (type)': how adapters are named to the user."""
+    info = adapter.info
+    return (
+        f"{info.get('device') or '?'} via {info.get('backend_type', '?')}"
+        f" ({info.get('adapter_type', '?')})"
+    )
+
+
+def _matches(adapter, wanted: str) -> bool:
+    info = adapter.info
+    words = " ".join(
+        str(info.get(k, "")) for k in ("device", "backend_type", "adapter_type", "vendor")
+    )
+    return wanted.lower() in words.lower()
+
+
+def choose_adapter(adapters: list, wanted: str | None = None):
+    """The adapter to use: the best match of ``wanted``, hardware before software.
+
+    ``wanted`` is a case-insensitive part of the adapter's name, backend or type
+    ("vulkan", "llvmpipe", "discrete"); None or blank takes the best adapter.
+    Raises NoGPUError, listing the adapters there are, when none matches.
+    """
+    if not adapters:
+        raise NoGPUError(f"no WebGPU adapter was found: {_INSTALL_HINT}")
+    wanted = (wanted or "").strip()
+    candidates = [a for a in adapters if _matches(a, wanted)] if wanted else list(adapters)
+    if not candidates:
+        names = "; ".join(adapter_name(a) for a in adapters)
+        raise NoGPUError(
+            f"no adapter matches {wanted[:60]!r}; the adapters here are: {names} "
+            f"(give a part of one of these names, e.g. its backend)"
+        )
+    return min(
+        candidates,
+        key=lambda a: (
+            _TYPE_ORDER.get(a.info.get("adapter_type"), 2),
+            _BACKEND_ORDER.get(a.info.get("backend_type"), 3),
+        ),
+    )
+
+
+def list_adapters() -> list:
+    """Every adapter wgpu can see (NoGPUError when the backend itself fails)."""
     quiet_runtime_dir()
     import wgpu
 
     try:
-        adapters = wgpu.gpu.enumerate_adapters_sync()
+        return list(wgpu.gpu.enumerate_adapters_sync())
     except Exception as exc:  # noqa: BLE001 - any backend failure means "no GPU"
         raise NoGPUError(f"no WebGPU adapter could be listed ({exc}): {_INSTALL_HINT}") from exc
-    if not adapters:
-        raise NoGPUError(f"no WebGPU adapter was found: {_INSTALL_HINT}")
-    # Vulkan (lavapipe on machines without a GPU) before OpenGL and the rest.
-    order = {"Vulkan": 0, "Metal": 0, "D3D12": 1, "OpenGL": 2}
-    adapters.sort(key=lambda a: order.get(a.info.get("backend_type"), 3))
-    adapter = adapters[0]
-    features = [f for f in WANTED_FEATURES if f in adapter.features]
+
+
+def prefer_adapter(wanted: str | None) -> None:
+    """Set the adapter choice of later ``get_device()`` calls (the CLI's --adapter)."""
+    global _preference
+    if wanted is not None and not isinstance(wanted, str):
+        raise TypeError(f"the adapter choice must be a string, not {type(wanted).__name__}")
+    _preference = wanted
+
+
+def wanted_adapter() -> str:
+    """The adapter asked for: prefer_adapter()'s choice, else $WGPU_SKYBOX_ADAPTER."""
+    wanted = _preference if _preference is not None else os.environ.get(ADAPTER_ENV, "")
+    return wanted.strip()
+
+
+def get_device(adapter: str | None = None):
+    """Return the process-wide ``wgpu.GPUDevice`` (one per adapter), or raise NoGPUError.
+
+    ``adapter`` chooses it as ``choose_adapter`` describes; None uses
+    ``wanted_adapter()``. Safe to call from several threads.
+    """
+    if adapter is not None and not isinstance(adapter, str):
+        raise TypeError(f"adapter must be a string, not {type(adapter).__name__}")
+    wanted = wanted_adapter() if adapter is None else adapter.strip()
+    with _device_lock:
+        device = _devices.get(wanted.lower())
+        if device is None:
+            device = _devices[wanted.lower()] = _create_device(wanted)
+    return device
+
+
+def _create_device(wanted: str):
+    chosen = choose_adapter(list_adapters(), wanted)
+    features = [f for f in WANTED_FEATURES if f in chosen.features]
     limits = {
-        "max-texture-dimension-2d": adapter.limits["max-texture-dimension-2d"],
-        "max-buffer-size": adapter.limits["max-buffer-size"],
+        "max-texture-dimension-2d": chosen.limits["max-texture-dimension-2d"],
+        "max-buffer-size": chosen.limits["max-buffer-size"],
     }
     try:
-        return adapter.request_device_sync(
+        return chosen.request_device_sync(
             label="wgpu-skybox device",
             required_features=features,
             required_limits=limits,
@@ -73,7 +152,12 @@ def get_device():
         raise NoGPUError(f"the WebGPU device could not be created: {exc}") from exc
 
 
+def device_lock(device) -> threading.RLock:
+    """The lock that serialises frames (encode, submit, read back) on ``device``."""
+    with _device_lock:
+        return _queue_locks.setdefault(id(device), threading.RLock())
+
+
 def adapter_summary() -> str:
     """One line naming the adapter in use, for logs and benchmarks."""
-    info = get_device().adapter.info
-    return f"{info.get('device', '?')} via {info.get('backend_type', '?')}"
+    return adapter_name(get_device().adapter)

@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 
+from .arguments import check_number, check_vector, excerpt
+
 # (tint r, g, b, reflectivity)
 PRESETS = {
     "chrome": (0.95, 0.96, 0.98, 1.00),
@@ -23,7 +25,7 @@ def cycle_material(time: float) -> np.ndarray:
     """The cycling metal at ``time`` seconds: each preset for 3 s, blending into the next."""
     # Reduce modulo the 12 s period in float64 first: long run times keep the
     # same phase as short ones.
-    u = math.fmod(float(time), CYCLE_PERIOD) / SECONDS_PER_METAL
+    u = math.fmod(check_number(time, "time"), CYCLE_PERIOD) / SECONDS_PER_METAL
     if u < 0.0:
         u += len(CYCLE_ORDER)
     base = math.floor(u)
@@ -41,11 +43,10 @@ def material_at(material, time: float) -> np.ndarray:
         if material in PRESETS:
             return np.array(PRESETS[material])
         raise ValueError(
-            f"unknown material {material!r}; choose one of {', '.join(MATERIAL_CHOICES)}"
+            f"unknown material {excerpt(material)}; choose one of {', '.join(MATERIAL_CHOICES)}"
+            " or give 4 numbers (r, g, b, reflectivity)"
         )
-    value = np.asarray(material, dtype=np.float64)
-    if value.shape != (4,) or not np.all(np.isfinite(value)):
-        raise ValueError("a custom material is 4 finite numbers (r, g, b, reflectivity)")
+    value = np.array(check_vector(material, "a custom material (r, g, b, reflectivity)", 4))
     if np.any(value < 0.0) or np.any(value > 1.0):
         raise ValueError("material components must lie in [0, 1]")
     return value

@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import wgpu
 
+from .arguments import check_instance
+from .arguments import check_size as check_pair
 from .camera import Camera
-from .gpu import get_device
+from .gpu import device_lock, get_device
+from .materials import material_at
 from .renderer import SceneRenderer
 from .scene import SEED_SCENE, Scene
 from .settings import SEED_SETTINGS, RenderSettings
@@ -17,13 +22,7 @@ OFFSCREEN_FORMAT = "rgba8unorm"  # non-sRGB: bytes are 255 * formula, as in the 
 
 def check_size(size, device=None, supersample: int = 1) -> tuple[int, int]:
     """Validate a (width, height) frame size against the device's texture limit."""
-    try:
-        width, height = (int(v) for v in size)
-        valid = len(size) == 2 and all(int(v) == v for v in size)
-    except (TypeError, ValueError):
-        raise ValueError(f"size must be (width, height), not {size!r}") from None
-    if not valid or width < 1 or height < 1:
-        raise ValueError(f"width and height must be positive integers, not {size!r}")
+    width, height = check_pair(size, "size")
     limit = (device or get_device()).limits["max-texture-dimension-2d"]
     if width * supersample > limit or height * supersample > limit:
         extra = f" / supersample {supersample}" if supersample > 1 else ""
@@ -84,7 +83,11 @@ def downsample(image: np.ndarray, factor: int) -> np.ndarray:
 
 
 class OffscreenRenderer:
-    """A SceneRenderer with offscreen targets, reused across calls of every size."""
+    """A SceneRenderer with offscreen targets, reused across calls of every size.
+
+    ``render`` may be called from several threads: calls on one device are
+    serialised by that device's lock (the GPU runs one frame at a time anyway).
+    """
 
     def __init__(
         self,
@@ -94,6 +97,8 @@ class OffscreenRenderer:
         **scene_changes,
     ):
         self.device = device or get_device()
+        check_instance(scene, "scene", Scene)
+        check_instance(settings, "settings", RenderSettings)
         if scene_changes:  # sun=..., face_size=...: shorthands for the sky's fields
             scene = scene.with_sky(**scene_changes)
         self.renderer = SceneRenderer(self.device, OFFSCREEN_FORMAT, scene, settings)
@@ -113,7 +118,11 @@ class OffscreenRenderer:
         time = check_time(time)
         k = self.renderer.settings.supersample
         width, height = check_size(size, self.device, k)
-        camera = camera if camera is not None else self.renderer.scene.camera.at(time)
+        if camera is None:
+            camera = self.renderer.scene.camera.at(time)
+        check_instance(camera, "camera", Camera)
+        if material is not None:
+            material_at(material, time)  # validates: a preset name, "cycle" or 4 numbers
         target = self.target(width * k, height * k)
         self.renderer.resize(width * k, height * k)
         self.renderer.update(camera, time, material)
@@ -129,13 +138,16 @@ class OffscreenRenderer:
         material=None,
     ) -> np.ndarray:
         """Render the frame at ``time`` and return it as an HxWx4 uint8 array."""
-        encoder, target = self.encode_frame(time, size, camera, material)
-        target.encode_copy(encoder)
-        self.device.queue.submit([encoder.finish()])
-        return downsample(target.read(), self.renderer.settings.supersample)
+        with device_lock(self.device):
+            encoder, target = self.encode_frame(time, size, camera, material)
+            target.encode_copy(encoder)
+            self.device.queue.submit([encoder.finish()])
+            image = target.read()
+        return downsample(image, self.renderer.settings.supersample)
 
 
 _renderers: dict[tuple, OffscreenRenderer] = {}
+_renderers_lock = threading.Lock()
 
 
 def render(
@@ -154,13 +166,17 @@ def render(
     scene's camera (the seed's orbit); ``material`` (a preset name, "cycle" or
     (r, g, b, reflectivity)) overrides every sphere's. ``sun=`` and ``face_size=``
     change the sky. Renderers are cached per scene and settings, so repeated calls
-    only render.
+    only render. Safe to call from several threads (calls are serialised).
     """
+    check_instance(scene, "scene", Scene)
+    check_instance(settings, "settings", RenderSettings)
     if sky_changes:
         scene = scene.with_sky(**sky_changes)
     key = (scene, settings)
-    if key not in _renderers:
-        if len(_renderers) >= 8:
-            _renderers.pop(next(iter(_renderers)))
-        _renderers[key] = OffscreenRenderer(scene=scene, settings=settings)
-    return _renderers[key].render(time, size, camera, material)
+    with _renderers_lock:
+        renderer = _renderers.get(key)
+        if renderer is None:
+            if len(_renderers) >= 8:
+                _renderers.pop(next(iter(_renderers)))
+            renderer = _renderers[key] = OffscreenRenderer(scene=scene, settings=settings)
+    return renderer.render(time, size, camera, material)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
+from .arguments import check_instance
 from .bake import TEXEL_BYTES
 from .scene import SEED_SCENE, Scene
 from .settings import SEED_SETTINGS, RenderSettings
@@ -51,6 +52,19 @@ class RenderPlan:
     passes: tuple
     per_frame: tuple  # what a frame writes before it draws
     static: bool  # True: nothing changes with time, draw on demand
+    probe_sizes: tuple = ()  # the face size of each sphere's own cube map
+    sphere_mesh: tuple | None = None  # (vertices, triangles) of the one sphere mesh
+    triangles_per_frame: int = 0  # the probes' six faces included
+    msaa: int = 1
+    supersample: int = 1
+
+    def memory_bytes(self, size=(640, 480)) -> dict:
+        """GPU memory in bytes: ``scene`` (any frame size) and ``frame`` at ``size``."""
+        from .memory import frame_allocations, scene_allocations
+
+        scene = sum(p.bytes for p in scene_allocations(self))
+        frame = sum(p.bytes for p in frame_allocations(self, *size))
+        return {"scene": scene, "frame": frame, "size": list(size)}
 
     def pass_named(self, name: str) -> PassPlan | None:
         """The pass called ``name``, or None when the plan leaves it out."""
@@ -77,6 +91,7 @@ class RenderPlan:
             "passes": passes,
             "per_frame": list(self.per_frame),
             "static": self.static,
+            "triangles_per_frame": self.triangles_per_frame,
         }
 
     def describe(self) -> str:
@@ -99,11 +114,24 @@ class RenderPlan:
         lines.append(
             "each frame writes: " + (", ".join(self.per_frame) or "nothing (drawn on demand)")
         )
+        lines.append(f"triangles per frame: {self.triangles_per_frame:,}")
         return "\n".join(lines)
+
+    def describe_memory(self, size=(640, 480)) -> str:
+        """One line: the GPU memory of the scene and of a frame at ``size``."""
+        from .memory import mib
+
+        memory = self.memory_bytes(size)
+        return (
+            f"GPU memory: {mib(memory['scene'])} for the scene + {mib(memory['frame'])} "
+            f"for a {size[0]}x{size[1]} frame"
+        )
 
 
 def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> RenderPlan:
     """Derive the render plan of ``scene`` under ``settings``."""
+    check_instance(scene, "scene", Scene)
+    check_instance(settings, "settings", RenderSettings)
     has_sky = scene.sky is not None
     if not has_sky:
         environment = "flat"
@@ -222,9 +250,26 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     per_frame = (("camera",) if camera_moves else ()) + (("materials",) if animated else ())
     if any("re-render" in p.per_frame for p in passes):
         per_frame += ("probes",)
+    sphere_mesh = None
+    if scene.spheres:
+        if raycast:
+            sphere_mesh = (8, 12)  # the bounding cube each ray-cast sphere is drawn as
+        else:
+            bands, segments = settings.sphere_bands, settings.sphere_segments
+            sphere_mesh = ((bands + 1) * (segments + 1), 2 * bands * segments)
+    per_sphere = sphere_mesh[1] if sphere_mesh else 0
+    rest = (2 if scene.floor is not None else 0) + (12 if has_sky else 0)
+    count = len(scene.spheres)
+    probe_face = (count - 1) * per_sphere + rest  # a probe leaves its own sphere out
+    triangles = count * per_sphere + rest + 6 * len(probe_spheres) * probe_face
     return RenderPlan(
         cubemap=cubemap,
         passes=tuple(passes),
         per_frame=per_frame,
         static=not per_frame,
+        probe_sizes=tuple(s.probe_size for s in probe_spheres),
+        sphere_mesh=sphere_mesh,
+        triangles_per_frame=triangles,
+        msaa=settings.msaa,
+        supersample=settings.supersample,
     )

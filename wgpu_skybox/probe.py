@@ -63,7 +63,9 @@ class SceneProbe:
             label=f"sphere {instance} probe cube texture",
             size=(size, size, 6),
             format=renderer.color_format,
-            usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING,
+            usage=wgpu.TextureUsage.RENDER_ATTACHMENT
+            | wgpu.TextureUsage.TEXTURE_BINDING
+            | wgpu.TextureUsage.COPY_DST,
         )
         self.face_views = [
             self.texture.create_view(
@@ -81,6 +83,20 @@ class SceneProbe:
         self.depth_view, self.msaa_view = renderer.create_attachments(
             size, size, f"sphere {instance} probe"
         )
+        # Multisampled faces resolve into a plain 2D texture that is then copied into
+        # the face's layer: some drivers (lavapipe in Mesa 22.3) resolve into layer 0
+        # whatever layer the view names.
+        self.resolve_texture = None
+        if self.msaa_view is not None:
+            self.resolve_texture = device.create_texture(
+                label=f"sphere {instance} probe resolve texture",
+                size=(size, size, 1),
+                format=renderer.color_format,
+                usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC,
+            )
+            self.resolve_view = self.resolve_texture.create_view(
+                label=f"sphere {instance} probe resolve view"
+            )
         # Just outside the sphere itself, out to the scene camera's far plane.
         near = max(1e-4, 0.01 * sphere.radius)
         far = max(renderer.scene.camera.far, 10.0 * sphere.radius)
@@ -96,14 +112,22 @@ class SceneProbe:
         """Texel memory of the probe's cube and attachments."""
         total = texture_bytes(self.texture) + texture_bytes(self.depth_view.texture)
         if self.msaa_view is not None:
-            total += texture_bytes(self.msaa_view.texture)
+            total += texture_bytes(self.msaa_view.texture) + texture_bytes(self.resolve_texture)
         return total
 
     def encode(self, encoder) -> None:
         """Record the six face renders."""
+        size = self.texture.size[0]
         for face, view in enumerate(self.face_views):
+            target = view if self.resolve_texture is None else self.resolve_view
             render_pass = self.renderer.begin_pass(
-                encoder, view, self.depth_view, self.msaa_view, f"probe face {face} pass"
+                encoder, target, self.depth_view, self.msaa_view, f"probe face {face} pass"
             )
             self.renderer.draw_scene(render_pass, self.bindings[face], self.instance)
             render_pass.end()
+            if self.resolve_texture is not None:
+                encoder.copy_texture_to_texture(
+                    {"texture": self.resolve_texture, "mip_level": 0, "origin": (0, 0, 0)},
+                    {"texture": self.texture, "mip_level": 0, "origin": (0, 0, face)},
+                    (size, size, 1),
+                )

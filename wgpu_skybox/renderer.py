@@ -12,12 +12,14 @@ import time as wallclock
 import numpy as np
 import wgpu
 
-from .bake import bake_faces
+from .arguments import check_choice, check_instance, check_integer
+from .bake import TEXEL_DTYPES, bake_faces
 from .camera import Camera
 from .cube_texture import create_sky_sampler, texture_bytes, upload_cube
 from .geometry import floor_quad, skybox_cube, unit_sphere
 from .gpu_bake import GPUBaker
 from .materials import material_at
+from .memory import check_allocations, check_triangles, frame_allocations, scene_allocations
 from .plan import RenderPlan, make_plan
 from .probe import SceneProbe
 from .scene import SEED_SCENE, Scene
@@ -25,6 +27,9 @@ from .settings import SEED_SETTINGS, RenderSettings
 from .shaders import shader_source
 from .sky_cache import load_faces, store_faces
 from .uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE, frame_uniforms, sphere_instances
+
+# Colour formats a frame may be drawn into (offscreen, or a window's surface).
+COLOR_FORMATS = ("rgba8unorm", "bgra8unorm", "rgba8unorm-srgb", "bgra8unorm-srgb", "rgba16float")
 
 
 def _vertex_layout(stride: int, formats, step_mode="vertex", first_location=0):
@@ -96,13 +101,18 @@ class SceneRenderer:
         use_cache: bool = True,
     ):
         self.device = device
-        self.color_format = color_format
+        self.color_format = check_choice(color_format, "color_format", COLOR_FORMATS)
         self.scene = scene
         self.settings = settings
         self.plan: RenderPlan = make_plan(scene, settings)
         limit = device.limits["max-texture-dimension-2d"]
         if self.plan.cubemap is not None and self.plan.cubemap.size > limit:
             raise ValueError(f"the cube map face size must be at most {limit} on this device")
+        if faces is not None:
+            faces = self._check_faces(faces)
+        # Refuse what cannot fit before anything is baked or allocated.
+        check_triangles(self.plan)
+        check_allocations(scene_allocations(self.plan), device)
         self.draw_skybox = True
         self.pipelines_created = 0
         self.bake_seconds = 0.0
@@ -155,6 +165,22 @@ class SceneRenderer:
 
     # -- creation -------------------------------------------------------------------
 
+    def _check_faces(self, faces) -> np.ndarray:
+        """Given texels must be exactly what the plan's cube map holds."""
+        cube = self.plan.cubemap
+        if cube is None:
+            raise ValueError("faces were given, but this scene and settings use no cube map")
+        check_instance(faces, "faces", np.ndarray)
+        shape, dtype = (6, cube.size, cube.size, 4), np.dtype(TEXEL_DTYPES[cube.format])
+        if faces.shape != shape or faces.dtype != dtype:
+            raise ValueError(
+                f"faces must be a {dtype} array of shape {shape} (the scene's face size "
+                f"and the settings' {cube.format}), not {faces.dtype} {faces.shape}"
+            )
+        if dtype.kind == "f" and not np.all(np.isfinite(faces)):
+            raise ValueError("faces must hold finite texels (no NaN or infinity)")
+        return faces
+
     def create_frame_binding(self, label: str):
         """A uniform buffer for FRAME_DTYPE and its group-0 bind group."""
         buffer = self.device.create_buffer(
@@ -196,9 +222,9 @@ class SceneRenderer:
             self.cube_source = "gpu"
         else:
             texels = bake_faces(cube.size, cube.sun, cube.quantize, cube.format)
-            if use_cache:
-                store_faces(cube, texels)
             self.cube_texture, view = upload_cube(self.device, texels)
+            if use_cache:  # only once the GPU has taken it: never cache what cannot load
+                store_faces(cube, texels)
             self.cube_source = "cpu"
         self.bake_seconds = wallclock.perf_counter() - start
         self.environment_bind_group = self.environment_binding(view, "sky environment")
@@ -298,8 +324,17 @@ class SceneRenderer:
         """Re-create the depth (and multisample) textures, only when the size changed."""
         if (width, height) == self._size:
             return
+        width = check_integer(width, "width")
+        height = check_integer(height, "height")
         if width < 1 or height < 1:
             raise ValueError(f"cannot render a {width}x{height} frame")
+        limit = self.device.limits["max-texture-dimension-2d"]
+        if width > limit or height > limit:
+            raise ValueError(f"width and height must be at most {limit} on this device")
+        check_allocations(
+            scene_allocations(self.plan) + frame_allocations(self.plan, width, height),
+            self.device,
+        )
         self._depth_view, self._msaa_view = self.create_attachments(width, height, "frame")
         self._size = (width, height)
 

@@ -8,18 +8,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
+from .arguments import check_choice, check_instance, check_integer, check_number, check_vector
 from .camera import (
     DEFAULT_FAR,
     DEFAULT_FOV,
     DEFAULT_NEAR,
+    MAX_COORDINATE,
     ORBIT_BOB,
     ORBIT_HEIGHT,
     ORBIT_RADIUS,
     ORBIT_SPEED,
     ORBIT_TARGET,
     Camera,
-    finite_vector,
-    is_finite_number,
     orbit_eye,
 )
 from .geometry import FLOOR_HALF_SIZE, SPHERE_CENTER, SPHERE_RADIUS
@@ -27,6 +27,8 @@ from .materials import material_at
 from .sky import SUN_DIRECTION, normalize_sun
 
 MAX_FACE_SIZE = 65536  # the device may allow less: the renderer checks
+MAX_PROBE_SIZE = 2048
+MAX_SPHERES = 4096
 
 
 @dataclass(frozen=True)
@@ -38,10 +40,9 @@ class Sky:
 
     def __post_init__(self):
         object.__setattr__(self, "sun", tuple(normalize_sun(self.sun)))
-        if isinstance(self.face_size, bool) or not isinstance(self.face_size, int):
-            raise ValueError(f"face_size must be a whole number, not {self.face_size!r}")
-        if not 1 <= self.face_size <= MAX_FACE_SIZE:
-            raise ValueError(f"face_size must lie in 1..{MAX_FACE_SIZE}, not {self.face_size}")
+        object.__setattr__(
+            self, "face_size", check_integer(self.face_size, "face_size", 1, MAX_FACE_SIZE)
+        )
 
 
 @dataclass(frozen=True)
@@ -55,22 +56,16 @@ class Sphere:
     probe_size: int = 128  # face size of the cube map a "scene" sphere renders
 
     def __post_init__(self):
-        object.__setattr__(self, "center", finite_vector(self.center, "a sphere's center"))
-        if not is_finite_number(self.radius) or not 1e-4 <= self.radius <= 1e4:
-            raise ValueError(f"a sphere's radius must lie in 1e-4..1e4, not {self.radius!r}")
+        center = check_vector(self.center, "a sphere's center", limit=MAX_COORDINATE)
+        object.__setattr__(self, "center", center)
+        object.__setattr__(self, "radius", check_number(self.radius, "radius", 1e-4, 1e4))
         material_at(self.material, 0.0)  # validates
         if not isinstance(self.material, str):
             object.__setattr__(self, "material", tuple(float(x) for x in self.material))
-        if self.reflects not in ("sky", "scene"):
-            raise ValueError(f'reflects must be "sky" or "scene", not {self.reflects!r}')
-        if (
-            isinstance(self.probe_size, bool)
-            or not isinstance(self.probe_size, int)
-            or not 1 <= self.probe_size <= 2048
-        ):
-            raise ValueError(
-                f"probe_size must be a whole number in 1..2048, not {self.probe_size!r}"
-            )
+        check_choice(self.reflects, "reflects", ("sky", "scene"))
+        object.__setattr__(
+            self, "probe_size", check_integer(self.probe_size, "probe_size", 1, MAX_PROBE_SIZE)
+        )
 
     @property
     def animated(self) -> bool:
@@ -97,10 +92,9 @@ class Floor:
             ("light", 0.0, 1.0),
             ("dark", 0.0, 1.0),
         ):
-            value = getattr(self, name)
-            if not is_finite_number(value) or not low <= value <= high:
-                raise ValueError(f"floor {name} must lie in {low:g}..{high:g}, not {value!r}")
-        tint = finite_vector(self.tint, "the floor tint")
+            value = check_number(getattr(self, name), f"floor {name}", low, high)
+            object.__setattr__(self, name, value)
+        tint = check_vector(self.tint, "the floor tint")
         if any(not 0.0 <= c <= 1.0 for c in tint):
             raise ValueError("the floor tint must have components in [0, 1]")
         object.__setattr__(self, "tint", tint)
@@ -125,10 +119,15 @@ class CameraRig:
 
     def __post_init__(self):
         for name in ("orbit_radius", "orbit_height", "orbit_bob", "orbit_speed"):
-            value = getattr(self, name)
-            if not is_finite_number(value) or abs(value) > 1e6:
-                raise ValueError(f"camera {name} must be a finite number within +-1e6")
-        self.at(0.0)  # validates eye, target and the projection
+            object.__setattr__(self, name, check_number(getattr(self, name), name, -1e6, 1e6))
+        if self.eye is not None:
+            object.__setattr__(self, "eye", check_vector(self.eye, "eye", limit=MAX_COORDINATE))
+        object.__setattr__(
+            self, "target", check_vector(self.target, "target", limit=MAX_COORDINATE)
+        )
+        camera = self.at(0.0)  # validates the projection, and the eye against the target
+        for name in ("fov", "near", "far"):
+            object.__setattr__(self, name, getattr(camera, name))
 
     @property
     def fixed(self) -> bool:
@@ -158,13 +157,23 @@ class Scene:
     floor: Floor | None = field(default_factory=Floor)
 
     def __post_init__(self):
-        background = finite_vector(self.background, "the background")
+        background = check_vector(self.background, "the background")
         if any(not 0.0 <= c <= 1.0 for c in background):
             raise ValueError("the background must have components in [0, 1]")
         object.__setattr__(self, "background", background)
-        object.__setattr__(self, "spheres", tuple(self.spheres))
-        if len(self.spheres) > 4096:
-            raise ValueError("a scene may hold at most 4096 spheres")
+        if self.sky is not None:
+            check_instance(self.sky, "sky", Sky)
+        check_instance(self.camera, "camera", CameraRig)
+        if self.floor is not None:
+            check_instance(self.floor, "floor", Floor)
+        if isinstance(self.spheres, (str, bytes)) or not hasattr(self.spheres, "__iter__"):
+            raise TypeError("spheres must be a sequence of Sphere")
+        spheres = tuple(self.spheres)
+        if len(spheres) > MAX_SPHERES:
+            raise ValueError(f"a scene may hold at most {MAX_SPHERES} spheres")
+        for sphere in spheres:
+            check_instance(sphere, "each of spheres", Sphere)
+        object.__setattr__(self, "spheres", spheres)
 
     @property
     def sun(self) -> tuple:

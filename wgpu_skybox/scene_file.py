@@ -21,13 +21,23 @@ reflection = 0.4              # and cell_size, light, dark, tint = [r, g, b]
 from __future__ import annotations
 
 import math
+import os
+import re
+import stat
+import tomllib
 from pathlib import Path
 
-import tomllib
-
-from .camera import is_finite_number
+from .arguments import excerpt
 from .materials import MATERIAL_CHOICES
 from .scene import CameraRig, Floor, Scene, Sky, Sphere
+
+MAX_SCENE_BYTES = 1 << 20  # 1 MiB: a scene is a few lines; anything larger is a mistake
+# Python refuses to convert integers of more digits than this (sys.int_info).
+_LONG_INTEGER = re.compile(r"^\s*([^=\s]+)\s*=\s*[+-]?[0-9_]{4301,}", re.MULTILINE)
+
+
+def _is_finite_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _check_number(value):
@@ -49,7 +59,7 @@ def _check_vector(length):
         if (
             not isinstance(value, list)
             or len(value) != length
-            or not all(is_finite_number(v) for v in value)
+            or not all(_is_finite_number(v) for v in value)
         ):
             return f"a list of {length} finite numbers"
         return None
@@ -112,12 +122,14 @@ def _section(path, name: str, table, where: str):
     for key, value in table.items():
         if key not in schema:
             raise SceneFileError(
-                f"{path}: {where}: unknown key {key!r}; expected one of {', '.join(schema)}"
+                f"{path}: {where}: unknown key {excerpt(key)}; expected one of {', '.join(schema)}"
             )
         check, field_name = schema[key]
         expected = check(value)
         if expected:
-            raise SceneFileError(f"{path}: {where} {key}: expected {expected}, got {value!r}")
+            raise SceneFileError(
+                f"{path}: {where} {key}: expected {expected}, got {excerpt(value)}"
+            )
         fields[field_name] = tuple(value) if isinstance(value, list) else value
     try:
         return _CLASSES[name](**fields)
@@ -127,19 +139,31 @@ def _section(path, name: str, table, where: str):
 
 def parse_scene(text: str, path: str = "<scene>") -> Scene:
     """A Scene from TOML text; raises SceneFileError naming ``path`` and the key."""
+    if not isinstance(text, str):
+        raise TypeError(f"text must be a str of TOML, not {excerpt(text)}")
+    if len(text) > MAX_SCENE_BYTES:
+        raise SceneFileError(f"{path}: larger than {MAX_SCENE_BYTES // 1024} KiB; not a scene")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneFileError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise SceneFileError(f"{path}: nested too deeply to be a scene") from None
+    except ValueError as exc:  # tomllib lets int()'s digit limit through
+        long = _LONG_INTEGER.search(text)
+        where = (
+            f" key {long[1]!r} (line {text.count(chr(10), 0, long.start()) + 1})" if long else ""
+        )
+        raise SceneFileError(f"{path}:{where}: not a usable number ({exc})") from None
     for key in data:
         if key not in _TOP_LEVEL:
             raise SceneFileError(
-                f"{path}: unknown key {key!r}; expected one of {', '.join(_TOP_LEVEL)}"
+                f"{path}: unknown key {excerpt(key)}; expected one of {', '.join(_TOP_LEVEL)}"
             )
     background = data.get("background", [0.0, 0.0, 0.0])
     expected = _check_vector(3)(background)
     if expected:
-        raise SceneFileError(f"{path}: background: expected {expected}, got {background!r}")
+        raise SceneFileError(f"{path}: background: expected {expected}, got {excerpt(background)}")
     spheres = data.get("sphere", [])
     if not isinstance(spheres, list):
         raise SceneFileError(f"{path}: sphere must be an array of tables ([[sphere]])")
@@ -160,16 +184,40 @@ def parse_scene(text: str, path: str = "<scene>") -> Scene:
 
 
 def load_scene(path) -> Scene:
-    """Read a scene file; raises SceneFileError (a ValueError) with a clear message."""
+    """Read a scene file; raises SceneFileError (a ValueError) with a clear message.
+
+    Only a regular file of at most MAX_SCENE_BYTES is read: a FIFO, a device such
+    as /dev/zero or a huge file is refused before any of it is read.
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path must be a file path, not {excerpt(path)}")
+    if str(path) == "":
+        raise SceneFileError("the scene file name is empty: give the path of a .toml file")
     path = Path(path)
     try:
-        text = path.read_bytes().decode("utf-8")
+        info = path.stat()
+        if stat.S_ISDIR(info.st_mode):
+            raise SceneFileError(f"{path}: is a folder, not a scene file")
+        if not stat.S_ISREG(info.st_mode):
+            raise SceneFileError(f"{path}: not a regular file (a scene is a .toml file)")
+        if info.st_size > MAX_SCENE_BYTES:
+            raise SceneFileError(
+                f"{path}: {info.st_size} bytes; a scene file may be at most "
+                f"{MAX_SCENE_BYTES // 1024} KiB"
+            )
+        # O_NONBLOCK: should the file be swapped for a FIFO after the check, the
+        # open does not hang on it.
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+        with os.fdopen(fd, "rb") as file:
+            data = file.read(MAX_SCENE_BYTES + 1)
     except FileNotFoundError:
         raise SceneFileError(f"{path}: no such scene file") from None
-    except IsADirectoryError:
-        raise SceneFileError(f"{path}: is a folder, not a scene file") from None
-    except UnicodeDecodeError:
-        raise SceneFileError(f"{path}: not UTF-8 text (scene files are TOML)") from None
     except OSError as exc:
         raise SceneFileError(f"{path}: cannot read: {exc.strerror}") from None
+    if len(data) > MAX_SCENE_BYTES:
+        raise SceneFileError(f"{path}: a scene file may be at most {MAX_SCENE_BYTES // 1024} KiB")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise SceneFileError(f"{path}: not UTF-8 text (scene files are TOML)") from None
     return parse_scene(text, str(path))

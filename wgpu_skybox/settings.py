@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .arguments import check_choice, check_integer
+
 TEXEL_FORMATS = ("rgba8unorm", "rgba16float", "rgba32float")
 QUANTIZE_MODES = ("truncate", "round")
 BAKE_MODES = ("cpu", "gpu")
@@ -43,19 +45,13 @@ class RenderSettings:
             ("msaa", MSAA_COUNTS),
             ("depth_format", DEPTH_FORMATS),
         ):
-            if getattr(self, name) not in choices:
-                raise ValueError(
-                    f"{name} must be one of {', '.join(map(str, choices))}, "
-                    f"not {getattr(self, name)!r}"
-                )
+            object.__setattr__(self, name, check_choice(getattr(self, name), name, choices))
         for name, low, high in (
             ("sphere_bands", 2, 4096),
             ("sphere_segments", 3, 4096),
             ("supersample", 1, MAX_SUPERSAMPLE),
         ):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-                raise ValueError(f"{name} must be a whole number in {low}..{high}, not {value!r}")
+            object.__setattr__(self, name, check_integer(getattr(self, name), name, low, high))
 
 
 SEED_SETTINGS = RenderSettings()

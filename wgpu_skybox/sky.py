@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .arguments import check_vector
+
 HORIZON = np.array([0.88, 0.62, 0.45])
 ZENITH = np.array([0.18, 0.32, 0.70])
 GROUND = np.array([0.10, 0.07, 0.05])
@@ -20,9 +22,7 @@ SUN_DIRECTION = np.array([0.45, 0.55, 0.85]) / np.linalg.norm([0.45, 0.55, 0.85]
 
 def normalize_sun(sun) -> np.ndarray:
     """Return the sun direction as a float64 unit 3-vector, or raise ValueError."""
-    sun = np.asarray(sun, dtype=np.float64)
-    if sun.shape != (3,) or not np.all(np.isfinite(sun)):
-        raise ValueError(f"the sun direction must be 3 finite numbers, not {sun!r}")
+    sun = np.array(check_vector(sun, "the sun direction"))
     length = float(np.linalg.norm(sun))
     if not (1e-12 < length < 1e150):
         raise ValueError("the sun direction must be a non-zero vector of sane length")
@@ -35,7 +35,16 @@ def sky(directions, sun=SUN_DIRECTION) -> np.ndarray:
     Returns colours in [0, 1] with the same leading shape. The arithmetic runs in
     the dtype of ``directions`` (float32 input stays float32, as in the bake).
     """
-    d = np.asarray(directions)
+    try:
+        d = np.asarray(directions)
+    except ValueError:  # ragged nesting
+        raise ValueError("directions must be an array of shape (..., 3)") from None
+    if d.dtype == object or d.dtype.kind not in "iuf":
+        raise TypeError(f"directions must be numbers, not {d.dtype} values")
+    if d.shape[-1:] != (3,):
+        raise ValueError(f"directions must have shape (..., 3), not {d.shape}")
+    if not np.all(np.isfinite(d)):
+        raise ValueError("directions must be finite")
     if not np.issubdtype(d.dtype, np.floating):
         d = d.astype(np.float64)
     return sky_from(d[..., 1], d @ normalize_sun(sun).astype(d.dtype))

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
+from .arguments import check_integer, check_number
 
 FRAMES_PER_SECOND = 60
 MAX_TIME = 1e9  # seconds (~32 years): float64 still resolves microseconds there
@@ -13,21 +11,12 @@ MAX_FRAME = 2**31 - 1
 
 def check_time(time) -> float:
     """Return ``time`` as a float, or raise ValueError when it is not a usable time."""
-    if isinstance(time, bool) or not isinstance(time, (int, float, np.floating)):
-        raise ValueError(f"time must be a number of seconds, not {time!r}")
-    time = float(time)
-    if not math.isfinite(time) or not 0.0 <= time <= MAX_TIME:
-        raise ValueError(f"time must be a finite number in 0..{MAX_TIME:g} s")
-    return time
+    return check_number(time, "time (seconds)", 0.0, MAX_TIME)
 
 
 def frame_time(frame: int) -> float:
     """The seed's time base: frame N shows t = N / 60 s."""
-    if isinstance(frame, bool) or not isinstance(frame, (int, np.integer)):
-        raise ValueError(f"a frame number must be an integer, not {frame!r}")
-    if not 0 <= frame <= MAX_FRAME:
-        raise ValueError(f"a frame number must lie in 0..{MAX_FRAME}")
-    return int(frame) / FRAMES_PER_SECOND
+    return check_integer(frame, "frame", 0, MAX_FRAME) / FRAMES_PER_SECOND
 
 
 class FrameClock:

@@ -1,0 +1,145 @@
+"""GPU memory and work that a plan will ask for, checked before anything is allocated.
+
+The plan knows every texture and buffer it builds, so the renderer refuses up front
+what the device cannot hold instead of failing half-way (or after a long bake):
+
+- no single texture or buffer may exceed the device's ``max-buffer-size`` (lavapipe
+  refuses larger allocations with "Not enough memory left");
+- all of them together must fit the memory budget: ``$WGPU_SKYBOX_MEMORY_BUDGET``
+  (MiB) or ``--memory-budget`` when given, else half the machine's memory on a CPU
+  adapter (whose "video memory" is the system's), else 4 GiB, as wgpu does not
+  report a GPU's memory;
+- a frame may draw at most MAX_TRIANGLES_PER_FRAME triangles (spheres times their
+  tessellation, probe faces included), so no scene runs for hours a frame.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from .arguments import check_number
+from .bake import TEXEL_BYTES
+
+BUDGET_ENV = "WGPU_SKYBOX_MEMORY_BUDGET"
+GPU_DEFAULT_BUDGET = 4 << 30
+CPU_BUDGET_FRACTION = 0.5
+MAX_TRIANGLES_PER_FRAME = 1 << 26  # 67 million; the seed draws 6,156
+COLOUR_BYTES = 4  # every colour target here is an 8-bit RGBA or BGRA format
+DEPTH_BYTES = 4  # depth24plus and depth32float alike
+
+_budget_override: float | None = None
+
+
+class MemoryBudgetError(ValueError):
+    """A scene or frame needs more GPU memory or work than the device or budget allows."""
+
+
+def mib(n: int) -> str:
+    """Bytes as MiB for messages."""
+    return f"{n / 2**20:,.1f} MiB"
+
+
+@dataclass(frozen=True)
+class Allocation:
+    """One texture or buffer the renderer will create."""
+
+    name: str
+    bytes: int
+
+
+def attachments(width: int, height: int, msaa: int, label: str) -> list[Allocation]:
+    """The depth (and multisample colour) textures of one render target size."""
+    parts = [Allocation(f"{label} depth", width * height * DEPTH_BYTES * msaa)]
+    if msaa > 1:
+        parts.append(
+            Allocation(f"{label} multisample colour", width * height * COLOUR_BYTES * msaa)
+        )
+    return parts
+
+
+def scene_allocations(plan) -> list[Allocation]:
+    """What a renderer of ``plan`` allocates whatever the frame size."""
+    parts = []
+    if plan.cubemap is not None:
+        cube = plan.cubemap
+        parts.append(Allocation("sky cube map", 6 * cube.size**2 * TEXEL_BYTES[cube.format]))
+    for i, size in enumerate(plan.probe_sizes):
+        parts.append(Allocation(f"probe {i} cube map", 6 * size * size * COLOUR_BYTES))
+        parts += attachments(size, size, plan.msaa, f"probe {i}")
+        if plan.msaa > 1:  # the single-layer resolve target, copied into the cube
+            parts.append(Allocation(f"probe {i} resolve", size * size * COLOUR_BYTES))
+    if plan.sphere_mesh is not None:
+        vertices, triangles = plan.sphere_mesh
+        parts.append(Allocation("sphere vertices", vertices * 12))
+        parts.append(Allocation("sphere indices", triangles * 3 * 4))
+    return parts
+
+
+def frame_allocations(plan, width: int, height: int, readback: bool = True) -> list[Allocation]:
+    """What a frame of width x height pixels adds (its supersampled size included)."""
+    k = plan.supersample
+    w, h = width * k, height * k
+    parts = attachments(w, h, plan.msaa, "frame")
+    if readback:
+        parts.append(Allocation("offscreen colour", w * h * COLOUR_BYTES))
+        parts.append(Allocation("readback buffer", (w * 4 + 255) // 256 * 256 * h))
+    return parts
+
+
+def set_budget(megabytes: float | None) -> None:
+    """Set the memory budget in MiB for later checks (None: the default)."""
+    global _budget_override
+    _budget_override = None if megabytes is None else check_number(megabytes, "budget", 1, 1e9)
+
+
+def budget_bytes(device) -> int:
+    """The memory budget in bytes (see the module's documentation)."""
+    if _budget_override is not None:
+        return int(_budget_override * 2**20)
+    text = os.environ.get(BUDGET_ENV, "").strip()
+    if text:
+        try:
+            return int(check_number(float(text), BUDGET_ENV, 1, 1e9) * 2**20)
+        except (TypeError, ValueError):
+            raise MemoryBudgetError(
+                f"{BUDGET_ENV} must be a number of MiB (1..1e9), not {text[:40]!r}"
+            ) from None
+    if device.adapter.info.get("adapter_type") == "CPU":
+        try:
+            total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+            return int(total * CPU_BUDGET_FRACTION)
+        except (ValueError, OSError, AttributeError):
+            pass
+    return GPU_DEFAULT_BUDGET
+
+
+def check_allocations(parts: list[Allocation], device) -> None:
+    """Raise MemoryBudgetError unless every part, and their sum, fits the device."""
+    largest = device.limits["max-buffer-size"]
+    for part in parts:
+        if part.bytes > largest:
+            raise MemoryBudgetError(
+                f"the {part.name} would take {mib(part.bytes)}, more than the "
+                f"{mib(largest)} this device allows in one texture or buffer: "
+                "use a smaller size, face size, probe size or multisample count"
+            )
+    total = sum(p.bytes for p in parts)
+    budget = budget_bytes(device)
+    if total > budget:
+        biggest = sorted(parts, key=lambda p: -p.bytes)[:3]
+        detail = ", ".join(f"{p.name} {mib(p.bytes)}" for p in biggest)
+        raise MemoryBudgetError(
+            f"this needs {mib(total)} of GPU memory ({detail}), over the budget of "
+            f"{mib(budget)}: use smaller sizes, or raise the budget with "
+            f"--memory-budget MIB or {BUDGET_ENV}"
+        )
+
+
+def check_triangles(plan) -> None:
+    """Raise MemoryBudgetError when one frame would draw too many triangles."""
+    if plan.triangles_per_frame > MAX_TRIANGLES_PER_FRAME:
+        raise MemoryBudgetError(
+            f"a frame would draw {plan.triangles_per_frame:,} triangles, more than "
+            f"{MAX_TRIANGLES_PER_FRAME:,}: use fewer spheres or a coarser --tessellation"
+        )
