@@ -4,8 +4,9 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
-# lavapipe (software Vulkan), Xvfb, and the X libraries glfw loads at run time.
-SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 xvfb libx11-6 libxrandr2 libxcursor1 \
+# lavapipe (software Vulkan), Xvfb, xdotool (real input events for the window tests),
+# and the X libraries glfw loads at run time.
+SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 xvfb xdotool libx11-6 libxrandr2 libxcursor1 \
 	libxi6 libxinerama1
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 

@@ -143,7 +143,7 @@ def test_dragging_takes_over_the_orbit_without_a_jump():
     distance = np.linalg.norm(np.subtract(moved.eye, moved.target))
     assert distance == pytest.approx(np.linalg.norm(np.subtract(scripted.eye, scripted.target)))
     assert not np.allclose(moved.eye, scripted.eye)
-    control.wheel(100.0)  # one notch in: 1 / 1.1 of the distance
+    control.wheel(-100.0)  # one notch up (dy < 0) zooms in: 1 / 1.1 of the distance
     zoomed = control.camera(7.3)
     assert np.linalg.norm(np.subtract(zoomed.eye, zoomed.target)) == pytest.approx(distance / 1.1)
     control.reset()

@@ -124,3 +124,18 @@ def check_instance(value, name: str, kind: type):
     if not isinstance(value, kind):
         raise TypeError(f"{name} must be a {kind.__name__}, not {excerpt(value)}")
     return value
+
+
+def check_directions(value, name: str = "directions") -> np.ndarray:
+    """Finite numbers of shape (..., 3), as an array of floats (ints become float64)."""
+    try:
+        array = np.asarray(value)
+    except ValueError:  # ragged nesting
+        raise ValueError(f"{name} must be an array of shape (..., 3)") from None
+    if array.dtype.kind not in "iuf":
+        raise TypeError(f"{name} must be numbers, not {array.dtype} values")
+    if array.shape[-1:] != (3,):
+        raise ValueError(f"{name} must have shape (..., 3), not {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite")
+    return array if array.dtype.kind == "f" else array.astype(np.float64)

@@ -1,29 +1,92 @@
 """Writing a file all at once: a temporary file in the same folder, then a rename.
 
-A reader never sees a half-written file, and a failed write leaves what was there.
+A reader never sees a half-written file, and a failed or interrupted write leaves
+what was there. The data reaches the disk (fsync) before the rename, so a crash
+cannot leave an empty file under the final name.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
-import tempfile
+import secrets
+import stat
 from pathlib import Path
+
+TEMPORARY_SUFFIX = ".tmp"
+
+
+def name_limit(folder) -> int:
+    """The longest file name, in bytes, that ``folder``'s file system accepts."""
+    try:
+        return os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        return 255
+
+
+def temporary_name(path: Path) -> str:
+    """A hidden, unique name beside ``path`` that fits the file system's name limit."""
+    tail = f".{secrets.token_hex(4)}{TEMPORARY_SUFFIX}"
+    room = name_limit(path.parent) - len(tail.encode()) - 1
+    stem = path.name.encode()[: max(room, 1)].decode(errors="ignore")
+    return f".{stem}{tail}"
+
+
+def check_output_path(path, suffix: str = ".png") -> Path:
+    """Raise ValueError unless ``path`` can take a new ``suffix`` file, before any work.
+
+    It must end in ``suffix``, not be a folder, sit in an existing, writable folder,
+    and have a name the file system accepts.
+    """
+    if not isinstance(path, (str, os.PathLike)) or str(path) == "":
+        raise ValueError(f"the output file needs a name ending in {suffix}")
+    path = Path(path)
+    shown = repr(str(path)) if len(str(path)) <= 80 else repr(str(path)[:77] + "...")
+    if path.suffix.lower() != suffix:
+        raise ValueError(f"the output file must end in {suffix}: {shown}")
+    if path.is_dir():
+        raise ValueError(f"the output path is a folder, not a file: {shown}")
+    folder = path.parent
+    if not folder.is_dir():
+        raise ValueError(f"the output folder does not exist: {str(folder)[:80]!r}")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"the output folder is not writable: {str(folder)[:80]!r}")
+    limit = name_limit(folder)
+    if len(path.name.encode()) > limit:
+        raise ValueError(f"the output file name is longer than {limit} bytes: {shown}")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise ValueError(f"the output file is not writable: {shown}")
+    return path
 
 
 def write_atomically(path, write) -> None:
     """Call ``write(binary_file)`` on a temporary file, then rename it to ``path``.
 
-    The file gets the usual permissions (0666 less the umask), not mkstemp's 0600.
+    A new file gets the usual permissions (0666 less the umask); a replaced file
+    keeps its permission bits. An OSError always names ``path``.
     """
     path = Path(path)
-    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        mode = stat.S_IMODE(os.stat(path).st_mode)
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        mode = 0o666 & ~umask
+    temporary = path.parent / temporary_name(path)
+    try:
+        fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, str(path)) from None
     try:
         with os.fdopen(fd, "wb") as file:
             write(file)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)
+            file.flush()
+            os.fsync(file.fileno())
+        os.chmod(temporary, mode)
         os.replace(temporary, path)
-    except BaseException:
-        os.unlink(temporary)
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        if isinstance(exc, OSError) and exc.filename is None:
+            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
         raise

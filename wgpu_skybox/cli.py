@@ -2,27 +2,21 @@
 
 A thin layer over the library: it parses and validates, builds a Scene and
 RenderSettings, and calls the same render path the library and the tests use.
+This module imports only the standard library at the top, so that an interrupt
+during start-up (numpy, wgpu) is handled like any other: exit 130, no traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import re
+import signal
 import sys
 
-from .materials import MATERIAL_CHOICES
-from .settings import (
-    BAKE_MODES,
-    MAX_SUPERSAMPLE,
-    MSAA_COUNTS,
-    QUANTIZE_MODES,
-    SKY_MODES,
-    SPHERE_MODES,
-    TEXEL_FORMATS,
-)
-
 EXIT_USAGE = 2
+EXIT_BROKEN_PIPE = 128 + 13  # what a shell reports for a tool killed by SIGPIPE
 _MAX_PIXELS_PER_SIDE = 65536
 # Options whose value may begin with a minus sign (``--eye -3,1,2``).
 _SIGNED_OPTIONS = {"--eye", "--target", "--time", "--near", "--far", "--fov", "--frame"}
@@ -31,6 +25,26 @@ _NUMBER_LIST = re.compile(r"^-[\d.]")
 
 class UsageError(Exception):
     """Bad input on the command line: reported as ``error: ...`` with exit status 2."""
+
+
+class Interrupted(BaseException):
+    """SIGTERM or SIGHUP arrived: unwind (removing temporary files) and exit quietly."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_interrupted(signum, frame):
+    raise Interrupted(signum)
+
+
+def _install_signal_handlers() -> None:
+    """SIGTERM and SIGHUP unwind like Ctrl-C does, so no temporary file stays behind."""
+    for name in ("SIGTERM", "SIGHUP"):
+        number = getattr(signal, name, None)
+        if number is not None:
+            signal.signal(number, _raise_interrupted)
 
 
 def _finite(text: str) -> float:
@@ -117,7 +131,34 @@ def join_signed_values(argv: list[str]) -> list[str]:
     return out
 
 
+def _add_device_options(parser) -> None:
+    parser.add_argument(
+        "--adapter",
+        metavar="TEXT",
+        help="the GPU adapter to use: part of its name, backend or type, any case "
+        "(default: $WGPU_SKYBOX_ADAPTER, else discrete, then integrated, then CPU)",
+    )
+    parser.add_argument(
+        "--memory-budget",
+        type=_finite,
+        metavar="MIB",
+        help="GPU memory a run may use, in MiB (default: $WGPU_SKYBOX_MEMORY_BUDGET, "
+        "else half the system memory on a CPU adapter, else 4096)",
+    )
+
+
 def _add_scene_options(parser, *, snapshot: bool) -> None:
+    from .settings import (
+        BAKE_MODES,
+        MAX_SUPERSAMPLE,
+        MSAA_COUNTS,
+        QUANTIZE_MODES,
+        SKY_MODES,
+        SPHERE_MODES,
+        TEXEL_FORMATS,
+    )
+
+    _add_device_options(parser)
     parser.add_argument(
         "--scene", metavar="FILE", help="a TOML scene file (default: the seed's scene)"
     )
@@ -157,21 +198,21 @@ def _add_scene_options(parser, *, snapshot: bool) -> None:
         "--bake",
         choices=BAKE_MODES,
         default="cpu",
-        help="bake the cube map with numpy or a compute shader",
+        help="bake the cube map with numpy or a compute shader (default cpu)",
     )
     quality.add_argument(
         "--tessellation",
         type=_tessellation,
         default=(48, 64),
         metavar="BxS",
-        help="sphere latitude bands x longitude segments",
+        help="sphere latitude bands x longitude segments (default 48x64)",
     )
     quality.add_argument(
         "--msaa",
         type=_choice_int(MSAA_COUNTS),
         default=1,
         metavar="N",
-        help="multisample count, 1 or 4",
+        help="multisample count, 1 or 4 (default 1)",
     )
     if snapshot:
         quality.add_argument(
@@ -179,17 +220,42 @@ def _add_scene_options(parser, *, snapshot: bool) -> None:
             type=_positive_count,
             default=1,
             metavar="K",
-            help=f"render K x K samples per pixel and average (1..{MAX_SUPERSAMPLE})",
+            help=f"render K x K samples per pixel and average (1..{MAX_SUPERSAMPLE}, default 1)",
         )
+
+
+WINDOW_CONTROLS = """\
+keys and mouse in the window:
+  1 2 3 4     chrome, gold, copper, steel
+  C           back to the metal cycle
+  Space       pause or resume (the title says "paused")
+  R           reset the camera to the scene's
+  F12         save the current frame as wgpu-skybox-frame-NNNNNN.png in the working folder
+  Esc         quit (as does closing the window)
+  left-drag   orbit the camera around its target
+  wheel       zoom: up (away from you) zooms in, down zooms out
+"""
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every sub-command."""
+    from .materials import MATERIAL_CHOICES
+
     parser = argparse.ArgumentParser(
         prog="wgpu-skybox",
         description="A procedural cube-map sky and a mirror sphere, rendered with WebGPU.",
     )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    parser.add_argument(
+        "--version",
+        action="store_true",
+        help="print the version of wgpu-skybox and wgpu, and the adapter that would be used",
+    )
+    parser.add_argument(
+        "--adapter",
+        metavar="TEXT",
+        help="with --version: the adapter choice to report (as on every command)",
+    )
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     snap = commands.add_parser("snapshot", help="render one frame to a PNG file")
     snap.add_argument("out", metavar="OUT.png", help="the PNG file to write")
@@ -240,7 +306,12 @@ def build_parser() -> argparse.ArgumentParser:
     snap.add_argument("--far", type=_finite, metavar="F", help="far plane (default 50)")
     _add_scene_options(snap, snapshot=True)
 
-    win = commands.add_parser("window", help="open the animated scene in a window")
+    win = commands.add_parser(
+        "window",
+        help="open the animated scene in a window",
+        epilog=WINDOW_CONTROLS,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     win.add_argument(
         "--size",
         type=_size,
@@ -249,9 +320,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="window size in pixels (default 640x480)",
     )
     win.add_argument(
-        "--max-frames", type=_positive_count, default=None, metavar="N", help="close after N frames"
+        "--max-frames",
+        type=_positive_count,
+        default=None,
+        metavar="N",
+        help="close after N frames (default: run until closed)",
     )
-    win.add_argument("--material", choices=MATERIAL_CHOICES, default=None)
+    win.add_argument(
+        "--material",
+        choices=MATERIAL_CHOICES,
+        default=None,
+        help="every sphere's metal at the start (default: the scene's; the seed cycles)",
+    )
     win.add_argument(
         "--realtime", action="store_true", help="animate with the wall clock instead of frames / 60"
     )
@@ -264,19 +344,42 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scene_options(win, snapshot=False)
 
     plan = commands.add_parser("plan", help="print what the renderer builds for a scene")
-    plan.add_argument("--json", action="store_true", help="print the plan as JSON")
+    plan.add_argument("--json", action="store_true", help="print the plan as JSON (default text)")
+    plan.add_argument(
+        "--size",
+        type=_size,
+        default=(640, 480),
+        metavar="WxH",
+        help="the frame size the memory estimate is for (default 640x480)",
+    )
     _add_scene_options(plan, snapshot=False)
 
     bench = commands.add_parser("bench", help="measure speed and accuracy")
-    bench.add_argument("which", choices=("speed", "accuracy", "scenes"), nargs="?", default="speed")
     bench.add_argument(
-        "--frames", type=_positive_count, default=200, help="frames per timing (speed, scenes)"
+        "which",
+        choices=("speed", "accuracy", "scenes"),
+        nargs="?",
+        default="speed",
+        help="speed (the default when none is named): frame, bake and start-up times; "
+        "scenes: the cost of each scene effect; accuracy: error against time per setting",
     )
     bench.add_argument(
-        "--quick", action="store_true", help="accuracy: fewer values per knob (a couple of minutes)"
+        "--frames",
+        type=_positive_count,
+        default=200,
+        help="frames per timing (speed, scenes; default 200)",
     )
-    bench.add_argument("--json", metavar="OUT.json", help="accuracy: write the rows as JSON")
-    bench.add_argument("--plot", metavar="OUT.png", help="accuracy: plot error against time")
+    bench.add_argument(
+        "--quick",
+        action="store_true",
+        help="accuracy: fewer values per knob (about 10 s here, against 20 s for the full study)",
+    )
+    bench.add_argument(
+        "--json", metavar="OUT.json", help="accuracy: write the rows as JSON (default: none)"
+    )
+    bench.add_argument(
+        "--plot", metavar="OUT.png", help="accuracy: plot error against time (default: none)"
+    )
     bench.add_argument(
         "--size",
         type=_size,
@@ -284,6 +387,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="WxH",
         help="accuracy: frame size (default 320x240)",
     )
+    _add_device_options(bench)
     return parser
 
 
@@ -293,7 +397,7 @@ def scene_and_settings(args):
     from .scene_file import load_scene
     from .settings import RenderSettings
 
-    scene = load_scene(args.scene) if args.scene else SEED_SCENE
+    scene = load_scene(args.scene) if args.scene is not None else SEED_SCENE
     if args.face_size is not None:
         if scene.sky is None:
             raise UsageError("--face-size needs a scene with a [sky]")
@@ -366,16 +470,17 @@ def _plan(args) -> None:
     import json
 
     from .plan import make_plan
-    from .sky_cache import cache_path
+    from .sky_cache import cache_path, is_cached
 
     plan = make_plan(*scene_and_settings(args))
     data = plan.to_json()
-    text = plan.describe()
+    data["memory_bytes"] = plan.memory_bytes(args.size)
+    text = plan.describe() + "\n" + plan.describe_memory(args.size)
     if plan.cubemap is not None and plan.cubemap.bake == "cpu":
-        path = cache_path(plan.cubemap)
-        cached = path is not None and path.is_file()
+        cached = is_cached(plan.cubemap)
         data["cubemap"]["cached"] = cached
         if cached:
+            path = cache_path(plan.cubemap)
             text = text.replace("\n", f"\n  (cached: {path}, no bake needed)\n", 1)
     print(json.dumps(data, indent=2) if args.json else text)
 
@@ -401,16 +506,12 @@ def _bench(args) -> None:
         run_scene_bench(frames=args.frames)
     else:
         from .accuracy import run_accuracy_bench
+        from .atomic_file import check_output_path
 
-        if args.plot is not None or args.json is not None:
-            from pathlib import Path
-
-            from .png import check_output_path
-
-            if args.plot is not None:
-                check_output_path(args.plot)
-            if args.json is not None and not Path(args.json).parent.is_dir():
-                raise UsageError(f"the folder of {args.json!r} does not exist")
+        if args.plot is not None:
+            check_output_path(args.plot, ".png")
+        if args.json is not None:
+            check_output_path(args.json, ".json")
         run_accuracy_bench(
             quick=args.quick,
             json_path=args.json,
@@ -419,25 +520,98 @@ def _bench(args) -> None:
         )
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit status (0, or 2 for bad input)."""
-    from .gpu import NoGPUError
+def _version(args) -> None:
+    import wgpu
 
-    parser = build_parser()
-    args = parser.parse_args(join_signed_values(list(sys.argv[1:] if argv is None else argv)))
+    from . import __version__
+    from .gpu import adapter_name, choose_adapter, list_adapters, wanted_adapter
+
+    wanted = args.adapter if args.adapter is not None else wanted_adapter()
+    adapter = adapter_name(choose_adapter(list_adapters(), wanted))
+    print(f"wgpu-skybox {__version__}\nwgpu {wgpu.__version__}\nadapter: {adapter}")
+
+
+def _gpu_failure(exc: Exception) -> str | None:
+    """The message for an allocation or device failure, or None for anything else."""
+    if isinstance(exc, MemoryError):
+        return "not enough memory: use smaller sizes (--size, --face-size, probe sizes)"
+    wgpu = sys.modules.get("wgpu")
+    if wgpu is not None and isinstance(exc, wgpu.GPUError):
+        first = str(exc).strip().splitlines()[-1].strip() if str(exc).strip() else ""
+        return (
+            f"the GPU refused the work ({first or type(exc).__name__}): use smaller "
+            "sizes, a lower --msaa or --memory-budget, or another --adapter"
+        )
+    return None
+
+
+def _report(prog: str, command: str | None, message: str) -> int:
+    where = f"{prog} {command}" if command else prog
+    print(f"{where}: error: {message}", file=sys.stderr)
+    return EXIT_USAGE
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0, or 2 for bad input).
+
+    Ctrl-C exits with 130, SIGTERM and SIGHUP with 128 + the signal, a closed
+    standard output (``| head``) with 141, each without a traceback.
+    """
+    command = None
+    try:
+        _install_signal_handlers()
+        parser = build_parser()
+        args = parser.parse_args(join_signed_values(list(sys.argv[1:] if argv is None else argv)))
+        command = args.command
+        return _run(parser, args)
+    except KeyboardInterrupt:
+        return 130
+    except Interrupted as stop:
+        return 128 + stop.signum
+    except BrokenPipeError:
+        # The reader has gone: say nothing more, and keep Python's exit-time flush
+        # of stdout from raising again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
+    except (UsageError, ValueError) as exc:
+        return _report("wgpu-skybox", command, str(exc))
+
+
+def _run(parser, args) -> int:
+    from .gpu import NoGPUError, prefer_adapter
+    from .memory import set_budget
+
+    if args.version:
+        try:
+            _version(args)
+        except NoGPUError as exc:
+            return _report(parser.prog, None, str(exc))
+        return 0
+    if args.command is None:
+        parser.print_help()
+        return 0
+    if args.adapter is not None:
+        prefer_adapter(args.adapter)
+    if getattr(args, "memory_budget", None) is not None:
+        set_budget(args.memory_budget)
     handler = {"snapshot": _snapshot, "window": _window, "plan": _plan, "bench": _bench}
     try:
         handler[args.command](args)
     except (UsageError, ValueError, NoGPUError) as exc:
-        print(f"{parser.prog} {args.command}: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+        return _report(parser.prog, args.command, str(exc))
     except OSError as exc:
-        print(
-            f"{parser.prog} {args.command}: error: {exc.strerror or exc}: "
-            f"{exc.filename or ''} (check the path and its permissions)",
-            file=sys.stderr,
+        if isinstance(exc, BrokenPipeError):
+            raise
+        name = f": {exc.filename}" if exc.filename else ""
+        return _report(
+            parser.prog,
+            args.command,
+            f"{exc.strerror or exc}{name} (check the path, its permissions and free space)",
         )
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        return 130
+    except Exception as exc:
+        message = _gpu_failure(exc)
+        if message is None:
+            raise
+        return _report(parser.prog, args.command, message)
     return 0

@@ -9,7 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .arguments import check_directions, check_integer
+
 FACE_NAMES = ("+X", "-X", "+Y", "-Y", "+Z", "-Z")
+MAX_FACE_SIZE = 65536
+MAX_DIRECTION_GRID = 4096  # a (4096, 4096, 3) float64 grid is already 400 MB
 
 
 def face_vectors(face: int, s, t):
@@ -37,6 +41,8 @@ def texel_coordinates(size: int, dtype=np.float64) -> np.ndarray:
 
 def face_directions(face: int, size: int, dtype=np.float64) -> np.ndarray:
     """Unit directions of every texel centre of one face, shape (size, size, 3) as [y, x]."""
+    face = check_integer(face, "face", 0, 5)
+    size = check_integer(size, "size", 1, MAX_DIRECTION_GRID)
     c = texel_coordinates(size, dtype)
     s = np.broadcast_to(c[None, :], (size, size))
     t = np.broadcast_to(c[:, None], (size, size))
@@ -56,7 +62,8 @@ def direction_to_texel(directions, size: int):
     Returns integer arrays (face, x, y) for directions of shape (..., 3). Ties
     between axes go to X before Y before Z, as in the Vulkan specification.
     """
-    d = np.asarray(directions, dtype=np.float64)
+    d = check_directions(directions).astype(np.float64)
+    size = check_integer(size, "size", 1, MAX_FACE_SIZE)
     x, y, z = d[..., 0], d[..., 1], d[..., 2]
     ax, ay, az = np.abs(x), np.abs(y), np.abs(z)
     use_x = (ax >= ay) & (ax >= az)

@@ -12,6 +12,10 @@ class NoGPUError(RuntimeError):
     """No usable WebGPU adapter or device could be obtained."""
 
 
+class UnknownAdapterError(NoGPUError, ValueError):
+    """The adapter asked for (--adapter, $WGPU_SKYBOX_ADAPTER) is not on this machine."""
+
+
 _INSTALL_HINT = (
     "install a GPU driver with Vulkan support, or Debian's mesa-vulkan-drivers for "
     "software Vulkan (lavapipe)"
@@ -81,7 +85,7 @@ def choose_adapter(adapters: list, wanted: str | None = None):
     candidates = [a for a in adapters if _matches(a, wanted)] if wanted else list(adapters)
     if not candidates:
         names = "; ".join(adapter_name(a) for a in adapters)
-        raise NoGPUError(
+        raise UnknownAdapterError(
             f"no adapter matches {wanted[:60]!r}; the adapters here are: {names} "
             f"(give a part of one of these names, e.g. its backend)"
         )

@@ -30,6 +30,49 @@ def check_size(size, device=None, supersample: int = 1) -> tuple[int, int]:
     return width, height
 
 
+class Readback:
+    """A mappable buffer that 4-byte-texel 2D textures of one size are read back through."""
+
+    def __init__(self, device, width: int, height: int):
+        self.device, self.size = device, (width, height)
+        self.stride = (width * 4 + 255) // 256 * 256  # rows are multiples of 256 bytes
+        self.buffer = device.create_buffer(
+            label="readback buffer",
+            size=self.stride * height,
+            usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST,
+        )
+
+    def encode_copy(self, encoder, texture) -> None:
+        """Record the copy of ``texture`` (COPY_SRC, this size) into the buffer."""
+        width, height = self.size
+        encoder.copy_texture_to_buffer(
+            {"texture": texture, "mip_level": 0, "origin": (0, 0, 0)},
+            {"buffer": self.buffer, "offset": 0, "bytes_per_row": self.stride},
+            (width, height, 1),
+        )
+
+    def read(self) -> np.ndarray:
+        """Map the buffer (waiting for the GPU) and return an HxWx4 copy."""
+        width, height = self.size
+        self.buffer.map_sync(wgpu.MapMode.READ)
+        try:
+            data = self.buffer.read_mapped(copy=False)
+            rows = np.frombuffer(data, np.uint8).reshape(height, self.stride)
+            image = rows[:, : width * 4].reshape(height, width, 4).copy()
+        finally:
+            self.buffer.unmap()
+        return image
+
+
+def read_texture(device, texture) -> np.ndarray:
+    """Copy a 4-byte-texel 2D texture (COPY_SRC) back as an HxWx4 uint8 array."""
+    readback = Readback(device, *texture.size[:2])
+    encoder = device.create_command_encoder(label="readback encoder")
+    readback.encode_copy(encoder, texture)
+    device.queue.submit([encoder.finish()])
+    return readback.read()
+
+
 class OffscreenTarget:
     """A colour texture of one size plus the buffer its pixels are read back through."""
 
@@ -42,34 +85,15 @@ class OffscreenTarget:
             usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC,
         )
         self.view = self.texture.create_view(label="offscreen colour view")
-        # Buffer rows must be multiples of 256 bytes.
-        self.stride = (width * 4 + 255) // 256 * 256
-        self.readback = device.create_buffer(
-            label="offscreen readback buffer",
-            size=self.stride * height,
-            usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST,
-        )
+        self.readback = Readback(device, width, height)
 
     def encode_copy(self, encoder) -> None:
         """Record the copy of the colour texture into the readback buffer."""
-        width, height = self.size
-        encoder.copy_texture_to_buffer(
-            {"texture": self.texture, "mip_level": 0, "origin": (0, 0, 0)},
-            {"buffer": self.readback, "offset": 0, "bytes_per_row": self.stride},
-            (width, height, 1),
-        )
+        self.readback.encode_copy(encoder, self.texture)
 
     def read(self) -> np.ndarray:
         """Map the readback buffer (waiting for the GPU) and return an HxWx4 copy."""
-        width, height = self.size
-        self.readback.map_sync(wgpu.MapMode.READ)
-        try:
-            data = self.readback.read_mapped(copy=False)
-            rows = np.frombuffer(data, np.uint8).reshape(height, self.stride)
-            image = rows[:, : width * 4].reshape(height, width, 4).copy()
-        finally:
-            self.readback.unmap()
-        return image
+        return self.readback.read()
 
 
 def downsample(image: np.ndarray, factor: int) -> np.ndarray:

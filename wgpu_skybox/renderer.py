@@ -111,8 +111,8 @@ class SceneRenderer:
         if faces is not None:
             faces = self._check_faces(faces)
         # Refuse what cannot fit before anything is baked or allocated.
-        check_triangles(self.plan)
         check_allocations(scene_allocations(self.plan), device)
+        check_triangles(self.plan)
         self.draw_skybox = True
         self.pipelines_created = 0
         self.bake_seconds = 0.0

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .arguments import check_vector
+from .arguments import check_directions, check_vector
 
 HORIZON = np.array([0.88, 0.62, 0.45])
 ZENITH = np.array([0.18, 0.32, 0.70])
@@ -35,18 +35,7 @@ def sky(directions, sun=SUN_DIRECTION) -> np.ndarray:
     Returns colours in [0, 1] with the same leading shape. The arithmetic runs in
     the dtype of ``directions`` (float32 input stays float32, as in the bake).
     """
-    try:
-        d = np.asarray(directions)
-    except ValueError:  # ragged nesting
-        raise ValueError("directions must be an array of shape (..., 3)") from None
-    if d.dtype == object or d.dtype.kind not in "iuf":
-        raise TypeError(f"directions must be numbers, not {d.dtype} values")
-    if d.shape[-1:] != (3,):
-        raise ValueError(f"directions must have shape (..., 3), not {d.shape}")
-    if not np.all(np.isfinite(d)):
-        raise ValueError("directions must be finite")
-    if not np.issubdtype(d.dtype, np.floating):
-        d = d.astype(np.float64)
+    d = check_directions(directions)
     return sky_from(d[..., 1], d @ normalize_sun(sun).astype(d.dtype))
 
 

@@ -1,13 +1,15 @@
 """The desktop window: the animated scene in a glfw window through rendercanvas.
 
 Keys: 1-4 pick a metal, C returns to the cycle, Space pauses, R resets the camera,
-Esc quits. Left-drag orbits the camera, the wheel zooms.
+F12 saves the current frame as a PNG, Esc quits. Left-drag orbits the camera, the
+wheel zooms (up zooms in, as in pygfx and three.js).
 """
 
 from __future__ import annotations
 
 import math
 import os
+import sys
 import time as wallclock
 
 import numpy as np
@@ -21,9 +23,19 @@ from .settings import SEED_SETTINGS
 from .timeline import FrameClock, check_time
 
 TITLE = "wgpu-skybox  $fps fps"
+PAUSED_TITLE = "wgpu-skybox  paused"
 DRAG_RADIANS_PER_PIXEL = 0.01
 WHEEL_ZOOM_PER_NOTCH = 1.1  # one wheel notch is reported as dy = 100
+# Short of the poles, as three.js's OrbitControls: the view never turns upside down.
 MAX_ELEVATION = math.radians(89.0)
+X_MAX_WINDOW_SIDE = 32767  # X11 window sizes are signed 16-bit
+SCREENSHOT_NAME = "wgpu-skybox-frame-{frame:06d}.png"
+
+
+def _surface_usage() -> int:
+    import wgpu
+
+    return wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
 
 
 class NoDisplayError(ValueError):
@@ -110,8 +122,11 @@ class OrbitControl:
         )
 
     def wheel(self, dy: float) -> None:
-        """Zoom in (dy > 0) or out, within 0.2x .. 5x of the orbit distance."""
-        self.zoom = min(5.0, max(0.2, self.zoom * WHEEL_ZOOM_PER_NOTCH ** (-dy / 100.0)))
+        """Zoom in (dy < 0, scrolling up) or out, within 0.2x .. 5x of the orbit distance.
+
+        rendercanvas reports dy > 0 for scrolling down, towards the user.
+        """
+        self.zoom = min(5.0, max(0.2, self.zoom * WHEEL_ZOOM_PER_NOTCH ** (dy / 100.0)))
 
 
 class SkyboxWindow:
@@ -135,7 +150,8 @@ class SkyboxWindow:
         )
         self.context = self.canvas.get_context("wgpu")
         fmt = surface_format(self.context, self.device.adapter)
-        self.context.configure(device=self.device, format=fmt)
+        # COPY_SRC: F12 reads the frame on screen back into a PNG.
+        self.context.configure(device=self.device, format=fmt, usage=_surface_usage())
         self.renderer = SceneRenderer(self.device, fmt, scene, settings)
 
         self.material = material
@@ -143,6 +159,8 @@ class SkyboxWindow:
         self.screenshot = screenshot
         self.clock = FrameClock(realtime)
         self.frames_drawn = 0
+        self.saved_frames: list[str] = []  # the PNGs F12 wrote
+        self._save_requested = False
         self._drag_from = None
         self.control = OrbitControl(scene.camera)
         self._update_mode()
@@ -170,8 +188,28 @@ class SkyboxWindow:
         self.renderer.resize(width, height)
         self.renderer.update(camera, time, self.material)
         self.renderer.render(texture.create_view(label="window frame view"))
+        if self._save_requested:
+            self._save_requested = False
+            self._save_frame(texture)
         self.frames_drawn += 1
         self.clock.advance()
+
+    def _save_frame(self, texture) -> None:
+        """Write the frame just drawn into the working folder, named by its number."""
+        from .offscreen import read_texture
+        from .png import write_png
+
+        image = read_texture(self.device, texture)
+        if str(texture.format).startswith("bgra"):
+            image = image[..., [2, 1, 0, 3]]
+        name = SCREENSHOT_NAME.format(frame=self.clock.frames)
+        try:
+            write_png(name, image)
+        except (OSError, ValueError) as exc:  # a full disk must not end the session
+            print(f"wgpu-skybox window: error: cannot save {name}: {exc}", file=sys.stderr)
+            return
+        self.saved_frames.append(os.path.abspath(name))
+        print(f"saved {name}", file=sys.stderr)
 
     def animated(self) -> bool:
         """True when frames differ over time: something moves and time runs."""
@@ -229,6 +267,9 @@ class SkyboxWindow:
             self.material = "cycle"
         elif key == " ":
             self.clock.toggle_pause()
+            self.canvas.set_title(PAUSED_TITLE if self.clock.paused else TITLE)
+        elif key == "F12":
+            self._save_requested = True
         elif key.lower() == "r":
             self.control.reset()
         self._update_mode()
@@ -259,8 +300,19 @@ def run_window(**options) -> None:
     screenshot, scene and settings.
     """
     quiet_runtime_dir()
+    check_window_size(options.get("size", (640, 480)), get_device())
     check_display()
     from rendercanvas.glfw import loop
 
     SkyboxWindow(**options)
     loop.run()
+
+
+def check_window_size(size, device) -> tuple[int, int]:
+    """Raise ValueError for a window the device or X cannot draw, before one is opened."""
+    from .offscreen import check_size
+
+    width, height = check_size(size, device)
+    if width > X_MAX_WINDOW_SIDE or height > X_MAX_WINDOW_SIDE:
+        raise ValueError(f"a window may be at most {X_MAX_WINDOW_SIDE} pixels a side")
+    return width, height
