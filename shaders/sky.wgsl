@@ -1,4 +1,4 @@
-// The procedural sky of SPEC section 1, once, for the analytic modes and the GPU bake.
+// The procedural sky of docs/formulas.md (section 1), once, for the analytic modes and the GPU bake.
 
 const SKY_HORIZON: vec3f = vec3f(0.88, 0.62, 0.45);
 const SKY_ZENITH: vec3f = vec3f(0.18, 0.32, 0.70);

@@ -1,4 +1,4 @@
-"""A small numpy ray tracer of the seed scene, written for the tests from the SPEC.
+"""A small numpy ray tracer of the seed scene, written for the tests from docs/formulas.md.
 
 It shares no camera, geometry or shading code with the package (only ``sky``,
 which test_sky.py checks against a scalar transcription of the formula).

@@ -1,4 +1,4 @@
-"""Independent scalar transcriptions of the SPEC formulas, for the tests to compare with.
+"""Independent scalar transcriptions of docs/formulas.md, for the tests to compare with.
 
 Written per direction in plain Python (math, not numpy), so they share no code with
 the package: a mistake in the vectorised implementation cannot hide here.
@@ -50,7 +50,7 @@ def reflect(i, n):
 
 
 def sky(d, sun=SUN):
-    """SPEC section 1, steps 1 to 7."""
+    """docs/formulas.md, section 1, steps 1 to 7."""
     a = clamp(d[1], -1.0, 1.0)
     e = clamp(0.5 * a + 0.5, 0.0, 1.0)
     col = mix(HORIZON, ZENITH, e)
@@ -64,7 +64,7 @@ def sky(d, sun=SUN):
 
 
 def face_direction(face, x, y, n):
-    """The SPEC face table for texel (x, y) of a face of size n, normalised."""
+    """docs/formulas.md, section 2: texel (x, y) of a face of size n, normalised."""
     s = (x + 0.5) / n * 2 - 1
     t = (y + 0.5) / n * 2 - 1
     v = [(1, -t, -s), (-1, -t, s), (s, 1, t), (s, -1, -t), (s, -t, 1), (-s, -t, -1)][face]

@@ -1,4 +1,4 @@
-"""The command-line contract of SPEC section 2, run as real subprocesses."""
+"""The command-line contract (README, "The command line"), run as real subprocesses."""
 
 import os
 import shutil

@@ -1,6 +1,6 @@
 """Hard cases stay numerically stable: every legal input gives a correct, finite image.
 
-Each test compares against values computed from the SPEC formulas (tests/reference.py,
+Each test compares against values computed from docs/formulas.md (tests/reference.py,
 tests/raytrace.py), not only that a run finished.
 """
 
@@ -356,7 +356,7 @@ def test_a_sun_below_the_horizon_lights_the_ground_side():
 def test_long_times_show_the_same_image_as_their_phase(offscreen, t):
     size = (96, 72)
     image = offscreen.render(t, size)
-    # The same frame built from the SPEC formulas in float64, directly from t.
+    # The same frame built from docs/formulas.md in float64, directly from t.
     a = 0.4 * t
     eye = (4.5 * math.cos(a), 2.2 + 0.6 * math.sin(2 * a), 4.5 * math.sin(a))
     expected = offscreen.render(0.0, size, Camera(eye=eye), ref.material(t))

@@ -24,6 +24,11 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
     assert len(shaders) >= 10
     for shader in shaders:
         assert f"wgpu_skybox/shaders/{shader}" in names, shader
+    (metadata,) = [n for n in names if n.endswith(".dist-info/METADATA")]
+    text = zipfile.ZipFile(wheel).read(metadata).decode()
+    assert "License-Expression: BSD-2-Clause" in text
+    assert "Requires-Python: >=3.11" in text
+    assert any(n.endswith("licenses/LICENSE") for n in names)
 
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", venv], check=True)
@@ -55,3 +60,20 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
     ).stdout.strip()
     assert located.startswith(str(venv))
     assert read_png(out).shape == (48, 64, 3)
+
+
+def test_the_dependency_lower_bounds_install_together(tmp_path):
+    """The oldest release each dependency admits resolves as one set (pip, no install)."""
+    import re
+    import tomllib
+
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
+    oldest = [re.sub(r">=([^,]+).*", r"==\1", dep) for dep in project["dependencies"]]
+    assert all("==" in pin for pin in oldest), oldest
+    result = subprocess.run(
+        [sys.executable, "-m", "pip", "install", "--dry-run", "--ignore-installed", "-q", *oldest],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr[-2000:]

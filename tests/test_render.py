@@ -1,4 +1,4 @@
-"""GPU pixels on the real device, against values computed from the SPEC formulas."""
+"""GPU pixels on the real device, against values computed from docs/formulas.md."""
 
 import numpy as np
 import pytest

@@ -485,3 +485,23 @@ def test_two_probe_spheres_without_a_sky_see_each_other(device):
     mirrors = (hit >= 0) & (hit < 2) & ~_near(hit >= 2) & ~_near(hit < 0)
     diff = levels(image, expected)[mirrors]
     assert np.median(diff) <= 2.0 and diff.mean() <= 4.0
+
+
+@pytest.mark.parametrize("msaa", [1, 4])
+def test_the_mirror_scene_matches_the_ray_tracer_with_and_without_msaa(device, msaa):
+    # Multisampled probe faces must land in their own cube layers (lavapipe resolves
+    # every layer into layer 0 unless each face resolves into a 2D texture first).
+    from conftest import REPO
+
+    from wgpu_skybox import RenderSettings
+    from wgpu_skybox.scene_file import load_scene
+
+    scene = load_scene(REPO / "docs" / "scenes" / "mirror.toml")
+    camera = scene.camera.at(0.0)
+    size = (160, 120)
+    image, _ = render(scene, camera, size=size, device=device, settings=RenderSettings(msaa=msaa))
+    expected, hit = traced(scene, camera, size=size)
+    mirror = (hit == 0) & ~_near(hit != 0)
+    assert mirror.sum() > 500
+    diff = levels(image, expected)[mirror]
+    assert np.percentile(diff, 90) <= 3.0 and diff.mean() <= 2.0

@@ -1,4 +1,4 @@
-"""The sky function and the CPU bake, against the SPEC formulas."""
+"""The sky function and the CPU bake, against docs/formulas.md."""
 
 import math
 

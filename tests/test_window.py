@@ -148,3 +148,66 @@ def test_dragging_takes_over_the_orbit_without_a_jump():
     assert np.linalg.norm(np.subtract(zoomed.eye, zoomed.target)) == pytest.approx(distance / 1.1)
     control.reset()
     np.testing.assert_allclose(control.camera(7.3).eye, scripted.eye)
+
+
+def _play(display, tmp_path, steps):
+    import json
+    import subprocess
+    import sys
+
+    from conftest import REPO
+
+    actions = tmp_path / "actions.json"
+    actions.write_text(json.dumps(steps))
+    result = subprocess.run(
+        [sys.executable, str(REPO / "tests" / "window_events_driver.py"), str(actions)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+        env={**__import__("os").environ, "DISPLAY": display},
+    )
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout.splitlines()[-1])
+
+
+def test_real_wheel_events_zoom_in_when_scrolling_up(device, display, tmp_path):
+    report = _play(display, tmp_path, [["wheel", -3], ["wheel", 6]])
+    up, down = report
+    # Three notches up: 1.1 ** -3 of the distance; six down from there: 1.1 ** 3.
+    assert up["zoom"] == pytest.approx(1.1**-3)
+    assert down["zoom"] == pytest.approx(1.1**3)
+    assert up["distance"] < down["distance"]
+
+
+def test_real_drags_past_the_poles_never_turn_the_view_over(device, display, tmp_path):
+    # At 0.01 rad a pixel: 800 px down is 8 radians, far past the top; the window
+    # sits at the screen's top, so upward drags are 140 px each, 5.6 radians in all.
+    up = ["drag", 0, -140]
+    report = _play(display, tmp_path, [["drag", 0, 800], up, up, up, up, ["drag", 300, 0]])
+    over_top, *_, under, sideways = report
+    assert over_top["manual"] and over_top["elevation"] == pytest.approx(np.radians(89.0))
+    assert under["elevation"] == pytest.approx(-np.radians(89.0))
+    for step in report:
+        assert step["up_y"] > 0  # the screen's up still points up the world
+    assert sideways["elevation"] == under["elevation"]
+
+
+def test_real_keys_pause_with_a_title_and_f12_saves_the_frame(device, display, tmp_path):
+    from conftest import read_png
+
+    report = _play(display, tmp_path, [["key", "space"], ["key", "F12"], ["key", "space"]])
+    paused, saved, resumed = report
+    assert paused["paused"] and paused["titled_paused"]
+    assert not resumed["paused"] and not resumed["titled_paused"]
+    assert len(saved["saved"]) == 1
+    path = saved["saved"][0]
+    assert path.startswith(str(tmp_path)) and path.endswith(".png")
+    frame = int(path[-10:-4])
+    image = read_png(path)
+    assert image.shape == (300, 400, 3)
+    # Paused on a frame: the saved PNG is that frame exactly as the snapshot draws it.
+    snap = tmp_path / "snap.png"
+    result = run_cli("snapshot", snap, "--frame", frame, "--material", "gold", "--size", "400x300")
+    assert result.returncode == 0, result.stderr
+    assert np.abs(image.astype(int) - read_png(snap).astype(int)).max() <= 2

@@ -44,6 +44,9 @@ def check_output_path(path, suffix: str = ".png") -> Path:
     shown = repr(str(path)) if len(str(path)) <= 80 else repr(str(path)[:77] + "...")
     if path.suffix.lower() != suffix:
         raise ValueError(f"the output file must end in {suffix}: {shown}")
+    limit = name_limit(path.parent if path.parent.is_dir() else ".")
+    if len(path.name.encode()) > limit:
+        raise ValueError(f"the output file name is longer than {limit} bytes: {shown}")
     if path.is_dir():
         raise ValueError(f"the output path is a folder, not a file: {shown}")
     folder = path.parent
@@ -51,9 +54,6 @@ def check_output_path(path, suffix: str = ".png") -> Path:
         raise ValueError(f"the output folder does not exist: {str(folder)[:80]!r}")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise ValueError(f"the output folder is not writable: {str(folder)[:80]!r}")
-    limit = name_limit(folder)
-    if len(path.name.encode()) > limit:
-        raise ValueError(f"the output file name is longer than {limit} bytes: {shown}")
     if path.exists() and not os.access(path, os.W_OK):
         raise ValueError(f"the output file is not writable: {shown}")
     return path

@@ -279,7 +279,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=_count,
         default=None,
         metavar="N",
-        help="frame number of the seed's 60 fps clock (t = N / 60)",
+        help="frame number of the seed's 60 fps clock, t = N / 60 (default: --time)",
     )
     snap.add_argument(
         "--material",
@@ -339,7 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--screenshot",
         metavar="OUT.png",
         help="with --max-frames: grab the window's last frame from the "
-        "screen into OUT.png before closing",
+        "screen into OUT.png before closing (default: none)",
     )
     _add_scene_options(win, snapshot=False)
 

@@ -1,4 +1,4 @@
-"""The cube-map face table: texel (face, x, y) <-> direction (SPEC section 1).
+"""The cube-map face table: texel (face, x, y) <-> direction (docs/formulas.md, section 2).
 
 Face order is the array-layer order +X, -X, +Y, -Y, +Z, -Z. Within a face, x runs
 to the right and y downwards, row 0 first in memory. This is the major-axis table

@@ -89,12 +89,14 @@ def choose_adapter(adapters: list, wanted: str | None = None):
             f"no adapter matches {wanted[:60]!r}; the adapters here are: {names} "
             f"(give a part of one of these names, e.g. its backend)"
         )
-    return min(
-        candidates,
-        key=lambda a: (
-            _TYPE_ORDER.get(a.info.get("adapter_type"), 2),
-            _BACKEND_ORDER.get(a.info.get("backend_type"), 3),
-        ),
+    return min(candidates, key=lambda a: adapter_rank(a.info))
+
+
+def adapter_rank(info) -> tuple[int, int]:
+    """Sort key of an adapter's info: discrete, integrated, other, then CPU; Vulkan first."""
+    return (
+        _TYPE_ORDER.get(info.get("adapter_type"), 2),
+        _BACKEND_ORDER.get(info.get("backend_type"), 3),
     )
 
 

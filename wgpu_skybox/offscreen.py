@@ -196,11 +196,12 @@ def render(
     check_instance(settings, "settings", RenderSettings)
     if sky_changes:
         scene = scene.with_sky(**sky_changes)
-    key = (scene, settings)
+    device = get_device()  # the adapter chosen now (prefer_adapter, the environment)
+    key = (id(device), scene, settings)
     with _renderers_lock:
         renderer = _renderers.get(key)
         if renderer is None:
             if len(_renderers) >= 8:
                 _renderers.pop(next(iter(_renderers)))
-            renderer = _renderers[key] = OffscreenRenderer(scene=scene, settings=settings)
+            renderer = _renderers[key] = OffscreenRenderer(device, scene, settings)
     return renderer.render(time, size, camera, material)

@@ -1,4 +1,4 @@
-"""The procedural sky: a continuous function of direction (SPEC section 1)."""
+"""The procedural sky: a continuous function of direction (docs/formulas.md, section 1)."""
 
 from __future__ import annotations
 
@@ -43,7 +43,7 @@ def sky_from(height, cos_sun) -> np.ndarray:
     """The sky from the only two things it depends on: d.y and dot(d, sun).
 
     Both are arrays of one shape; returns colours of that shape plus (3,), in
-    their dtype, clamped to [0, 1]. SPEC section 1, steps 1 to 7.
+    their dtype, clamped to [0, 1]. docs/formulas.md, section 1, steps 1 to 7.
     """
     dtype = np.result_type(height, cos_sun)
     shape = np.shape(height)

@@ -1,0 +1,470 @@
+"""The command line under hostile input and faults: exit 2 with one short ``error:`` line,
+no traceback, no hang, nothing half-written, nothing the user had lost.
+
+Most cases run in-process through ``main([...])``; signals, pipes and resource
+limits need a real process and run as one.
+"""
+
+import os
+import resource
+import signal
+import stat
+import subprocess
+import sys
+import time
+
+import pytest
+from conftest import REPO, read_png, run_cli
+
+from wgpu_skybox.cli import main
+from wgpu_skybox.memory import set_budget
+
+
+@pytest.fixture(autouse=True)
+def _default_budget_and_adapter():
+    from wgpu_skybox.gpu import prefer_adapter
+
+    yield
+    set_budget(None)  # --memory-budget and --adapter in-process set process-wide choices
+    prefer_adapter(None)
+
+
+def run_main(capsys, *args):
+    """(exit status, stdout, stderr) of the command line run in this process."""
+    try:
+        status = main([str(a) for a in args])
+    except SystemExit as exit:  # argparse's own errors
+        status = exit.code
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def assert_clear_error(status, err, *words):
+    assert status == 2, err
+    assert "Traceback" not in err
+    lines = [line for line in err.splitlines() if "error:" in line]
+    assert len(lines) == 1, err
+    assert len(err) < 2000, f"{len(err)} characters on stderr"
+    for word in words:
+        assert word in lines[0], lines[0]
+
+
+# -- sizes and memory ----------------------------------------------------------------------
+
+SIZE_AND_MEMORY = {
+    "window wider than the device": (["window", "--size", "16385x10"], "16384"),
+    "window of 65536x65536": (["window", "--size", "65536x65536"], "16384"),
+    "cube map of 3 GiB": (
+        ["snapshot", "OUT", "--face-size", "8192", "--texel-format", "rgba16float"],
+        "sky cube map",
+    ),
+    "16384x16384 at MSAA 4": (
+        ["snapshot", "OUT", "--size", "16384x16384", "--msaa", "4"],
+        "frame depth",
+    ),
+    "a budget of 1 MiB": (["snapshot", "OUT", "--memory-budget", "1"], "budget"),
+    "a zero budget": (["snapshot", "OUT", "--memory-budget", "0"], "budget"),
+    "a NaN budget": (["snapshot", "OUT", "--memory-budget", "nan"], "finite"),
+    "a 4096x4096 tessellation of many spheres": (
+        ["snapshot", "OUT", "--scene", "MANY", "--tessellation", "4096x4096"],
+        "triangles",
+    ),
+}
+
+
+@pytest.mark.parametrize("args,words", SIZE_AND_MEMORY.values(), ids=SIZE_AND_MEMORY.keys())
+def test_what_cannot_fit_is_refused_before_any_work(device, capsys, tmp_path, args, words):
+    out = tmp_path / "out.png"
+    many = tmp_path / "many.toml"
+    many.write_text("[[sphere]]\n" * 4096)
+    args = [str(out) if a == "OUT" else str(many) if a == "MANY" else a for a in args]
+    start = time.monotonic()
+    status, _, err = run_main(capsys, *args)
+    assert_clear_error(status, err, words)
+    assert time.monotonic() - start < 20  # refused up front, not after a bake or a render
+    assert list(tmp_path.iterdir()) == [many]  # no output, no temporary file
+
+
+def test_a_refused_cube_map_leaves_no_cache_file(device, capsys, tmp_path, private_cache):
+    before = set(private_cache.rglob("*"))
+    status, _, err = run_main(
+        capsys, "snapshot", tmp_path / "o.png", "--face-size", "8192", "--texel-format",
+        "rgba16float",
+    )  # fmt: skip
+    assert status == 2 and set(private_cache.rglob("*")) == before
+
+
+def test_a_gpu_allocation_failure_is_reported_not_raised(device):
+    import wgpu
+
+    from wgpu_skybox.cli import _gpu_failure
+
+    with pytest.raises(wgpu.GPUError) as caught:  # a real refusal of the device
+        device.create_texture(
+            size=(8192, 8192, 6),
+            format="rgba16float",
+            usage=wgpu.TextureUsage.TEXTURE_BINDING,
+        )
+    message = _gpu_failure(caught.value)
+    assert message is not None and "smaller" in message and "\n" not in message
+    assert _gpu_failure(KeyError("a bug")) is None  # bugs are not dressed up as input errors
+
+
+def test_the_plan_prints_the_memory_estimate(capsys):
+    status, out, _ = run_main(capsys, "plan", "--size", "1920x1080")
+    assert status == 0 and "GPU memory:" in out and "1920x1080 frame" in out
+    status, out, _ = run_main(capsys, "plan", "--json")
+    import json
+
+    memory = json.loads(out)["memory_bytes"]
+    assert memory["scene"] > 6 * 256 * 256 * 4 and memory["frame"] > 640 * 480 * 8
+
+
+# -- scene files ---------------------------------------------------------------------------
+
+
+def _fifo(tmp_path):
+    path = tmp_path / "scene.fifo"
+    os.mkfifo(path)
+    return path
+
+
+def _nested(tmp_path):
+    path = tmp_path / "nested.toml"
+    path.write_text("x = " + "[" * 1000 + "]" * 1000)
+    return path
+
+
+def _sparse(tmp_path):
+    path = tmp_path / "huge.toml"
+    with open(path, "wb") as file:
+        file.truncate(3 * 2**30)  # 3 GB that take no disk
+    return path
+
+
+def _long_integer(tmp_path):
+    path = tmp_path / "digits.toml"
+    path.write_text("[sky]\nface_size = " + "9" * 5000 + "\n")
+    return path
+
+
+def _huge_tint(tmp_path):
+    path = tmp_path / "tint.toml"
+    path.write_text("[floor]\ntint = [" + "0.5, " * 300_000 + "0.5]\n")
+    return path
+
+
+SCENE_FILES = {
+    "/dev/zero": (lambda tmp: "/dev/zero", "not a regular file"),
+    "a FIFO": (_fifo, "not a regular file"),
+    "nested 1000 deep": (_nested, "nested too deeply"),
+    "3 GB": (_sparse, "at most 1024 KiB"),
+    "an integer of 5000 digits": (_long_integer, "face_size"),
+    "a 1.5 MB tint list": (_huge_tint, "at most 1024 KiB"),
+    "an empty name": (lambda tmp: "", "empty"),
+    "a folder": (lambda tmp: tmp, "folder"),
+    "missing": (lambda tmp: tmp / "nope.toml", "no such scene file"),
+}
+
+
+@pytest.mark.parametrize("make,words", SCENE_FILES.values(), ids=SCENE_FILES.keys())
+def test_bad_scene_files_are_refused_quickly(capsys, tmp_path, make, words):
+    path = make(tmp_path)
+    start = time.monotonic()
+    status, _, err = run_main(capsys, "plan", "--scene", path)
+    assert_clear_error(status, err, words)
+    assert time.monotonic() - start < 10
+    if words not in ("empty", "folder", "no such scene file"):
+        assert str(path) in err
+
+
+def test_a_long_bad_value_is_quoted_as_an_excerpt(capsys, tmp_path):
+    path = tmp_path / "tint.toml"
+    path.write_text("[floor]\ntint = [" + "0.5, " * 100_000 + "0.5]\n")  # 500 KB
+    status, _, err = run_main(capsys, "plan", "--scene", path)
+    assert_clear_error(status, err, "tint", "...")
+
+
+def test_an_integer_over_the_digit_limit_names_the_file_and_key(capsys, tmp_path):
+    path = _long_integer(tmp_path)
+    status, _, err = run_main(capsys, "plan", "--scene", path)
+    assert_clear_error(status, err, str(path), "'face_size'", "line 2")
+
+
+# -- output files --------------------------------------------------------------------------
+
+
+def test_a_long_file_name_is_written_and_a_too_long_one_refused_first(device, capsys, tmp_path):
+    limit = os.pathconf(tmp_path, "PC_NAME_MAX")
+    fits = tmp_path / ("a" * (limit - 4) + ".png")
+    status, _, err = run_main(capsys, "snapshot", fits, "--size", "16x12")
+    assert status == 0, err and fits.is_file()
+    assert [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []
+    too_long = tmp_path / ("b" * (limit - 3) + ".png")
+    start = time.monotonic()
+    status, _, err = run_main(capsys, "snapshot", too_long, "--size", "16x12")
+    assert_clear_error(status, err, "longer than")
+    assert time.monotonic() - start < 1.0  # checked before the device or the render
+
+
+def test_replacing_a_file_keeps_its_permission_bits(device, capsys, tmp_path):
+    out = tmp_path / "out.png"
+    out.write_bytes(b"old")
+    out.chmod(0o640)
+    assert run_main(capsys, "snapshot", out, "--size", "16x12")[0] == 0
+    assert stat.S_IMODE(out.stat().st_mode) == 0o640 and read_png(out).shape == (12, 16, 3)
+
+
+def _file_size_limit(limit):
+    def apply():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past it fails with EFBIG
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    return apply
+
+
+def test_a_failed_write_names_the_file_and_keeps_the_old_one(device, tmp_path):
+    out = tmp_path / "out.png"
+    out.write_bytes(b"the user's file")
+    result = subprocess.run(
+        [sys.executable, "-m", "wgpu_skybox", "snapshot", str(out)],
+        capture_output=True,
+        text=True,
+        preexec_fn=_file_size_limit(4096),  # the disk is "full" after 4 KiB
+        timeout=120,
+    )
+    assert_clear_error(result.returncode, result.stderr, str(out), "File too large")
+    assert out.read_bytes() == b"the user's file"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.png"]
+
+
+def test_the_bench_checks_its_outputs_before_running(capsys, tmp_path):
+    for args, words in (
+        (["--json", tmp_path], "must end in .json"),
+        (["--json", tmp_path / "missing" / "a.json"], "does not exist"),
+        (["--plot", tmp_path / "plot.txt"], "must end in .png"),
+    ):
+        start = time.monotonic()
+        status, _, err = run_main(capsys, "bench", "accuracy", *args)
+        assert_clear_error(status, err, words)
+        assert time.monotonic() - start < 2.0
+
+
+# -- signals and pipes (real processes) ----------------------------------------------------
+
+
+def _snapshot_process(out, *extra):
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen(
+        [sys.executable, "-m", "wgpu_skybox", "snapshot", str(out), *extra],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+
+
+@pytest.mark.parametrize(
+    "signum,delay",
+    [
+        (signal.SIGINT, 0.05),
+        (signal.SIGINT, 0.3),
+        (signal.SIGTERM, 0.3),
+        (signal.SIGTERM, 1.5),
+        (signal.SIGHUP, 1.5),
+        (signal.SIGTERM, 2.5),
+    ],
+)
+def test_a_signal_at_any_moment_ends_quietly_and_leaves_no_temporary(
+    device, tmp_path, signum, delay
+):
+    out = tmp_path / "out.png"
+    out.write_bytes(b"the user's file")
+    # A large frame: its PNG encoding takes long enough for late signals to land in it.
+    process = _snapshot_process(out, "--size", "3000x3000")
+    time.sleep(delay)
+    process.send_signal(signum)
+    _, err = process.communicate(timeout=120)
+    assert "Traceback" not in err, err
+    assert [p.name for p in tmp_path.iterdir()] == ["out.png"]  # no temporary left
+    if process.returncode == 0:  # the signal came after the rename
+        assert read_png(out).shape == (3000, 3000, 3)
+    else:
+        assert process.returncode == 128 + signum, err
+        assert out.read_bytes() == b"the user's file"
+
+
+def test_a_signal_inside_the_write_removes_the_temporary(tmp_path):
+    from wgpu_skybox.atomic_file import write_atomically
+    from wgpu_skybox.cli import Interrupted, _install_signal_handlers
+
+    _install_signal_handlers()
+    try:
+        out = tmp_path / "out.png"
+        out.write_bytes(b"kept")
+
+        def write(file):
+            file.write(b"half")
+            os.kill(os.getpid(), signal.SIGTERM)  # arrives in the middle of the write
+            file.write(b"never")
+
+        with pytest.raises(Interrupted):
+            write_atomically(out, write)
+        assert [p.name for p in tmp_path.iterdir()] == ["out.png"]
+        assert out.read_bytes() == b"kept"
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        signal.signal(signal.SIGHUP, signal.SIG_DFL)
+
+
+def test_a_closed_stdout_ends_quietly(device):
+    process = subprocess.Popen(
+        [sys.executable, "-m", "wgpu_skybox", "plan", "--json"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    process.stdout.close()  # the reader has gone before anything is printed
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 141, err
+    assert err.decode() == ""
+
+
+def test_plan_into_head_prints_one_line_and_no_error(device):
+    result = subprocess.run(
+        f"{sys.executable} -m wgpu_skybox plan --json | head -c 1",
+        shell=True,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.stdout == "{" and result.stderr == ""
+
+
+# -- adapters, versions and usage ----------------------------------------------------------
+
+
+def test_an_unknown_adapter_lists_the_adapters_there_are(device, capsys, tmp_path):
+    from wgpu_skybox.gpu import adapter_name, list_adapters
+
+    status, _, err = run_main(capsys, "plan", "--adapter", "no-such-gpu")
+    assert status == 0  # plan needs no device
+    out = tmp_path / "x.png"
+    status, _, err = run_main(capsys, "snapshot", out, "--adapter", "no-such-gpu")
+    assert_clear_error(status, err, "no-such-gpu", *(adapter_name(a) for a in list_adapters()))
+    assert not out.exists()
+
+
+def test_the_adapter_is_chosen_by_name_any_case_from_option_or_environment(device):
+    result = run_cli("--version", env={"WGPU_SKYBOX_ADAPTER": " OpenGL "})
+    assert result.returncode == 0 and "via OpenGL" in result.stdout
+    result = run_cli("--version", "--adapter", "VULKAN", env={"WGPU_SKYBOX_ADAPTER": "opengl"})
+    assert "via Vulkan" in result.stdout
+    result = run_cli("--version")
+    assert result.returncode == 0 and "via Vulkan" in result.stdout  # Vulkan before OpenGL
+
+
+def test_hardware_adapters_come_before_software_ones():
+    from wgpu_skybox.gpu import adapter_rank
+
+    infos = [
+        {"adapter_type": "CPU", "backend_type": "Vulkan"},
+        {"adapter_type": "CPU", "backend_type": "OpenGL"},
+        {"adapter_type": "IntegratedGPU", "backend_type": "Vulkan"},
+        {"adapter_type": "DiscreteGPU", "backend_type": "OpenGL"},
+        {"adapter_type": "DiscreteGPU", "backend_type": "Vulkan"},
+        {"adapter_type": "Unknown", "backend_type": "Vulkan"},
+    ]
+    ranked = sorted(infos, key=adapter_rank)
+    assert [(i["adapter_type"], i["backend_type"]) for i in ranked] == [
+        ("DiscreteGPU", "Vulkan"),
+        ("DiscreteGPU", "OpenGL"),
+        ("IntegratedGPU", "Vulkan"),
+        ("Unknown", "Vulkan"),
+        ("CPU", "Vulkan"),
+        ("CPU", "OpenGL"),
+    ]
+
+
+def test_version_names_the_package_wgpu_and_the_adapter(device, capsys):
+    import wgpu
+
+    import wgpu_skybox
+
+    status, out, _ = run_main(capsys, "--version")
+    assert status == 0
+    assert f"wgpu-skybox {wgpu_skybox.__version__}" in out
+    assert f"wgpu {wgpu.__version__}" in out and "adapter: llvmpipe" in out
+
+
+def test_bare_command_prints_the_usage_with_the_commands(capsys):
+    status, out, _ = run_main(capsys)
+    assert status == 0
+    for command in ("snapshot", "window", "plan", "bench"):
+        assert command in out
+    assert out.startswith("usage: wgpu-skybox")
+
+
+def test_window_help_lists_the_keys_and_mouse_actions(capsys):
+    with pytest.raises(SystemExit):
+        main(["window", "--help"])
+    out = capsys.readouterr().out
+    for control in ("1 2 3 4", "Space", "F12", "Esc", "left-drag", "wheel", "paused"):
+        assert control in out
+
+
+@pytest.mark.parametrize("command", ["snapshot", "window", "plan", "bench"])
+def test_every_option_has_help_that_shows_its_default(command, capsys):
+    from wgpu_skybox.cli import build_parser
+
+    parser = build_parser()
+    sub = parser._subparsers._group_actions[0].choices[command]
+    for action in sub._actions:
+        if action.dest in ("help",) or not action.option_strings:
+            continue
+        assert action.help, f"{command} {action.option_strings} has no help"
+        if action.nargs != 0:  # flags need no default
+            assert "default" in action.help, f"{command} {action.option_strings}: {action.help}"
+
+
+def test_bench_help_says_which_benchmark_runs_by_default(capsys):
+    with pytest.raises(SystemExit):
+        main(["bench", "--help"])
+    assert "speed (the default" in capsys.readouterr().out
+
+
+# -- the project's metadata ----------------------------------------------------------------
+
+
+def test_python_version_and_the_version_number_are_stated_once():
+    import tomllib
+
+    import wgpu_skybox
+
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())
+    assert project["project"]["requires-python"] == ">=3.11"  # tomllib is 3.11's
+    assert project["tool"]["ruff"]["target-version"] == "py311"
+    assert "version" not in project["project"] and project["project"]["dynamic"] == ["version"]
+    assert project["tool"]["hatch"]["version"]["path"] == "wgpu_skybox/__init__.py"
+    assert wgpu_skybox.__version__.count(".") == 2
+    assert project["project"]["license"] == "BSD-2-Clause"
+    assert "BSD 2-Clause" in (REPO / "LICENSE").read_text()
+
+
+def test_ci_sets_ci_true_itself():
+    script = (REPO / ".ci" / "run").read_text()
+    assert "export CI=true" in script and "make test" in script
+
+
+def test_the_repository_names_only_files_it_contains():
+    tracked = subprocess.run(
+        ["git", "ls-files"], cwd=REPO, capture_output=True, text=True, check=True
+    ).stdout.split()
+    for name in tracked:
+        if (
+            name.endswith((".py", ".md", ".toml", ".wgsl"))
+            and name != "tests/test_bad_cli_input.py"
+        ):
+            text = (REPO / name).read_text()
+            for word in ("SPEC.md", "SPEC formula", "../shared"):
+                assert word not in text, f"{name} mentions {word}"
+    assert "docs/formulas.md" in tracked

@@ -1,0 +1,84 @@
+"""Drives a real SkyboxWindow with real X input events (xdotool); run by test_window.py.
+
+Usage: python window_events_driver.py ACTIONS.json -> prints JSON of what the window
+saw after each step. The main thread runs the window's own event loop; a second
+thread plays the steps through xdotool, as a person's mouse and keyboard would,
+and finally presses Esc, which closes the window.
+"""
+
+import json
+import subprocess
+import sys
+import threading
+import time
+
+import glfw
+import numpy as np
+
+from wgpu_skybox.window import SkyboxWindow, check_display
+
+
+def xdotool(*args) -> str:
+    return subprocess.run(
+        ["xdotool", *map(str, args)], capture_output=True, text=True, timeout=10
+    ).stdout.strip()
+
+
+def state(app) -> dict:
+    camera = app.control.camera(app.clock.seconds())
+    view = camera.view()
+    return {
+        "manual": app.control.manual,
+        "elevation": app.control.elevation,
+        "zoom": app.control.zoom,
+        "distance": float(np.linalg.norm(np.subtract(camera.eye, camera.target))),
+        "up_y": float(view[1, 1]),  # the screen's up, in world y: > 0 is upright
+        "paused": app.clock.paused,
+        "saved": list(app.saved_frames),
+        "frames": app.frames_drawn,
+        "titled_paused": bool(xdotool("search", "--name", "wgpu-skybox  paused")),
+    }
+
+
+def play(app, steps, centre, report):
+    time.sleep(1.0)  # let the window map and draw
+    xdotool("mousemove", *centre)
+    for step in steps:
+        kind = step[0]
+        if kind == "drag":  # press, move by (dx, dy) in small moves, release
+            _, dx, dy = step
+            xdotool("mousemove", *centre)
+            xdotool("mousedown", 1)
+            for i in range(1, 21):
+                xdotool("mousemove", centre[0] + dx * i // 20, centre[1] + dy * i // 20)
+                time.sleep(0.02)
+            xdotool("mouseup", 1)
+            xdotool("mousemove", *centre)
+        elif kind == "wheel":  # notches: negative scrolls up (button 4), positive down (5)
+            button = 4 if step[1] < 0 else 5
+            xdotool("click", "--repeat", abs(step[1]), "--delay", 30, button)
+        elif kind == "key":
+            xdotool("key", step[1])
+        time.sleep(0.6)  # let the loop process the events and draw
+        report.append({"step": step, **state(app)})
+    xdotool("key", "Escape")
+
+
+def main(actions_path):
+    check_display()
+    with open(actions_path) as file:
+        steps = json.load(file)
+    app = SkyboxWindow(size=(400, 300), material="gold")
+    x, y = glfw.get_window_pos(app.canvas._window)  # rendercanvas exposes no glfw handle
+    report = []
+    player = threading.Thread(target=play, args=(app, steps, (x + 200, y + 150), report))
+    player.start()
+    from rendercanvas.glfw import loop
+
+    loop.run()
+    player.join(timeout=60)
+    print(json.dumps(report))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
