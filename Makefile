@@ -52,7 +52,7 @@ test: setup
 	$(VENV)/bin/ruff format --check wgpu_skybox tests
 	$(PY) -m pytest
 
-# Speed, the cost of each scene effect, and the quick accuracy study (a few minutes).
+# Speed, the cost of each scene effect, and the quick accuracy study (about 45 s here).
 bench: setup
 	$(VENV)/bin/wgpu-skybox bench speed
 	$(VENV)/bin/wgpu-skybox bench scenes

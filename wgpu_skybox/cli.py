@@ -372,7 +372,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument(
         "--quick",
         action="store_true",
-        help="accuracy: fewer values per knob (about 10 s here, against 20 s for the full study)",
+        help="accuracy: fewer values per knob (about 5 s here, against 12 s for the full study)",
     )
     bench.add_argument(
         "--json", metavar="OUT.json", help="accuracy: write the rows as JSON (default: none)"
