@@ -14,8 +14,21 @@ struct BakeParams {
 @group(0) @binding(2) var faces_rgba16float: texture_storage_2d_array<rgba16float, write>;
 @group(0) @binding(3) var faces_rgba32float: texture_storage_2d_array<rgba32float, write>;
 
-// Every face direction is a signed permutation of (1, s, t) (see face_direction in
-// sky.wgsl), so the normalisation k = 1 / |(1, s, t)| serves all six faces.
+// The cube-map face table (wgpu_skybox/cube_faces.py, FACE_AXES): the direction of face
+// coordinates (s, t) in [-1, 1]^2. tests/test_cube_faces.py checks it against the table.
+fn face_direction(face: u32, s: f32, t: f32) -> vec3f {
+    switch face {
+        case 0u: { return vec3f(1.0, -t, -s); }
+        case 1u: { return vec3f(-1.0, -t, s); }
+        case 2u: { return vec3f(s, 1.0, t); }
+        case 3u: { return vec3f(s, -1.0, -t); }
+        case 4u: { return vec3f(s, -t, 1.0); }
+        default: { return vec3f(-s, -t, -1.0); }
+    }
+}
+
+// Every face direction is a signed permutation of (1, s, t), so the normalisation
+// k = 1 / |(1, s, t)| serves all six faces.
 struct TexelGrid {
     s: f32,
     t: f32,

@@ -24,15 +24,3 @@ fn sky(d: vec3f, sun: vec3f) -> vec3f {
     }
     return clamp(col, vec3f(0.0), vec3f(1.0));
 }
-
-// The cube-map face table: direction of face coordinates (s, t) in [-1, 1]^2.
-fn face_direction(face: u32, s: f32, t: f32) -> vec3f {
-    switch face {
-        case 0u: { return vec3f(1.0, -t, -s); }
-        case 1u: { return vec3f(-1.0, -t, s); }
-        case 2u: { return vec3f(s, 1.0, t); }
-        case 3u: { return vec3f(s, -1.0, -t); }
-        case 4u: { return vec3f(s, -t, 1.0); }
-        default: { return vec3f(-s, -t, -1.0); }
-    }
-}

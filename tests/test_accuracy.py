@@ -9,9 +9,10 @@ import reference as ref
 from conftest import read_png, run_cli
 
 from wgpu_skybox import OffscreenRenderer, bake_faces, sky
-from wgpu_skybox.accuracy import GROUND_TRUTH, STUDY_TIME, ground_truth, image_error
+from wgpu_skybox.bench.accuracy import GROUND_TRUTH, STUDY_TIME, ground_truth, image_error
+from wgpu_skybox.checks.sky_eval import evaluate_sky
 from wgpu_skybox.cube_texture import read_cube
-from wgpu_skybox.gpu_bake import GPUBaker, evaluate_sky
+from wgpu_skybox.gpu_bake import GPUBaker
 from wgpu_skybox.scene import SEED_SCENE
 from wgpu_skybox.settings import SEED_SETTINGS, RenderSettings
 from wgpu_skybox.sky import SUN_DIRECTION, SUN_DISC_COS

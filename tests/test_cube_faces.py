@@ -5,6 +5,7 @@ import pytest
 import reference as ref
 
 from wgpu_skybox import direction_to_texel, face_directions
+from wgpu_skybox.cube_faces import texel_direction
 
 AXES = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
 
@@ -32,9 +33,23 @@ TOP_LEFT_CORNERS = [(1, 1, 1), (-1, 1, -1), (-1, 1, -1), (-1, -1, 1), (-1, 1, 1)
 
 @pytest.mark.parametrize("face", range(6))
 def test_top_left_texel_points_at_the_expected_corner(face):
-    d = face_directions(face, 4096)[0, 0]
+    d = texel_direction(face, 0, 0, 4096)  # one texel of a fine face, computed directly
     corner = np.array(TOP_LEFT_CORNERS[face]) / np.sqrt(3)
     assert np.dot(d, corner) > 0.99999
+    np.testing.assert_allclose(texel_direction(face, 3, 5, 8), face_directions(face, 8)[5, 3])
+
+
+def test_the_bake_shaders_face_table_is_the_python_table(device):
+    from wgpu_skybox.checks.face_table import wgsl_face_directions
+    from wgpu_skybox.cube_faces import FACE_AXES
+
+    rng = np.random.default_rng(9)
+    faces = np.repeat(np.arange(6), 200)
+    s, t = rng.uniform(-1, 1, (2, faces.size))
+    expected = (
+        FACE_AXES[faces, 0] + s[:, None] * FACE_AXES[faces, 1] + t[:, None] * FACE_AXES[faces, 2]
+    )
+    np.testing.assert_allclose(wgsl_face_directions(device, faces, s, t), expected, atol=1e-6)
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 16, 255])

@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 
 from wgpu_skybox import Camera, OffscreenRenderer, bake_faces, look_at, render
 from wgpu_skybox.camera import orbit_eye
+from wgpu_skybox.checks.cube_lookup import sample_cube
 from wgpu_skybox.cube_faces import cube_directions
-from wgpu_skybox.cube_lookup import sample_cube
 from wgpu_skybox.cube_texture import upload_cube
 from wgpu_skybox.materials import cycle_material
 from wgpu_skybox.settings import RenderSettings

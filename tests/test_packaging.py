@@ -20,8 +20,10 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
     )
     (wheel,) = dist.glob("wgpu_skybox-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    shaders = sorted(p.name for p in (REPO / "shaders").glob("*.wgsl"))
-    assert len(shaders) >= 10
+    shaders = sorted(
+        str(p.relative_to(REPO / "shaders")) for p in (REPO / "shaders").rglob("*.wgsl")
+    )
+    assert len(shaders) >= 10 and "checks/face_table.wgsl" in shaders
     for shader in shaders:
         assert f"wgpu_skybox/shaders/{shader}" in names, shader
     (metadata,) = [n for n in names if n.endswith(".dist-info/METADATA")]
@@ -50,7 +52,7 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
         [
             venv / "bin" / "python",
             "-c",
-            "import wgpu_skybox.shaders as s; print(s.shader_folder())",
+            "import wgpu_skybox.wgsl as s; print(s.shader_folder())",
         ],
         cwd=tmp_path,
         env=env,

@@ -4,8 +4,8 @@ import re
 
 import numpy as np
 
-from wgpu_skybox.shaders import shader_folder
 from wgpu_skybox.uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE, frame_uniforms
+from wgpu_skybox.wgsl import shader_folder
 
 # (align, size) from the WGSL specification's memory layout table.
 WGSL_LAYOUT = {

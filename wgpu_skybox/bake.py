@@ -10,27 +10,12 @@ from __future__ import annotations
 import numpy as np
 
 from .arguments import check_choice, check_integer
-from .cube_faces import texel_coordinates
-from .settings import QUANTIZE_MODES, TEXEL_FORMATS
+from .cube_faces import FACE_MATRICES, texel_coordinates
+from .settings import QUANTIZE_MODES, TEXEL_DTYPES, TEXEL_FORMATS
 from .sky import SUN_DIRECTION, normalize_sun, sky_from
 
 DEFAULT_FACE_SIZE = 256
 MAX_BAKE_SIZE = 16384  # 6 x 16384^2 texels: 6 GiB of rgba8 already
-
-# Face direction = FACE_TABLE[f] @ (1, s, t), from the table in cube_faces.py.
-FACE_TABLE = np.array(
-    [
-        [[1, 0, 0], [0, 0, -1], [0, -1, 0]],  # +X: ( 1, -t, -s)
-        [[-1, 0, 0], [0, 0, -1], [0, 1, 0]],  # -X: (-1, -t,  s)
-        [[0, 1, 0], [1, 0, 0], [0, 0, 1]],  # +Y: ( s,  1,  t)
-        [[0, 1, 0], [-1, 0, 0], [0, 0, -1]],  # -Y: ( s, -1, -t)
-        [[0, 1, 0], [0, 0, -1], [1, 0, 0]],  # +Z: ( s, -t,  1)
-        [[0, -1, 0], [0, 0, -1], [-1, 0, 0]],  # -Z: (-s, -t, -1)
-    ],
-    np.float64,
-)
-TEXEL_DTYPES = {"rgba8unorm": np.uint8, "rgba16float": np.float16, "rgba32float": np.float32}
-TEXEL_BYTES = {"rgba8unorm": 4, "rgba16float": 8, "rgba32float": 16}
 
 
 def quantize(colours: np.ndarray, mode: str = "truncate") -> np.ndarray:
@@ -59,7 +44,7 @@ def _blocks(size: int, sun: np.ndarray):
     for top in range(0, size, rows):
         s, t = c[None, :], c[top : top + rows, None]
         inv = 1.0 / np.sqrt(1.0 + s * s + t * t)  # shared by all six faces
-        for face, table in enumerate(FACE_TABLE):
+        for face, table in enumerate(FACE_MATRICES):
             yield face, top, _sky_block(table, sun, s, t, inv)
 
 

@@ -497,16 +497,16 @@ def _bench(args) -> None:
         verb = "applies" if len(given) == 1 else "apply"
         raise UsageError(f"{', '.join(given)} {verb} only to 'bench accuracy'")
     if args.which == "speed":
-        from .bench import run_speed_bench
+        from .bench.speed import run_speed_bench
 
         run_speed_bench(frames=args.frames)
     elif args.which == "scenes":
-        from .bench import run_scene_bench
+        from .bench.scenes import run_scene_bench
 
         run_scene_bench(frames=args.frames)
     else:
-        from .accuracy import run_accuracy_bench
         from .atomic_file import check_output_path
+        from .bench.accuracy import run_accuracy_bench
 
         if args.plot is not None:
             check_output_path(args.plot, ".png")

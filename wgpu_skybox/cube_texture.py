@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from .bake import TEXEL_BYTES, TEXEL_DTYPES
+from .settings import TEXEL_BYTES, TEXEL_DTYPES
 
 
 def create_cube_texture(

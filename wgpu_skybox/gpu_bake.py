@@ -6,10 +6,9 @@ import numpy as np
 import wgpu
 
 from .cube_texture import create_cube_texture, cube_view
-from .direction_pass import map_directions
 from .settings import QUANTIZE_MODES, TEXEL_FORMATS
-from .shaders import shader_source
 from .sky import normalize_sun
+from .wgsl import shader_source
 
 _BINDING = {"rgba8unorm": 1, "rgba16float": 2, "rgba32float": 3}
 
@@ -74,16 +73,3 @@ class GPUBaker:
         self.encode(encoder, texture, sun)
         self.device.queue.submit([encoder.finish()])
         return texture, cube_view(texture, f"{label} cube view")
-
-
-def evaluate_sky(device, directions, sun) -> np.ndarray:
-    """The WGSL ``sky()`` at unit directions (..., 3), computed on the GPU: float32 (..., 3)."""
-    params = np.zeros(4, np.float32)
-    params[:3] = normalize_sun(sun)
-    uniform = device.create_buffer_with_data(
-        label="sky evaluation parameters", data=params, usage=wgpu.BufferUsage.UNIFORM
-    )
-    colours = map_directions(
-        device, "sky evaluation", ("sky", "sky_eval"), "cs_sky", [{"buffer": uniform}], directions
-    )
-    return colours[..., :3].copy()

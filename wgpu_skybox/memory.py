@@ -19,7 +19,7 @@ import os
 from dataclasses import dataclass
 
 from .arguments import check_number
-from .bake import TEXEL_BYTES
+from .settings import TEXEL_BYTES
 
 BUDGET_ENV = "WGPU_SKYBOX_MEMORY_BUDGET"
 GPU_DEFAULT_BUDGET = 4 << 30

@@ -10,9 +10,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 
 from .arguments import check_instance
-from .bake import TEXEL_BYTES
 from .scene import SEED_SCENE, Scene
-from .settings import SEED_SETTINGS, RenderSettings
+from .settings import SEED_SETTINGS, TEXEL_BYTES, RenderSettings
 
 
 @dataclass(frozen=True)

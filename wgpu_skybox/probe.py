@@ -12,27 +12,15 @@ import numpy as np
 import wgpu
 
 from .camera import perspective
+from .cube_faces import face_basis
 from .cube_texture import texture_bytes
-
-# For each face (layer order +X, -X, +Y, -Y, +Z, -Z): the view axis and the world
-# directions of the image's right and up, read off the face table: right is
-# d(direction)/ds and up is -d(direction)/dt, since texture rows run downwards.
-# Seen from inside, each basis is mirrored; culling is off, so that is harmless.
-FACE_BASES = (
-    ((1, 0, 0), (0, 0, -1), (0, 1, 0)),
-    ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
-    ((0, 1, 0), (1, 0, 0), (0, 0, -1)),
-    ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
-    ((0, 0, 1), (1, 0, 0), (0, 1, 0)),
-    ((0, 0, -1), (-1, 0, 0), (0, 1, 0)),
-)
 
 
 class _FaceCamera:
     """The minimum of Camera that frame uniforms need, for one cube face."""
 
     def __init__(self, eye, face: int, near: float, far: float):
-        forward, right, up = (np.array(v, float) for v in FACE_BASES[face])
+        forward, right, up = face_basis(face)
         self.eye = tuple(eye)
         rotation = np.eye(4)
         rotation[0, :3], rotation[1, :3], rotation[2, :3] = right, up, -forward

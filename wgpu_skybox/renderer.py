@@ -13,7 +13,7 @@ import numpy as np
 import wgpu
 
 from .arguments import check_choice, check_instance, check_integer
-from .bake import TEXEL_DTYPES, bake_faces
+from .bake import bake_faces
 from .camera import Camera
 from .cube_texture import create_sky_sampler, texture_bytes, upload_cube
 from .geometry import floor_quad, skybox_cube, unit_sphere
@@ -23,10 +23,10 @@ from .memory import check_allocations, check_triangles, frame_allocations, scene
 from .plan import RenderPlan, make_plan
 from .probe import SceneProbe
 from .scene import SEED_SCENE, Scene
-from .settings import SEED_SETTINGS, RenderSettings
-from .shaders import shader_source
+from .settings import SEED_SETTINGS, TEXEL_DTYPES, RenderSettings
 from .sky_cache import load_faces, store_faces
 from .uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE, frame_uniforms, sphere_instances
+from .wgsl import shader_source
 
 # Colour formats a frame may be drawn into (offscreen, or a window's surface).
 COLOR_FORMATS = ("rgba8unorm", "bgra8unorm", "rgba8unorm-srgb", "bgra8unorm-srgb", "rgba16float")

@@ -8,9 +8,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from .arguments import check_choice, check_integer
 
-TEXEL_FORMATS = ("rgba8unorm", "rgba16float", "rgba32float")
+# The cube map's texel formats: the numpy dtype of their texels, and bytes per texel.
+TEXEL_DTYPES = {"rgba8unorm": np.uint8, "rgba16float": np.float16, "rgba32float": np.float32}
+TEXEL_BYTES = {"rgba8unorm": 4, "rgba16float": 8, "rgba32float": 16}
+TEXEL_FORMATS = tuple(TEXEL_DTYPES)
 QUANTIZE_MODES = ("truncate", "round")
 BAKE_MODES = ("cpu", "gpu")
 SKY_MODES = ("cube", "analytic")

@@ -11,7 +11,6 @@ ZENITH = np.array([0.18, 0.32, 0.70])
 GROUND = np.array([0.10, 0.07, 0.05])
 GLOW_COLOUR = np.array([1.0, 0.85, 0.65])
 GLOW_STRENGTH = 0.9
-GLOW_POWER = 32
 SUN_DISC_COS = 0.998
 SUN_DISC_COLOUR = np.array([1.0, 0.95, 0.85])
 # The ground darkens 1.6 times faster than the sky brightens towards the zenith.

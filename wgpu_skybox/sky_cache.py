@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .atomic_file import write_atomically
-from .bake import TEXEL_BYTES, TEXEL_DTYPES
+from .settings import TEXEL_BYTES, TEXEL_DTYPES
 
 CACHE_VERSION = 2  # bump when the sky formula, the bake or the file layout changes
 MAGIC = b"WGPUSKY\0"

@@ -1,7 +1,8 @@
 """A compute pass that maps directions to colours, for checking the GPU against numpy.
 
-Its shaders read ``array<vec4f>`` directions at binding k and write one vec4f each at
-binding k + 1, after k bindings of their own, with a workgroup size of 64.
+Its shaders read ``array<vec4f>`` inputs (directions, or any 3 numbers) at binding k and
+write one vec4f each at binding k + 1 of group 0, with a workgroup size of 64; k is the
+number of the shader's own resources unless given.
 """
 
 from __future__ import annotations
@@ -9,18 +10,22 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from .shaders import shader_source
+from ..wgsl import shader_source
 
 WORKGROUP = 64
 _MAX_BATCH = 65535 * WORKGROUP  # one dispatch dimension holds 65535 workgroups
 
 
-def map_directions(device, label: str, shaders, entry: str, resources, directions):
+def map_directions(
+    device, label: str, shaders, entry: str, resources, directions, first_binding=None
+):
     """Run ``entry`` over directions (..., 3); returns float32 (..., 4).
 
     ``shaders`` names the WGSL files to join; ``resources`` are the resources of the
-    shader's first bindings (0, 1, ...), in order.
+    shader's first bindings (0, 1, ...), in order; the inputs and results take the
+    two bindings from ``first_binding`` (default: right after the resources).
     """
+    first = len(resources) if first_binding is None else first_binding
     d = np.asarray(directions, np.float32)
     shape = d.shape[:-1]
     flat = d.reshape(-1, 3)
@@ -42,11 +47,13 @@ def map_directions(device, label: str, shaders, entry: str, resources, direction
             size=batch.nbytes,
             usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC,
         )
-        entries = [*resources, {"buffer": source}, {"buffer": result}]
+        entries = [{"binding": i, "resource": r} for i, r in enumerate(resources)]
+        entries += [
+            {"binding": first, "resource": {"buffer": source}},
+            {"binding": first + 1, "resource": {"buffer": result}},
+        ]
         bind_group = device.create_bind_group(
-            label=f"{label} bind group",
-            layout=pipeline.get_bind_group_layout(0),
-            entries=[{"binding": i, "resource": r} for i, r in enumerate(entries)],
+            label=f"{label} bind group", layout=pipeline.get_bind_group_layout(0), entries=entries
         )
         encoder = device.create_command_encoder(label=f"{label} encoder")
         compute = encoder.begin_compute_pass(label=f"{label} pass")

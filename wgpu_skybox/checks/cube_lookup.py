@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .cube_texture import create_sky_sampler
+from ..cube_texture import create_sky_sampler
 from .direction_pass import map_directions
 
 
@@ -17,5 +17,10 @@ def sample_cube(device, cube_view, directions, filter: str = "nearest") -> np.nd
         raise ValueError(f'filter must be "nearest" or "linear", not {filter!r}')
     sampler = create_sky_sampler(device, linear=filter == "linear")
     return map_directions(
-        device, "cube lookup", ("cube_lookup",), "cs_lookup", [cube_view, sampler], directions
+        device,
+        "cube lookup",
+        ("checks/cube_lookup",),
+        "cs_lookup",
+        [cube_view, sampler],
+        directions,
     )

@@ -14,12 +14,12 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from .atomic_file import write_atomically
-from .bench import bake_seconds, gpu_frame_ms
-from .gpu import adapter_summary, get_device
-from .offscreen import OffscreenRenderer
-from .scene import SEED_SCENE
-from .settings import SEED_SETTINGS, TEXEL_FORMATS, RenderSettings
+from ..atomic_file import write_atomically
+from ..gpu import adapter_summary, get_device
+from ..offscreen import OffscreenRenderer
+from ..scene import SEED_SCENE
+from ..settings import SEED_SETTINGS, TEXEL_FORMATS, RenderSettings
+from .timers import bake_seconds, gpu_frame_ms
 
 STUDY_TIME = 1.0
 GROUND_TRUTH = RenderSettings(sky="analytic", sphere="analytic", supersample=4)
@@ -228,7 +228,7 @@ def plot_rows(rows, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .png import write_png
+    from ..png import write_png
 
     fig, axes = plt.subplots(2, 2, figsize=(12, 9), dpi=100)
     markers = "osD^vP*"

@@ -1,0 +1,77 @@
+"""``wgpu-skybox bench scenes``: what each scene effect costs, frames interleaved."""
+
+from __future__ import annotations
+
+import statistics
+from dataclasses import replace
+
+from ..gpu import adapter_summary, get_device
+from ..offscreen import OffscreenRenderer
+from ..scene import SEED_SCENE, CameraRig, Floor, Scene, Sphere
+from .timers import frame_seconds, gpu_frame_ms
+
+
+def scene_variants() -> dict:
+    """The scenes whose frame times show what each effect costs."""
+    fixed = CameraRig(eye=(4.5, 2.2, 0.0))
+    seed = replace(SEED_SCENE, camera=fixed)
+    grid = tuple(
+        Sphere(
+            center=(1.6 * (i % 4) - 2.4, 0.35, 1.6 * (i // 4) - 2.4),
+            radius=0.35,
+            material=("chrome", "gold", "copper", "steel")[i % 4],
+        )
+        for i in range(16)
+    )
+    return {
+        "full (the seed)": seed,
+        "floor without reflection": replace(seed, floor=Floor(reflection=0.0)),
+        "no floor": replace(seed, floor=None),
+        "sky only": Scene(camera=fixed, spheres=(), floor=None),
+        "spheres only (no sky, no floor)": replace(seed, sky=None, floor=None),
+        "16 spheres": replace(seed, spheres=grid),
+        "one reflects = scene sphere": replace(
+            seed,
+            spheres=(
+                Sphere(reflects="scene"),
+                Sphere(center=(2, 0.5, 1), radius=0.5, material="cycle"),
+            ),
+        ),
+    }
+
+
+def run_scene_bench(frames: int = 100, size=(640, 480)) -> dict:
+    """Print and return the frame time of each scene variant.
+
+    "frame" is the wall time of a whole frame read back (probe renders included);
+    "main pass" is the GPU time of the scene pass alone, from timestamps.
+    """
+    device = get_device()
+    renderers = {
+        name: OffscreenRenderer(device, scene=scene) for name, scene in scene_variants().items()
+    }
+    walls = {name: [] for name in renderers}
+    gpus = {name: [] for name in renderers}
+    for _ in range(5):  # rounds interleave the variants, so load drifts hit all alike
+        for name, renderer in renderers.items():
+            walls[name].append(1000 * frame_seconds(renderer, max(frames // 5, 1), size))
+            gpus[name].append(gpu_frame_ms(renderer, max(frames // 5, 1), size))
+    rows = {
+        name: (
+            statistics.median(walls[name]),
+            statistics.median(gpus[name]),
+            renderer.renderer.pipelines_created,
+            len(renderer.renderer.plan.passes),
+        )
+        for name, renderer in renderers.items()
+    }
+    print(f"wgpu-skybox scene variants at {size[0]}x{size[1]} on {adapter_summary()} (medians)")
+    width = max(map(len, rows))
+    print(f"  {'scene':<{width}}  frame ms  main pass ms  pipelines  passes  frame / seed")
+    base = rows["full (the seed)"][0]
+    for name, (wall, gpu, pipelines, passes) in rows.items():
+        print(
+            f"  {name:<{width}}  {wall:8.2f}  {gpu:12.2f}  {pipelines:9d}  {passes:6d}"
+            f"  {wall / base:11.2f}x"
+        )
+    return rows

@@ -1,0 +1,5 @@
+"""GPU checks: small compute passes that ask the device what it computes or samples.
+
+They are not part of the renderer; the tests use them to compare the GPU with numpy
+(the WGSL sky, the face table, what a cube texture returns along a direction).
+"""
