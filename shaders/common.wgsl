@@ -6,8 +6,12 @@ struct Frame {
     eye: vec4f,              // xyz: camera position in world space
     sun: vec4f,              // xyz: unit direction towards the sun
     background: vec4f,       // rgb: the environment where there is no sky
-    floor_tint: vec4f,       // rgb: checker tint, a: half size of the floor
-    floor_checker: vec4f,    // x: light, y: dark, z: cell size, w: reflection weight
+    floor_tint: vec3f,       // the checker's colour
+    floor_half_size: f32,    // the floor spans [-half size, half size] in x and z
+    floor_light: f32,        // the light cells' shade
+    floor_dark: f32,         // the dark cells' shade
+    floor_cell_size: f32,    // a cell's side
+    floor_reflection: f32,   // the reflection weight at grazing angles (0.4)
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;

@@ -96,11 +96,11 @@ def test_no_pixel_keeps_the_clear_colour(offscreen, target):
 def test_the_skybox_changes_no_foreground_pixel(offscreen):
     camera = Camera(eye=(3.0, 1.5, 3.0), target=(0.0, 1.0, 0.0))
     with_sky = offscreen.render(2.0, (200, 150), camera)
-    offscreen.renderer.draw_skybox = False
+    offscreen.scene_renderer.draw_skybox = False
     try:
         without_sky = offscreen.render(2.0, (200, 150), camera)
     finally:
-        offscreen.renderer.draw_skybox = True
+        offscreen.scene_renderer.draw_skybox = True
     foreground = np.any(without_sky[..., :3] != 0, axis=-1)
     assert 0.2 < foreground.mean() < 0.9
     assert np.array_equal(with_sky[foreground], without_sky[foreground])

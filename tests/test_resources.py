@@ -23,14 +23,14 @@ def test_object_counts_stay_flat_over_100_frames(offscreen):
 
 
 def test_depth_texture_is_recreated_on_resize_only(offscreen):
-    scene = offscreen.renderer
+    scene = offscreen.scene_renderer
     camera = Camera()
     offscreen.render(0.0, (64, 48), camera)
-    depth = scene._depth_view
+    depth = scene.depth_view
     offscreen.render(1.0, (64, 48), camera)
-    assert scene._depth_view is depth
+    assert scene.depth_view is depth
     offscreen.render(1.0, (65, 48), camera)
-    assert scene._depth_view is not depth
+    assert scene.depth_view is not depth
 
 
 def test_probe_re_renders_create_nothing_either(device):
@@ -49,4 +49,4 @@ def test_probe_re_renders_create_nothing_either(device):
         renderer.render(frame / 60, (48, 32))
     assert live_counts() == before
     # Frame 0 repeats t = 0, so nothing it sees changed; every later frame it did.
-    assert renderer.renderer.probe_renders == 100
+    assert renderer.stats.probe_renders == 100

@@ -22,7 +22,7 @@ SIZE = (120, 90)
 def render(scene, camera=CAMERA, time=0.0, size=SIZE, device=None, **kwargs):
     """The image and the SceneRenderer that drew it."""
     offscreen = OffscreenRenderer(device, scene=scene, **kwargs)
-    return offscreen.render(time, size, camera), offscreen.renderer
+    return offscreen.render(time, size, camera), offscreen.scene_renderer
 
 
 def traced(scene, camera=CAMERA, time=0.0, size=SIZE):
@@ -44,7 +44,7 @@ def test_the_seed_plan_has_every_pass(device):
     assert plan.cubemap.size == 256 and plan.cubemap.format == "rgba8unorm"
     assert all("env" in p.features for p in plan.passes)
     _, renderer = render(SEED_SCENE, device=device)
-    assert renderer.pipelines_created == 3
+    assert renderer.stats.pipelines_created == 3
 
 
 def test_no_sky_builds_no_cube_map_and_no_skybox(device):
@@ -55,7 +55,7 @@ def test_no_sky_builds_no_cube_map_and_no_skybox(device):
     assert not any("env" in p.features for p in plan.passes)
     image, renderer = render(scene, device=device)
     assert renderer.cube_texture is None and renderer.environment_bind_group is None
-    assert renderer.pipelines_created == 2
+    assert renderer.stats.pipelines_created == 2
     expected, hit = traced(scene)
     # The background where nothing is, and reflections of the background colour.
     nothing = hit == -1
@@ -104,7 +104,9 @@ def test_no_floor_builds_no_floor_pass(device):
     scene = replace(SEED_SCENE, floor=None)
     assert make_plan(scene).pass_named("floor") is None
     image, renderer = render(scene, device=device)
-    assert renderer.pipelines_created == 2 and "floor" not in renderer._draws
+    assert renderer.stats.pipelines_created == 2 and "floor" not in [
+        p.kind.value for p in renderer.passes
+    ]
     full, _ = render(SEED_SCENE, device=device)
     _, hit_full = traced(SEED_SCENE)
     sphere = hit_full == 0
@@ -120,7 +122,7 @@ def test_no_spheres_builds_no_sphere_pass_or_buffers(device):
     plan = make_plan(scene)
     assert not any("sphere" in p.name for p in plan.passes)
     image, renderer = render(scene, device=device)
-    assert renderer.pipelines_created == 2 and not hasattr(renderer, "instance_buffer")
+    assert renderer.stats.pipelines_created == 2 and renderer.resources.instance_buffer is None
     full, _ = render(SEED_SCENE, device=device)
     _, hit_full = traced(SEED_SCENE)
     away = (hit_full != 0) & ~_near(hit_full == 0)
@@ -132,7 +134,7 @@ def test_sky_only(device):
     plan = make_plan(scene)
     assert [p.name for p in plan.passes] == ["skybox"]
     image, renderer = render(scene, device=device)
-    assert renderer.pipelines_created == 1
+    assert renderer.stats.pipelines_created == 1
     expected, _ = traced(scene)
     assert np.percentile(levels(image, expected), 99.5) <= 2.0
 
@@ -172,7 +174,7 @@ def test_scenes_of_many_spheres_match_the_ray_tracer_with_one_draw(device, count
     assert len(spheres) == (1 if count else 0)
     if count:
         assert spheres[0].instances == count and "instanced" in spheres[0].features
-    assert renderer.pipelines_created == (3 if count else 2)
+    assert renderer.stats.pipelines_created == (3 if count else 2)
     expected, _ = traced(scene, camera, time=1.0)
     assert np.median(levels(image, expected)) <= 1.0
     assert levels(image, expected).mean() <= 2.5
@@ -213,7 +215,7 @@ def test_probes_render_once_for_a_still_scene_and_again_when_a_metal_changes(dev
     renderer = OffscreenRenderer(device, scene=still)
     for t in (0.0, 1.0, 2.0):
         renderer.render(t, (32, 24))
-    assert renderer.renderer.probe_renders == 1
+    assert renderer.stats.probe_renders == 1
     assert make_plan(still).pass_named("sphere probe").per_frame == ()
     cycling = replace(
         still, spheres=(still.spheres[0], replace(still.spheres[1], material="cycle"))
@@ -222,7 +224,7 @@ def test_probes_render_once_for_a_still_scene_and_again_when_a_metal_changes(dev
     renderer = OffscreenRenderer(device, scene=cycling)
     for t in (0.0, 1.0, 2.0):
         renderer.render(t, (32, 24))
-    assert renderer.renderer.probe_renders == 3
+    assert renderer.stats.probe_renders == 3
 
 
 def test_spheres_without_probes_cost_no_probe(device):
@@ -239,11 +241,11 @@ def test_a_still_scene_writes_its_uniforms_once(device):
     renderer = OffscreenRenderer(device, scene=still)
     for t in range(20):
         renderer.render(float(t), (32, 24), Camera(eye=(4.0, 2.0, 3.0)))
-    assert renderer.renderer.uniform_writes == 2  # the frame block and the sphere instances
+    assert renderer.stats.uniform_writes == 2  # the frame block and the sphere instances
     moving = OffscreenRenderer(device)
     for t in range(20):
         moving.render(float(t), (32, 24))
-    assert moving.renderer.uniform_writes >= 20
+    assert moving.stats.uniform_writes >= 20
 
 
 def test_a_static_sky_is_baked_once_and_cached(device, private_cache):
@@ -253,21 +255,21 @@ def test_a_static_sky_is_baked_once_and_cached(device, private_cache):
     if path.exists():
         path.unlink()
     first = OffscreenRenderer(device, scene=scene)
-    assert first.renderer.cube_source == "cpu" and path.is_file()
+    assert first.stats.cube_source == "cpu" and path.is_file()
     second = OffscreenRenderer(device, scene=scene)
-    assert second.renderer.cube_source == "cache"
+    assert second.stats.cube_source == "cache"
     np.testing.assert_array_equal(first.render(0.0, (40, 30)), second.render(0.0, (40, 30)))
     path.write_bytes(b"damaged")  # a damaged cache file is ignored and replaced
     third = OffscreenRenderer(device, scene=scene)
-    assert third.renderer.cube_source == "cpu"
-    assert OffscreenRenderer(device, scene=scene).renderer.cube_source == "cache"
+    assert third.stats.cube_source == "cpu"
+    assert OffscreenRenderer(device, scene=scene).stats.cube_source == "cache"
 
 
 def test_the_cache_can_be_switched_off(device, monkeypatch):
     monkeypatch.setenv("WGPU_SKYBOX_CACHE", "0")
     scene = SEED_SCENE.with_sky(face_size=20)
     assert cache_path(make_plan(scene).cubemap) is None
-    assert OffscreenRenderer(device, scene=scene).renderer.cube_source == "cpu"
+    assert OffscreenRenderer(device, scene=scene).stats.cube_source == "cpu"
 
 
 def test_a_still_scene_draws_on_demand_in_the_window(device, display, tmp_path):
@@ -480,7 +482,7 @@ def test_two_probe_spheres_without_a_sky_see_each_other(device):
     camera = Camera(eye=(0.0, 1.6, 4.5), target=(0.0, 1.0, 0.0))
     size = (160, 120)
     image, renderer = render(scene, camera, size=size, device=device)
-    assert renderer.pipelines_created == 3  # sphere, probe-reflecting sphere, floor
+    assert renderer.stats.pipelines_created == 3  # sphere, probe-reflecting sphere, floor
     expected, hit = traced(scene, camera, size=size)
     mirrors = (hit >= 0) & (hit < 2) & ~_near(hit >= 2) & ~_near(hit < 0)
     diff = levels(image, expected)[mirrors]

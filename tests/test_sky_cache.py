@@ -74,9 +74,9 @@ def test_a_damaged_entry_is_a_miss_then_rebaked_and_replaced(device, damage):
     path.write_bytes(damage(path))
     assert load_faces(CUBE) is None and not is_cached(CUBE)
     renderer = OffscreenRenderer(device, scene=SCENE)
-    assert renderer.renderer.cube_source == "cpu"  # rebaked, not trusted
+    assert renderer.stats.cube_source == "cpu"  # rebaked, not trusted
     np.testing.assert_array_equal(load_faces(CUBE), TRUE_FACES)  # and replaced
-    assert OffscreenRenderer(device, scene=SCENE).renderer.cube_source == "cache"
+    assert OffscreenRenderer(device, scene=SCENE).stats.cube_source == "cache"
 
 
 def test_a_folder_or_fifo_in_place_of_an_entry_is_a_miss():

@@ -125,8 +125,13 @@ class OffscreenRenderer:
         check_instance(settings, "settings", RenderSettings)
         if scene_changes:  # sun=..., face_size=...: shorthands for the sky's fields
             scene = scene.with_sky(**scene_changes)
-        self.renderer = SceneRenderer(self.device, OFFSCREEN_FORMAT, scene, settings)
+        self.scene_renderer = SceneRenderer(self.device, OFFSCREEN_FORMAT, scene, settings)
         self._targets: dict[tuple[int, int], OffscreenTarget] = {}
+
+    @property
+    def stats(self):
+        """The scene renderer's counters (pipelines, uniform writes, probe renders, ...)."""
+        return self.scene_renderer.stats
 
     def target(self, width: int, height: int) -> OffscreenTarget:
         """The offscreen target of that size, created on first use."""
@@ -140,18 +145,18 @@ class OffscreenRenderer:
     def encode_frame(self, time, size, camera=None, material=None, timestamp_writes=None):
         """Write uniforms and record one frame; returns (encoder, target)."""
         time = check_time(time)
-        k = self.renderer.settings.supersample
+        k = self.scene_renderer.settings.supersample
         width, height = check_size(size, self.device, k)
         if camera is None:
-            camera = self.renderer.scene.camera.at(time)
+            camera = self.scene_renderer.scene.camera.at(time)
         check_instance(camera, "camera", Camera)
         if material is not None:
             material_at(material, time)  # validates: a preset name, "cycle" or 4 numbers
         target = self.target(width * k, height * k)
-        self.renderer.resize(width * k, height * k)
-        self.renderer.update(camera, time, material)
+        self.scene_renderer.resize(width * k, height * k)
+        self.scene_renderer.update(camera, time, material)
         encoder = self.device.create_command_encoder(label="offscreen frame encoder")
-        self.renderer.encode(encoder, target.view, timestamp_writes)
+        self.scene_renderer.encode(encoder, target.view, timestamp_writes)
         return encoder, target
 
     def render(
@@ -167,7 +172,7 @@ class OffscreenRenderer:
             target.encode_copy(encoder)
             self.device.queue.submit([encoder.finish()])
             image = target.read()
-        return downsample(image, self.renderer.settings.supersample)
+        return downsample(image, self.scene_renderer.settings.supersample)
 
 
 _renderers: dict[tuple, OffscreenRenderer] = {}

@@ -8,6 +8,7 @@ that does not reflect. ``wgpu-skybox plan`` prints it.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
+from enum import Enum
 
 from .arguments import check_instance
 from .scene import SEED_SCENE, Scene
@@ -30,17 +31,32 @@ class CubemapPlan:
         return 6 * self.size * self.size * TEXEL_BYTES[self.format]
 
 
+class PassKind(Enum):
+    """The kinds of pass a plan can name; ``passes.PASS_CLASSES`` builds each."""
+
+    SPHERES = "sphere"  # spheres reflecting the sky: one instanced draw
+    PROBES = "sphere probe"  # the cube maps of spheres reflecting the scene
+    PROBE_SPHERES = "sphere scene-reflection"  # those spheres, each with its own cube
+    FLOOR = "floor"
+    SKYBOX = "skybox"
+
+
 @dataclass(frozen=True)
 class PassPlan:
-    """One draw of the frame's render pass."""
+    """One pass of the frame: what it draws, with which pipeline and features."""
 
-    name: str
+    kind: PassKind
     pipeline: str
     features: tuple
     instances: int
     per_frame: tuple
     environment: str  # which environment source its shader is built with
     shader: tuple = field(default=())  # the WGSL files joined for its module
+
+    @property
+    def name(self) -> str:
+        """The pass's name, as ``plan`` prints it."""
+        return self.kind.value
 
 
 @dataclass(frozen=True)
@@ -65,9 +81,10 @@ class RenderPlan:
         frame = sum(p.bytes for p in frame_allocations(self, *size))
         return {"scene": scene, "frame": frame, "size": list(size)}
 
-    def pass_named(self, name: str) -> PassPlan | None:
-        """The pass called ``name``, or None when the plan leaves it out."""
-        return next((p for p in self.passes if p.name == name), None)
+    def pass_named(self, name: str | PassKind) -> PassPlan | None:
+        """The pass of that kind (or name), or None when the plan leaves it out."""
+        kind = PassKind(name)
+        return next((p for p in self.passes if p.kind is kind), None)
 
     def to_json(self) -> dict:
         """The plan as plain JSON data (keys ``cubemap`` and ``passes``)."""
@@ -162,7 +179,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     if sky_spheres:
         passes.append(
             PassPlan(
-                name="sphere",
+                kind=PassKind.SPHERES,
                 pipeline=sphere_pipeline,
                 features=("fresnel", env_feature[environment], "instanced", *shape),
                 instances=len(sky_spheres),
@@ -183,9 +200,17 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         )
         passes.append(
             PassPlan(
-                name="sphere probe",
-                pipeline="the scene's own pipelines, into 6 cube faces each",
-                features=("cube-render", "floor", "spheres", "sky" if has_sky else "background"),
+                kind=PassKind.PROBES,
+                # Six face renders of the scene's own passes; its pipeline draws the
+                # other probe spheres inside them, reflecting the sky (one bounce).
+                pipeline=sphere_pipeline,
+                features=(
+                    "cube-render",
+                    "6-faces",
+                    "floor",
+                    "spheres",
+                    "sky" if has_sky else "background",
+                ),
                 instances=len(probe_spheres),
                 per_frame=("re-render",) if sees_motion else (),
                 environment=environment,
@@ -196,7 +221,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         )
         passes.append(
             PassPlan(
-                name="sphere scene-reflection",
+                kind=PassKind.PROBE_SPHERES,
                 pipeline=f"{sphere_pipeline} (probe)",
                 features=("fresnel", "env-probe", *shape),
                 instances=len(probe_spheres),
@@ -214,7 +239,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             features += (env_feature[environment] if has_sky else "reflection",)
         passes.append(
             PassPlan(
-                name="floor",
+                kind=PassKind.FLOOR,
                 pipeline="floor" if reflects else "floor matte",
                 features=features,
                 instances=1,
@@ -227,7 +252,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     if has_sky:
         passes.append(
             PassPlan(
-                name="skybox",
+                kind=PassKind.SKYBOX,
                 pipeline="skybox",
                 features=(env_feature[environment], "depth=1.0"),
                 instances=1,

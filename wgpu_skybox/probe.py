@@ -14,6 +14,8 @@ import wgpu
 from .camera import perspective
 from .cube_faces import face_basis
 from .cube_texture import texture_bytes
+from .frame_bindings import FrameBindings, draw_passes
+from .uniforms import frame_bytes
 
 
 class _FaceCamera:
@@ -42,15 +44,15 @@ class _FaceCamera:
 class SceneProbe:
     """The cube map of one sphere, with everything needed to render its six faces."""
 
-    def __init__(self, renderer, instance: int, sphere):
-        self.renderer = renderer
+    def __init__(self, resources, instance: int, sphere):
+        self.resources = resources
         self.instance = instance  # the sphere's index in the instance buffer
-        device = renderer.device
+        device = resources.device
         size = sphere.probe_size
         self.texture = device.create_texture(
             label=f"sphere {instance} probe cube texture",
             size=(size, size, 6),
-            format=renderer.color_format,
+            format=resources.color_format,
             usage=wgpu.TextureUsage.RENDER_ATTACHMENT
             | wgpu.TextureUsage.TEXTURE_BINDING
             | wgpu.TextureUsage.COPY_DST,
@@ -67,32 +69,33 @@ class SceneProbe:
         cube = self.texture.create_view(
             label=f"sphere {instance} probe cube view", dimension="cube", array_layer_count=6
         )
-        self.bind_group = renderer.environment_binding(cube, f"sphere {instance} probe")
-        self.depth_view, self.msaa_view = renderer.create_attachments(
+        self.bind_group = resources.environment_binding(cube, f"sphere {instance} probe")
+        self.depth_view, self.msaa_view = resources.attachments(
             size, size, f"sphere {instance} probe"
         )
         # Multisampled faces resolve into a plain 2D texture that is then copied into
         # the face's layer: some drivers (lavapipe in Mesa 22.3) resolve into layer 0
         # whatever layer the view names.
-        self.resolve_texture = None
+        self.resolve_texture = self.resolve_view = None
         if self.msaa_view is not None:
             self.resolve_texture = device.create_texture(
                 label=f"sphere {instance} probe resolve texture",
                 size=(size, size, 1),
-                format=renderer.color_format,
+                format=resources.color_format,
                 usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC,
             )
             self.resolve_view = self.resolve_texture.create_view(
                 label=f"sphere {instance} probe resolve view"
             )
         # Just outside the sphere itself, out to the scene camera's far plane.
+        scene = resources.scene
         near = max(1e-4, 0.01 * sphere.radius)
-        far = max(renderer.scene.camera.far, 10.0 * sphere.radius)
+        far = max(scene.camera.far, 10.0 * sphere.radius)
         self.bindings = []
         for face in range(6):
-            buffer, bind_group = renderer.create_frame_binding(f"sphere {instance} face {face}")
+            buffer, bind_group = resources.frame_binding(f"sphere {instance} face {face}")
             camera = _FaceCamera(sphere.center, face, near, far)
-            device.queue.write_buffer(buffer, 0, renderer.frame_data(camera, 1.0))
+            device.queue.write_buffer(buffer, 0, frame_bytes(camera, 1.0, scene))
             self.bindings.append(bind_group)
 
     @property
@@ -103,15 +106,16 @@ class SceneProbe:
             total += texture_bytes(self.msaa_view.texture) + texture_bytes(self.resolve_texture)
         return total
 
-    def encode(self, encoder) -> None:
-        """Record the six face renders."""
+    def encode(self, encoder, passes, environment) -> None:
+        """Record the six face renders of ``passes`` (the scene's own), this sphere left out."""
         size = self.texture.size[0]
         for face, view in enumerate(self.face_views):
             target = view if self.resolve_texture is None else self.resolve_view
-            render_pass = self.renderer.begin_pass(
+            render_pass = self.resources.begin_pass(
                 encoder, target, self.depth_view, self.msaa_view, f"probe face {face} pass"
             )
-            self.renderer.draw_scene(render_pass, self.bindings[face], self.instance)
+            bindings = FrameBindings(self.bindings[face], environment, inside_probe=self.instance)
+            draw_passes(render_pass, passes, bindings)
             render_pass.end()
             if self.resolve_texture is not None:
                 encoder.copy_texture_to_texture(

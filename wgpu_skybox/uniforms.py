@@ -21,10 +21,14 @@ FRAME_DTYPE = np.dtype(
             "sun",
             "background",
             "floor_tint",
-            "floor_checker",
+            "floor_half_size",
+            "floor_light",
+            "floor_dark",
+            "floor_cell_size",
+            "floor_reflection",
         ],
-        "formats": [_MAT4, _MAT4, _VEC4, _VEC4, _VEC4, _VEC4, _VEC4],
-        "offsets": [0, 64, 128, 144, 160, 176, 192],
+        "formats": [_MAT4, _MAT4, _VEC4, _VEC4, _VEC4, "<3f4"] + ["<f4"] * 5,
+        "offsets": [0, 64, 128, 144, 160, 176, 188, 192, 196, 200, 204],
         "itemsize": 208,
     }
 )
@@ -46,9 +50,26 @@ def frame_uniforms(view_proj, sky_view_proj, eye, sun, background=(0, 0, 0), flo
     frame["background"][:3] = background
     frame["background"][3] = 1.0
     if floor is not None:
-        frame["floor_tint"] = (*floor.tint, floor.half_size)
-        frame["floor_checker"] = (floor.light, floor.dark, floor.cell_size, floor.reflection)
+        frame["floor_tint"] = floor.tint
+        frame["floor_half_size"] = floor.half_size
+        frame["floor_light"] = floor.light
+        frame["floor_dark"] = floor.dark
+        frame["floor_cell_size"] = floor.cell_size
+        frame["floor_reflection"] = floor.reflection
     return frame
+
+
+def frame_bytes(camera, aspect: float, scene) -> bytes:
+    """The FRAME_DTYPE bytes of ``scene`` seen by ``camera`` at ``aspect`` (width / height)."""
+    projection = camera.projection(aspect)
+    return frame_uniforms(
+        view_proj=projection @ camera.view(),
+        sky_view_proj=projection @ camera.sky_view(),
+        eye=camera.eye,
+        sun=scene.sun,
+        background=scene.background,
+        floor=scene.floor,
+    ).tobytes()
 
 
 def sphere_instances(spheres, materials) -> np.ndarray:

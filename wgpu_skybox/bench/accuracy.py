@@ -120,7 +120,7 @@ def measure(device, scene, settings, size, truth, frames: int, interior=None) ->
     image = renderer.render(STUDY_TIME, size)
     result = {
         "frame_ms": gpu_frame_ms(renderer, frames, size, time=STUDY_TIME),
-        "memory_bytes": renderer.renderer.texture_memory_bytes,
+        "memory_bytes": renderer.scene_renderer.texture_memory_bytes,
     }
     return result | image_error(image, truth, interior)
 

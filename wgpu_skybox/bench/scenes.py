@@ -60,8 +60,8 @@ def run_scene_bench(frames: int = 100, size=(640, 480)) -> dict:
         name: (
             statistics.median(walls[name]),
             statistics.median(gpus[name]),
-            renderer.renderer.pipelines_created,
-            len(renderer.renderer.plan.passes),
+            renderer.stats.pipelines_created,
+            len(renderer.scene_renderer.plan.passes),
         )
         for name, renderer in renderers.items()
     }

@@ -1,0 +1,183 @@
+"""What every pass draws with: the device, the formats, bind group layouts and pipelines.
+
+One ``SharedResources`` belongs to one SceneRenderer. The passes and the probes get it
+(not the renderer), so drawing code never calls back into the renderer.
+"""
+
+from __future__ import annotations
+
+import wgpu
+
+from .cube_texture import create_sky_sampler
+from .geometry import skybox_cube, unit_sphere
+from .meshes import Mesh
+from .render_stats import RenderStats
+from .uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE
+from .wgsl import shader_source
+
+
+def create_environment_layout(device, filterable: bool = True):
+    """Group 1: a cube texture and its sampler (the sky, or a sphere's probe)."""
+    return device.create_bind_group_layout(
+        label="environment bind group layout",
+        entries=[
+            {
+                "binding": 0,
+                "visibility": wgpu.ShaderStage.FRAGMENT,
+                "texture": {
+                    "sample_type": "float" if filterable else "unfilterable-float",
+                    "view_dimension": "cube",
+                },
+            },
+            {
+                "binding": 1,
+                "visibility": wgpu.ShaderStage.FRAGMENT,
+                "sampler": {"type": "filtering" if filterable else "non-filtering"},
+            },
+        ],
+    )
+
+
+class SharedResources:
+    """The device-side objects all passes share, each created once."""
+
+    def __init__(self, device, color_format: str, scene, settings, plan, stats: RenderStats):
+        self.device = device
+        self.color_format = color_format
+        self.scene = scene
+        self.settings = settings
+        self.stats = stats
+        self._pipelines: dict[tuple, object] = {}
+        self.frame_layout = device.create_bind_group_layout(
+            label="frame bind group layout",
+            entries=[
+                {
+                    "binding": 0,
+                    "visibility": wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT,
+                    "buffer": {"type": "uniform"},
+                }
+            ],
+        )
+        self.environment_layout = self.sampler = None
+        if any(p.environment == "cube" for p in plan.passes):
+            fmt = plan.cubemap.format if plan.cubemap else "rgba8unorm"
+            filterable = fmt != "rgba32float" or "float32-filterable" in device.features
+            self.environment_layout = create_environment_layout(device, filterable)
+            self.sampler = create_sky_sampler(device, linear=filterable)
+        self.instance_buffer = self.sphere_mesh = None
+        if scene.spheres:
+            self.instance_buffer = device.create_buffer(
+                label="sphere instance buffer",
+                size=SPHERE_INSTANCE_DTYPE.itemsize * len(scene.spheres),
+                usage=wgpu.BufferUsage.VERTEX | wgpu.BufferUsage.COPY_DST,
+            )
+            if settings.sphere == "analytic":  # ray cast inside a bounding cube
+                self.sphere_mesh = Mesh(device, "sphere proxy", *skybox_cube())
+            else:
+                mesh = unit_sphere(settings.sphere_bands, settings.sphere_segments)
+                self.sphere_mesh = Mesh(device, "sphere", *mesh)
+
+    def frame_binding(self, label: str):
+        """A uniform buffer for FRAME_DTYPE and its group-0 bind group."""
+        buffer = self.device.create_buffer(
+            label=f"{label} uniform buffer",
+            size=FRAME_DTYPE.itemsize,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
+        )
+        bind_group = self.device.create_bind_group(
+            label=f"{label} bind group",
+            layout=self.frame_layout,
+            entries=[{"binding": 0, "resource": {"buffer": buffer}}],
+        )
+        return buffer, bind_group
+
+    def environment_binding(self, cube_view, label: str):
+        """A group-1 bind group sampling ``cube_view``."""
+        return self.device.create_bind_group(
+            label=f"{label} bind group",
+            layout=self.environment_layout,
+            entries=[
+                {"binding": 0, "resource": cube_view},
+                {"binding": 1, "resource": self.sampler},
+            ],
+        )
+
+    def pipeline(self, plan, vertex_entry, fragment_entry, buffers, *, skybox=False):
+        """The render pipeline of a pass; identical shaders share one pipeline."""
+        key = (plan.shader, vertex_entry, fragment_entry, skybox)
+        if key in self._pipelines:
+            return self._pipelines[key]
+        layouts = [self.frame_layout]
+        if plan.environment == "cube":
+            layouts.append(self.environment_layout)
+        module = self.device.create_shader_module(
+            label=f"{plan.pipeline} shader", code=shader_source(*plan.shader)
+        )
+        self.stats.pipelines_created += 1
+        pipeline = self.device.create_render_pipeline(
+            label=f"{plan.pipeline} pipeline",
+            layout=self.device.create_pipeline_layout(
+                label=f"{plan.pipeline} pipeline layout", bind_group_layouts=layouts
+            ),
+            vertex={"module": module, "entry_point": vertex_entry, "buffers": buffers},
+            primitive={"topology": "triangle-list", "cull_mode": "none"},
+            depth_stencil={
+                "format": self.settings.depth_format,
+                # The skybox is drawn last at depth 1.0 without writing depth, so it
+                # fills exactly the pixels still at the cleared 1.0.
+                "depth_write_enabled": not skybox,
+                "depth_compare": "less-equal" if skybox else "less",
+            },
+            multisample={"count": self.settings.msaa},
+            fragment={
+                "module": module,
+                "entry_point": fragment_entry,
+                "targets": [{"format": self.color_format}],
+            },
+        )
+        self._pipelines[key] = pipeline
+        return pipeline
+
+    def attachments(self, width: int, height: int, label: str):
+        """(depth view, multisample colour view or None) of one size."""
+        samples = self.settings.msaa
+        depth = self.device.create_texture(
+            label=f"{label} depth texture",
+            size=(width, height, 1),
+            format=self.settings.depth_format,
+            usage=wgpu.TextureUsage.RENDER_ATTACHMENT,
+            sample_count=samples,
+        )
+        msaa = None
+        if samples > 1:
+            colour = self.device.create_texture(
+                label=f"{label} multisample colour texture",
+                size=(width, height, 1),
+                format=self.color_format,
+                usage=wgpu.TextureUsage.RENDER_ATTACHMENT,
+                sample_count=samples,
+            )
+            msaa = colour.create_view(label=f"{label} multisample colour view")
+        return depth.create_view(label=f"{label} depth view"), msaa
+
+    def begin_pass(self, encoder, view, depth_view, msaa_view, label, timestamp_writes=None):
+        """A render pass clearing to the scene's background and depth 1.0."""
+        colour = {
+            "view": view,
+            "clear_value": (*self.scene.background, 1.0),
+            "load_op": "clear",
+            "store_op": "store",
+        }
+        if msaa_view is not None:
+            colour.update(view=msaa_view, resolve_target=view, store_op="discard")
+        return encoder.begin_render_pass(
+            label=label,
+            color_attachments=[colour],
+            depth_stencil_attachment={
+                "view": depth_view,
+                "depth_clear_value": 1.0,
+                "depth_load_op": "clear",
+                "depth_store_op": "discard",
+            },
+            timestamp_writes=timestamp_writes,
+        )

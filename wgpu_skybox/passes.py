@@ -1,0 +1,140 @@
+"""The passes of a frame, one small class each, built from the shared resources and a plan.
+
+Every class has one constructor, ``(resources, plan)``, and one ``draw(render_pass,
+frame)``; ``PASS_CLASSES`` maps each ``PassKind`` a plan can name to its class, so
+a plan cannot name a pass that nothing builds.
+"""
+
+from __future__ import annotations
+
+from .frame_bindings import FrameBindings
+from .geometry import floor_quad, skybox_cube
+from .meshes import CORNER_LAYOUT, POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT, Mesh
+from .plan import PassKind
+from .probe import SceneProbe
+
+_SPHERE_BUFFERS = [POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT]
+
+
+def _sphere_pipeline(resources, plan):
+    if resources.settings.sphere == "analytic":
+        entries = ("vs_sphere_raycast", "fs_sphere_raycast")
+    else:
+        entries = ("vs_sphere", "fs_sphere")
+    return resources.pipeline(plan, *entries, _SPHERE_BUFFERS)
+
+
+class SkyboxPass:
+    """The sky, drawn last at depth 1.0 where nothing else was drawn."""
+
+    kind = PassKind.SKYBOX
+
+    def __init__(self, resources, plan):
+        self.mesh = Mesh(resources.device, "skybox", *skybox_cube())
+        self.pipeline = resources.pipeline(
+            plan, "vs_skybox", "fs_skybox", [POSITION_LAYOUT], skybox=True
+        )
+
+    def draw(self, render_pass, bindings: FrameBindings) -> None:
+        """Draw the cube around the camera."""
+        render_pass.set_pipeline(self.pipeline)
+        self.mesh.draw(render_pass)
+
+
+class FloorPass:
+    """The polished checker floor."""
+
+    kind = PassKind.FLOOR
+
+    def __init__(self, resources, plan):
+        self.mesh = Mesh(resources.device, "floor", *floor_quad())
+        self.pipeline = resources.pipeline(plan, "vs_floor", "fs_floor", [CORNER_LAYOUT])
+
+    def draw(self, render_pass, bindings: FrameBindings) -> None:
+        """Draw the floor's two triangles."""
+        render_pass.set_pipeline(self.pipeline)
+        self.mesh.draw(render_pass)
+
+
+class SpheresPass:
+    """Every sphere reflecting the sky, in one instanced draw (they come first)."""
+
+    kind = PassKind.SPHERES
+
+    def __init__(self, resources, plan):
+        self.resources, self.instances = resources, plan.instances
+        self.pipeline = _sphere_pipeline(resources, plan)
+
+    def draw(self, render_pass, bindings: FrameBindings) -> None:
+        """Draw instances 0 .. instances - 1."""
+        render_pass.set_pipeline(self.pipeline)
+        render_pass.set_vertex_buffer(1, self.resources.instance_buffer)
+        self.resources.sphere_mesh.draw(render_pass, self.instances)
+
+
+class ProbesPass:
+    """The cube maps of the spheres that reflect the scene, and their re-rendering.
+
+    In the frame's own pass it draws nothing. Inside one probe's faces it draws the
+    other probe spheres reflecting the sky (one bounce), with its own pipeline.
+    """
+
+    kind = PassKind.PROBES
+
+    def __init__(self, resources, plan):
+        self.resources = resources
+        self.pipeline = _sphere_pipeline(resources, plan)
+        spheres = resources.scene.spheres
+        first = sum(s.reflects == "sky" for s in spheres)  # probe spheres follow them
+        probe_spheres = [s for s in spheres if s.reflects == "scene"]
+        self.probes = [
+            SceneProbe(resources, first + k, sphere) for k, sphere in enumerate(probe_spheres)
+        ]
+
+    def draw(self, render_pass, bindings: FrameBindings) -> None:
+        """Inside a probe: the other probe spheres, as mirrors of the sky."""
+        if bindings.inside_probe is None:
+            return
+        render_pass.set_pipeline(self.pipeline)
+        render_pass.set_vertex_buffer(1, self.resources.instance_buffer)
+        for probe in self.probes:
+            if probe.instance != bindings.inside_probe:
+                self.resources.sphere_mesh.draw(render_pass, 1, probe.instance)
+
+    def encode(self, encoder, passes, environment) -> None:
+        """Record every probe's six face renders of ``passes``."""
+        for probe in self.probes:
+            probe.encode(encoder, passes, environment)
+
+    @property
+    def memory_bytes(self) -> int:
+        """Texel memory of all the probes."""
+        return sum(p.memory_bytes for p in self.probes)
+
+
+class ProbeSpheresPass:
+    """The spheres that reflect the scene, each with its own probe's cube bound."""
+
+    kind = PassKind.PROBE_SPHERES
+
+    def __init__(self, resources, plan):
+        self.resources = resources
+        self.pipeline = _sphere_pipeline(resources, plan)
+
+    def draw(self, render_pass, bindings: FrameBindings) -> None:
+        """One draw a probe sphere (inside a probe, ProbesPass draws them instead)."""
+        if bindings.inside_probe is not None:
+            return
+        render_pass.set_pipeline(self.pipeline)
+        render_pass.set_vertex_buffer(1, self.resources.instance_buffer)
+        for probe in bindings.probes:
+            render_pass.set_bind_group(1, probe.bind_group)
+            self.resources.sphere_mesh.draw(render_pass, 1, probe.instance)
+        if bindings.environment is not None:
+            render_pass.set_bind_group(1, bindings.environment)
+
+
+PASS_CLASSES = {
+    cls.kind: cls for cls in (SpheresPass, ProbesPass, ProbeSpheresPass, FloorPass, SkyboxPass)
+}
+assert set(PASS_CLASSES) == set(PassKind), "every kind of pass needs a class"

@@ -1,0 +1,36 @@
+"""The sky's cube map on the GPU, from wherever it comes: given texels, the cache, or a bake."""
+
+from __future__ import annotations
+
+import time
+
+from .bake import bake_faces
+from .cube_texture import upload_cube
+from .gpu_bake import GPUBaker
+from .sky_cache import load_faces, store_faces
+
+
+def create_sky_cube(device, cube, faces=None, use_cache: bool = True):
+    """The cube map a CubemapPlan describes; returns (texture, view, source, seconds).
+
+    ``faces`` (already checked against the plan) are uploaded as they are; otherwise
+    a CPU bake comes from the cache when it holds it, and is stored there once the
+    GPU has taken it; ``source`` is "given", "cache", "gpu" or "cpu".
+    """
+    start = time.perf_counter()
+    source = "given"
+    if faces is None and use_cache and cube.bake == "cpu":
+        faces = load_faces(cube)
+        source = "cache"
+    if faces is not None:
+        texture, view = upload_cube(device, faces)
+    elif cube.bake == "gpu":
+        texture, view = GPUBaker(device, cube.format, cube.quantize).bake(cube.size, cube.sun)
+        source = "gpu"
+    else:
+        texels = bake_faces(cube.size, cube.sun, cube.quantize, cube.format)
+        texture, view = upload_cube(device, texels)
+        if use_cache:  # only once the GPU has taken it: never cache what cannot load
+            store_faces(cube, texels)
+        source = "cpu"
+    return texture, view, source, time.perf_counter() - start
