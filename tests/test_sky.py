@@ -72,4 +72,4 @@ def test_quantize_truncates_or_rounds():
     assert quantize(c, "truncate").tolist() == [0, 127, 254, 255, 255, 0]
     assert quantize(c, "round").tolist() == [0, 128, 255, 255, 255, 0]
     with pytest.raises(ValueError):
-        quantize(c, "nearest")
+        bake_faces(4, quantize_mode="nearest")  # checked where it enters, once

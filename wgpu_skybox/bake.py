@@ -20,7 +20,6 @@ MAX_BAKE_SIZE = 16384  # 6 x 16384^2 texels: 6 GiB of rgba8 already
 
 def quantize(colours: np.ndarray, mode: str = "truncate") -> np.ndarray:
     """Turn colours in [0, 1] into bytes: floor(255 c) as the seed does, or round."""
-    check_choice(mode, "mode", QUANTIZE_MODES)
     scaled = np.clip(colours, 0.0, 1.0) * np.asarray(255.0, colours.dtype)
     if mode == "round":
         scaled += np.asarray(0.5, colours.dtype)

@@ -79,12 +79,8 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def _tessellation(text: str) -> tuple[int, int]:
-    bands, segments = _pair(text, "48x64")
-    if not (2 <= bands <= 4096 and 3 <= segments <= 4096):
-        raise argparse.ArgumentTypeError(
-            f"expected BANDSxSEGMENTS with 2..4096 bands and 3..4096 segments, got {text!r}"
-        )
-    return bands, segments
+    # The ranges are RenderSettings' to check, once.
+    return _pair(text, "48x64")
 
 
 def _count(text: str) -> int:
@@ -148,16 +144,19 @@ def _add_device_options(parser) -> None:
 
 
 def _add_scene_options(parser, *, snapshot: bool) -> None:
+    from .scene import SEED_SCENE
     from .settings import (
         BAKE_MODES,
         MAX_SUPERSAMPLE,
         MSAA_COUNTS,
         QUANTIZE_MODES,
+        SEED_SETTINGS,
         SKY_MODES,
         SPHERE_MODES,
         TEXEL_FORMATS,
     )
 
+    seed = SEED_SETTINGS
     _add_device_options(parser)
     parser.add_argument(
         "--scene", metavar="FILE", help="a TOML scene file (default: the seed's scene)"
@@ -166,61 +165,55 @@ def _add_scene_options(parser, *, snapshot: bool) -> None:
     quality.add_argument(
         "--sky",
         choices=SKY_MODES,
-        default="cube",
-        help="cube map, or the sky formula per pixel (default cube)",
+        help=f"cube map, or the sky formula per pixel (default {seed.sky})",
     )
     quality.add_argument(
         "--sphere",
         choices=SPHERE_MODES,
-        default="mesh",
-        help="UV-sphere mesh, or a per-pixel ray cast (default mesh)",
+        help=f"UV-sphere mesh, or a per-pixel ray cast (default {seed.sphere})",
     )
     quality.add_argument(
         "--face-size",
         type=_positive_count,
         metavar="N",
-        help="cube map face size (default the scene's, 256)",
+        help=f"cube map face size (default the scene's, {SEED_SCENE.sky.face_size})",
     )
     quality.add_argument(
         "--texel-format",
         choices=TEXEL_FORMATS,
-        default="rgba8unorm",
-        help="cube map texel format (default rgba8unorm)",
+        help=f"cube map texel format (default {seed.texel_format})",
     )
     quality.add_argument(
         "--quantize",
         choices=QUANTIZE_MODES,
-        default="truncate",
-        help="how the bake rounds to the format: floor(255 c) as the "
-        "seed does (default), or to nearest",
+        help="how the bake rounds to the format: floor(255 c) as the seed does, or to "
+        f"nearest (default {seed.quantize})",
     )
     quality.add_argument(
         "--bake",
         choices=BAKE_MODES,
-        default="cpu",
-        help="bake the cube map with numpy or a compute shader (default cpu)",
+        help=f"bake the cube map with numpy or a compute shader (default {seed.bake})",
     )
     quality.add_argument(
         "--tessellation",
         type=_tessellation,
-        default=(48, 64),
         metavar="BxS",
-        help="sphere latitude bands x longitude segments (default 48x64)",
+        help="sphere latitude bands x longitude segments "
+        f"(default {seed.sphere_bands}x{seed.sphere_segments})",
     )
     quality.add_argument(
         "--msaa",
         type=_choice_int(MSAA_COUNTS),
-        default=1,
         metavar="N",
-        help="multisample count, 1 or 4 (default 1)",
+        help=f"multisample count, 1 or 4 (default {seed.msaa})",
     )
     if snapshot:
         quality.add_argument(
             "--supersample",
             type=_positive_count,
-            default=1,
             metavar="K",
-            help=f"render K x K samples per pixel and average (1..{MAX_SUPERSAMPLE}, default 1)",
+            help=f"render K x K samples per pixel and average (1..{MAX_SUPERSAMPLE}, "
+            f"default {seed.supersample})",
         )
 
 
@@ -391,29 +384,39 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# option -> RenderSettings field; an option not given keeps SEED_SETTINGS' value.
+_SETTING_OPTIONS = {
+    "texel_format": "texel_format",
+    "quantize": "quantize",
+    "bake": "bake",
+    "msaa": "msaa",
+    "sky": "sky",
+    "sphere": "sphere",
+    "supersample": "supersample",
+}
+
+
 def scene_and_settings(args):
     """The Scene and RenderSettings that the parsed options describe."""
+    from dataclasses import replace
+
     from .scene import SEED_SCENE
     from .scene_file import load_scene
-    from .settings import RenderSettings
+    from .settings import SEED_SETTINGS
 
     scene = load_scene(args.scene) if args.scene is not None else SEED_SCENE
     if args.face_size is not None:
         if scene.sky is None:
             raise UsageError("--face-size needs a scene with a [sky]")
         scene = scene.with_sky(face_size=args.face_size)
-    settings = RenderSettings(
-        texel_format=args.texel_format,
-        quantize=args.quantize,
-        bake=args.bake,
-        sphere_bands=args.tessellation[0],
-        sphere_segments=args.tessellation[1],
-        msaa=args.msaa,
-        sky=args.sky,
-        sphere=args.sphere,
-        supersample=getattr(args, "supersample", 1),
-    )
-    return scene, settings
+    changes = {
+        field: getattr(args, option)
+        for option, field in _SETTING_OPTIONS.items()
+        if getattr(args, option, None) is not None
+    }
+    if args.tessellation is not None:
+        changes["sphere_bands"], changes["sphere_segments"] = args.tessellation
+    return scene, replace(SEED_SETTINGS, **changes)
 
 
 def _snapshot(args) -> None:

@@ -6,7 +6,6 @@ import numpy as np
 import wgpu
 
 from .cube_texture import create_cube_texture, cube_view
-from .settings import QUANTIZE_MODES, TEXEL_FORMATS
 from .sky import normalize_sun
 from .wgsl import shader_source
 
@@ -14,11 +13,12 @@ _BINDING = {"rgba8unorm": 1, "rgba16float": 2, "rgba32float": 3}
 
 
 class GPUBaker:
-    """Compiled once per (format, quantisation); ``bake`` then only dispatches."""
+    """Compiled once per (format, quantisation); ``bake`` then only dispatches.
+
+    The format and quantisation come checked from RenderSettings.
+    """
 
     def __init__(self, device, texel_format: str = "rgba8unorm", quantize: str = "truncate"):
-        if texel_format not in TEXEL_FORMATS or quantize not in QUANTIZE_MODES:
-            raise ValueError(f"cannot bake {texel_format} with {quantize}")
         self.device = device
         self.texel_format = texel_format
         module = device.create_shader_module(

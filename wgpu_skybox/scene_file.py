@@ -20,14 +20,13 @@ reflection = 0.4              # and cell_size, light, dark, tint = [r, g, b]
 
 from __future__ import annotations
 
-import math
 import os
 import re
 import stat
 import tomllib
 from pathlib import Path
 
-from .arguments import excerpt
+from .arguments import check_integer, check_number, check_vector, excerpt
 from .materials import MATERIAL_CHOICES
 from .scene import CameraRig, Floor, Scene, Sky, Sphere
 
@@ -36,33 +35,31 @@ MAX_SCENE_BYTES = 1 << 20  # 1 MiB: a scene is a few lines; anything larger is a
 _LONG_INTEGER = re.compile(r"^\s*([^=\s]+)\s*=\s*[+-]?[0-9_]{4301,}", re.MULTILINE)
 
 
-def _is_finite_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+def _expecting(check, wrong_kind: str, wrong_value: str | None = None):
+    """A TOML value check from an argument check: None, or what was expected."""
+
+    def expect(value):
+        try:
+            check(value, "value")
+        except TypeError:
+            return wrong_kind
+        except ValueError:
+            return wrong_value or wrong_kind
+        return None
+
+    return expect
 
 
-def _check_number(value):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return "a number"
-    if not math.isfinite(value):
-        return "a finite number"
-    return None
-
-
-def _check_integer(value):
-    if isinstance(value, bool) or not isinstance(value, int):
-        return "a whole number"
-    return None
+_check_number = _expecting(check_number, "a number", "a finite number")
+_check_integer = _expecting(check_integer, "a whole number")
 
 
 def _check_vector(length):
+    what = f"a list of {length} finite numbers"
+    expect = _expecting(lambda value, name: check_vector(value, name, length), what)
+
     def check(value):
-        if (
-            not isinstance(value, list)
-            or len(value) != length
-            or not all(_is_finite_number(v) for v in value)
-        ):
-            return f"a list of {length} finite numbers"
-        return None
+        return expect(value) if isinstance(value, list) else what
 
     return check
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .arguments import check_choice, check_integer
+from .geometry import SPHERE_BANDS, SPHERE_SEGMENTS
 
 # The cube map's texel formats: the numpy dtype of their texels, and bytes per texel.
 TEXEL_DTYPES = {"rgba8unorm": np.uint8, "rgba16float": np.float16, "rgba32float": np.float32}
@@ -32,8 +33,8 @@ class RenderSettings:
     texel_format: str = "rgba8unorm"
     quantize: str = "truncate"
     bake: str = "cpu"
-    sphere_bands: int = 48
-    sphere_segments: int = 64
+    sphere_bands: int = SPHERE_BANDS
+    sphere_segments: int = SPHERE_SEGMENTS
     msaa: int = 1
     sky: str = "cube"
     sphere: str = "mesh"

@@ -17,6 +17,7 @@ import numpy as np
 from .camera import Camera
 from .gpu import get_device, quiet_runtime_dir
 from .materials import CYCLE_ORDER
+from .plan import make_plan
 from .renderer import SceneRenderer
 from .scene import SEED_SCENE, CameraRig
 from .settings import SEED_SETTINGS
@@ -212,13 +213,14 @@ class SkyboxWindow:
         print(f"saved {name}", file=sys.stderr)
 
     def animated(self) -> bool:
-        """True when frames differ over time: something moves and time runs."""
+        """True when frames differ over time: something moves and time runs.
+
+        The plan of the scene as shown (the chosen metal on every sphere) answers.
+        """
         scene = self.renderer.scene
-        if self.material is None:
-            metals_change = any(s.animated for s in scene.spheres)
-        else:
-            metals_change = self.material == "cycle" and bool(scene.spheres)
-        moving = metals_change or not scene.camera.fixed
+        if self.material is not None:
+            scene = scene.with_material(self.material)
+        moving = not make_plan(scene, self.renderer.settings).static
         return (moving and not self.clock.paused) or self.max_frames is not None
 
     def _update_mode(self) -> None:

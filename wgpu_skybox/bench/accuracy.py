@@ -18,7 +18,15 @@ from ..atomic_file import write_atomically
 from ..gpu import adapter_summary, get_device
 from ..offscreen import OffscreenRenderer
 from ..scene import SEED_SCENE
-from ..settings import SEED_SETTINGS, TEXEL_FORMATS, RenderSettings
+from ..settings import (
+    BAKE_MODES,
+    MSAA_COUNTS,
+    QUANTIZE_MODES,
+    SEED_SETTINGS,
+    SKY_MODES,
+    TEXEL_FORMATS,
+    RenderSettings,
+)
 from .timers import bake_seconds, gpu_frame_ms
 
 STUDY_TIME = 1.0
@@ -45,38 +53,41 @@ class Row:
 
 
 def _settings_sweep(quick: bool):
-    """(knob, value label, settings, face size, is default) for every row."""
+    """(knob, value label, settings, face size, is default) for every row.
+
+    A row is the default one when it is the seed's: its settings are SEED_SETTINGS
+    and its face size the seed sky's.
+    """
+    seed_size = SEED_SCENE.sky.face_size
+    seed = SEED_SETTINGS
     rows = []
     sizes = (16, 64, 256, 1024) if quick else (16, 32, 64, 128, 256, 512, 1024, 2048)
     for n in sizes:
-        rows.append(("face_size", str(n), SEED_SETTINGS, n, n == 256))
+        rows.append(("face_size", str(n), seed, n))
     for fmt in TEXEL_FORMATS:
-        rows.append(
-            ("format", fmt, replace(SEED_SETTINGS, texel_format=fmt), 256, fmt == "rgba8unorm")
-        )
+        rows.append(("format", fmt, replace(seed, texel_format=fmt), seed_size))
     for fmt in TEXEL_FORMATS:
-        for mode in ("truncate", "round"):
-            settings = replace(SEED_SETTINGS, texel_format=fmt, quantize=mode)
-            is_default = fmt == "rgba8unorm" and mode == "truncate"
-            rows.append(("quantize", f"{mode} ({fmt})", settings, 256, is_default))
-    for bake in ("cpu", "gpu"):
-        rows.append(("bake", bake, replace(SEED_SETTINGS, bake=bake), 256, bake == "cpu"))
+        for mode in QUANTIZE_MODES:
+            settings = replace(seed, texel_format=fmt, quantize=mode)
+            rows.append(("quantize", f"{mode} ({fmt})", settings, seed_size))
+    for bake in BAKE_MODES:
+        rows.append(("bake", bake, replace(seed, bake=bake), seed_size))
     tessellations = (
         ((6, 8), (24, 32), (48, 64), (192, 256))
         if quick
         else ((6, 8), (12, 16), (24, 32), (48, 64), (96, 128), (192, 256))
     )
     for bands, segments in tessellations:
-        settings = replace(SEED_SETTINGS, sphere_bands=bands, sphere_segments=segments)
-        rows.append(("sphere", f"{bands}x{segments}", settings, 256, (bands, segments) == (48, 64)))
-    rows.append(("sphere", "analytic", replace(SEED_SETTINGS, sphere="analytic"), 256, False))
-    for samples in (1, 4):
-        rows.append(("msaa", str(samples), replace(SEED_SETTINGS, msaa=samples), 256, samples == 1))
-    for sky in ("cube", "analytic"):
-        rows.append(("sky", sky, replace(SEED_SETTINGS, sky=sky), 256, sky == "cube"))
-    both = replace(SEED_SETTINGS, sky="analytic", sphere="analytic")
-    rows.append(("sky", "analytic + analytic sphere", both, 256, False))
-    return rows
+        settings = replace(seed, sphere_bands=bands, sphere_segments=segments)
+        rows.append(("sphere", f"{bands}x{segments}", settings, seed_size))
+    rows.append(("sphere", "analytic", replace(seed, sphere="analytic"), seed_size))
+    for samples in MSAA_COUNTS:
+        rows.append(("msaa", str(samples), replace(seed, msaa=samples), seed_size))
+    for sky in SKY_MODES:
+        rows.append(("sky", sky, replace(seed, sky=sky), seed_size))
+    both = replace(seed, sky="analytic", sphere="analytic")
+    rows.append(("sky", "analytic + analytic sphere", both, seed_size))
+    return [(*row, row[2] == seed and row[3] == seed_size) for row in rows]
 
 
 def image_error(image: np.ndarray, truth: np.ndarray, interior=None) -> dict:
