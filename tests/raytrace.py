@@ -69,16 +69,29 @@ def hit_floor(eye, rays, half=HALF):
     return np.where(inside, t, np.inf), p
 
 
+def clip_near(t, rays, near_plane):
+    """``t`` where the hit lies beyond the camera's near plane, else inf (not drawn).
+
+    ``near_plane`` is (view axis, near distance) or None: the near plane clips
+    what is closer than ``near`` along the view axis, as the projection does.
+    """
+    if near_plane is None:
+        return t
+    forward, near = near_plane
+    with np.errstate(invalid="ignore"):
+        return np.where(t * (rays @ forward) >= near, t, np.inf)
+
+
 def reflect(i, n):
     return i - 2.0 * np.sum(i * n, axis=-1, keepdims=True) * n
 
 
-def shade(eye, rays, material, sun=None):
+def shade(eye, rays, material, sun=None, near_plane=None):
     """Colours in [0, 1] (H, W, 3) and what each ray hit (SKY, SPHERE or FLOOR)."""
     sky_of = (lambda d: sky(d)) if sun is None else (lambda d: sky(d, sun=sun))
     eye = np.asarray(eye, float)
-    t_sphere, _ = hit_sphere(eye, rays)
-    t_floor, _ = hit_floor(eye, rays)
+    t_sphere = clip_near(hit_sphere(eye, rays)[0], rays, near_plane)
+    t_floor = clip_near(hit_floor(eye, rays)[0], rays, near_plane)
     kind = np.full(rays.shape[:-1], SKY)
     kind[t_floor < t_sphere] = FLOOR
     kind[t_sphere <= t_floor] = SPHERE
@@ -107,21 +120,101 @@ def shade(eye, rays, material, sun=None):
     return colour, kind
 
 
-def trace(eye, target, fov, width, height, material, samples=1, sun=None):
-    """The scene traced at ``samples`` x ``samples`` points per pixel, averaged."""
+def near_plane_of(eye, target, near):
+    """(view axis, near) for ``clip_near``; None when ``near`` is None."""
+    if near is None:
+        return None
+    forward = np.subtract(target, eye).astype(float)
+    return forward / np.linalg.norm(forward), near
+
+
+def trace(eye, target, fov, width, height, material, samples=1, sun=None, near=None):
+    """The scene traced at ``samples`` x ``samples`` points per pixel, averaged.
+
+    ``near`` clips hits closer than it along the view axis, as the renderer's near
+    plane does (which matters only where the camera nearly touches the floor).
+    """
+    near_plane = near_plane_of(eye, target, near)
     total = np.zeros((height, width, 3))
     kind = None
     for i in range(samples):
         for j in range(samples):
             jitter = ((i + 0.5) / samples, (j + 0.5) / samples)
             rays = camera_rays(eye, target, fov, width, height, jitter)
-            colour, k = shade(eye, rays, material, sun)
+            colour, k = shade(eye, rays, material, sun, near_plane)
             total += colour
             kind = k if kind is None else kind
     return total / samples**2, kind
 
 
 # -- scenes: several spheres, floors and skies, probes -----------------------------
+
+
+def first_hits(scene, eye, rays, skip=None, near_plane=None):
+    """(ray parameter, what was hit) per ray: a sphere's index, len(spheres) for the
+    floor, -1 for nothing."""
+    nearest = np.full(len(rays), np.inf)
+    hit_index = np.full(len(rays), -1)
+    for i, s in enumerate(scene.spheres):
+        if i == skip:
+            continue
+        t = clip_near(hit_sphere(eye, rays, np.array(s.center), s.radius)[0], rays, near_plane)
+        closer = t < nearest
+        nearest[closer], hit_index[closer] = t[closer], i
+    if scene.floor is not None:
+        t_floor = clip_near(hit_floor(eye, rays, scene.floor.half_size)[0], rays, near_plane)
+        floor = t_floor < nearest
+        nearest[floor], hit_index[floor] = t_floor[floor], len(scene.spheres)
+    return nearest, hit_index
+
+
+def scene_labels(scene, eye, rays, skip=None, near_plane=None) -> np.ndarray:
+    """An integer per ray that changes wherever the traced colour may jump.
+
+    What the ray hits (a sphere, a floor cell of one parity, the sky or the sun's
+    disc), and on mirrors what the reflected ray hits in the same terms. Pixel tests
+    leave the neighbourhood of every change out: at one sample a pixel such edges
+    alias, which the accuracy study measures.
+    """
+    eye = np.asarray(eye, float)
+    shape = rays.shape[:-1]
+    rays = rays.reshape(-1, 3)
+    nearest, hit_index = first_hits(scene, eye, rays, skip, near_plane)
+    labels = np.where(hit_index < 0, -1, hit_index * 10).astype(np.int64)
+
+    def disc(directions):
+        if scene.sky is None:
+            return np.zeros(len(directions), bool)
+        return directions @ np.array(scene.sky.sun) > 0.998 * np.linalg.norm(directions, axis=-1)
+
+    labels[(hit_index < 0) & disc(rays)] = -2
+    for i, s in enumerate(scene.spheres):
+        m = hit_index == i
+        if not m.any():
+            continue
+        center = np.array(s.center)
+        p = eye + rays[m] * nearest[m][:, None]
+        r = reflect(rays[m], (p - center) / s.radius)
+        if s.reflects == "scene" and skip is None:
+            labels[m] = 10 * i + 1000 * (scene_labels(scene, center, r, skip=i) + 3)
+        else:
+            labels[m] = 10 * i + disc(r)
+    f = hit_index == len(scene.spheres)
+    if f.any():
+        p = eye + rays[f] * nearest[f][:, None]
+        cell = np.floor(p[:, [0, 2]] / scene.floor.cell_size + 100)
+        parity = (cell[:, 0] + cell[:, 1]) % 2
+        flipped = rays[f] * np.array([1.0, -1.0, 1.0])
+        labels[f] = 10 * len(scene.spheres) + 1 + parity + 2 * disc(flipped)
+    return labels.reshape(shape)
+
+
+def seed_labels(eye, target, fov, width, height, near=None) -> np.ndarray:
+    """``scene_labels`` of the seed's scene seen from a camera (``near`` as in trace)."""
+    from wgpu_skybox.scene import SEED_SCENE
+
+    rays = camera_rays(eye, target, fov, width, height)
+    return scene_labels(SEED_SCENE, eye, rays, near_plane=near_plane_of(eye, target, near))
 
 
 def trace_scene(scene, eye, rays, time=0.0, skip=None):
@@ -140,18 +233,7 @@ def trace_scene(scene, eye, rays, time=0.0, skip=None):
         colour = sky(rays, sun=np.array(scene.sky.sun))
     else:
         colour = np.broadcast_to(np.array(scene.background), rays.shape).copy()
-    nearest = np.full(len(rays), np.inf)
-    hit_index = np.full(len(rays), -1)
-    for i, s in enumerate(scene.spheres):
-        if i == skip:
-            continue
-        t, _ = hit_sphere(eye, rays, np.array(s.center), s.radius)
-        closer = t < nearest
-        nearest[closer], hit_index[closer] = t[closer], i
-    if scene.floor is not None:
-        t_floor, _ = hit_floor(eye, rays, scene.floor.half_size)
-        floor = t_floor < nearest
-        nearest[floor], hit_index[floor] = t_floor[floor], len(scene.spheres)
+    nearest, hit_index = first_hits(scene, eye, rays, skip)
 
     def environment(directions):
         if scene.sky is not None:

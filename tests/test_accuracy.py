@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import raytrace as rt
 import reference as ref
-from conftest import read_png, run_cli
+from conftest import assert_levels, away_from_edges, read_png, run_cli
 
 from wgpu_skybox import OffscreenRenderer, bake_faces, sky
 from wgpu_skybox.bench.accuracy import GROUND_TRUTH, STUDY_TIME, ground_truth, image_error
@@ -104,10 +104,11 @@ def test_the_analytic_sphere_writes_its_depth_so_the_floor_meets_it(device):
     expected, kind = rt.trace(camera.eye, camera.target, 70.0, *size, ref.MATERIALS["gold"])
     assert (kind == rt.SPHERE).sum() > 500
     sphere = kind == rt.SPHERE
-    diff = np.abs(image[..., :3] - 255.0 * expected)
-    assert np.median(diff[sphere]) <= 1.0
+    inner = away_from_edges(rt.seed_labels(camera.eye, camera.target, camera.fov, *size))
+    assert_levels(image, expected, sphere & inner, name="analytic-sphere")
     # Floor pixels right below the sphere are floor, not sphere, and vice versa.
-    assert np.median(diff[kind == rt.FLOOR]) <= 1.0
+    floor = (kind == rt.FLOOR) & inner
+    assert_levels(image, expected, floor, name="analytic-sphere-floor")
 
 
 def _study_errors(device, rows):

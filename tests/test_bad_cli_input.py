@@ -87,10 +87,8 @@ def test_what_cannot_fit_is_refused_before_any_work(device, capsys, tmp_path, ar
 
 def test_a_refused_cube_map_leaves_no_cache_file(device, capsys, tmp_path, private_cache):
     before = set(private_cache.rglob("*"))
-    status, _, err = run_main(
-        capsys, "snapshot", tmp_path / "o.png", "--face-size", "8192", "--texel-format",
-        "rgba16float",
-    )  # fmt: skip
+    args = ["snapshot", tmp_path / "o.png", "--face-size", "8192", "--texel-format", "rgba16float"]
+    status, _, err = run_main(capsys, *args)
     assert status == 2 and set(private_cache.rglob("*")) == before
 
 

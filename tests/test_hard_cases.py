@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import raytrace as rt
 import reference as ref
-from conftest import run_cli
-from hypothesis import HealthCheck, given, settings
+from conftest import assert_levels, away_from_edges, levels, run_cli
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from wgpu_skybox import Camera, OffscreenRenderer, bake_faces, look_at, render
@@ -27,10 +27,6 @@ from wgpu_skybox.sky import SUN_DISC_COS, normalize_sun, sky
 from wgpu_skybox.timeline import FrameClock
 
 SEED_MATERIAL = "chrome"
-
-
-def levels(image, expected01):
-    return np.abs(image[..., :3].astype(float) - 255.0 * np.asarray(expected01))
 
 
 def has_clear_pixels(image):
@@ -113,24 +109,23 @@ def test_eye_at_the_target_is_a_value_error_and_a_cli_error(tmp_path):
 # 3. Inside the sphere, on its surface, below the floor -----------------------------
 
 
-def compare_with_tracer(offscreen, camera, size, material, margin_mask=None):
+def compare_with_tracer(offscreen, camera, size, material):
+    """(image, the traced colours, the traced kind of surface) of one view."""
     image = offscreen.render(0.0, size, camera, material)
     expected, kind = rt.trace(camera.eye, camera.target, camera.fov, *size, ref.MATERIALS[material])
-    diff = levels(image, expected)
-    if margin_mask is not None:
-        diff = diff[margin_mask]
-    return image, diff, kind
+    return image, expected, kind
 
 
 def test_eye_inside_the_sphere_sees_its_inside_as_a_full_mirror(offscreen):
     # From inside, dot(n, v) < 0 is clamped to 0, so F = 1: the pure environment.
     camera = Camera(eye=(0.2, 1.1, 0.1), target=(1.0, 1.3, 0.5))
     size = (80, 60)
-    image, diff, kind = compare_with_tracer(offscreen, camera, size, "gold")
+    image, expected, kind = compare_with_tracer(offscreen, camera, size, "gold")
     assert np.all(kind == rt.SPHERE)
     assert not has_clear_pixels(image)
     # The mesh is inscribed in the sphere: reflections differ a little near facets.
-    assert np.median(diff) <= 2.0 and np.percentile(diff, 95) <= 6.0
+    labels = rt.seed_labels(camera.eye, camera.target, camera.fov, *size)
+    assert_levels(image, expected, away_from_edges(labels), name="inside-the-sphere")
 
 
 def test_eye_on_the_sphere_surface_stays_finite_and_mostly_exact(offscreen):
@@ -141,19 +136,22 @@ def test_eye_on_the_sphere_surface_stays_finite_and_mostly_exact(offscreen):
     expected, kind = rt.trace(camera.eye, camera.target, 70.0, 80, 60, ref.MATERIALS["steel"])
     # Rays leaving the surface outwards see the scene as from just outside.
     rays = rt.camera_rays(camera.eye, camera.target, 70.0, 80, 60)
-    outward = rays @ np.array([1.0, 0.0, 0.0]) > 0.2
-    assert np.median(levels(image, expected)[outward]) <= 1.0
+    labels = rt.seed_labels(camera.eye, camera.target, camera.fov, 80, 60)
+    outward = (rays @ np.array([1.0, 0.0, 0.0]) > 0.2) & away_from_edges(labels)
+    assert_levels(image, expected, outward, name="on-the-surface")
 
 
 def test_eye_below_the_floor_looking_up(offscreen):
     camera = Camera(eye=(3.0, -2.0, 3.0), target=(1.0, 1.0, 0.0))
     size = (96, 72)
-    image, diff, kind = compare_with_tracer(offscreen, camera, size, "copper")
+    image, expected, kind = compare_with_tracer(offscreen, camera, size, "copper")
     assert (kind == rt.FLOOR).mean() > 0.3
     assert not has_clear_pixels(image)
-    floor = kind == rt.FLOOR
+    floor = (kind == rt.FLOOR) & away_from_edges(
+        rt.seed_labels(camera.eye, camera.target, camera.fov, *size)
+    )
     # From below: dot(n, v) < 0 clamps to 0, so the reflection weight is 0.4.
-    assert np.median(diff[floor]) <= 1.0
+    assert_levels(image, expected, floor, name="below-the-floor")
 
 
 # 4. Grazing angles -----------------------------------------------------------------
@@ -168,13 +166,14 @@ def test_sphere_silhouette_ring_is_finite_and_close_to_the_environment(offscreen
     ring = (closest > 0.95) & (closest < 0.995)  # inside the inscribed mesh
     assert ring.sum() > 50
     expected, _ = rt.shade(camera.eye, rays, ref.MATERIALS["gold"])
-    diff = levels(image, expected)[ring]
+    levels(image, expected)[ring]
     # No ring pixel may fall below the darkest value the formulas allow: the ground's
     # blue 0.05 times the smallest f0 channel (gold's 0.34 * 0.95). A NaN from pow()
     # of a negative base would write 0 here.
     darkest = math.floor(255 * 0.05 * 0.34 * 0.95)
     assert image[ring][..., :3].min() >= darkest - 1
-    assert np.median(diff) <= 8.0, np.median(diff)
+    # The inscribed mesh against the true sphere, at the silhouette's edge: 4 levels.
+    assert_levels(image, expected, ring, p99=4.0, most=4.0, name="silhouette-ring")
 
 
 def test_sphere_head_on_centre_is_exact_at_many_distances(offscreen):
@@ -405,8 +404,10 @@ def test_extreme_aspect_ratios_render_the_traced_scene(offscreen, size):
     image = offscreen.render(1.0, size, None, "cycle")
     assert image.shape == (size[1], size[0], 4)
     assert not has_clear_pixels(image)
-    expected, _ = rt.trace(camera.eye, camera.target, 70.0, *size, ref.material(1.0))
-    assert np.median(levels(image, expected)) <= 1.0
+    expected, kind = rt.trace(camera.eye, camera.target, 70.0, *size, ref.material(1.0))
+    labels = rt.seed_labels(camera.eye, camera.target, camera.fov, *size)
+    inner = away_from_edges(labels, grow=0)  # frames 1 to 3 pixels across
+    assert_levels(image, expected, inner, name=f"aspect-{size[0]}x{size[1]}")
 
 
 def test_the_device_limit_renders_and_one_more_is_an_error(offscreen, device):
@@ -425,16 +426,25 @@ def test_extreme_fields_of_view(offscreen, fov):
     size = (64, 48)
     image = offscreen.render(0.0, size, camera, "gold")
     assert not has_clear_pixels(image)
-    expected, _ = rt.trace(camera.eye, camera.target, fov, *size, ref.MATERIALS["gold"])
-    assert np.median(levels(image, expected)) <= 1.5
+    # At 179 degrees the frame's lower edge looks at the floor right under the eye,
+    # nearer than the near plane along the view axis: clipped, so the sky shows.
+    near = camera.near
+    expected, _ = rt.trace(camera.eye, camera.target, fov, *size, ref.MATERIALS["gold"], near=near)
+    labels = rt.seed_labels(camera.eye, camera.target, fov, *size, near=near)
+    assert_levels(image, expected, away_from_edges(labels), name=f"fov-{fov:g}")
 
 
 def test_a_tiny_near_and_a_huge_far_keep_the_depth_order(offscreen):
     camera = Camera(eye=(3.0, 1.5, 3.0), target=(0.0, 1.0, 0.0), near=1e-4, far=1e6)
     size = (96, 72)
     image = offscreen.render(0.0, size, camera, "steel")
-    expected, _ = rt.trace(camera.eye, camera.target, 70.0, *size, ref.MATERIALS["steel"])
-    assert np.median(levels(image, expected)) <= 1.0
+    expected, kind = rt.trace(camera.eye, camera.target, 70.0, *size, ref.MATERIALS["steel"])
+    assert_levels(
+        image,
+        expected,
+        away_from_edges(rt.seed_labels(camera.eye, camera.target, camera.fov, *size)),
+        name="near-and-far",
+    )
     assert not has_clear_pixels(image)
 
 
@@ -518,10 +528,8 @@ finite = st.floats(-50, 50, allow_nan=False)
     time=st.floats(0.0, 1e8),
 )
 def test_any_legal_camera_gives_a_finite_image_without_holes(offscreen, eye, target, fov, time):
-    try:
-        camera = Camera(eye=eye, target=target, fov=fov)
-    except ValueError:
-        return  # only eye == target is illegal in this space
+    assume(np.linalg.norm(np.subtract(target, eye)) >= 1e-9)  # the one illegal case here
+    camera = Camera(eye=eye, target=target, fov=fov)
     image = offscreen.render(time, (40, 30), camera)
     assert not has_clear_pixels(image)
 

@@ -12,21 +12,27 @@ def test_cycle_matches_the_spec_formula(t):
     np.testing.assert_allclose(cycle_material(t), ref.material(t), atol=1e-12)
 
 
+def test_the_presets_are_the_documented_metals():
+    assert set(PRESETS) == set(ref.MATERIALS)
+    for name, value in ref.MATERIALS.items():
+        np.testing.assert_allclose(PRESETS[name], value, atol=0)
+
+
 def test_cycle_landmarks():
-    np.testing.assert_allclose(cycle_material(0.0), PRESETS["chrome"])
-    np.testing.assert_allclose(cycle_material(3.0), PRESETS["gold"])
-    np.testing.assert_allclose(cycle_material(6.0), PRESETS["copper"])
-    np.testing.assert_allclose(cycle_material(9.0), PRESETS["steel"])
-    halfway = (np.array(PRESETS["chrome"]) + PRESETS["gold"]) / 2
-    np.testing.assert_allclose(cycle_material(1.5), halfway)
+    metal = {name: np.array(value) for name, value in ref.MATERIALS.items()}
+    np.testing.assert_allclose(cycle_material(0.0), metal["chrome"])
+    np.testing.assert_allclose(cycle_material(3.0), metal["gold"])
+    np.testing.assert_allclose(cycle_material(6.0), metal["copper"])
+    np.testing.assert_allclose(cycle_material(9.0), metal["steel"])
+    np.testing.assert_allclose(cycle_material(1.5), (metal["chrome"] + metal["gold"]) / 2)
     # 11.9 s: almost all the way from steel back to chrome.
     f = 11.9 / 3 - 3
-    expected = np.array(PRESETS["steel"]) * (1 - f) + np.array(PRESETS["chrome"]) * f
+    expected = metal["steel"] * (1 - f) + metal["chrome"] * f
     np.testing.assert_allclose(cycle_material(11.9), expected)
 
 
 def test_named_and_custom_materials():
-    np.testing.assert_allclose(material_at("gold", 5.0), PRESETS["gold"])
+    np.testing.assert_allclose(material_at("gold", 5.0), ref.MATERIALS["gold"])
     np.testing.assert_allclose(material_at((0.1, 0.2, 0.3, 0.4), 0.0), (0.1, 0.2, 0.3, 0.4))
     for bad in ("brass", (1, 2, 3), (0.5, 0.5, 0.5, 2.0), (float("nan"),) * 4):
         with pytest.raises(ValueError):

@@ -4,14 +4,10 @@ import numpy as np
 import pytest
 import raytrace as rt
 import reference as ref
+from conftest import assert_levels, away_from_edges, levels
 
 from wgpu_skybox import PRESETS, Camera, render
 from wgpu_skybox.sky import SUN_DIRECTION, sky
-
-
-def levels(image, expected01):
-    """Absolute difference in 8-bit levels between an RGBA image and colours in [0, 1]."""
-    return np.abs(image[..., :3].astype(float) - 255.0 * np.asarray(expected01))
 
 
 def near_sun_disc_edge(rays, width=0.0006):
@@ -112,10 +108,13 @@ def test_full_frame_agrees_with_the_ray_tracer(offscreen):
     width, height = 160, 120
     image = offscreen.render(1.0, (width, height), None, "cycle")
     expected, kind = rt.trace(camera.eye, camera.target, 70.0, width, height, ref.material(1.0))
-    diff = levels(image, expected)
-    # Means allow for the silhouette and mesh facets; the bulk agrees within levels.
-    assert np.median(diff) <= 1.0
-    assert diff.mean() <= 2.0
+    # Away from silhouettes (aliasing at one sample a pixel) every pixel agrees.
+    assert_levels(
+        image,
+        expected,
+        away_from_edges(rt.seed_labels(camera.eye, camera.target, camera.fov, width, height)),
+        name="full-frame",
+    )
 
 
 def test_library_render_returns_an_rgba_image(device):

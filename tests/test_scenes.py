@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import raytrace as rt
-from conftest import run_cli
+from conftest import assert_levels, away_from_edges, levels, near, run_cli
 
 from wgpu_skybox import Camera, OffscreenRenderer
 from wgpu_skybox.plan import make_plan
@@ -31,8 +31,10 @@ def traced(scene, camera=CAMERA, time=0.0, size=SIZE):
     return colour, hit
 
 
-def levels(image, colour):
-    return np.abs(image[..., :3].astype(float) - 255.0 * colour)
+def smooth(scene, camera=CAMERA, size=SIZE):
+    """Pixels away from every edge of the traced image (see raytrace.scene_labels)."""
+    rays = rt.camera_rays(camera.eye, camera.target, camera.fov, *size)
+    return away_from_edges(rt.scene_labels(scene, camera.eye, rays))
 
 
 # -- the plan leaves out what a scene does not have ------------------------------------
@@ -60,7 +62,7 @@ def test_no_sky_builds_no_cube_map_and_no_skybox(device):
     # The background where nothing is, and reflections of the background colour.
     nothing = hit == -1
     assert np.all(levels(image, expected)[nothing] <= 0.5)
-    assert np.median(levels(image, expected)) <= 0.5
+    assert_levels(image, expected, smooth(scene), name="no-sky")
 
 
 def test_a_floor_without_reflection_samples_nothing_and_equals_weight_zero(device):
@@ -88,16 +90,8 @@ def test_a_floor_without_reflection_samples_nothing_and_equals_weight_zero(devic
     assert np.all(levels(image, base)[inside] <= 0.5)
     # Everything that is not floor is the full render, untouched.
     assert np.array_equal(
-        image[~floor_pixels & ~_near(floor_pixels)], full[~floor_pixels & ~_near(floor_pixels)]
+        image[~floor_pixels & ~near(floor_pixels)], full[~floor_pixels & ~near(floor_pixels)]
     )
-
-
-def _near(mask):
-    grown = mask.copy()
-    for axis in (0, 1):
-        for shift in (1, -1):
-            grown |= np.roll(mask, shift, axis=axis)
-    return grown
 
 
 def test_no_floor_builds_no_floor_pass(device):
@@ -111,10 +105,10 @@ def test_no_floor_builds_no_floor_pass(device):
     _, hit_full = traced(SEED_SCENE)
     sphere = hit_full == 0
     # The sphere reflects only the sky, so where it is seen nothing changed.
-    inner = sphere & ~_near(~sphere)
+    inner = sphere & ~near(~sphere)
     assert np.array_equal(image[inner], full[inner])
-    expected, _ = traced(scene)
-    assert np.median(levels(image, expected)) <= 1.0
+    expected, hit = traced(scene)
+    assert_levels(image, expected, smooth(scene), name="no-floor")
 
 
 def test_no_spheres_builds_no_sphere_pass_or_buffers(device):
@@ -125,7 +119,7 @@ def test_no_spheres_builds_no_sphere_pass_or_buffers(device):
     assert renderer.stats.pipelines_created == 2 and renderer.resources.instance_buffer is None
     full, _ = render(SEED_SCENE, device=device)
     _, hit_full = traced(SEED_SCENE)
-    away = (hit_full != 0) & ~_near(hit_full == 0)
+    away = (hit_full != 0) & ~near(hit_full == 0)
     assert np.array_equal(image[away], full[away])
 
 
@@ -175,9 +169,8 @@ def test_scenes_of_many_spheres_match_the_ray_tracer_with_one_draw(device, count
     if count:
         assert spheres[0].instances == count and "instanced" in spheres[0].features
     assert renderer.stats.pipelines_created == (3 if count else 2)
-    expected, _ = traced(scene, camera, time=1.0)
-    assert np.median(levels(image, expected)) <= 1.0
-    assert levels(image, expected).mean() <= 2.5
+    expected, hit = traced(scene, camera, time=1.0)
+    assert_levels(image, expected, smooth(scene, camera), name=f"spheres-{count}")
 
 
 @pytest.mark.parametrize("count", [1, 3, 16])
@@ -192,10 +185,12 @@ def test_a_scene_reflecting_sphere_shows_the_floor(device, count):
     assert plan.pass_named("sphere probe").instances == 1
     assert plan.pass_named("sphere scene-reflection").instances == 1
     expected, hit = traced(scene, camera, time=1.0, size=size)
-    mirror = (hit == 0) & ~_near(hit != 0)
+    mirror = (hit == 0) & ~near(hit != 0)
     assert mirror.sum() > 200
     diff = levels(image, expected)[mirror]
-    assert np.median(diff) <= 2.0 and diff.mean() <= 4.0
+    inner = mirror & smooth(scene, camera, size)
+    # One more 8-bit step: the reflection passes through the probe's own cube map.
+    assert_levels(image, expected, inner, most=3.0, name=f"scene-reflection-{count}")
     # The floor is really seen in it: the sky-only reflection is far from the image.
     sky_only = replace(
         scene, spheres=(replace(scene.spheres[0], reflects="sky"),) + scene.spheres[1:]
@@ -484,9 +479,9 @@ def test_two_probe_spheres_without_a_sky_see_each_other(device):
     image, renderer = render(scene, camera, size=size, device=device)
     assert renderer.stats.pipelines_created == 3  # sphere, probe-reflecting sphere, floor
     expected, hit = traced(scene, camera, size=size)
-    mirrors = (hit >= 0) & (hit < 2) & ~_near(hit >= 2) & ~_near(hit < 0)
-    diff = levels(image, expected)[mirrors]
-    assert np.median(diff) <= 2.0 and diff.mean() <= 4.0
+    mirrors = (hit >= 0) & (hit < 2) & ~near(hit >= 2) & ~near(hit < 0)
+    inner = mirrors & smooth(scene, camera, size)
+    assert_levels(image, expected, inner, name="two-probes")
 
 
 @pytest.mark.parametrize("msaa", [1, 4])
@@ -503,7 +498,7 @@ def test_the_mirror_scene_matches_the_ray_tracer_with_and_without_msaa(device, m
     size = (160, 120)
     image, _ = render(scene, camera, size=size, device=device, settings=RenderSettings(msaa=msaa))
     expected, hit = traced(scene, camera, size=size)
-    mirror = (hit == 0) & ~_near(hit != 0)
+    mirror = (hit == 0) & ~near(hit != 0)
     assert mirror.sum() > 500
     diff = levels(image, expected)[mirror]
     assert np.percentile(diff, 90) <= 3.0 and diff.mean() <= 2.0
