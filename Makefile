@@ -50,7 +50,7 @@ snapshot: setup
 test: setup
 	$(VENV)/bin/ruff check wgpu_skybox tests
 	$(VENV)/bin/ruff format --check wgpu_skybox tests
-	$(PY) -m pytest
+	$(PY) -m pytest -n auto
 
 # Speed, the cost of each scene effect, and the quick accuracy study (about 45 s here).
 bench: setup

@@ -60,13 +60,17 @@ def offscreen(device):
 
 
 def _free_display() -> int:
-    for number in range(90, 140):
+    # Each pytest-xdist worker (gw0, gw1, ...) searches its own range of numbers, so
+    # two workers starting Xvfb at the same moment never pick the same display.
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    first = 90 + 40 * int(worker.removeprefix("gw") or 0)
+    for number in range(first, first + 40):
         if (
             not Path(f"/tmp/.X11-unix/X{number}").exists()
             and not Path(f"/tmp/.X{number}-lock").exists()
         ):
             return number
-    raise RuntimeError("no free X display number in :90..:139")
+    raise RuntimeError(f"no free X display number in :{first}..:{first + 39}")
 
 
 @pytest.fixture(scope="session")

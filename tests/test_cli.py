@@ -1,4 +1,9 @@
-"""The command-line contract (README, "The command line"), run as real subprocesses."""
+"""The command-line contract (README, "The command line").
+
+Successful runs and a few failures run as real subprocesses (the contract is about
+what a process prints and exits with); the many bad-input cases run in-process
+through ``main([...])``, which is the same code without a process start each.
+"""
 
 import os
 import shutil
@@ -19,10 +24,20 @@ NO_GPU = {
 
 
 def snapshot(tmp_path, *args, name="out.png"):
+    """The PNG a real ``wgpu-skybox snapshot`` process writes, which prints nothing."""
     out = tmp_path / name
     result = run_cli("snapshot", out, *args)
     assert result.returncode == 0, result.stderr
     assert result.stdout == "" and result.stderr == ""
+    return read_png(out)
+
+
+def snapshot_in_process(tmp_path, *args, name="out.png"):
+    """The same through ``main([...])`` in this process (no process start)."""
+    from wgpu_skybox.cli import main
+
+    out = tmp_path / name
+    assert main(["snapshot", str(out), *map(str, args)]) == 0
     return read_png(out)
 
 
@@ -36,16 +51,16 @@ def test_defaults_write_a_640x480_png_and_print_nothing(device, tmp_path):
 
 def test_same_arguments_give_byte_identical_files(device, tmp_path):
     args = ("--time", "2.5", "--size", "200x100", "--material", "copper")
-    for name in ("a.png", "b.png"):
-        assert run_cli("snapshot", tmp_path / name, *args).returncode == 0
+    snapshot(tmp_path, *args, name="a.png")  # a process, then this process: same bytes
+    snapshot_in_process(tmp_path, *args, name="b.png")
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
 
 
 def test_frame_n_equals_time_n_over_60(device, tmp_path):
-    by_frame = snapshot(tmp_path, "--frame", "90", "--size", "160x120", name="f.png")
-    by_time = snapshot(tmp_path, "--time", "1.5", "--size", "160x120", name="t.png")
+    by_frame = snapshot_in_process(tmp_path, "--frame", "90", "--size", "160x120", name="f.png")
+    by_time = snapshot_in_process(tmp_path, "--time", "1.5", "--size", "160x120", name="t.png")
     np.testing.assert_array_equal(by_frame, by_time)
-    assert not np.array_equal(by_time, snapshot(tmp_path, "--size", "160x120"))
+    assert not np.array_equal(by_time, snapshot_in_process(tmp_path, "--size", "160x120"))
 
 
 def test_each_option_reaches_the_renderer(device, tmp_path):
@@ -65,14 +80,14 @@ def test_each_option_reaches_the_renderer(device, tmp_path):
         ),
     }
     for name, (args, expected) in cases.items():
-        image = snapshot(tmp_path, *common, *args, name=f"{name}.png")
+        image = snapshot_in_process(tmp_path, *common, *args, name=f"{name}.png")
         want = render(time=4.0, size=size, **expected)[..., :3]
         np.testing.assert_array_equal(image, want, err_msg=name)
 
 
 def test_negative_values_work_in_both_spellings(device, tmp_path):
     spaced = snapshot(tmp_path, "--eye", "-3,1,-2", "--target", "-0.5,1,0", name="a.png")
-    joined = snapshot(tmp_path, "--eye=-3,1,-2", "--target=-0.5,1,0", name="b.png")
+    joined = snapshot_in_process(tmp_path, "--eye=-3,1,-2", "--target=-0.5,1,0", name="b.png")
     np.testing.assert_array_equal(spaced, joined)
 
 
@@ -122,15 +137,35 @@ BAD_INPUTS = {
 }
 
 
+def main_in_process(capsys, *args):
+    """(exit status, stdout, stderr) of ``wgpu-skybox ARGS`` run in this process."""
+    from wgpu_skybox.cli import main
+
+    try:
+        status = main([str(a) for a in args])
+    except SystemExit as exit:  # argparse's own errors exit through SystemExit
+        status = exit.code
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
 @pytest.mark.parametrize("args", BAD_INPUTS.values(), ids=BAD_INPUTS.keys())
-def test_bad_input_exits_2_with_an_error_line_and_writes_nothing(tmp_path, args):
+def test_bad_input_exits_2_with_an_error_line_and_writes_nothing(device, capsys, tmp_path, args):
+    out = tmp_path / "out.png"
+    status, stdout, stderr = main_in_process(capsys, "snapshot", *([out] if args else []), *args)
+    assert status == 2, stderr
+    assert "error:" in stderr and "Traceback" not in stderr
+    assert stdout == ""
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args", [[], ["--time", "nan"], ["--eye", "0,0.9,0"]])
+def test_bad_input_in_a_real_process(tmp_path, args):
     out = tmp_path / "out.png"
     result = run_cli("snapshot", *([out] if args else []), *args)
     assert result.returncode == 2, result.stderr
-    assert "error:" in result.stderr
-    assert "Traceback" not in result.stderr
-    assert result.stdout == ""
-    assert list(tmp_path.iterdir()) == []
+    assert "error:" in result.stderr and "Traceback" not in result.stderr
+    assert result.stdout == "" and list(tmp_path.iterdir()) == []
 
 
 def test_bad_input_leaves_an_existing_file_untouched(tmp_path):
@@ -151,10 +186,10 @@ def test_bad_input_leaves_an_existing_file_untouched(tmp_path):
         ("out.jpg", ".png"),
     ],
 )
-def test_bad_output_paths(tmp_path, out, message):
-    result = run_cli("snapshot", tmp_path / out)
-    assert result.returncode == 2
-    assert message in result.stderr and "Traceback" not in result.stderr
+def test_bad_output_paths(capsys, tmp_path, out, message):
+    status, _, stderr = main_in_process(capsys, "snapshot", tmp_path / out)
+    assert status == 2
+    assert message in stderr and "Traceback" not in stderr
 
 
 def test_an_unwritable_place_is_an_error_not_a_traceback(device):

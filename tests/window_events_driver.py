@@ -40,6 +40,15 @@ def state(app) -> dict:
     }
 
 
+def settle(app, frames: int = 3, timeout: float = 3.0) -> None:
+    """Wait until the window's loop has drawn a few more frames (it then has seen the
+    events), or a moment when it draws on demand and has nothing to draw."""
+    start, deadline = app.frames_drawn, time.monotonic() + timeout
+    time.sleep(0.2)
+    while app.frames_drawn < start + frames and time.monotonic() < deadline:
+        time.sleep(0.05)
+
+
 def play(app, steps, centre, report):
     time.sleep(1.0)  # let the window map and draw
     xdotool("mousemove", *centre)
@@ -59,7 +68,7 @@ def play(app, steps, centre, report):
             xdotool("click", "--repeat", abs(step[1]), "--delay", 30, button)
         elif kind == "key":
             xdotool("key", step[1])
-        time.sleep(0.6)  # let the loop process the events and draw
+        settle(app)
         report.append({"step": step, **state(app)})
     xdotool("key", "Escape")
 

@@ -16,6 +16,11 @@ import numpy as np
 
 EXCERPT_CHARACTERS = 60
 
+# The shapes of values the public API takes, for type hints.
+Vector3 = Sequence[float]  # three finite numbers: a tuple, a list or a 1-d array
+Size = tuple[int, int]  # (width, height) in pixels
+Material = str | Sequence[float]  # a preset name, "cycle", or (r, g, b, reflectivity)
+
 
 def excerpt(value, limit: int = EXCERPT_CHARACTERS) -> str:
     """``repr(value)``, cut to about ``limit`` characters."""

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .arguments import check_number, check_vector
+from .arguments import Vector3, check_number, check_vector
 
 WORLD_UP = np.array([0.0, 1.0, 0.0])
 ORBIT_TARGET = (0.0, 0.9, 0.0)
@@ -26,7 +26,7 @@ MAX_COORDINATE = 1e6
 MIN_VIEW_DISTANCE = 1e-9
 
 
-def look_at(eye, target, up=WORLD_UP) -> np.ndarray:
+def look_at(eye: Vector3, target: Vector3, up: Vector3 = WORLD_UP) -> np.ndarray:
     """Right-handed view matrix looking from ``eye`` towards ``target``.
 
     Straight along ``up`` (or against it) the usual cross product vanishes; the
@@ -57,7 +57,7 @@ def look_at(eye, target, up=WORLD_UP) -> np.ndarray:
     return view
 
 
-def perspective(fov_degrees: float, aspect: float, near: float, far: float):
+def perspective(fov_degrees: float, aspect: float, near: float, far: float) -> np.ndarray:
     """Right-handed perspective projection mapping view depth near..far to 0..1."""
     fov_degrees = check_number(fov_degrees, "fov_degrees", 0.01, 179.99)
     aspect = check_number(aspect, "aspect", 1e-9, 1e9)

@@ -12,6 +12,7 @@ multiplies by, and the camera bases of a probe's six face renders.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .arguments import check_directions, check_integer
 
@@ -74,7 +75,7 @@ def cube_directions(size: int, dtype=np.float64) -> np.ndarray:
     return np.stack([face_directions(f, size, dtype) for f in range(6)])
 
 
-def direction_to_texel(directions, size: int):
+def direction_to_texel(directions: ArrayLike, size: int) -> tuple[np.ndarray, ...]:
     """Choose the face by the major axis and invert the table.
 
     Returns integer arrays (face, x, y) for directions of shape (..., 3). Ties

@@ -6,6 +6,10 @@ import os
 import stat
 import tempfile
 import threading
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # wgpu is imported only when a device is wanted
+    import wgpu
 
 
 class NoGPUError(RuntimeError):
@@ -72,7 +76,7 @@ def _matches(adapter, wanted: str) -> bool:
     return wanted.lower() in words.lower()
 
 
-def choose_adapter(adapters: list, wanted: str | None = None):
+def choose_adapter(adapters: list, wanted: str | None = None) -> wgpu.GPUAdapter:
     """The adapter to use: the best match of ``wanted``, hardware before software.
 
     ``wanted`` is a case-insensitive part of the adapter's name, backend or type
@@ -125,7 +129,7 @@ def wanted_adapter() -> str:
     return wanted.strip()
 
 
-def get_device(adapter: str | None = None):
+def get_device(adapter: str | None = None) -> wgpu.GPUDevice:
     """Return the process-wide ``wgpu.GPUDevice`` (one per adapter), or raise NoGPUError.
 
     ``adapter`` chooses it as ``choose_adapter`` describes; None uses

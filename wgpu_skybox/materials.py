@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .arguments import check_number, check_vector, excerpt
+from .arguments import Material, check_number, check_vector, excerpt
 
 # (tint r, g, b, reflectivity)
 PRESETS = {
@@ -35,7 +35,7 @@ def cycle_material(time: float) -> np.ndarray:
     return a + (b - a) * f
 
 
-def material_at(material, time: float) -> np.ndarray:
+def material_at(material: Material, time: float) -> np.ndarray:
     """Resolve a material name ("cycle" or a preset) or an RGBA-like 4-tuple."""
     if isinstance(material, str):
         if material == "cycle":

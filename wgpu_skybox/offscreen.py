@@ -7,11 +7,12 @@ import threading
 import numpy as np
 import wgpu
 
-from .arguments import check_instance
+from .arguments import Material, Size, check_instance
 from .arguments import check_size as check_pair
 from .camera import Camera
 from .gpu import device_lock, get_device
 from .materials import material_at
+from .render_stats import RenderStats
 from .renderer import SceneRenderer
 from .scene import SEED_SCENE, Scene
 from .settings import SEED_SETTINGS, RenderSettings
@@ -129,7 +130,7 @@ class OffscreenRenderer:
         self._targets: dict[tuple[int, int], OffscreenTarget] = {}
 
     @property
-    def stats(self):
+    def stats(self) -> RenderStats:
         """The scene renderer's counters (pipelines, uniform writes, probe renders, ...)."""
         return self.scene_renderer.stats
 
@@ -142,7 +143,14 @@ class OffscreenRenderer:
             self._targets[key] = OffscreenTarget(self.device, width, height)
         return self._targets[key]
 
-    def encode_frame(self, time, size, camera=None, material=None, timestamp_writes=None):
+    def encode_frame(
+        self,
+        time: float,
+        size: Size,
+        camera: Camera | None = None,
+        material: Material | None = None,
+        timestamp_writes=None,
+    ):
         """Write uniforms and record one frame; returns (encoder, target)."""
         time = check_time(time)
         k = self.scene_renderer.settings.supersample
@@ -162,9 +170,9 @@ class OffscreenRenderer:
     def render(
         self,
         time: float = 0.0,
-        size=(640, 480),
+        size: Size = (640, 480),
         camera: Camera | None = None,
-        material=None,
+        material: Material | None = None,
     ) -> np.ndarray:
         """Render the frame at ``time`` and return it as an HxWx4 uint8 array."""
         with device_lock(self.device):
@@ -181,9 +189,9 @@ _renderers_lock = threading.Lock()
 
 def render(
     time: float = 0.0,
-    size=(640, 480),
+    size: Size = (640, 480),
     camera: Camera | None = None,
-    material=None,
+    material: Material | None = None,
     *,
     scene: Scene = SEED_SCENE,
     settings: RenderSettings = SEED_SETTINGS,

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .arguments import check_directions, check_vector
+from .arguments import Vector3, check_directions, check_vector
 
 HORIZON = np.array([0.88, 0.62, 0.45])
 ZENITH = np.array([0.18, 0.32, 0.70])
@@ -28,7 +29,7 @@ def normalize_sun(sun) -> np.ndarray:
     return sun / length
 
 
-def sky(directions, sun=SUN_DIRECTION) -> np.ndarray:
+def sky(directions: ArrayLike, sun: Vector3 = SUN_DIRECTION) -> np.ndarray:
     """Evaluate the sky colour for unit directions of shape (..., 3).
 
     Returns colours in [0, 1] with the same leading shape. The arithmetic runs in

@@ -9,7 +9,7 @@ MAX_TIME = 1e9  # seconds (~32 years): float64 still resolves microseconds there
 MAX_FRAME = 2**31 - 1
 
 
-def check_time(time) -> float:
+def check_time(time: float) -> float:
     """Return ``time`` as a float, or raise ValueError when it is not a usable time."""
     return check_number(time, "time (seconds)", 0.0, MAX_TIME)
 
