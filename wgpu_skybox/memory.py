@@ -24,7 +24,7 @@ from .settings import TEXEL_BYTES
 BUDGET_ENV = "WGPU_SKYBOX_MEMORY_BUDGET"
 GPU_DEFAULT_BUDGET = 4 << 30
 CPU_BUDGET_FRACTION = 0.5
-MAX_TRIANGLES_PER_FRAME = 1 << 26  # 67 million; the seed draws 6,156
+MAX_TRIANGLES_PER_FRAME = 1 << 26  # 67 million; the seed draws 6,158
 COLOUR_BYTES = 4  # every colour target here is an 8-bit RGBA or BGRA format
 DEPTH_BYTES = 4  # depth24plus and depth32float alike
 
