@@ -109,6 +109,9 @@ def list_adapters() -> list:
     quiet_runtime_dir()
     import wgpu
 
+    from .fast_cffi import install
+
+    install()  # start-up: most of it is cffi re-parsing C type strings
     try:
         return list(wgpu.gpu.enumerate_adapters_sync())
     except Exception as exc:  # noqa: BLE001 - any backend failure means "no GPU"
