@@ -33,7 +33,9 @@ def test_bench_scenes_reports_every_variant(device):
         "sky only": 1,
         "spheres only (no sky, no floor)": 1,
         "16 spheres": 3,
-        "one reflects = scene sphere": 3,
+        # The probe's face views are mirrored, so in them the spheres cull the other
+        # way: one more pipeline than the sphere, the floor and the skybox.
+        "one reflects = scene sphere": 4,
     }
     for name, pipelines in expected_pipelines.items():
         columns = lines[name].split()

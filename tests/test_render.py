@@ -150,3 +150,28 @@ def test_a_rendercanvas_offscreen_canvas_draws_the_same_frame(device):
     canvas.request_draw(draw)
     image = np.asarray(canvas.draw())
     np.testing.assert_array_equal(image, render(time=1.0, size=(160, 120)))
+
+
+def test_culling_the_spheres_far_sides_changes_only_pixels_on_the_silhouette(device):
+    # From outside, a ray that meets the mesh's far side meets its near side first, so
+    # culling the far side changes nothing but pixels whose centre lies exactly on a
+    # silhouette edge: the fill rule may give those to the far triangle of the edge.
+    from wgpu_skybox import OffscreenRenderer
+
+    renderer = OffscreenRenderer(device)
+    rng = np.random.default_rng(10)
+    changed = 0
+    for i in range(40):
+        eye = rng.uniform([-6, 0.2, -6], [6, 5, 6])
+        if np.linalg.norm(eye - np.array([0.0, 1.05, 0.0])) < 1.01:
+            continue
+        camera = Camera(eye=tuple(eye), target=tuple(rng.uniform([-1, 0, -1], [1, 2, 1])))
+        renderer.scene_renderer.cull_spheres = True
+        culled = renderer.render(i * 0.7, (64, 48), camera)
+        renderer.scene_renderer.cull_spheres = False
+        full = renderer.render(i * 0.7, (64, 48), camera)
+        differ = np.any(culled != full, axis=-1)
+        labels = rt.seed_labels(camera.eye, camera.target, camera.fov, 64, 48)
+        assert not np.any(differ & away_from_edges(labels, grow=0)), str(eye)
+        changed += int(differ.sum())
+    assert changed <= 10  # of 40 x 3072 pixels

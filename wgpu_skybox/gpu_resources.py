@@ -102,9 +102,13 @@ class SharedResources:
             ],
         )
 
-    def pipeline(self, plan, vertex_entry, fragment_entry, buffers, *, skybox=False):
-        """The render pipeline of a pass; identical shaders share one pipeline."""
-        key = (plan.shader, vertex_entry, fragment_entry, skybox)
+    def pipeline(self, plan, vertex_entry, fragment_entry, buffers, *, skybox=False, cull="none"):
+        """The render pipeline of a pass; identical shaders share one pipeline.
+
+        ``cull="front"`` drops the sphere mesh's far side (it is wound so that its
+        outside faces are the back faces of the "ccw" convention).
+        """
+        key = (plan.shader, vertex_entry, fragment_entry, skybox, cull)
         if key in self._pipelines:
             return self._pipelines[key]
         layouts = [self.frame_layout]
@@ -120,7 +124,7 @@ class SharedResources:
                 label=f"{plan.pipeline} pipeline layout", bind_group_layouts=layouts
             ),
             vertex={"module": module, "entry_point": vertex_entry, "buffers": buffers},
-            primitive={"topology": "triangle-list", "cull_mode": "none"},
+            primitive={"topology": "triangle-list", "cull_mode": cull},
             depth_stencil={
                 "format": self.settings.depth_format,
                 # The skybox is drawn last at depth 1.0 without writing depth, so it

@@ -16,12 +16,32 @@ from .probe import SceneProbe
 _SPHERE_BUFFERS = [POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT]
 
 
-def _sphere_pipeline(resources, plan):
-    if resources.settings.sphere == "analytic":
-        entries = ("vs_sphere_raycast", "fs_sphere_raycast")
-    else:
-        entries = ("vs_sphere", "fs_sphere")
-    return resources.pipeline(plan, *entries, _SPHERE_BUFFERS)
+class _SpherePipelines:
+    """A sphere pass's pipeline, with the mesh's far side culled when the eye allows.
+
+    From outside a sphere the triangles facing away are exactly the hidden ones, so
+    culling them leaves the image as it was at about half the fragment work; with
+    the eye inside or on a sphere nothing may be culled. The ray-cast sphere needs
+    every face of its proxy cube and is never culled. Each variant is built on
+    first use.
+    """
+
+    def __init__(self, resources, plan, usual: str = "front"):
+        self.resources, self.plan = resources, plan
+        raycast = resources.settings.sphere == "analytic"
+        self.entries = (
+            ("vs_sphere_raycast", "fs_sphere_raycast") if raycast else ("vs_sphere", "fs_sphere")
+        )
+        self.can_cull = not raycast
+        self.get(FrameBindings(None, None, sphere_cull=usual))  # the usual one, now
+
+    def get(self, bindings: FrameBindings):
+        cull = bindings.sphere_cull if self.can_cull else "none"
+        return self.resources.pipeline(self.plan, *self.entries, _SPHERE_BUFFERS, cull=cull)
+
+
+def _sphere_pipeline(resources, plan, usual: str = "front"):
+    return _SpherePipelines(resources, plan, usual)
 
 
 class SkyboxPass:
@@ -67,7 +87,7 @@ class SpheresPass:
 
     def draw(self, render_pass, bindings: FrameBindings) -> None:
         """Draw instances 0 .. instances - 1."""
-        render_pass.set_pipeline(self.pipeline)
+        render_pass.set_pipeline(self.pipeline.get(bindings))
         render_pass.set_vertex_buffer(1, self.resources.instance_buffer)
         self.resources.sphere_mesh.draw(render_pass, self.instances)
 
@@ -83,7 +103,7 @@ class ProbesPass:
 
     def __init__(self, resources, plan):
         self.resources = resources
-        self.pipeline = _sphere_pipeline(resources, plan)
+        self.pipeline = _sphere_pipeline(resources, plan, usual="back")  # mirrored faces
         spheres = resources.scene.spheres
         first = sum(s.reflects == "sky" for s in spheres)  # probe spheres follow them
         probe_spheres = [s for s in spheres if s.reflects == "scene"]
@@ -95,7 +115,7 @@ class ProbesPass:
         """Inside a probe: the other probe spheres, as mirrors of the sky."""
         if bindings.inside_probe is None:
             return
-        render_pass.set_pipeline(self.pipeline)
+        render_pass.set_pipeline(self.pipeline.get(bindings))
         render_pass.set_vertex_buffer(1, self.resources.instance_buffer)
         for probe in self.probes:
             if probe.instance != bindings.inside_probe:
@@ -125,7 +145,7 @@ class ProbeSpheresPass:
         """One draw a probe sphere (inside a probe, ProbesPass draws them instead)."""
         if bindings.inside_probe is not None:
             return
-        render_pass.set_pipeline(self.pipeline)
+        render_pass.set_pipeline(self.pipeline.get(bindings))
         render_pass.set_vertex_buffer(1, self.resources.instance_buffer)
         for probe in bindings.probes:
             render_pass.set_bind_group(1, probe.bind_group)

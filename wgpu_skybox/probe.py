@@ -14,7 +14,7 @@ import wgpu
 from .camera import perspective
 from .cube_faces import face_basis
 from .cube_texture import texture_bytes
-from .frame_bindings import FrameBindings, draw_passes
+from .frame_bindings import FrameBindings, draw_passes, outside_spheres
 from .uniforms import frame_bytes
 
 
@@ -91,6 +91,10 @@ class SceneProbe:
         scene = resources.scene
         near = max(1e-4, 0.01 * sphere.radius)
         far = max(scene.camera.far, 10.0 * sphere.radius)
+        # The probe's eye is its sphere's centre, which it leaves out of its faces.
+        others = [s for s in scene.spheres if s is not sphere]
+        # The face views are mirrored (see face_basis), which flips the winding.
+        self.sphere_cull = "back" if outside_spheres(np.array(sphere.center), others) else "none"
         self.bindings = []
         for face in range(6):
             buffer, bind_group = resources.frame_binding(f"sphere {instance} face {face}")
@@ -114,7 +118,12 @@ class SceneProbe:
             render_pass = self.resources.begin_pass(
                 encoder, target, self.depth_view, self.msaa_view, f"probe face {face} pass"
             )
-            bindings = FrameBindings(self.bindings[face], environment, inside_probe=self.instance)
+            bindings = FrameBindings(
+                self.bindings[face],
+                environment,
+                inside_probe=self.instance,
+                sphere_cull=self.sphere_cull,
+            )
             draw_passes(render_pass, passes, bindings)
             render_pass.end()
             if self.resolve_texture is not None:

@@ -13,7 +13,7 @@ import numpy as np
 from .arguments import check_choice, check_instance, check_integer
 from .camera import Camera
 from .cube_texture import texture_bytes
-from .frame_bindings import FrameBindings, draw_passes
+from .frame_bindings import FrameBindings, draw_passes, outside_spheres
 from .gpu_resources import SharedResources
 from .materials import material_at
 from .memory import check_allocations, check_triangles, frame_allocations, scene_allocations
@@ -34,7 +34,9 @@ class SceneRenderer:
 
     ``stats`` counts what it has done (pipelines, uniform writes, probe renders, the
     cube map's source and bake time). Set ``draw_skybox = False`` to leave the sky
-    out of later frames (a check that the skybox covers only the background).
+    out of later frames (a check that the skybox covers only the background), and
+    ``cull_spheres = False`` to draw the spheres' far sides too (a check that
+    culling them changes nothing).
     """
 
     def __init__(
@@ -54,6 +56,7 @@ class SceneRenderer:
         self.plan: RenderPlan = make_plan(scene, settings)
         self.stats = RenderStats()
         self.draw_skybox = True
+        self.cull_spheres = True
         limit = device.limits["max-texture-dimension-2d"]
         if self.plan.cubemap is not None and self.plan.cubemap.size > limit:
             raise ValueError(f"the cube map face size must be at most {limit} on this device")
@@ -86,6 +89,7 @@ class SceneRenderer:
         self._size = (0, 0)
         self._last_frame = self._last_materials = None
         self._probes_stale = True
+        self._eye_outside = False
         if scene.spheres:
             self._write_materials(0.0)
 
@@ -155,6 +159,7 @@ class SceneRenderer:
         ``material`` (a preset name, "cycle" or 4 numbers) overrides every sphere's.
         """
         width, height = self._size
+        self._eye_outside = outside_spheres(np.asarray(camera.eye), self.scene.spheres)
         frame = frame_bytes(camera, width / max(height, 1), self.scene)
         if frame != self._last_frame:  # a still scene writes its uniforms once
             self.device.queue.write_buffer(self.uniform_buffer, 0, frame)
@@ -187,7 +192,12 @@ class SceneRenderer:
         render_pass = self.resources.begin_pass(
             encoder, target_view, self._depth_view, self._msaa_view, "scene pass", timestamp_writes
         )
-        bindings = FrameBindings(self.frame_bind_group, self.environment_bind_group, self.probes)
+        bindings = FrameBindings(
+            self.frame_bind_group,
+            self.environment_bind_group,
+            self.probes,
+            sphere_cull="front" if self._eye_outside and self.cull_spheres else "none",
+        )
         draw_passes(render_pass, passes, bindings)
         render_pass.end()
 
