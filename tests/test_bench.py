@@ -1,33 +1,51 @@
 """The benchmarks run and report every row (their timings are not asserted)."""
 
+import json
+
 import pytest
 from conftest import run_cli
 
 pytestmark = pytest.mark.slow
 
 
-def test_bench_speed_reports_every_row(device):
-    result = run_cli("bench", "speed", "--frames", "5", timeout=300)
+def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
+    out = tmp_path / "speed.json"
+    result = run_cli("bench", "speed", "--frames", "5", "--json", out, timeout=300)
     assert result.returncode == 0, result.stderr
-    for row in (
-        "frame 640x480, render + readback",
-        "GPU passes (timestamps)",
+    rows = json.loads(out.read_text())["rows"]
+    names = {(r["name"], r["size"]) for r in rows}
+    for size in ("640x480", "1920x1080"):
+        for name in ("seed frame", "sky only frame", "no sphere (floor + sky) frame"):
+            assert (name, size) in names and name in result.stdout
+    for name in (
         "numpy bake, six 256x256 faces",
         "GPU bake, six 2048x2048 faces",
-        "bare import wgpu + adapter + device",
-        "wgpu-skybox snapshot (whole command)",
-        "GPU bake speed-up over numpy at 1024",
-        "snapshot / bare device start-up",
+        "bare import wgpu + adapter + device (process)",
+        "wgpu-skybox snapshot (process)",
     ):
-        assert row in result.stdout, row
+        assert (name, None) in names and name in result.stdout
+    for row in rows:
+        assert {"name", "size", "gpu_ms", "frame_ms", "ratio"} <= set(row)
+    seed = next(r for r in rows if r["name"] == "seed frame")
+    assert seed["gpu_ms"] > 0 and seed["frame_ms"] > 0 and seed["render_only_ms"] > 0
+    snapshot = next(r for r in rows if r["name"] == "wgpu-skybox snapshot (process)")
+    assert snapshot["ratio"] > 0 and snapshot["rss_ratio"] > 0 and snapshot["peak_rss_mb"] > 10
 
 
-def test_bench_scenes_reports_every_variant(device):
-    result = run_cli("bench", "scenes", "--frames", "5", timeout=300)
+def test_bench_scenes_reports_every_variant(device, tmp_path):
+    out = tmp_path / "scenes.json"
+    result = run_cli("bench", "scenes", "--frames", "5", "--json", out, timeout=300)
     assert result.returncode == 0, result.stderr
+    rows = {r["name"]: r for r in json.loads(out.read_text())["rows"]}
+    assert rows["full (the seed)"]["ratio"] == 1.0
+    for name in ("clear only (nothing drawn)", "floor + sky (no sphere)"):
+        assert rows[name]["size"] == "640x480" and rows[name]["gpu_ms"] > 0
+    assert rows["clear only (nothing drawn)"]["pipelines"] == 0
     lines = {line.split("  ")[1].strip(): line for line in result.stdout.splitlines()[2:]}
     expected_pipelines = {
         "full (the seed)": 3,
+        "clear only (nothing drawn)": 0,
+        "floor + sky (no sphere)": 2,
         "floor without reflection": 3,
         "no floor": 2,
         "sky only": 1,
@@ -43,6 +61,6 @@ def test_bench_scenes_reports_every_variant(device):
 
 
 def test_accuracy_options_on_other_benchmarks_are_errors():
-    result = run_cli("bench", "scenes", "--json", "out.json")
+    result = run_cli("bench", "scenes", "--plot", "out.png")
     assert result.returncode == 2
-    assert "--json applies only to 'bench accuracy'" in result.stderr
+    assert "--plot applies only to 'bench accuracy'" in result.stderr

@@ -367,9 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="accuracy: fewer values per knob (about 5 s here, against 12 s for the full study)",
     )
-    bench.add_argument(
-        "--json", metavar="OUT.json", help="accuracy: write the rows as JSON (default: none)"
-    )
+    bench.add_argument("--json", metavar="OUT.json", help="write the rows as JSON (default: none)")
     bench.add_argument(
         "--plot", metavar="OUT.png", help="accuracy: plot error against time (default: none)"
     )
@@ -489,32 +487,29 @@ def _plan(args) -> None:
 
 
 def _bench(args) -> None:
-    accuracy_only = {
-        "--quick": args.quick,
-        "--json": args.json,
-        "--plot": args.plot,
-        "--size": args.size,
-    }
+    from .atomic_file import check_output_path
+
+    accuracy_only = {"--quick": args.quick, "--plot": args.plot, "--size": args.size}
     given = [name for name, value in accuracy_only.items() if value]
     if given and args.which != "accuracy":
         verb = "applies" if len(given) == 1 else "apply"
         raise UsageError(f"{', '.join(given)} {verb} only to 'bench accuracy'")
+    # Outputs are checked before any work, not after it.
+    if args.plot is not None:
+        check_output_path(args.plot, ".png")
+    if args.json is not None:
+        check_output_path(args.json, ".json")
     if args.which == "speed":
         from .bench.speed import run_speed_bench
 
-        run_speed_bench(frames=args.frames)
+        run_speed_bench(frames=args.frames, json_path=args.json)
     elif args.which == "scenes":
         from .bench.scenes import run_scene_bench
 
-        run_scene_bench(frames=args.frames)
+        run_scene_bench(frames=args.frames, json_path=args.json)
     else:
-        from .atomic_file import check_output_path
         from .bench.accuracy import run_accuracy_bench
 
-        if args.plot is not None:
-            check_output_path(args.plot, ".png")
-        if args.json is not None:
-            check_output_path(args.json, ".json")
         run_accuracy_bench(
             quick=args.quick,
             json_path=args.json,

@@ -8,6 +8,7 @@ from dataclasses import replace
 from ..gpu import adapter_summary, get_device
 from ..offscreen import OffscreenRenderer
 from ..scene import SEED_SCENE, CameraRig, Floor, Scene, Sphere
+from .speed import write_json
 from .timers import frame_seconds, gpu_frame_ms
 
 
@@ -25,6 +26,8 @@ def scene_variants() -> dict:
     )
     return {
         "full (the seed)": seed,
+        "clear only (nothing drawn)": Scene(camera=fixed, sky=None, spheres=(), floor=None),
+        "floor + sky (no sphere)": replace(seed, spheres=()),
         "floor without reflection": replace(seed, floor=Floor(reflection=0.0)),
         "no floor": replace(seed, floor=None),
         "sky only": Scene(camera=fixed, spheres=(), floor=None),
@@ -40,8 +43,8 @@ def scene_variants() -> dict:
     }
 
 
-def run_scene_bench(frames: int = 100, size=(640, 480)) -> dict:
-    """Print and return the frame time of each scene variant.
+def run_scene_bench(frames: int = 100, size=(640, 480), json_path=None) -> list[dict]:
+    """Print (and write as JSON) the frame time of each scene variant; returns the rows.
 
     "frame" is the wall time of a whole frame read back (probe renders included);
     "main pass" is the GPU time of the scene pass alone, from timestamps.
@@ -65,6 +68,20 @@ def run_scene_bench(frames: int = 100, size=(640, 480)) -> dict:
         )
         for name, renderer in renderers.items()
     }
+    base_wall, base_gpu = rows["full (the seed)"][:2]
+    records = [
+        {
+            "name": name,
+            "size": f"{size[0]}x{size[1]}",
+            "gpu_ms": gpu,
+            "frame_ms": wall,
+            "ratio": wall / base_wall,
+            "gpu_ratio": gpu / base_gpu,
+            "pipelines": pipelines,
+            "passes": passes,
+        }
+        for name, (wall, gpu, pipelines, passes) in rows.items()
+    ]
     print(f"wgpu-skybox scene variants at {size[0]}x{size[1]} on {adapter_summary()} (medians)")
     width = max(map(len, rows))
     print(f"  {'scene':<{width}}  frame ms  main pass ms  pipelines  passes  frame / seed")
@@ -74,4 +91,6 @@ def run_scene_bench(frames: int = 100, size=(640, 480)) -> dict:
             f"  {name:<{width}}  {wall:8.2f}  {gpu:12.2f}  {pipelines:9d}  {passes:6d}"
             f"  {wall / base:11.2f}x"
         )
-    return rows
+    if json_path is not None:
+        write_json(json_path, records)
+    return records

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import statistics
-import subprocess
 import sys
 import tempfile
 from dataclasses import replace
@@ -12,8 +11,9 @@ from pathlib import Path
 from ..bake import bake_faces
 from ..gpu import adapter_summary, get_device
 from ..offscreen import OffscreenRenderer
+from ..scene import SEED_SCENE, Scene
 from ..settings import SEED_SETTINGS
-from .timers import bake_seconds, frame_seconds, gpu_frame_ms, median_seconds
+from .timers import bake_seconds, frame_seconds, gpu_frame_ms, median_seconds, process_cost
 
 _BARE_DEVICE = (
     "from wgpu_skybox.gpu import quiet_runtime_dir; quiet_runtime_dir(); import wgpu; "
@@ -23,38 +23,102 @@ _BARE_DEVICE = (
 BAKE_SIZES = (256, 1024, 2048)
 
 
-def run_speed_bench(frames: int = 200) -> dict:
-    """Print and return the speed table."""
+SIZES = ((640, 480), (1920, 1080))
+
+
+def _row(name, size=None, gpu_ms=None, frame_ms=None, ratio=None, **extra) -> dict:
+    row = {"name": name, "size": None if size is None else f"{size[0]}x{size[1]}"}
+    row |= {"gpu_ms": gpu_ms, "frame_ms": frame_ms, "ratio": ratio} | extra
+    return row
+
+
+def run_speed_bench(frames: int = 200, json_path=None) -> list[dict]:
+    """Print the speed table (and write its rows as JSON); returns the rows.
+
+    Every ratio compares figures measured side by side in this run.
+    """
     device = get_device()
-    renderer = OffscreenRenderer(device)
-    rows = {}
-    rows["frame 640x480, render + readback (wall)"] = frame_seconds(renderer, frames)
-    rows["frame 640x480, GPU passes (timestamps)"] = gpu_frame_ms(renderer, 50) / 1000
+    renderers = {
+        "seed": OffscreenRenderer(device),
+        "sky only": OffscreenRenderer(device, scene=Scene(spheres=(), floor=None)),
+        "no sphere (floor + sky)": OffscreenRenderer(device, scene=replace(SEED_SCENE, spheres=())),
+    }
+    rows = []
+    for size in SIZES:
+        count = max(frames // (4 if size[0] > 1000 else 1), 5)
+        gpu = {name: [] for name in renderers}
+        for _ in range(5):  # rounds interleave the variants, so load drifts hit all alike
+            for name, renderer in renderers.items():
+                gpu[name].append(gpu_frame_ms(renderer, max(count // 10, 3), size))
+        gpu = {name: statistics.median(times) for name, times in gpu.items()}
+        seed = renderers["seed"]
+        with_readback = 1000 * frame_seconds(seed, count, size)
+        without = 1000 * frame_seconds(seed, count, size, readback=False)
+        rows.append(_row("seed frame", size, gpu["seed"], with_readback, render_only_ms=without))
+        for name in ("sky only", "no sphere (floor + sky)"):
+            ratio = gpu["seed"] / gpu[name]
+            rows.append(_row(f"{name} frame", size, gpu[name], ratio=ratio))
     for n in BAKE_SIZES:
         repeats = 7 if n == 256 else 3
-        rows[f"numpy bake, six {n}x{n} faces"] = median_seconds(lambda n=n: bake_faces(n), repeats)
-        gpu = replace(SEED_SETTINGS, bake="gpu")
-        rows[f"GPU bake, six {n}x{n} faces"] = bake_seconds(device, n, gpu, repeats)
+        numpy_ms = 1000 * median_seconds(lambda n=n: bake_faces(n), repeats)
+        gpu_bake = replace(SEED_SETTINGS, bake="gpu")
+        gpu_ms = 1000 * bake_seconds(device, n, gpu_bake, repeats)
+        rows.append(_row(f"numpy bake, six {n}x{n} faces", frame_ms=numpy_ms))
+        rows.append(_row(f"GPU bake, six {n}x{n} faces", frame_ms=gpu_ms, ratio=numpy_ms / gpu_ms))
+    rows += _start_up_rows()
+    _print(rows)
+    if json_path is not None:
+        write_json(json_path, rows)
+    return rows
+
+
+def _start_up_rows() -> list[dict]:
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "bench.png"
         snapshot = [sys.executable, "-m", "wgpu_skybox", "snapshot", str(out)]
         bare = [sys.executable, "-c", _BARE_DEVICE]
-        snap_times, bare_times = [], []
-        for _ in range(3):  # interleaved, so machine load hits both alike
-            bare_times.append(median_seconds(lambda: subprocess.run(bare, check=True), 1))
-            snap_times.append(median_seconds(lambda: subprocess.run(snapshot, check=True), 1))
-    rows["bare import wgpu + adapter + device"] = statistics.median(bare_times)
-    rows["wgpu-skybox snapshot (whole command)"] = statistics.median(snap_times)
+        costs = {"bare": [], "snapshot": []}
+        for _ in range(5):  # interleaved, so machine load hits both alike
+            costs["bare"].append(process_cost(bare))
+            costs["snapshot"].append(process_cost(snapshot))
+    wall = {k: statistics.median(c[0] for c in v) for k, v in costs.items()}
+    rss = {k: statistics.median(c[1] for c in v) for k, v in costs.items()}
+    return [
+        _row("bare import wgpu + adapter + device (process)", frame_ms=1000 * wall["bare"],
+             peak_rss_mb=rss["bare"] / 2**20),
+        _row("wgpu-skybox snapshot (process)", frame_ms=1000 * wall["snapshot"],
+             peak_rss_mb=rss["snapshot"] / 2**20, ratio=wall["snapshot"] / wall["bare"],
+             rss_ratio=rss["snapshot"] / rss["bare"]),
+    ]  # fmt: skip
 
-    print(f"wgpu-skybox speed on {adapter_summary()} (medians)")
-    width = max(map(len, rows))
-    for name, seconds in rows.items():
-        print(f"  {name:<{width}}  {seconds * 1000:9.2f} ms")
-    for n in BAKE_SIZES:
-        ratio = rows[f"numpy bake, six {n}x{n} faces"] / rows[f"GPU bake, six {n}x{n} faces"]
-        print(f"  GPU bake speed-up over numpy at {n}: {ratio:.1f}x")
-    overhead = (
-        rows["wgpu-skybox snapshot (whole command)"] / rows["bare import wgpu + adapter + device"]
-    )
-    print(f"  snapshot / bare device start-up: {overhead:.2f}x")
-    return rows
+
+def _print(rows) -> None:
+    print(f"wgpu-skybox speed on {adapter_summary()} (medians; ratios side by side)")
+    width = max(len(r["name"]) for r in rows)
+    print(f"  {'':<{width}}  {'size':>9}  {'GPU ms':>7}  {'wall ms':>8}  ratio")
+    for r in rows:
+
+        def show(value, spec):
+            return format(value, spec) if value is not None else "-".rjust(len(format(0, spec)))
+
+        extra = ""
+        if "render_only_ms" in r:
+            extra = f"  (without the readback {r['render_only_ms']:.2f} ms)"
+        if "peak_rss_mb" in r:
+            extra = f"  peak RSS {r['peak_rss_mb']:.0f} MB"
+            if "rss_ratio" in r:
+                extra += f" ({r['rss_ratio']:.2f}x)"
+        print(
+            f"  {r['name']:<{width}}  {r['size'] or '-':>9}  {show(r['gpu_ms'], '7.2f')}"
+            f"  {show(r['frame_ms'], '8.2f')}  {show(r['ratio'], '5.2f')}{extra}"
+        )
+
+
+def write_json(path, rows) -> None:
+    """The rows as JSON ``{"rows": [...]}``, written atomically."""
+    import json
+
+    from ..atomic_file import write_atomically
+
+    data = json.dumps({"adapter": adapter_summary(), "rows": rows}, indent=2).encode()
+    write_atomically(path, lambda file: file.write(data))

@@ -7,12 +7,14 @@ compare things measured in the same run.
 from __future__ import annotations
 
 import statistics
+import subprocess
+import sys
 import time
 
 from ..bake import bake_faces
 from ..cube_texture import create_cube_texture, wait_for_texture, write_cube
 from ..gpu_bake import GPUBaker
-from ..offscreen import OffscreenRenderer
+from ..offscreen import OffscreenRenderer, Readback
 from ..scene import SEED_SCENE
 from ..settings import SEED_SETTINGS
 from .gpu_timer import GPUTimer
@@ -27,13 +29,52 @@ def median_seconds(function, repeats: int) -> float:
     return statistics.median(samples)
 
 
-def frame_seconds(renderer: OffscreenRenderer, frames: int, size=(640, 480)) -> float:
-    """Mean wall seconds per frame over ``frames`` frames, each rendered and read back."""
+def frame_seconds(
+    renderer: OffscreenRenderer, frames: int, size=(640, 480), readback: bool = True
+) -> float:
+    """Mean wall seconds per frame over ``frames`` frames, each waited for.
+
+    With ``readback`` every frame is read back whole, as a snapshot does; without it
+    the wait is for one texel only, so the figure is the render alone.
+    """
     renderer.render(0.0, size)  # warm up: pipelines, targets
+    probe = None if readback else Readback(renderer.device, 1, 1)
     start = time.perf_counter()
     for frame in range(frames):
-        renderer.render(frame / 60.0, size)
+        if readback:
+            renderer.render(frame / 60.0, size)
+            continue
+        encoder, target = renderer.encode_frame(frame / 60.0, size)
+        encoder.copy_texture_to_buffer(
+            {"texture": target.texture, "mip_level": 0, "origin": (0, 0, 0)},
+            {"buffer": probe.buffer, "offset": 0, "bytes_per_row": probe.stride},
+            (1, 1, 1),
+        )
+        renderer.device.queue.submit([encoder.finish()])
+        probe.read()
     return (time.perf_counter() - start) / frames
+
+
+# A small parent for the measured process: a child's peak RSS counts what it shared
+# with a forking parent, so the benchmark's own memory must not be that parent.
+_MEASURE = (
+    "import resource, subprocess, sys, time;"
+    "t = time.perf_counter(); subprocess.run(sys.argv[1:], check=True,"
+    " stdout=subprocess.DEVNULL); t = time.perf_counter() - t;"
+    "print(t, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+)
+
+
+def process_cost(command) -> tuple[float, int]:
+    """(wall seconds, peak resident bytes) of one run of ``command`` as a process."""
+    result = subprocess.run(
+        [sys.executable, "-c", _MEASURE, *map(str, command)],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    seconds, kilobytes = result.stdout.split()
+    return float(seconds), int(kilobytes) * 1024
 
 
 def gpu_frame_ms(renderer: OffscreenRenderer, frames: int, size=(640, 480), time=None) -> float:
