@@ -31,6 +31,8 @@ _EXPORTS = {
     "material_at": "materials",
     "OffscreenRenderer": "offscreen",
     "render": "offscreen",
+    "render_frames": "frames",
+    "write_frames": "frames",
     "RenderPlan": "plan",
     "make_plan": "plan",
     "SceneRenderer": "renderer",

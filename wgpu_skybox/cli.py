@@ -251,7 +251,9 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     snap = commands.add_parser("snapshot", help="render one frame to a PNG file")
-    snap.add_argument("out", metavar="OUT.png", help="the PNG file to write")
+    snap.add_argument(
+        "out", metavar="OUT.png", help="the PNG file to write (with --frames: a name pattern)"
+    )
     snap.add_argument(
         "--size",
         type=_size,
@@ -273,6 +275,12 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         metavar="N",
         help="frame number of the seed's 60 fps clock, t = N / 60 (default: --time)",
+    )
+    when.add_argument(
+        "--frames",
+        metavar="A:B",
+        help="render frames A to B - 1 in one run into OUT, a name with one frame-number "
+        "field such as out_%%04d.png (default: one frame)",
     )
     snap.add_argument(
         "--material",
@@ -335,6 +343,37 @@ def build_parser() -> argparse.ArgumentParser:
         "screen into OUT.png before closing (default: none)",
     )
     _add_scene_options(win, snapshot=False)
+
+    video = commands.add_parser(
+        "video", help="write the animation as an MP4 (needs the [video] extra)"
+    )
+    video.add_argument("out", metavar="OUT.mp4", help="the MP4 file to write")
+    video.add_argument(
+        "--seconds",
+        type=_finite,
+        required=True,
+        metavar="S",
+        help="how long: frames 0 .. 60 S - 1 of the seed's 60 fps clock (no default)",
+    )
+    video.add_argument(
+        "--size",
+        type=_size,
+        default=(640, 480),
+        metavar="WxH",
+        help="frame size in pixels, even unless --lossless (default 640x480)",
+    )
+    video.add_argument(
+        "--material",
+        choices=MATERIAL_CHOICES,
+        default=None,
+        help="every sphere's metal (default: the scene's; the seed cycles)",
+    )
+    video.add_argument(
+        "--lossless",
+        action="store_true",
+        help="keep every RGB value exactly (libx264rgb, crf 0; default H.264 yuv420p)",
+    )
+    _add_scene_options(video, snapshot=False)
 
     plan = commands.add_parser("plan", help="print what the renderer builds for a scene")
     plan.add_argument("--json", action="store_true", help="print the plan as JSON (default text)")
@@ -418,32 +457,78 @@ def scene_and_settings(args):
 
 
 def _snapshot(args) -> None:
-    from .camera import Camera
     from .offscreen import render
     from .png import check_output_path, write_png
     from .timeline import check_time, frame_time
 
+    if args.frames is not None:
+        return _snapshot_frames(args)
     check_output_path(args.out)
     time = frame_time(args.frame) if args.frame is not None else (args.time or 0.0)
     time = check_time(time)
     scene, settings = scene_and_settings(args)
-    base = scene.camera.at(time)
-    camera = Camera(
-        eye=args.eye if args.eye is not None else base.eye,
-        target=args.target if args.target is not None else base.target,
-        fov=args.fov if args.fov is not None else base.fov,
-        near=args.near if args.near is not None else base.near,
-        far=args.far if args.far is not None else base.far,
-    )
     image = render(
         time=time,
         size=args.size,
-        camera=camera,
+        camera=_camera_of(args, scene)(time),
         material=args.material,
         scene=scene,
         settings=settings,
     )
     write_png(args.out, image)
+
+
+def _camera_of(args, scene):
+    """The camera at a time: the scene's, with the options' eye, target and projection."""
+    from .camera import Camera
+
+    def at(time: float) -> Camera:
+        base = scene.camera.at(time)
+        return Camera(
+            eye=args.eye if args.eye is not None else base.eye,
+            target=args.target if args.target is not None else base.target,
+            fov=args.fov if args.fov is not None else base.fov,
+            near=args.near if args.near is not None else base.near,
+            far=args.far if args.far is not None else base.far,
+        )
+
+    at(0.0)  # a bad combination fails before any frame renders
+    return at
+
+
+def _snapshot_frames(args) -> None:
+    from .frames import frame_paths, parse_frame_range, write_frames
+
+    frames = parse_frame_range(args.frames)
+    frame_paths(args.out, frames)  # the names are checked before anything renders
+    scene, settings = scene_and_settings(args)
+    write_frames(
+        args.out,
+        frames,
+        progress=sys.stderr.isatty(),
+        size=args.size,
+        camera=_camera_of(args, scene),
+        material=args.material,
+        scene=scene,
+        settings=settings,
+    )
+
+
+def _video(args) -> None:
+    from .atomic_file import check_output_path
+    from .video import write_video
+
+    check_output_path(args.out, ".mp4")
+    scene, settings = scene_and_settings(args)
+    write_video(
+        args.out,
+        args.seconds,
+        args.size,
+        lossless=args.lossless,
+        material=args.material,
+        scene=scene,
+        settings=settings,
+    )
 
 
 def _window(args) -> None:
@@ -593,7 +678,13 @@ def _run(parser, args) -> int:
         prefer_adapter(args.adapter)
     if getattr(args, "memory_budget", None) is not None:
         set_budget(args.memory_budget)
-    handler = {"snapshot": _snapshot, "window": _window, "plan": _plan, "bench": _bench}
+    handler = {
+        "snapshot": _snapshot,
+        "window": _window,
+        "video": _video,
+        "plan": _plan,
+        "bench": _bench,
+    }
     try:
         handler[args.command](args)
     except (UsageError, ValueError, NoGPUError) as exc:

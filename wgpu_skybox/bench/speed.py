@@ -55,6 +55,15 @@ def run_speed_bench(frames: int = 200, json_path=None) -> list[dict]:
         with_readback = 1000 * frame_seconds(seed, count, size)
         without = 1000 * frame_seconds(seed, count, size, readback=False)
         rows.append(_row("seed frame", size, gpu["seed"], with_readback, render_only_ms=without))
+        sequence = 1000 * _sequence_seconds(count, size)
+        rows.append(
+            _row(
+                "frame sequence to PNG files",
+                size,
+                frame_ms=sequence,
+                ratio=with_readback / sequence,
+            )
+        )
         for name in ("sky only", "no sphere (floor + sky)"):
             ratio = gpu["seed"] / gpu[name]
             rows.append(_row(f"{name} frame", size, gpu[name], ratio=ratio))
@@ -70,6 +79,20 @@ def run_speed_bench(frames: int = 200, json_path=None) -> list[dict]:
     if json_path is not None:
         write_json(json_path, rows)
     return rows
+
+
+def _sequence_seconds(frames: int, size) -> float:
+    """Seconds a frame of ``snapshot OUT_%04d.png --frames 0:N``, files included."""
+    import time
+
+    from ..frames import write_frames
+
+    with tempfile.TemporaryDirectory() as folder:
+        pattern = str(Path(folder) / "frame_%05d.png")
+        write_frames(pattern, range(2), size=size)  # warm up: the renderer, the pool
+        start = time.perf_counter()
+        write_frames(pattern, range(frames), size=size)
+        return (time.perf_counter() - start) / frames
 
 
 def _start_up_rows() -> list[dict]:

@@ -1,0 +1,111 @@
+"""Many frames in one run: a frame range to PNG files, and the animation as a video."""
+
+import sys
+
+import numpy as np
+import pytest
+from conftest import read_png, run_cli
+
+from wgpu_skybox import render, render_frames
+from wgpu_skybox.cli import main
+
+
+def test_a_frame_range_writes_each_frame_as_its_snapshot(device, tmp_path):
+    result = run_cli("snapshot", tmp_path / "out_%03d.png", "--frames", "10:14", "--size", "64x48")
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == "" and result.stderr == ""  # no bar when stderr is not a terminal
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["out_010.png", "out_011.png", "out_012.png", "out_013.png"]
+    for frame in range(10, 14):
+        expected = render(time=frame / 60, size=(64, 48))[..., :3]
+        np.testing.assert_array_equal(read_png(tmp_path / f"out_{frame:03d}.png"), expected)
+
+
+def test_render_frames_is_the_library_form(device):
+    frames = list(render_frames(range(3, 6), (32, 24), material="gold"))
+    assert [f for f, _ in frames] == [3, 4, 5]
+    for frame, image in frames:
+        np.testing.assert_array_equal(image, render(frame / 60, (32, 24), material="gold"))
+
+
+@pytest.mark.parametrize(
+    "name,frames,words",
+    [
+        ("plain.png", "0:3", "frame-number field"),
+        ("a%d_%d.png", "0:3", "frame-number field"),
+        ("out_%04d.png", "3:3", "A < B"),
+        ("out_%04d.png", "5:2", "A < B"),
+        ("out_%04d.png", "x:y", "two whole numbers"),
+        ("missing/out_%04d.png", "0:2", "does not exist"),
+        ("out_%04d.jpg", "0:2", ".png"),
+    ],
+)
+def test_bad_frame_ranges_are_refused_before_rendering(capsys, tmp_path, name, frames, words):
+    status = main(["snapshot", str(tmp_path / name), "--frames", frames])
+    err = capsys.readouterr().err
+    assert status == 2 and words in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_frames_and_a_single_time_exclude_each_other(capsys, tmp_path):
+    with pytest.raises(SystemExit) as exit:
+        main(["snapshot", str(tmp_path / "o_%d.png"), "--frames", "0:2", "--time", "1"])
+    assert exit.value.code == 2
+
+
+def test_a_lossless_video_holds_exactly_the_snapshot_frames(device, tmp_path):
+    import imageio_ffmpeg
+
+    out = tmp_path / "seed.mp4"
+    result = run_cli("video", out, "--seconds", "0.25", "--size", "64x48", "--lossless")
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["seed.mp4"]  # no temporary left
+    reader = imageio_ffmpeg.read_frames(str(out), pix_fmt="rgb24")
+    meta = next(reader)
+    assert tuple(meta["size"]) == (64, 48) and meta["fps"] == 60
+    decoded = [np.frombuffer(f, np.uint8).reshape(48, 64, 3) for f in reader]
+    assert len(decoded) == 15  # 0.25 s of the 60 fps clock
+    for frame, image in enumerate(decoded):
+        np.testing.assert_array_equal(image, render(frame / 60, (64, 48))[..., :3], str(frame))
+
+
+def test_a_playable_video_is_close_to_the_snapshots(device, tmp_path):
+    import imageio_ffmpeg
+
+    out = tmp_path / "seed.mp4"
+    assert main(["video", str(out), "--seconds", "0.1", "--size", "96x64"]) == 0
+    reader = imageio_ffmpeg.read_frames(str(out), pix_fmt="rgb24")
+    next(reader)
+    decoded = [np.frombuffer(f, np.uint8).reshape(64, 96, 3) for f in reader]
+    assert len(decoded) == 6
+    snapshots = [render(frame / 60, (96, 64))[..., :3].astype(float) for frame in range(7)]
+    for frame, image in enumerate(decoded):
+        errors = [np.abs(image - snapshot).mean() for snapshot in snapshots]
+        # Lossy (yuv420p halves the colour resolution), yet each frame is nearest to
+        # the snapshot of its own number: the video keeps the seed's clock.
+        assert errors[frame] < 6.0 and int(np.argmin(errors)) == frame, errors
+
+
+@pytest.mark.parametrize(
+    "args,words",
+    [
+        (["--seconds", "0"], "seconds"),
+        (["--seconds", "nan"], "finite"),
+        (["--seconds", "1", "--size", "65x48"], "even"),
+    ],
+)
+def test_bad_video_options_are_errors(capsys, tmp_path, args, words):
+    try:
+        status = main(["video", str(tmp_path / "v.mp4"), *args])
+    except SystemExit as exit:
+        status = exit.code
+    err = capsys.readouterr().err
+    assert status == 2 and words in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_video_without_imageio_ffmpeg_says_how_to_install_it(capsys, tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import now fails
+    status = main(["video", str(tmp_path / "v.mp4"), "--seconds", "1"])
+    err = capsys.readouterr().err
+    assert status == 2 and "pip install 'wgpu-skybox[video]'" in err

@@ -1,0 +1,125 @@
+"""Many frames in one run: a frame range rendered once, encoded in parallel, written atomically.
+
+``render_frames`` yields the images of frames A .. B-1 (frame N shows t = N / 60, as the
+window and ``snapshot --frame N`` do); ``write_frames`` writes them to files named by a
+printf pattern (``out_%04d.png``), encoding PNGs on worker threads while the next frame
+renders. The device keeps rendering while zlib (which releases the GIL) compresses.
+"""
+
+from __future__ import annotations
+
+import collections
+import re
+import sys
+from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from .arguments import Material, Size, check_instance
+from .camera import Camera
+from .offscreen import OffscreenRenderer
+from .png import SEQUENCE_LEVEL, check_output_path, encode_png
+from .scene import SEED_SCENE, Scene
+from .settings import SEED_SETTINGS, RenderSettings
+from .timeline import MAX_FRAME, frame_time
+
+_PATTERN = re.compile(r"%0?\d*d")
+ENCODE_THREADS = 2
+MAX_FRAMES_IN_FLIGHT = 2 * ENCODE_THREADS  # images waiting to be written, at most
+
+
+def parse_frame_range(text: str) -> range:
+    """``"A:B"`` as range(A, B): frames A, A + 1, ..., B - 1 (B > A >= 0)."""
+    match = re.fullmatch(r"\s*(\d+)\s*:\s*(\d+)\s*", text)
+    if match is None:
+        raise ValueError(f"--frames takes A:B, two whole numbers, not {text[:40]!r}")
+    first, stop = int(match[1]), int(match[2])
+    if not first < stop <= MAX_FRAME + 1:
+        raise ValueError(f"--frames A:B needs 0 <= A < B <= {MAX_FRAME + 1}, not {text!r}")
+    return range(first, stop)
+
+
+def frame_paths(pattern: str, frames: range) -> Callable[[int], str]:
+    """The file name of each frame: ``pattern`` with its one ``%d`` (``%04d``, ...) filled.
+
+    Raises ValueError unless the pattern has exactly one such field and the first and
+    the last names can be written (checked before anything renders).
+    """
+    if len(_PATTERN.findall(str(pattern))) != 1 or str(pattern).count("%") != 1:
+        raise ValueError(
+            f"with --frames the output name needs one frame-number field such as %04d "
+            f"(out_%04d.png), not {str(pattern)[:80]!r}"
+        )
+
+    def name(frame: int) -> str:
+        return str(pattern) % frame
+
+    for frame in (frames[0], frames[-1]):
+        check_output_path(name(frame))
+    return name
+
+
+def render_frames(
+    frames: range,
+    size: Size = (640, 480),
+    camera: Camera | Callable[[float], Camera] | None = None,
+    material: Material | None = None,
+    *,
+    scene: Scene = SEED_SCENE,
+    settings: RenderSettings = SEED_SETTINGS,
+) -> Iterator[tuple[int, np.ndarray]]:
+    """Yield (frame, HxWx4 image) for each frame of ``frames``, one renderer for all.
+
+    ``camera`` is a Camera for every frame, a function of the time giving each
+    frame's, or None for the scene's own (the seed's orbit).
+    """
+    check_instance(frames, "frames", range)
+    renderer = OffscreenRenderer(scene=scene, settings=settings)
+    for frame in frames:
+        time = frame_time(frame)
+        view = camera(time) if callable(camera) else camera
+        yield frame, renderer.render(time, size, view, material)
+
+
+def write_frames(pattern: str, frames: range, progress: bool = False, **render_options) -> int:
+    """Render ``frames`` into files named by ``pattern``; returns the number written.
+
+    ``render_options`` are render_frames'; ``progress`` draws a bar on stderr.
+    """
+    name = frame_paths(pattern, frames)
+    from .atomic_file import write_atomically
+
+    def write(frame: int, image: np.ndarray) -> None:
+        data = encode_png(image, SEQUENCE_LEVEL)
+        write_atomically(name(frame), lambda file: file.write(data))
+
+    done = 0
+    with ThreadPoolExecutor(ENCODE_THREADS, thread_name_prefix="png") as pool:
+        pending = collections.deque()
+        try:
+            for frame, image in render_frames(frames, **render_options):
+                pending.append(pool.submit(write, frame, image))
+                while len(pending) > MAX_FRAMES_IN_FLIGHT:  # bounded memory
+                    pending.popleft().result()
+                    done += 1
+                    if progress:
+                        _draw_progress(done, len(frames))
+            while pending:
+                pending.popleft().result()
+                done += 1
+                if progress:
+                    _draw_progress(done, len(frames))
+        except BaseException:
+            for future in pending:
+                future.cancel()
+            raise
+    if progress:
+        print(file=sys.stderr)
+    return done
+
+
+def _draw_progress(done: int, total: int, width: int = 40) -> None:
+    filled = width * done // total
+    bar = "#" * filled + "." * (width - filled)
+    print(f"\r[{bar}] {done}/{total} frames", end="", file=sys.stderr, flush=True)
