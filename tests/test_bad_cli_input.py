@@ -265,8 +265,11 @@ def _snapshot_process(out, *extra):
 @pytest.mark.parametrize(
     "signum,delay",
     [
-        (signal.SIGINT, 0.05),
-        (signal.SIGINT, 0.3),
+        # From 0.2 s on the program is importing numpy and wgpu or opening the
+        # device; the interpreter's own first ~20 ms (before any of our code runs)
+        # are Python's, which prints its KeyboardInterrupt there as for any script.
+        (signal.SIGINT, 0.2),
+        (signal.SIGINT, 0.4),
         (signal.SIGTERM, 0.3),
         (signal.SIGTERM, 1.5),
         (signal.SIGHUP, 1.5),

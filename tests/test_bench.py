@@ -64,3 +64,30 @@ def test_accuracy_options_on_other_benchmarks_are_errors():
     result = run_cli("bench", "scenes", "--plot", "out.png")
     assert result.returncode == 2
     assert "--plot applies only to 'bench accuracy'" in result.stderr
+
+
+def test_the_peer_draws_the_same_scene_shape_and_is_timed_beside_ours(device):
+    from wgpu_skybox.bench.peer import PygfxScene, peer_rows
+    from wgpu_skybox.scene import SEED_SCENE
+
+    image = PygfxScene((80, 60), SEED_SCENE.camera.at(1.0), equal_work=True).frame()
+    assert image.shape == (60, 80, 4) and image[..., :3].std() > 10  # a picture, not a clear
+    rows = peer_rows([(64, 48)], frames=2)
+    names = [r["name"] for r in rows]
+    assert names == [
+        "wgpu-skybox seed frame (peer run)",
+        "pygfx, its defaults",
+        "pygfx, equal pixel work",
+    ]
+    assert all(r["ratio"] > 0 for r in rows[1:])
+
+
+def test_peer_without_pygfx_says_how_to_install_it(capsys, monkeypatch):
+    import sys
+
+    from wgpu_skybox.cli import main
+
+    monkeypatch.setitem(sys.modules, "pygfx", None)  # import now fails
+    assert main(["bench", "speed", "--peer"]) == 2
+    assert "pip install 'wgpu-skybox[peer]'" in capsys.readouterr().err
+    assert main(["bench", "scenes", "--peer"]) == 2

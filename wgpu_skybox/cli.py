@@ -408,6 +408,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("--json", metavar="OUT.json", help="write the rows as JSON (default: none)")
     bench.add_argument(
+        "--peer",
+        action="store_true",
+        help="speed: pygfx drawing the same scene shape, side by side (needs the [peer] extra)",
+    )
+    bench.add_argument(
         "--plot", metavar="OUT.png", help="accuracy: plot error against time (default: none)"
     )
     bench.add_argument(
@@ -579,6 +584,8 @@ def _bench(args) -> None:
     if given and args.which != "accuracy":
         verb = "applies" if len(given) == 1 else "apply"
         raise UsageError(f"{', '.join(given)} {verb} only to 'bench accuracy'")
+    if args.peer and args.which != "speed":
+        raise UsageError("--peer applies only to 'bench speed'")
     # Outputs are checked before any work, not after it.
     if args.plot is not None:
         check_output_path(args.plot, ".png")
@@ -587,7 +594,7 @@ def _bench(args) -> None:
     if args.which == "speed":
         from .bench.speed import run_speed_bench
 
-        run_speed_bench(frames=args.frames, json_path=args.json)
+        run_speed_bench(frames=args.frames, json_path=args.json, peer=args.peer)
     elif args.which == "scenes":
         from .bench.scenes import run_scene_bench
 

@@ -32,11 +32,16 @@ def _row(name, size=None, gpu_ms=None, frame_ms=None, ratio=None, **extra) -> di
     return row
 
 
-def run_speed_bench(frames: int = 200, json_path=None) -> list[dict]:
+def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> list[dict]:
     """Print the speed table (and write its rows as JSON); returns the rows.
 
-    Every ratio compares figures measured side by side in this run.
+    Every ratio compares figures measured side by side in this run. ``peer`` adds
+    pygfx drawing the same scene shape (``bench/peer.py``).
     """
+    if peer:
+        from .peer import _pygfx
+
+        _pygfx()  # missing: say how to install it before measuring anything
     device = get_device()
     renderers = {
         "seed": OffscreenRenderer(device),
@@ -75,6 +80,10 @@ def run_speed_bench(frames: int = 200, json_path=None) -> list[dict]:
         rows.append(_row(f"numpy bake, six {n}x{n} faces", frame_ms=numpy_ms))
         rows.append(_row(f"GPU bake, six {n}x{n} faces", frame_ms=gpu_ms, ratio=numpy_ms / gpu_ms))
     rows += _start_up_rows()
+    if peer:
+        from .peer import peer_rows
+
+        rows += peer_rows(SIZES, max(frames // 10, 5))
     _print(rows)
     if json_path is not None:
         write_json(json_path, rows)
