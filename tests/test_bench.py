@@ -17,6 +17,7 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
     for size in ("640x480", "1920x1080"):
         for name in ("seed frame", "sky only frame", "no sphere (floor + sky) frame"):
             assert (name, size) in names and name in result.stdout
+    assert ("window frame on the CPU (camera, update, encode, submit)", "640x480") in names
     for name in (
         "numpy bake, six 256x256 faces",
         "GPU bake, six 2048x2048 faces",

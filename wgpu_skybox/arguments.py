@@ -49,6 +49,8 @@ def _range(low, high) -> str:
 
 
 def _is_real(value) -> bool:
+    if type(value) is float or type(value) is int:  # the common case, without ABC checks
+        return True
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 

@@ -35,26 +35,50 @@ def look_at(eye: Vector3, target: Vector3, up: Vector3 = WORLD_UP) -> np.ndarray
     ball theorem), so a camera that moves through the poles should carry its own
     up from frame to frame: see ``Camera.moved_to``.
     """
-    eye = np.array(check_vector(eye, "eye", limit=MAX_COORDINATE))
-    forward = np.array(check_vector(target, "target", limit=MAX_COORDINATE)) - eye
-    up = np.array(check_vector(up, "up"))
-    length = np.linalg.norm(forward)
+    eye = check_vector(eye, "eye", limit=MAX_COORDINATE)
+    target = check_vector(target, "target", limit=MAX_COORDINATE)
+    up = check_vector(up, "up")
+    if not 1e-12 < math.hypot(*up) < 1e150:
+        raise ValueError("up must be a non-zero vector")
+    return _view_matrix(eye, target, up)
+
+
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _unit(v):
+    length = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    if length == 0.0:
+        return (0.0, 0.0, 0.0), 0.0  # the callers refuse a zero length
+    return (v[0] / length, v[1] / length, v[2] / length), length
+
+
+def _view_matrix(eye, target, up) -> np.ndarray:
+    """look_at on checked 3-tuples, in plain float64 arithmetic (a frame calls it twice)."""
+    forward, length = _unit((target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]))
     if not length >= MIN_VIEW_DISTANCE:
         raise ValueError("the eye and the target must be different points")
-    up_length = np.linalg.norm(up)
-    if not 1e-12 < up_length < 1e150:
-        raise ValueError("up must be a non-zero vector")
-    forward /= length
-    right = np.cross(forward, up / up_length)
-    if np.linalg.norm(right) < 1e-9:
-        fallback = np.eye(3)[int(np.argmin(np.abs(forward)))]
-        right = np.cross(forward, fallback)
-    right /= np.linalg.norm(right)
-    true_up = np.cross(right, forward)
-    view = np.eye(4)
-    view[0, :3], view[1, :3], view[2, :3] = right, true_up, -forward
-    view[:3, 3] = -view[:3, :3] @ eye
-    return view
+    right = _cross(forward, _unit(up)[0])
+    if math.sqrt(right[0] ** 2 + right[1] ** 2 + right[2] ** 2) < 1e-9:
+        magnitudes = [abs(c) for c in forward]
+        axis = magnitudes.index(min(magnitudes))  # the world axis least aligned
+        right = _cross(forward, tuple(float(k == axis) for k in range(3)))
+    right = _unit(right)[0]
+    true_up = _cross(right, forward)
+    back = (-forward[0], -forward[1], -forward[2])
+
+    def dot(a):
+        return a[0] * eye[0] + a[1] * eye[1] + a[2] * eye[2]
+
+    return np.array(
+        [
+            [*right, -dot(right)],
+            [*true_up, -dot(true_up)],
+            [*back, -dot(back)],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
 
 
 def perspective(fov_degrees: float, aspect: float, near: float, far: float) -> np.ndarray:
@@ -146,12 +170,12 @@ class Camera:
 
     def view(self) -> np.ndarray:
         """The world-to-view matrix."""
-        return look_at(self.eye, self.target, self.up)
+        return _view_matrix(self.eye, self.target, self.up)  # checked when made
 
     def sky_view(self) -> np.ndarray:
         """The rotation-only view: the same look-at from the origin."""
-        direction = np.subtract(self.target, self.eye)
-        return look_at(np.zeros(3), direction / np.linalg.norm(direction), self.up)
+        direction, _ = _unit(tuple(t - e for t, e in zip(self.target, self.eye)))
+        return _view_matrix((0.0, 0.0, 0.0), direction, self.up)
 
     def projection(self, aspect: float) -> np.ndarray:
         """The projection matrix for a frame of the given width / height."""

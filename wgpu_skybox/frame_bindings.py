@@ -5,6 +5,7 @@ The frame's own pass and each probe face use the same passes with other bindings
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -27,8 +28,8 @@ class FrameBindings:
 def outside_spheres(eye, spheres, skip=None) -> bool:
     """True when ``eye`` lies outside every sphere (``skip``: an index left out)."""
     others = [s for i, s in enumerate(spheres) if i != skip]
-    if not others:
-        return True
+    if len(others) <= 8:  # a frame asks this: plain arithmetic beats numpy's overhead
+        return all(math.dist(s.center, eye) > s.radius * (1 + 1e-6) for s in others)
     centres = np.array([s.center for s in others])
     radii = np.array([s.radius for s in others])
     # A margin of 1e-6 of the radius: on the surface counts as inside.

@@ -90,6 +90,7 @@ class SceneRenderer:
         self._last_frame = self._last_materials = None
         self._probes_stale = True
         self._eye_outside = False
+        self._bundles: dict[tuple, object] = {}
         if scene.spheres:
             self._write_materials(0.0)
 
@@ -192,14 +193,31 @@ class SceneRenderer:
         render_pass = self.resources.begin_pass(
             encoder, target_view, self._depth_view, self._msaa_view, "scene pass", timestamp_writes
         )
-        bindings = FrameBindings(
-            self.frame_bind_group,
-            self.environment_bind_group,
-            self.probes,
-            sphere_cull="front" if self._eye_outside and self.cull_spheres else "none",
-        )
-        draw_passes(render_pass, passes, bindings)
+        cull = "front" if self._eye_outside and self.cull_spheres else "none"
+        render_pass.execute_bundles([self._bundle(passes, cull)])
         render_pass.end()
+
+    def _bundle(self, passes, cull: str):
+        """The frame's draws, recorded once per variant (sphere culling, the skybox).
+
+        Everything a draw binds is fixed for the renderer's life; a frame changes only
+        buffer contents, so replaying the recording draws the frame.
+        """
+        key = (cull, self.draw_skybox)
+        if key not in self._bundles:
+            settings = self.settings
+            encoder = self.device.create_render_bundle_encoder(
+                label="scene bundle encoder",
+                color_formats=[self.color_format],
+                depth_stencil_format=settings.depth_format,
+                sample_count=settings.msaa,
+            )
+            bindings = FrameBindings(
+                self.frame_bind_group, self.environment_bind_group, self.probes, sphere_cull=cull
+            )
+            draw_passes(encoder, passes, bindings)
+            self._bundles[key] = encoder.finish(label=f"scene bundle ({cull} culling)")
+        return self._bundles[key]
 
     def render(self, target_view) -> None:
         """Encode and submit one frame into ``target_view``."""

@@ -89,6 +89,8 @@ class OrbitControl:
     def camera(self, time: float) -> Camera:
         """The camera at ``time``, with the user's orbit and zoom applied."""
         scripted = self.rig.at(time)
+        if not self.manual and self.zoom == 1.0:
+            return scripted  # the scene's own camera, as the snapshot has it
         target = np.array(scripted.target)
         if self.manual:
             offset = self.radius * np.array(

@@ -72,6 +72,8 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
         for name in ("sky only", "no sphere (floor + sky)"):
             ratio = gpu["seed"] / gpu[name]
             rows.append(_row(f"{name} frame", size, gpu[name], ratio=ratio))
+    rows.append(_row("window frame on the CPU (camera, update, encode, submit)", (640, 480),
+                     frame_ms=_window_frame_cpu_ms(device, frames)))  # fmt: skip
     for n in BAKE_SIZES:
         repeats = 7 if n == 256 else 3
         numpy_ms = 1000 * median_seconds(lambda n=n: bake_faces(n), repeats)
@@ -88,6 +90,36 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
     if json_path is not None:
         write_json(json_path, rows)
     return rows
+
+
+def _window_frame_cpu_ms(device, frames: int) -> float:
+    """Median ms of what the window's draw does in Python, up to the submit.
+
+    The GPU's own work is waited for outside the timed part, so this is the cost a
+    frame adds on the CPU (the window's camera control, uniforms, encoding).
+    """
+    import time
+
+    from ..offscreen import OffscreenTarget
+    from ..renderer import SceneRenderer
+    from ..window import OrbitControl
+
+    renderer = SceneRenderer(device, "rgba8unorm")
+    target = OffscreenTarget(device, 640, 480)
+    control = OrbitControl(SEED_SCENE.camera)
+    renderer.resize(640, 480)
+    samples = []
+    for frame in range(max(frames, 20)):
+        t = frame / 60
+        start = time.perf_counter()
+        renderer.update(control.camera(t), t)
+        renderer.render(target.view)
+        samples.append(time.perf_counter() - start)
+        wait = device.create_command_encoder(label="bench wait encoder")
+        target.encode_copy(wait)
+        device.queue.submit([wait.finish()])
+        target.read()
+    return 1000 * statistics.median(samples[5:])
 
 
 def _sequence_seconds(frames: int, size) -> float:
