@@ -127,6 +127,28 @@ def join_signed_values(argv: list[str]) -> list[str]:
     return out
 
 
+def _add_size(parser, what: str, default=(640, 480)) -> None:
+    default_text = f"{default[0]}x{default[1]}" if default else "none"
+    parser.add_argument(
+        "--size",
+        type=_size,
+        default=default,
+        metavar="WxH",
+        help=f"{what} (default {default_text})",
+    )
+
+
+def _add_material(parser, when: str = "") -> None:
+    from .materials import MATERIAL_CHOICES
+
+    parser.add_argument(
+        "--material",
+        choices=MATERIAL_CHOICES,
+        default=None,
+        help=f"every sphere's metal{when} (default: the scene's; the seed cycles)",
+    )
+
+
 def _add_device_options(parser) -> None:
     parser.add_argument(
         "--adapter",
@@ -232,7 +254,6 @@ keys and mouse in the window:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every sub-command."""
-    from .materials import MATERIAL_CHOICES
 
     parser = argparse.ArgumentParser(
         prog="wgpu-skybox",
@@ -254,13 +275,7 @@ def build_parser() -> argparse.ArgumentParser:
     snap.add_argument(
         "out", metavar="OUT.png", help="the PNG file to write (with --frames: a name pattern)"
     )
-    snap.add_argument(
-        "--size",
-        type=_size,
-        default=(640, 480),
-        metavar="WxH",
-        help="image size in pixels (default 640x480)",
-    )
+    _add_size(snap, "image size in pixels")
     when = snap.add_mutually_exclusive_group()
     when.add_argument(
         "--time",
@@ -282,12 +297,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="render frames A to B - 1 in one run into OUT, a name with one frame-number "
         "field such as out_%%04d.png (default: one frame)",
     )
-    snap.add_argument(
-        "--material",
-        choices=MATERIAL_CHOICES,
-        default=None,
-        help="every sphere's metal (default: the scene's; the seed cycles)",
-    )
+    _add_material(snap)
     snap.add_argument(
         "--eye",
         type=_vector,
@@ -313,13 +323,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=WINDOW_CONTROLS,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    win.add_argument(
-        "--size",
-        type=_size,
-        default=(640, 480),
-        metavar="WxH",
-        help="window size in pixels (default 640x480)",
-    )
+    _add_size(win, "window size in pixels")
     win.add_argument(
         "--max-frames",
         type=_positive_count,
@@ -327,12 +331,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="close after N frames (default: run until closed)",
     )
-    win.add_argument(
-        "--material",
-        choices=MATERIAL_CHOICES,
-        default=None,
-        help="every sphere's metal at the start (default: the scene's; the seed cycles)",
-    )
+    _add_material(win, " at the start")
     win.add_argument(
         "--realtime", action="store_true", help="animate with the wall clock instead of frames / 60"
     )
@@ -355,19 +354,8 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="S",
         help="how long: frames 0 .. 60 S - 1 of the seed's 60 fps clock (no default)",
     )
-    video.add_argument(
-        "--size",
-        type=_size,
-        default=(640, 480),
-        metavar="WxH",
-        help="frame size in pixels, even unless --lossless (default 640x480)",
-    )
-    video.add_argument(
-        "--material",
-        choices=MATERIAL_CHOICES,
-        default=None,
-        help="every sphere's metal (default: the scene's; the seed cycles)",
-    )
+    _add_size(video, "frame size in pixels, even unless --lossless")
+    _add_material(video)
     video.add_argument(
         "--lossless",
         action="store_true",
@@ -377,13 +365,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     plan = commands.add_parser("plan", help="print what the renderer builds for a scene")
     plan.add_argument("--json", action="store_true", help="print the plan as JSON (default text)")
-    plan.add_argument(
-        "--size",
-        type=_size,
-        default=(640, 480),
-        metavar="WxH",
-        help="the frame size the memory estimate is for (default 640x480)",
-    )
+    _add_size(plan, "the frame size the memory estimate is for")
     _add_scene_options(plan, snapshot=False)
 
     bench = commands.add_parser("bench", help="measure speed and accuracy")
