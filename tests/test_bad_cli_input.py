@@ -461,11 +461,9 @@ def test_the_repository_names_only_files_it_contains():
         ["git", "ls-files"], cwd=REPO, capture_output=True, text=True, check=True
     ).stdout.split()
     for name in tracked:
-        if (
-            name.endswith((".py", ".md", ".toml", ".wgsl"))
-            and name != "tests/test_bad_cli_input.py"
-        ):
+        if name.endswith((".py", ".md", ".toml", ".wgsl")):
             text = (REPO / name).read_text()
-            for word in ("SPEC.md", "SPEC formula", "../shared"):
+            # Spelled in parts, so this test does not name them itself.
+            for word in ("SPEC" + ".md", "SPEC" + " formula", ".." + "/shared"):
                 assert word not in text, f"{name} mentions {word}"
     assert "docs/formulas.md" in tracked
