@@ -68,14 +68,20 @@ def write_video(path, seconds: float, size=(640, 480), lossless: bool = False, *
         pix_fmt_in="rgb24",
         pix_fmt_out=pixels,
         macro_block_size=1,  # keep the size as asked (no rounding up to 16)
+        quality=None,  # the crf below says it
         output_params=[*quality, "-f", "mp4"],
         ffmpeg_log_level="error",
     )
     try:
-        writer.send(None)  # starts ffmpeg
-        for _, image in render_frames(range(count), size, **options):
-            writer.send(image[..., :3].tobytes())
-        writer.close()
+        try:
+            writer.send(None)  # starts ffmpeg
+            for _, image in render_frames(range(count), size, **options):
+                writer.send(image[..., :3].tobytes())
+            writer.close()
+        except OSError as exc:  # ffmpeg stopped: its own message is a page long
+            raise OSError(
+                exc.errno, "ffmpeg could not write the video (is the disk full?)", str(path)
+            ) from None
         os.replace(temporary, path)
     except BaseException:
         writer.close()

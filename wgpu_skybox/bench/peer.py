@@ -102,10 +102,18 @@ def peer_rows(sizes, frames: int = 30) -> list[dict]:
                 times[name].append(_median_ms(draw, counts[name]))
         base = statistics.median(times["ours"])
         label = f"{size[0]}x{size[1]}"
-        rows.append({"name": "wgpu-skybox seed frame (peer run)", "size": label,
-                     "gpu_ms": None, "frame_ms": base, "ratio": None})  # fmt: skip
+        rows.append(
+            {
+                "name": "wgpu-skybox seed frame (peer run)",
+                "size": label,
+                "gpu_ms": None,
+                "frame_ms": base,
+                "ratio": None,
+            }
+        )
         for name in peers:
             ms = statistics.median(times[name])
-            rows.append({"name": name, "size": label, "gpu_ms": None, "frame_ms": ms,
-                         "ratio": ms / base})  # fmt: skip
+            rows.append(
+                {"name": name, "size": label, "gpu_ms": None, "frame_ms": ms, "ratio": ms / base}
+            )
     return rows

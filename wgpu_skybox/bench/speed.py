@@ -72,8 +72,13 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
         for name in ("sky only", "no sphere (floor + sky)"):
             ratio = gpu["seed"] / gpu[name]
             rows.append(_row(f"{name} frame", size, gpu[name], ratio=ratio))
-    rows.append(_row("window frame on the CPU (camera, update, encode, submit)", (640, 480),
-                     frame_ms=_window_frame_cpu_ms(device, frames)))  # fmt: skip
+    rows.append(
+        _row(
+            "window frame on the CPU (camera, update, encode, submit)",
+            (640, 480),
+            frame_ms=_window_frame_cpu_ms(device, frames),
+        )
+    )
     for n in BAKE_SIZES:
         repeats = 7 if n == 256 else 3
         numpy_ms = 1000 * median_seconds(lambda n=n: bake_faces(n), repeats)
@@ -148,12 +153,19 @@ def _start_up_rows() -> list[dict]:
     wall = {k: statistics.median(c[0] for c in v) for k, v in costs.items()}
     rss = {k: statistics.median(c[1] for c in v) for k, v in costs.items()}
     return [
-        _row("bare import wgpu + adapter + device (process)", frame_ms=1000 * wall["bare"],
-             peak_rss_mb=rss["bare"] / 2**20),
-        _row("wgpu-skybox snapshot (process)", frame_ms=1000 * wall["snapshot"],
-             peak_rss_mb=rss["snapshot"] / 2**20, ratio=wall["snapshot"] / wall["bare"],
-             rss_ratio=rss["snapshot"] / rss["bare"]),
-    ]  # fmt: skip
+        _row(
+            "bare import wgpu + adapter + device (process)",
+            frame_ms=1000 * wall["bare"],
+            peak_rss_mb=rss["bare"] / 2**20,
+        ),
+        _row(
+            "wgpu-skybox snapshot (process)",
+            frame_ms=1000 * wall["snapshot"],
+            peak_rss_mb=rss["snapshot"] / 2**20,
+            ratio=wall["snapshot"] / wall["bare"],
+            rss_ratio=rss["snapshot"] / rss["bare"],
+        ),
+    ]
 
 
 def _print(rows) -> None:
