@@ -31,12 +31,12 @@ MAX_FRAMES_IN_FLIGHT = 2 * ENCODE_THREADS  # images waiting to be written, at mo
 
 def parse_frame_range(text: str) -> range:
     """``"A:B"`` as range(A, B): frames A, A + 1, ..., B - 1 (B > A >= 0)."""
-    match = re.fullmatch(r"\s*(\d+)\s*:\s*(\d+)\s*", text)
+    match = re.fullmatch(r"\s*(\d{1,10})\s*:\s*(\d{1,10})\s*", text)
     if match is None:
         raise ValueError(f"--frames takes A:B, two whole numbers, not {text[:40]!r}")
     first, stop = int(match[1]), int(match[2])
     if not first < stop <= MAX_FRAME + 1:
-        raise ValueError(f"--frames A:B needs 0 <= A < B <= {MAX_FRAME + 1}, not {text!r}")
+        raise ValueError(f"--frames A:B needs 0 <= A < B <= {MAX_FRAME + 1}, not {text[:40]!r}")
     return range(first, stop)
 
 

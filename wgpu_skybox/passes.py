@@ -1,8 +1,9 @@
 """The passes of a frame, one small class each, built from the shared resources and a plan.
 
-Every class has one constructor, ``(resources, plan)``, and one ``draw(render_pass,
-frame)``; ``PASS_CLASSES`` maps each ``PassKind`` a plan can name to its class, so
-a plan cannot name a pass that nothing builds.
+Every class has one constructor, ``(resources, plan)``, and one
+``draw(render_pass, bindings)`` (the pass may be a render bundle encoder);
+``PASS_CLASSES`` maps each ``PassKind`` a plan can name to its class, so a plan
+cannot name a pass that nothing builds.
 """
 
 from __future__ import annotations
@@ -20,9 +21,9 @@ class _SpherePipelines:
     """A sphere pass's pipeline, with the mesh's far side culled when the eye allows.
 
     From outside a sphere the triangles facing away are exactly the hidden ones, so
-    culling them leaves the image as it was at about half the fragment work; with
-    the eye inside or on a sphere nothing may be culled. The ray-cast sphere needs
-    every face of its proxy cube and is never culled. Each variant is built on
+    culling them (half the mesh) leaves the image as it was; with the eye inside or
+    on a sphere nothing may be culled. The ray-cast sphere needs every face of its
+    proxy cube and is never culled. The usual variant is built at once, the other on
     first use.
     """
 
@@ -36,12 +37,9 @@ class _SpherePipelines:
         self.get(FrameBindings(None, None, sphere_cull=usual))  # the usual one, now
 
     def get(self, bindings: FrameBindings):
+        """The pipeline for the culling these bindings allow."""
         cull = bindings.sphere_cull if self.can_cull else "none"
         return self.resources.pipeline(self.plan, *self.entries, _SPHERE_BUFFERS, cull=cull)
-
-
-def _sphere_pipeline(resources, plan, usual: str = "front"):
-    return _SpherePipelines(resources, plan, usual)
 
 
 class SkyboxPass:
@@ -83,7 +81,7 @@ class SpheresPass:
 
     def __init__(self, resources, plan):
         self.resources, self.instances = resources, plan.instances
-        self.pipeline = _sphere_pipeline(resources, plan)
+        self.pipeline = _SpherePipelines(resources, plan)
 
     def draw(self, render_pass, bindings: FrameBindings) -> None:
         """Draw instances 0 .. instances - 1."""
@@ -103,7 +101,7 @@ class ProbesPass:
 
     def __init__(self, resources, plan):
         self.resources = resources
-        self.pipeline = _sphere_pipeline(resources, plan, usual="back")  # mirrored faces
+        self.pipeline = _SpherePipelines(resources, plan, usual="back")  # mirrored faces
         spheres = resources.scene.spheres
         first = sum(s.reflects == "sky" for s in spheres)  # probe spheres follow them
         probe_spheres = [s for s in spheres if s.reflects == "scene"]
@@ -139,7 +137,7 @@ class ProbeSpheresPass:
 
     def __init__(self, resources, plan):
         self.resources = resources
-        self.pipeline = _sphere_pipeline(resources, plan)
+        self.pipeline = _SpherePipelines(resources, plan)
 
     def draw(self, render_pass, bindings: FrameBindings) -> None:
         """One draw a probe sphere (inside a probe, ProbesPass draws them instead)."""
