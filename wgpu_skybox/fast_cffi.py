@@ -89,9 +89,12 @@ def install() -> bool:
 
     if cffi.__version__ not in TESTED_CFFI_VERSIONS:
         return False
-    from wgpu.backends.wgpu_native._ffi import ffi
+    try:
+        from wgpu.backends.wgpu_native._ffi import ffi
 
-    parser = ffi._parser
+        parser = ffi._parser
+    except (ImportError, AttributeError):  # another wgpu-py layout: leave cffi alone
+        return False
     if getattr(parser, "_wgpu_skybox_fast", False):
         return True
     original = parser.parse_type_and_quals
