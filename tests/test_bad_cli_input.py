@@ -291,15 +291,33 @@ def test_a_signal_at_any_moment_ends_quietly_and_leaves_no_temporary(
     if process.returncode == 0:  # the signal came after the rename
         assert read_png(out).shape == (3000, 3000, 3)
     else:
-        assert process.returncode == 128 + signum, err
+        # 128 + n from our handler; -n when the signal came while lavapipe's LLVM was
+        # compiling (its own handler ends the process by the signal, before any write).
+        assert process.returncode in (128 + signum, -signum), err
         assert out.read_bytes() == b"the user's file"
+
+
+def test_ctrl_c_while_the_device_opens_is_quiet(device, tmp_path):
+    # The device request and buffer maps run Python callbacks from native code; a
+    # KeyboardInterrupt raised inside one would be printed and swallowed by cffi.
+    # Sweep the moments of start-up in which the device opens.
+    for delay in (0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6):
+        process = _snapshot_process(tmp_path / "out.png", "--size", "64x48")
+        time.sleep(delay)
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=120)
+        # -2: the signal itself ended the process. While lavapipe's LLVM compiles, LLVM's
+        # own handler holds SIGINT and ends the process by it; quietly, with nothing
+        # written yet, and a shell reports 130 for it as for our own exit.
+        assert process.returncode in (0, 130, -signal.SIGINT), (delay, process.returncode, err)
+        assert err == "", (delay, err)
 
 
 def test_a_signal_inside_the_write_removes_the_temporary(tmp_path):
     from wgpu_skybox.atomic_file import write_atomically
-    from wgpu_skybox.cli import Interrupted, _install_signal_handlers
+    from wgpu_skybox.interrupts import Interrupted, install_signal_handlers
 
-    _install_signal_handlers()
+    install_signal_handlers()
     try:
         out = tmp_path / "out.png"
         out.write_bytes(b"kept")
@@ -314,8 +332,10 @@ def test_a_signal_inside_the_write_removes_the_temporary(tmp_path):
         assert [p.name for p in tmp_path.iterdir()] == ["out.png"]
         assert out.read_bytes() == b"kept"
     finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
         signal.signal(signal.SIGHUP, signal.SIG_DFL)
+        signal.signal(signal.SIGALRM, signal.SIG_DFL)
 
 
 def test_a_closed_stdout_ends_quietly(device):

@@ -12,8 +12,9 @@ import argparse
 import math
 import os
 import re
-import signal
 import sys
+
+from .interrupts import Interrupted, install_signal_handlers, settle
 
 EXIT_USAGE = 2
 EXIT_BROKEN_PIPE = 128 + 13  # what a shell reports for a tool killed by SIGPIPE
@@ -25,26 +26,6 @@ _NUMBER_LIST = re.compile(r"^-[\d.]")
 
 class UsageError(Exception):
     """Bad input on the command line: reported as ``error: ...`` with exit status 2."""
-
-
-class Interrupted(BaseException):
-    """SIGTERM or SIGHUP arrived: unwind (removing temporary files) and exit quietly."""
-
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
-
-
-def _raise_interrupted(signum, frame):
-    raise Interrupted(signum)
-
-
-def _install_signal_handlers() -> None:
-    """SIGTERM and SIGHUP unwind like Ctrl-C does, so no temporary file stays behind."""
-    for name in ("SIGTERM", "SIGHUP"):
-        number = getattr(signal, name, None)
-        if number is not None:
-            signal.signal(number, _raise_interrupted)
 
 
 def _finite(text: str) -> float:
@@ -631,23 +612,25 @@ def main(argv: list[str] | None = None) -> int:
     """
     command = None
     try:
-        _install_signal_handlers()
+        install_signal_handlers()
         parser = build_parser()
         args = parser.parse_args(join_signed_values(list(sys.argv[1:] if argv is None else argv)))
         command = args.command
-        return _run(parser, args)
+        status = _run(parser, args)
     except KeyboardInterrupt:
-        return 130
+        status = 130
     except Interrupted as stop:
-        return 128 + stop.signum
+        status = 128 + stop.signum
     except BrokenPipeError:
         # The reader has gone: say nothing more, and keep Python's exit-time flush
         # of stdout from raising again.
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-        return EXIT_BROKEN_PIPE
+        status = EXIT_BROKEN_PIPE
     except (UsageError, ValueError) as exc:
-        return _report("wgpu-skybox", command, str(exc))
+        status = _report("wgpu-skybox", command, str(exc))
+    held = settle()  # a signal that came inside a wgpu callback and is still held
+    return 128 + held if held is not None else status
 
 
 def _run(parser, args) -> int:
