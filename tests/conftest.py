@@ -104,6 +104,21 @@ def display():
         server.wait(timeout=10)
 
 
+def disk_full_after(limit: int):
+    """A ``preexec_fn`` making the child's disk "full" after ``limit`` bytes a file.
+
+    Past the limit a write fails with EFBIG (SIGXFSZ is ignored, so it does not kill).
+    """
+    import resource
+    import signal
+
+    def apply():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    return apply
+
+
 def run_cli(*args, env=None, cwd=None, timeout=120):
     """Run ``python -m wgpu_skybox ARGS`` in a subprocess and return the result."""
     environment = dict(os.environ)

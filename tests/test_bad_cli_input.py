@@ -6,7 +6,6 @@ limits need a real process and run as one.
 """
 
 import os
-import resource
 import signal
 import stat
 import subprocess
@@ -14,7 +13,7 @@ import sys
 import time
 
 import pytest
-from conftest import REPO, read_png, run_cli
+from conftest import REPO, disk_full_after, read_png, run_cli
 
 from wgpu_skybox.cli import main
 from wgpu_skybox.memory import set_budget
@@ -213,14 +212,6 @@ def test_replacing_a_file_keeps_its_permission_bits(device, capsys, tmp_path):
     assert stat.S_IMODE(out.stat().st_mode) == 0o640 and read_png(out).shape == (12, 16, 3)
 
 
-def _file_size_limit(limit):
-    def apply():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past it fails with EFBIG
-        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
-
-    return apply
-
-
 def test_a_failed_write_names_the_file_and_keeps_the_old_one(device, tmp_path):
     out = tmp_path / "out.png"
     out.write_bytes(b"the user's file")
@@ -228,7 +219,7 @@ def test_a_failed_write_names_the_file_and_keeps_the_old_one(device, tmp_path):
         [sys.executable, "-m", "wgpu_skybox", "snapshot", str(out)],
         capture_output=True,
         text=True,
-        preexec_fn=_file_size_limit(4096),  # the disk is "full" after 4 KiB
+        preexec_fn=disk_full_after(4096),  # the disk is "full" after 4 KiB
         timeout=120,
     )
     assert_clear_error(result.returncode, result.stderr, str(out), "File too large")

@@ -1,10 +1,11 @@
 """Many frames in one run: a frame range to PNG files, and the animation as a video."""
 
+import subprocess
 import sys
 
 import numpy as np
 import pytest
-from conftest import read_png, run_cli
+from conftest import disk_full_after, read_png, run_cli
 
 from wgpu_skybox import render, render_frames
 from wgpu_skybox.cli import main
@@ -111,47 +112,28 @@ def test_video_without_imageio_ffmpeg_says_how_to_install_it(capsys, tmp_path, m
     assert status == 2 and "pip install 'wgpu-skybox[video]'" in err
 
 
-def test_a_full_disk_during_a_video_is_one_error_line_and_leaves_nothing(device, tmp_path):
-    import resource
-    import signal
-    import subprocess
-
-    def full_after_20_kb():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past it fails with EFBIG
-        resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, 20_000))
-
-    out = tmp_path / "v.mp4"
+def _error_line_with_a_full_disk(*args) -> str:
+    """The one stderr line of a real ``wgpu-skybox ARGS`` whose disk fills after 20 KB."""
     result = subprocess.run(
-        [sys.executable, "-m", "wgpu_skybox", "video", str(out), "--seconds", "3"],
+        [sys.executable, "-m", "wgpu_skybox", *map(str, args)],
         capture_output=True,
         text=True,
-        preexec_fn=full_after_20_kb,
+        preexec_fn=disk_full_after(20_000),
         timeout=120,
     )
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "error:" in lines[0] and str(out) in lines[0], result.stderr
+    assert len(lines) == 1 and "error:" in lines[0], result.stderr
+    return lines[0]
+
+
+def test_a_full_disk_during_a_video_is_one_error_line_and_leaves_nothing(device, tmp_path):
+    out = tmp_path / "v.mp4"
+    assert str(out) in _error_line_with_a_full_disk("video", out, "--seconds", "3")
     assert list(tmp_path.iterdir()) == []
 
 
 def test_a_full_disk_during_a_frame_range_names_the_file(device, tmp_path):
-    import resource
-    import signal
-    import subprocess
-
-    def full_after_20_kb():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-        resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, 20_000))
-
-    pattern = str(tmp_path / "f_%03d.png")
-    result = subprocess.run(
-        [sys.executable, "-m", "wgpu_skybox", "snapshot", pattern, "--frames", "0:20"],
-        capture_output=True,
-        text=True,
-        preexec_fn=full_after_20_kb,
-        timeout=120,
-    )
-    assert result.returncode == 2
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "File too large" in lines[0] and "f_0" in lines[0], lines
+    line = _error_line_with_a_full_disk("snapshot", tmp_path / "f_%03d.png", "--frames", "0:20")
+    assert "File too large" in line and "f_0" in line, line
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]  # no temporary left
