@@ -38,6 +38,16 @@ def create_environment_layout(device, filterable: bool = True):
     )
 
 
+def depth_stencil_state(depth_format: str, skybox: bool = False) -> dict:
+    """The depth test of a pass: the skybox is drawn last at depth 1.0 without
+    writing depth, so it fills exactly the pixels still at the cleared 1.0."""
+    return {
+        "format": depth_format,
+        "depth_write_enabled": not skybox,
+        "depth_compare": "less-equal" if skybox else "less",
+    }
+
+
 class SharedResources:
     """The device-side objects all passes share, each created once."""
 
@@ -102,13 +112,14 @@ class SharedResources:
             ],
         )
 
-    def pipeline(self, plan, vertex_entry, fragment_entry, buffers, *, skybox=False, cull="none"):
-        """The render pipeline of a pass; identical shaders share one pipeline.
+    def pipeline(self, plan, spec, cull: str = "none"):
+        """The render pipeline of a pass (``spec``: passes.PipelineSpec); identical
+        shaders share one pipeline.
 
         ``cull="front"`` drops the sphere mesh's far side (it is wound so that its
         outside faces are the back faces of the "ccw" convention).
         """
-        key = (plan.shader, vertex_entry, fragment_entry, skybox, cull)
+        key = (plan.shader, spec.vertex, spec.fragment, spec.skybox, cull)
         if key in self._pipelines:
             return self._pipelines[key]
         layouts = [self.frame_layout]
@@ -123,19 +134,13 @@ class SharedResources:
             layout=self.device.create_pipeline_layout(
                 label=f"{plan.pipeline} pipeline layout", bind_group_layouts=layouts
             ),
-            vertex={"module": module, "entry_point": vertex_entry, "buffers": buffers},
+            vertex={"module": module, "entry_point": spec.vertex, "buffers": list(spec.buffers)},
             primitive={"topology": "triangle-list", "cull_mode": cull},
-            depth_stencil={
-                "format": self.settings.depth_format,
-                # The skybox is drawn last at depth 1.0 without writing depth, so it
-                # fills exactly the pixels still at the cleared 1.0.
-                "depth_write_enabled": not skybox,
-                "depth_compare": "less-equal" if skybox else "less",
-            },
+            depth_stencil=depth_stencil_state(self.settings.depth_format, spec.skybox),
             multisample={"count": self.settings.msaa},
             fragment={
                 "module": module,
-                "entry_point": fragment_entry,
+                "entry_point": spec.fragment,
                 "targets": [{"format": self.color_format}],
             },
         )

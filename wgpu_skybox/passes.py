@@ -8,13 +8,46 @@ cannot name a pass that nothing builds.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from .frame_bindings import FrameBindings
 from .geometry import floor_quad, skybox_cube
 from .meshes import CORNER_LAYOUT, POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT, Mesh
-from .plan import PassKind
+from .plan import PassKind, PassPlan
 from .probe import SceneProbe
+from .settings import RenderSettings
 
-_SPHERE_BUFFERS = [POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT]
+
+@dataclass(frozen=True)
+class PipelineSpec:
+    """What a pass's pipeline is made of, beyond its plan: entry points, vertex buffers,
+    the skybox's depth state, and the sphere culling it is first built with.
+
+    The desktop builds its pipelines from it and ``wgpu-skybox web`` writes it into
+    the page's scene.json, so both build the same states.
+    """
+
+    vertex: str
+    fragment: str
+    buffers: tuple
+    skybox: bool = False
+    cull: str = "none"  # the usual culling; "none" where culling is never allowed
+    can_cull: bool = False
+
+
+def pipeline_spec(pass_plan: PassPlan, settings: RenderSettings) -> PipelineSpec:
+    """The pipeline of one planned pass under ``settings``."""
+    if pass_plan.kind is PassKind.SKYBOX:
+        return PipelineSpec("vs_skybox", "fs_skybox", (POSITION_LAYOUT,), skybox=True)
+    if pass_plan.kind is PassKind.FLOOR:
+        return PipelineSpec("vs_floor", "fs_floor", (CORNER_LAYOUT,))
+    buffers = (POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT)
+    if settings.sphere == "analytic":  # the proxy cube needs every face: never culled
+        return PipelineSpec("vs_sphere_raycast", "fs_sphere_raycast", buffers)
+    # From outside a sphere the mesh's far side is exactly the hidden half; a
+    # probe's face views are mirrored, which flips which side that is.
+    usual = "back" if pass_plan.kind is PassKind.PROBES else "front"
+    return PipelineSpec("vs_sphere", "fs_sphere", buffers, cull=usual, can_cull=True)
 
 
 class _SpherePipelines:
@@ -27,19 +60,15 @@ class _SpherePipelines:
     first use.
     """
 
-    def __init__(self, resources, plan, usual: str = "front"):
+    def __init__(self, resources, plan):
         self.resources, self.plan = resources, plan
-        raycast = resources.settings.sphere == "analytic"
-        self.entries = (
-            ("vs_sphere_raycast", "fs_sphere_raycast") if raycast else ("vs_sphere", "fs_sphere")
-        )
-        self.can_cull = not raycast
-        self.get(FrameBindings(None, None, sphere_cull=usual))  # the usual one, now
+        self.spec = pipeline_spec(plan, resources.settings)
+        self.get(FrameBindings(None, None, sphere_cull=self.spec.cull))  # the usual one, now
 
     def get(self, bindings: FrameBindings):
         """The pipeline for the culling these bindings allow."""
-        cull = bindings.sphere_cull if self.can_cull else "none"
-        return self.resources.pipeline(self.plan, *self.entries, _SPHERE_BUFFERS, cull=cull)
+        cull = bindings.sphere_cull if self.spec.can_cull else "none"
+        return self.resources.pipeline(self.plan, self.spec, cull=cull)
 
 
 class SkyboxPass:
@@ -49,9 +78,7 @@ class SkyboxPass:
 
     def __init__(self, resources, plan):
         self.mesh = Mesh(resources.device, "skybox", *skybox_cube())
-        self.pipeline = resources.pipeline(
-            plan, "vs_skybox", "fs_skybox", [POSITION_LAYOUT], skybox=True
-        )
+        self.pipeline = resources.pipeline(plan, pipeline_spec(plan, resources.settings))
 
     def draw(self, render_pass, bindings: FrameBindings) -> None:
         """Draw the cube around the camera."""
@@ -66,7 +93,7 @@ class FloorPass:
 
     def __init__(self, resources, plan):
         self.mesh = Mesh(resources.device, "floor", *floor_quad())
-        self.pipeline = resources.pipeline(plan, "vs_floor", "fs_floor", [CORNER_LAYOUT])
+        self.pipeline = resources.pipeline(plan, pipeline_spec(plan, resources.settings))
 
     def draw(self, render_pass, bindings: FrameBindings) -> None:
         """Draw the floor's two triangles."""
@@ -101,7 +128,7 @@ class ProbesPass:
 
     def __init__(self, resources, plan):
         self.resources = resources
-        self.pipeline = _SpherePipelines(resources, plan, usual="back")  # mirrored faces
+        self.pipeline = _SpherePipelines(resources, plan)
         spheres = resources.scene.spheres
         first = sum(s.reflects == "sky" for s in spheres)  # probe spheres follow them
         probe_spheres = [s for s in spheres if s.reflects == "scene"]

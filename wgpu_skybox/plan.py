@@ -98,6 +98,7 @@ class RenderPlan:
                 "features": list(p.features),
                 "instances": p.instances,
                 "per_frame": list(p.per_frame),
+                "environment": p.environment,
                 "shader": list(p.shader),
             }
             for p in self.passes

@@ -41,6 +41,22 @@ class _FaceCamera:
         return perspective(90.0, 1.0, self.near, self.far)
 
 
+def face_uniforms(scene, sphere) -> list[bytes]:
+    """The frame uniforms of the six face renders of ``sphere``'s probe."""
+    # Just outside the sphere itself, out to the scene camera's far plane.
+    near = max(1e-4, 0.01 * sphere.radius)
+    far = max(scene.camera.far, 10.0 * sphere.radius)
+    return [frame_bytes(_FaceCamera(sphere.center, f, near, far), 1.0, scene) for f in range(6)]
+
+
+def probe_sphere_cull(scene, sphere) -> str:
+    """How the other spheres may be culled in this probe's faces: "back" or "none"."""
+    # The probe's eye is its sphere's centre, which it leaves out of its faces.
+    others = [s for s in scene.spheres if s is not sphere]
+    # The face views are mirrored (see face_basis), which flips the winding.
+    return "back" if outside_spheres(np.array(sphere.center), others) else "none"
+
+
 class SceneProbe:
     """The cube map of one sphere, with everything needed to render its six faces."""
 
@@ -87,19 +103,11 @@ class SceneProbe:
             self.resolve_view = self.resolve_texture.create_view(
                 label=f"sphere {instance} probe resolve view"
             )
-        # Just outside the sphere itself, out to the scene camera's far plane.
-        scene = resources.scene
-        near = max(1e-4, 0.01 * sphere.radius)
-        far = max(scene.camera.far, 10.0 * sphere.radius)
-        # The probe's eye is its sphere's centre, which it leaves out of its faces.
-        others = [s for s in scene.spheres if s is not sphere]
-        # The face views are mirrored (see face_basis), which flips the winding.
-        self.sphere_cull = "back" if outside_spheres(np.array(sphere.center), others) else "none"
+        self.sphere_cull = probe_sphere_cull(resources.scene, sphere)
         self.bindings = []
-        for face in range(6):
+        for face, data in enumerate(face_uniforms(resources.scene, sphere)):
             buffer, bind_group = resources.frame_binding(f"sphere {instance} face {face}")
-            camera = _FaceCamera(sphere.center, face, near, far)
-            device.queue.write_buffer(buffer, 0, frame_bytes(camera, 1.0, scene))
+            device.queue.write_buffer(buffer, 0, data)
             self.bindings.append(bind_group)
 
     @property
