@@ -5,9 +5,10 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 # lavapipe (software Vulkan), Xvfb, xdotool (real input events for the window tests),
-# and the X libraries glfw loads at run time.
+# the X libraries glfw loads at run time, and Chromium (WebGPU on SwiftShader) for the
+# web page's tests.
 SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 xvfb xdotool libx11-6 libxrandr2 libxcursor1 \
-	libxi6 libxinerama1
+	libxi6 libxinerama1 chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: setup system venv run test bench bench-accuracy lint format snapshot clean

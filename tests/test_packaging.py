@@ -1,4 +1,5 @@
-"""A real, non-editable wheel installed into a fresh venv renders (the shaders ship)."""
+"""A real, non-editable wheel installed into a fresh venv renders (the shaders and the
+web page ship)."""
 
 import os
 import subprocess
@@ -26,6 +27,8 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
     assert len(shaders) >= 10 and "checks/face_table.wgsl" in shaders
     for shader in shaders:
         assert f"wgpu_skybox/shaders/{shader}" in names, shader
+    for page_file in ("index.html", "skybox.js"):  # what `wgpu-skybox web` copies
+        assert f"wgpu_skybox/site/{page_file}" in names, page_file
     (metadata,) = [n for n in names if n.endswith(".dist-info/METADATA")]
     text = zipfile.ZipFile(wheel).read(metadata).decode()
     assert "License-Expression: BSD-2-Clause" in text
@@ -62,6 +65,18 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
     ).stdout.strip()
     assert located.startswith(str(venv))
     assert read_png(out).shape == (48, 64, 3)
+    # The installed package writes the web site from its own copy of the page.
+    site = tmp_path / "site"
+    result = subprocess.run(
+        [venv / "bin" / "wgpu-skybox", "web", site],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 0, result.stderr
+    assert (site / "skybox.js").read_bytes() == (REPO / "wgpu_skybox/site/skybox.js").read_bytes()
+    assert len(list((site / "shaders").glob("*.wgsl"))) >= 8
 
 
 def test_the_dependency_lower_bounds_install_together(tmp_path):

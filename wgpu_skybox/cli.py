@@ -1,4 +1,4 @@
-"""The command line: ``wgpu-skybox snapshot | window | plan | bench``.
+"""The command line: ``wgpu-skybox snapshot | window | video | web | serve | plan | bench``.
 
 A thin layer over the library: it parses and validates, builds a Scene and
 RenderSettings, and calls the same render path the library and the tests use.
@@ -146,7 +146,7 @@ def _add_device_options(parser) -> None:
     )
 
 
-def _add_scene_options(parser, *, snapshot: bool) -> None:
+def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
     from .scene import SEED_SCENE
     from .settings import (
         BAKE_MODES,
@@ -160,7 +160,8 @@ def _add_scene_options(parser, *, snapshot: bool) -> None:
     )
 
     seed = SEED_SETTINGS
-    _add_device_options(parser)
+    if not web:  # the page runs on the browser's own adapter
+        _add_device_options(parser)
     parser.add_argument(
         "--scene", metavar="FILE", help="a TOML scene file (default: the seed's scene)"
     )
@@ -192,11 +193,12 @@ def _add_scene_options(parser, *, snapshot: bool) -> None:
         help="how the bake rounds to the format: floor(255 c) as the seed does, or to "
         f"nearest (default {seed.quantize})",
     )
-    quality.add_argument(
-        "--bake",
-        choices=BAKE_MODES,
-        help=f"bake the cube map with numpy or a compute shader (default {seed.bake})",
-    )
+    if not web:  # the page always bakes with the compute shader
+        quality.add_argument(
+            "--bake",
+            choices=BAKE_MODES,
+            help=f"bake the cube map with numpy or a compute shader (default {seed.bake})",
+        )
     quality.add_argument(
         "--tessellation",
         type=_tessellation,
@@ -343,6 +345,33 @@ def build_parser() -> argparse.ArgumentParser:
         help="keep every RGB value exactly (libx264rgb, crf 0; default H.264 yuv420p)",
     )
     _add_scene_options(video, snapshot=False)
+
+    web = commands.add_parser(
+        "web",
+        help="write the scene as a static web site (WebGPU in the browser)",
+        description="Write a static site drawing the scene with the same WGSL in a browser "
+        "with WebGPU: index.html, skybox.js, shaders/*.wgsl and scene.json. Serve the "
+        "folder with any static web server, or use 'wgpu-skybox serve'.",
+    )
+    web.add_argument(
+        "outdir", metavar="OUTDIR", help="a new or empty folder, or a site written before"
+    )
+    _add_scene_options(web, snapshot=False, web=True)
+
+    serve = commands.add_parser(
+        "serve",
+        help="serve the scene's web site on 127.0.0.1 until Ctrl-C",
+        description="Write the scene's site into a temporary folder and serve it on "
+        "127.0.0.1 only; Ctrl-C stops the server and removes the folder.",
+    )
+    serve.add_argument(
+        "--port",
+        type=_count,
+        default=None,
+        metavar="N",
+        help="the port (default 8765; 0 takes any free port)",
+    )
+    _add_scene_options(serve, snapshot=False, web=True)
 
     plan = commands.add_parser("plan", help="print what the renderer builds for a scene")
     plan.add_argument("--json", action="store_true", help="print the plan as JSON (default text)")
@@ -520,6 +549,26 @@ def _window(args) -> None:
     )
 
 
+def _web(args) -> None:
+    from .web import write_site
+
+    folder = write_site(args.outdir, *scene_and_settings(args))
+    print(f"wrote the site to {folder}: serve that folder and open index.html")
+
+
+def _serve(args) -> None:
+    import tempfile
+
+    from .web import write_site
+    from .web_server import DEFAULT_PORT, check_port, serve_site
+
+    port = check_port(DEFAULT_PORT if args.port is None else args.port)
+    scene, settings = scene_and_settings(args)
+    with tempfile.TemporaryDirectory(prefix="wgpu-skybox-site-") as folder:
+        site = write_site(f"{folder}/site", scene, settings)
+        serve_site(site, port, announce=lambda line: print(line, flush=True))
+
+
 def _plan(args) -> None:
     import json
 
@@ -656,6 +705,8 @@ def _run(parser, args) -> int:
         "video": _video,
         "plan": _plan,
         "bench": _bench,
+        "web": _web,
+        "serve": _serve,
     }
     try:
         handler[args.command](args)

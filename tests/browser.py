@@ -1,0 +1,90 @@
+"""Driving the web page in Debian's headless Chromium through Playwright for Python.
+
+Playwright cannot download browsers here, so it launches the system's ``chromium``.
+WebGPU needs ``--enable-unsafe-webgpu`` and ``--enable-features=Vulkan`` (the adapter
+is SwiftShader); the other flags stop Chromium's background connections, which this
+machine's closed network refuses.
+"""
+
+from __future__ import annotations
+
+import base64
+import shutil
+import threading
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+
+import numpy as np
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+QUIET_FLAGS = [
+    "--no-sandbox",  # the tests may run as root
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--disable-default-apps",
+    "--metrics-recording-only",
+]
+WEBGPU_FLAGS = ["--enable-unsafe-webgpu", "--enable-features=Vulkan"]
+
+
+@dataclass
+class PageLog:
+    """What a page did: console messages, uncaught errors and every request's URL."""
+
+    console: list = field(default_factory=list)
+    errors: list = field(default_factory=list)
+    requests: list = field(default_factory=list)
+
+    def console_errors(self) -> list:
+        return [text for kind, text in self.console if kind == "error"]
+
+
+def launch(playwright, webgpu: bool = True):
+    """Headless Chromium, with WebGPU unless ``webgpu`` is False."""
+    flags = QUIET_FLAGS + (WEBGPU_FLAGS if webgpu else ["--disable-unsafe-webgpu"])
+    return playwright.chromium.launch(executable_path=CHROMIUM, args=flags, headless=True)
+
+
+def open_page(browser, url: str, *, width=320, height=240, scale=1.0):
+    """A new page at ``url``, with its PageLog; the page is not awaited."""
+    page = browser.new_page(viewport={"width": width, "height": height}, device_scale_factor=scale)
+    log = PageLog()
+    page.on("console", lambda message: log.console.append((message.type, message.text)))
+    page.on("pageerror", lambda error: log.errors.append(str(error)))
+    page.on("request", lambda request: log.requests.append(request.url))
+    page.goto(url)
+    return page, log
+
+
+def ready(page) -> dict:
+    """Wait for ``window.skybox.ready``; returns what it resolved with."""
+    return page.evaluate("window.skybox.ready")
+
+
+def snapshot(page, frame: int, width: int, height: int) -> np.ndarray:
+    """``window.skybox.snapshot`` as an HxWx4 uint8 array."""
+    result = page.evaluate(
+        "(o) => window.skybox.snapshot(o)", {"frame": frame, "width": width, "height": height}
+    )
+    assert (result["width"], result["height"]) == (width, height)
+    data = base64.b64decode(result["rgba"])
+    return np.frombuffer(data, np.uint8).reshape(height, width, 4)
+
+
+@contextmanager
+def serving(folder):
+    """Serve ``folder`` on 127.0.0.1 (any free port) in a thread; yields the server."""
+    from wgpu_skybox.web_server import SiteServer
+
+    server = SiteServer(folder, port=0)
+    thread = threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05})
+    thread.start()
+    try:
+        yield server
+    finally:
+        server.shutdown()
+        server.server_close()
+        thread.join()

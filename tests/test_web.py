@@ -1,0 +1,474 @@
+"""The browser version: the same WGSL on Chromium's WebGPU (Dawn on SwiftShader).
+
+The page's pixels are compared with the desktop's (wgpu-native on lavapipe) frame for
+frame, its baked sky with the numpy bake, its camera and metal maths with the Python
+code's, and its controls are driven with real key, mouse and wheel input.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from browser import CHROMIUM, launch, open_page, ready, serving, snapshot
+from conftest import IN_CI, REPO, run_cli
+
+from wgpu_skybox import PRESETS, RenderSettings, load_scene, render
+from wgpu_skybox.camera import perspective
+from wgpu_skybox.materials import material_at
+from wgpu_skybox.scene import SEED_SCENE
+from wgpu_skybox.settings import SEED_SETTINGS
+from wgpu_skybox.web import site_data, write_site
+from wgpu_skybox.window import OrbitControl
+
+SCENES = sorted((REPO / "docs" / "scenes").glob("*.toml"))
+# The page against the desktop, in 8-bit levels over every channel of every pixel.
+MEAN_LEVELS, P99_LEVELS = 0.5, 2.0
+
+
+@pytest.fixture(scope="module")
+def playwright():
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        if IN_CI:
+            pytest.fail("CI=true and Playwright is missing (pip install -e '.[test]')")
+        pytest.skip("Playwright is not installed: pip install -e '.[test]' (make test does)")
+    if not os.path.exists(CHROMIUM):
+        if IN_CI:
+            pytest.fail("CI=true and Chromium is missing (apt-get install chromium)")
+        pytest.skip("Chromium is not installed: apt-get install chromium (make test does)")
+    with sync_playwright() as driver:
+        yield driver
+
+
+@pytest.fixture(scope="module")
+def browser(playwright):
+    chromium = launch(playwright)
+    yield chromium
+    chromium.close()
+
+
+@pytest.fixture
+def site(tmp_path):
+    """Write a site and serve it: ``site(scene, settings)`` gives the server."""
+    servers = []
+
+    def make(scene=SEED_SCENE, settings=SEED_SETTINGS, folder="site"):
+        path = write_site(tmp_path / folder, scene, settings)
+        context = serving(path)
+        server = context.__enter__()
+        servers.append(context)
+        server.folder = path
+        return server
+
+    yield make
+    for context in servers:
+        context.__exit__(None, None, None)
+
+
+def _page(browser, server, **options):
+    page, log = open_page(browser, server.url, **options)
+    info = ready(page)
+    assert info["adapter"], info
+    return page, log
+
+
+def _check_clean(log, server):
+    assert not log.errors, log.errors
+    assert not log.console_errors(), log.console_errors()
+    foreign = [url for url in log.requests if not url.startswith(server.url)]
+    assert not foreign, f"requests to other hosts: {foreign}"
+
+
+def _compare(page_image, desktop_image, name):
+    diff = np.abs(page_image[..., :3].astype(int) - desktop_image[..., :3].astype(int))
+    mean, p99 = float(diff.mean()), float(np.percentile(diff, 99))
+    assert mean <= MEAN_LEVELS and p99 <= P99_LEVELS, (
+        f"{name}: the page differs from the desktop by mean {mean:.3f} levels "
+        f"(allowed {MEAN_LEVELS}), p99 {p99} (allowed {P99_LEVELS}), max {diff.max()}"
+    )
+    return mean, p99
+
+
+# -- pixels -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("frame", [0, 60, 634])
+def test_seed_frames_match_the_desktop(browser, site, offscreen, frame):
+    server = site()
+    page, log = _page(browser, server)
+    image = snapshot(page, frame, 640, 480)
+    assert (image[..., 3] == 255).all()
+    desktop = render(time=frame / 60, size=(640, 480))
+    _compare(image, desktop, f"seed frame {frame}")
+    _check_clean(log, server)
+
+
+@pytest.mark.parametrize("path", SCENES, ids=lambda p: p.stem)
+def test_example_scenes_match_the_desktop(browser, site, offscreen, path):
+    scene = load_scene(path)
+    server = site(scene)
+    page, log = _page(browser, server)
+    image = snapshot(page, 90, 320, 240)
+    desktop = render(time=1.5, size=(320, 240), scene=scene)
+    _compare(image, desktop, path.stem)
+    _check_clean(log, server)
+
+
+@pytest.mark.parametrize(
+    "settings",
+    [
+        RenderSettings(msaa=4, sphere="analytic"),
+        RenderSettings(sky="analytic", sphere_bands=16, sphere_segments=24),
+        RenderSettings(texel_format="rgba16float", quantize="round"),
+    ],
+    ids=["msaa4-raycast", "analytic-sky", "half-float-cube"],
+)
+def test_quality_settings_match_the_desktop(browser, site, offscreen, settings):
+    server = site(settings=settings)
+    page, log = _page(browser, server)
+    image = snapshot(page, 200, 320, 240)
+    desktop = render(time=200 / 60, size=(320, 240), settings=settings)
+    _compare(image, desktop, str(settings))
+    _check_clean(log, server)
+
+
+def test_the_baked_sky_matches_the_numpy_bake(browser, site, offscreen):
+    from wgpu_skybox import bake_faces
+
+    server = site()
+    page, _ = _page(browser, server)
+    faces = page.evaluate("window.skybox.faces()")
+    size = SEED_SCENE.sky.face_size
+    assert (faces["size"], faces["format"]) == (size, "rgba8unorm")
+    gpu = np.frombuffer(base64.b64decode(faces["data"]), np.uint8).reshape(6, size, size, 4)
+    cpu = bake_faces(size, SEED_SCENE.sky.sun)
+    diff = np.abs(gpu.astype(int) - cpu.astype(int))
+    assert diff.max() <= 1, f"max {diff.max()} levels, {np.count_nonzero(diff)} texels differ"
+    # Not trivially equal: the faces hold the whole range of the sky's colours.
+    assert len(np.unique(gpu.reshape(-1, 4), axis=0)) > 1000
+
+
+# -- maths --------------------------------------------------------------------------
+
+
+def _python_state(scene, frame, aspect):
+    time_ = frame / 60
+    camera = scene.camera.at(time_)
+    projection = perspective(camera.fov, aspect, camera.near, camera.far)
+    order = [s for s in scene.spheres if s.reflects == "sky"]
+    order += [s for s in scene.spheres if s.reflects == "scene"]
+    return {
+        "eye": np.array(camera.eye),
+        "viewProj": projection @ camera.view(),
+        "skyViewProj": projection @ camera.sky_view(),
+        "materials": np.array([material_at(s.material, time_) for s in order]),
+    }
+
+
+@pytest.mark.parametrize("path", [None, *SCENES], ids=lambda p: "default" if p is None else p.stem)
+def test_page_maths_match_python_over_100_frames(browser, site, path):
+    scene = SEED_SCENE if path is None else load_scene(path)
+    server = site(scene)
+    page, _ = _page(browser, server)
+    frames = [37 * k for k in range(100)]  # over 61 s: the orbit and the metal cycle
+    states = page.evaluate("(frames) => frames.map((f) => window.skybox.state(f, 16 / 9))", frames)
+    worst = 0.0
+    for frame, state in zip(frames, states):
+        expected = _python_state(scene, frame, 16 / 9)
+        for key in ("eye", "materials"):
+            worst = max(worst, np.abs(np.array(state[key]) - expected[key]).max())
+        for key in ("viewProj", "skyViewProj"):
+            got = np.array(state[key]).reshape(4, 4)
+            worst = max(worst, np.abs(got - expected[key]).max())
+    assert worst <= 1e-6, f"the page's maths differ from Python's by {worst}"
+
+
+def test_scene_json_is_the_python_plan(tmp_path):
+    data = json.loads(json.dumps(site_data(SEED_SCENE, SEED_SETTINGS)))
+    result = run_cli("plan", "--json", "--bake", "gpu")
+    assert result.returncode == 0, result.stderr
+    plan = json.loads(result.stdout)
+    for key in ("passes", "per_frame", "static", "cubemap", "triangles_per_frame"):
+        got = data["plan"][key]
+        if key == "passes":
+            got = [{k: v for k, v in p.items() if k not in ("kind", "pipeline_state")} for p in got]
+        if key == "cubemap":
+            plan[key].pop("cached", None)
+        assert got == plan[key], key
+    skybox = next(p for p in data["plan"]["passes"] if p["name"] == "skybox")
+    assert skybox["pipeline_state"]["depthStencil"] == {
+        "format": "depth24plus",
+        "depthWriteEnabled": False,
+        "depthCompare": "less-equal",
+    }
+
+
+# -- the page as a user sees it ------------------------------------------------------
+
+
+def _state(page):
+    return page.evaluate("window.skybox.state()")
+
+
+def _wait(page, predicate, what, timeout=10.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        state = _state(page)
+        if predicate(state):
+            return state
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}: {_state(page)}")
+
+
+def test_keys_pick_metals_pause_and_reset(browser, site):
+    server = site()
+    page, log = _page(browser, server)
+    _wait(page, lambda s: s["drawn"] >= 2, "the first frames")
+    page.keyboard.press("2")
+    state = _wait(page, lambda s: s["material"] == "gold", "gold")
+    assert np.allclose(state["materials"], [PRESETS["gold"]])
+    page.keyboard.press("c")
+    _wait(page, lambda s: s["material"] == "cycle", "the cycle")
+    page.keyboard.press(" ")
+    paused = _wait(page, lambda s: s["paused"], "the pause")
+    time.sleep(0.4)
+    assert _state(page)["frame"] == paused["frame"], "the clock ran while paused"
+    assert "paused" in page.inner_text("#status")
+    page.keyboard.press(" ")
+    _wait(page, lambda s: s["frame"] > paused["frame"] + 2, "the clock to run again")
+    _check_clean(log, server)
+
+
+def test_drag_orbits_and_wheel_zooms_as_the_window_does(browser, site):
+    server = site()
+    page, log = _page(browser, server, width=400, height=300)
+    page.keyboard.press(" ")  # paused: the scripted camera holds still
+    start = _wait(page, lambda s: s["paused"], "the pause")
+    control = OrbitControl(SEED_SCENE.camera)
+    t = start["time"]
+    page.mouse.move(200, 150)
+    page.mouse.down()
+    page.mouse.move(230, 140, steps=3)
+    page.mouse.move(260, 160, steps=3)
+    page.mouse.up()
+    control.drag(30, -10, control.camera(t))
+    control.drag(30, 20, control.camera(t))
+    state = _wait(page, lambda s: s["eye"] != start["eye"], "the drag")
+    assert np.abs(np.array(state["eye"]) - control.camera(t).eye).max() <= 1e-9
+    page.mouse.wheel(0, 100)  # one notch down, towards the user: zoom out
+    control.wheel(100)
+    zoomed = _wait(page, lambda s: s["eye"] != state["eye"], "the wheel")
+    assert np.abs(np.array(zoomed["eye"]) - control.camera(t).eye).max() <= 1e-9
+    distance = np.linalg.norm(np.subtract(zoomed["eye"], zoomed["target"]))
+    before = np.linalg.norm(np.subtract(state["eye"], state["target"]))
+    assert math.isclose(distance / before, 1.1, rel_tol=1e-9)
+    page.keyboard.press("r")
+    scripted = SEED_SCENE.camera.at(t).eye
+    reset = _wait(page, lambda s: np.allclose(s["eye"], scripted), "the reset")
+    assert np.allclose(reset["eye"], scripted, atol=1e-12)
+    _check_clean(log, server)
+
+
+def test_the_canvas_follows_the_window_and_its_pixel_ratio(browser, site):
+    server = site()
+    page, _ = _page(browser, server, width=200, height=150, scale=2)
+    _wait(page, lambda s: s["canvas"] == [400, 300], "a 400x300 canvas at ratio 2")
+    page.set_viewport_size({"width": 300, "height": 100})
+    _wait(page, lambda s: s["canvas"] == [600, 200], "the canvas to follow the resize")
+
+
+def test_a_still_scene_draws_on_demand_and_a_moving_one_shows_its_rate(browser, site):
+    still = site(load_scene(REPO / "docs" / "scenes" / "still-life.toml"), folder="still")
+    page, log = _page(browser, still)
+    first = _wait(page, lambda s: s["drawn"] >= 1, "the first frame")
+    time.sleep(0.6)
+    assert not first["animated"]
+    assert _state(page)["drawn"] <= 2, "a still scene kept drawing"
+    assert "on demand" in page.inner_text("#status")
+    page.keyboard.press("c")  # the metal cycle: now it moves
+    _wait(page, lambda s: s["drawn"] >= 10, "frames of the cycle")
+    _check_clean(log, still)
+
+    moving = site(folder="moving")
+    page, _ = _page(browser, moving)
+    _wait(page, lambda s: s["drawn"] >= 5, "frames of the seed")
+    time.sleep(1.2)  # the rate is shown once a second
+    assert " fps" in page.inner_text("#status")
+
+
+# -- failures the page explains ----------------------------------------------------------
+
+
+def _failure(page):
+    with pytest.raises(Exception) as rejected:
+        ready(page)
+    shown = page.inner_text("#message-text")
+    assert shown and shown in str(rejected.value)
+    assert page.evaluate("document.body.classList.contains('failed')")
+    assert not page.is_visible("canvas")
+    return shown
+
+
+def test_without_webgpu_the_page_says_so(playwright, site):
+    server = site()
+    chromium = launch(playwright, webgpu=False)  # Chromium's own switch: no adapter
+    try:
+        page, log = open_page(chromium, server.url)
+        assert "no GPU adapter" in _failure(page)
+        page = chromium.new_page()
+        page.add_init_script("delete Navigator.prototype.gpu")  # a browser without the API
+        page.goto(server.url)
+        assert "This browser has no WebGPU" in _failure(page)
+    finally:
+        chromium.close()
+
+
+def test_a_refused_device_is_explained(browser, site):
+    server = site()
+    page = browser.new_page()
+    page.add_init_script(
+        "GPUAdapter.prototype.requestDevice = () => Promise.reject(new Error('refused here'))"
+    )
+    page.goto(server.url)
+    shown = _failure(page)
+    assert "device could not be created" in shown and "refused here" in shown
+
+
+def test_a_shader_that_does_not_compile_is_explained(browser, site):
+    server = site()
+    floor = server.folder / "shaders" / "floor.wgsl"
+    floor.write_text(floor.read_text() + "\nfn broken( {\n")
+    page, _ = open_page(browser, server.url)
+    shown = _failure(page)
+    assert "does not compile" in shown and "floor" in shown
+
+
+def test_a_damaged_scene_json_is_explained(browser, site):
+    server = site()
+    (server.folder / "scene.json").write_text('{"format": 1, "scene": ')
+    page, _ = open_page(browser, server.url)
+    assert "scene.json is not valid JSON" in _failure(page)
+
+
+# -- the commands ------------------------------------------------------------------------
+
+
+def test_web_writes_a_site_and_replaces_only_its_own(tmp_path):
+    out = tmp_path / "site"
+    result = run_cli("web", out, "--msaa", "4")
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in out.iterdir()) == [
+        "index.html",
+        "scene.json",
+        "shaders",
+        "skybox.js",
+    ]
+    for shader in (REPO / "shaders").glob("*.wgsl"):
+        assert (out / "shaders" / shader.name).read_bytes() == shader.read_bytes()
+    assert json.loads((out / "scene.json").read_text())["settings"]["msaa"] == 4
+    again = run_cli("web", out)  # a site of ours is replaced
+    assert again.returncode == 0, again.stderr
+    assert json.loads((out / "scene.json").read_text())["settings"]["msaa"] == 1
+    assert [p.name for p in tmp_path.iterdir()] == ["site"], "staging folders were left"
+
+    other = tmp_path / "photos"
+    other.mkdir()
+    (other / "holiday.jpg").write_bytes(b"precious")
+    refused = run_cli("web", other)
+    assert refused.returncode == 2
+    assert refused.stderr.count("\n") == 1 and "error: the folder" in refused.stderr
+    assert [p.name for p in other.iterdir()] == ["holiday.jpg"]
+    assert (other / "holiday.jpg").read_bytes() == b"precious"
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["web", "/nonexistent/folder/site"], "does not exist"),
+        (["web", "FILE"], "not a folder"),
+        (["web", "OUT", "--bake", "cpu"], "unrecognized arguments"),
+        (["web", "OUT", "--scene", "/dev/zero"], "regular file"),
+        (["serve", "--port", "70000"], "0 .. 65535"),
+    ],
+)
+def test_bad_web_input_is_exit_2(tmp_path, args, message):
+    file = tmp_path / "file.txt"
+    file.write_text("mine")
+    args = [str(file) if a == "FILE" else str(tmp_path / "out") if a == "OUT" else a for a in args]
+    result = run_cli(*args, timeout=30)
+    assert result.returncode == 2, result
+    assert message in result.stderr and "Traceback" not in result.stderr
+    assert file.read_text() == "mine"
+
+
+def _start_serve(*args, tmp):
+    process = subprocess.Popen(
+        [sys.executable, "-m", "wgpu_skybox", "serve", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "TMPDIR": str(tmp)},  # where its temporary site goes
+    )
+    line = process.stdout.readline()
+    return process, line
+
+
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
+def test_serve_serves_on_loopback_and_stops_cleanly(tmp_path, stop):
+    process, line = _start_serve("--port", "0", tmp=tmp_path)
+    try:
+        assert line.startswith("serving the scene at http://127.0.0.1:"), line
+        url = line.split()[4]
+        with urllib.request.urlopen(url + "scene.json", timeout=10) as response:
+            data = json.loads(response.read())
+            assert response.headers["Cache-Control"] == "no-store"
+        assert data["generator"] == "wgpu-skybox"
+        with urllib.request.urlopen(url + "skybox.js", timeout=10) as response:
+            assert response.headers["Content-Type"].startswith("text/javascript")
+        port = int(url.rsplit(":", 1)[1].strip("/"))
+        # Bound to the loopback address only.
+        with socket.socket() as probe:
+            address = socket.gethostbyname(socket.gethostname())
+            if address != "127.0.0.1":
+                assert probe.connect_ex((address, port)) != 0
+        folders = list(tmp_path.glob("wgpu-skybox-site-*"))
+        assert len(folders) == 1, "the site's temporary folder"
+    finally:
+        process.send_signal(stop)
+        out, err = process.communicate(timeout=20)
+    assert process.returncode == 0, err
+    assert "Traceback" not in err
+    assert not list(tmp_path.iterdir()), "the temporary site was left behind"
+
+
+def test_serve_on_a_port_in_use_is_exit_2():
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        result = run_cli("serve", "--port", port, timeout=30)
+    assert result.returncode == 2
+    assert f"port {port} is in use" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_the_wheel_carries_the_page(tmp_path):
+    """The page's files are package data: an installed wheel can write a site."""
+    from wgpu_skybox import web
+
+    for name in web.PAGE_FILES:
+        assert (web._PAGE_SOURCE / name).is_file()
+    data = site_data(SEED_SCENE, replace(SEED_SETTINGS, bake="cpu"))
+    assert data["plan"]["cubemap"]["bake"] == "gpu"  # the page always bakes on its GPU

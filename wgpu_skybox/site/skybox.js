@@ -1,0 +1,967 @@
+// wgpu-skybox in the browser: the scene of scene.json drawn with the same WGSL as the
+// desktop. Everything the page builds comes from scene.json (written by the Python
+// code): the passes of the render plan, their pipeline states, the uniform layouts,
+// the meshes and the metals. Camera and metal maths follow wgpu_skybox/camera.py,
+// materials.py and window.py, in float64 until the uniforms are packed as float32.
+
+const api = (window.skybox = {});
+let readyResolve, readyReject;
+api.ready = new Promise((resolve, reject) => {
+  readyResolve = resolve;
+  readyReject = reject;
+});
+api.ready.catch(() => {}); // a failure is shown on the page, not as an unhandled rejection
+
+class PageError extends Error {}
+
+let failed = false;
+function fail(error) {
+  if (failed) return;
+  failed = true;
+  const text = error instanceof PageError ? error.message : `unexpected error: ${error?.message ?? error}`;
+  document.getElementById("message-text").textContent = text;
+  document.body.classList.add("failed");
+  readyReject(new Error(text));
+}
+
+// -- maths (float64), as camera.py ------------------------------------------------------
+
+const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+const dot3 = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+function unit(v) {
+  const length = Math.sqrt(dot3(v, v));
+  return length === 0 ? [[0, 0, 0], 0] : [[v[0] / length, v[1] / length, v[2] / length], length];
+}
+
+// Row-major 4x4 (m[4 r + c]) acting on column vectors, as the Python code's numpy arrays.
+export function viewMatrix(eye, target, up) {
+  const [forward, length] = unit(sub(target, eye));
+  if (!(length >= 1e-9)) throw new PageError("the eye and the target must be different points");
+  let right = cross(forward, unit(up)[0]);
+  if (Math.sqrt(dot3(right, right)) < 1e-9) {
+    const magnitudes = forward.map(Math.abs);
+    const axis = magnitudes.indexOf(Math.min(...magnitudes)); // the world axis least aligned
+    right = cross(forward, [0, 1, 2].map((k) => (k === axis ? 1 : 0)));
+  }
+  right = unit(right)[0];
+  const trueUp = cross(right, forward);
+  const back = [-forward[0], -forward[1], -forward[2]];
+  return [...right, -dot3(right, eye), ...trueUp, -dot3(trueUp, eye), ...back, -dot3(back, eye), 0, 0, 0, 1];
+}
+
+export function perspective(fovDegrees, aspect, near, far) {
+  const f = 1 / Math.tan((fovDegrees * Math.PI) / 180 / 2);
+  const m = new Array(16).fill(0);
+  m[0] = f / aspect;
+  m[5] = f;
+  m[10] = far / (near - far);
+  m[11] = (near * far) / (near - far);
+  m[14] = -1;
+  return m;
+}
+
+function multiply(a, b) {
+  const m = new Array(16).fill(0);
+  for (let r = 0; r < 4; r++)
+    for (let c = 0; c < 4; c++) {
+      let sum = 0;
+      for (let k = 0; k < 4; k++) sum += a[4 * r + k] * b[4 * k + c];
+      m[4 * r + c] = sum;
+    }
+  return m;
+}
+
+// A camera: {eye, target, fov, near, far, up}.
+function cameraMatrices(camera, aspect) {
+  const projection = perspective(camera.fov, aspect, camera.near, camera.far);
+  const view = viewMatrix(camera.eye, camera.target, camera.up);
+  const direction = unit(sub(camera.target, camera.eye))[0];
+  const skyView = viewMatrix([0, 0, 0], direction, camera.up);
+  return { viewProj: multiply(projection, view), skyViewProj: multiply(projection, skyView) };
+}
+
+function orbitEye(time, orbit) {
+  // Reduced modulo 2 pi in float64 first, as orbit_eye does (% is C's fmod).
+  const a = (orbit.speed * time) % (2 * Math.PI);
+  return [orbit.radius * Math.cos(a), orbit.height + orbit.bob * Math.sin(2 * a), orbit.radius * Math.sin(a)];
+}
+
+// -- the scene's clock, metals and camera ----------------------------------------------
+
+class SceneMaths {
+  constructor(data) {
+    this.data = data;
+    this.rig = data.scene.camera;
+    this.materials = data.materials;
+  }
+
+  cameraAt(time) {
+    const rig = this.rig;
+    const eye = rig.eye ?? orbitEye(time, rig.orbit);
+    return { eye, target: rig.target, fov: rig.fov, near: rig.near, far: rig.far, up: [0, 1, 0] };
+  }
+
+  cycleMaterial(time) {
+    const { presets, cycle, seconds_per_metal: seconds } = this.materials;
+    let u = (time % (seconds * cycle.length)) / seconds;
+    if (u < 0) u += cycle.length;
+    const base = Math.floor(u);
+    const f = u - base;
+    const a = presets[cycle[base % cycle.length]];
+    const b = presets[cycle[(base + 1) % cycle.length]];
+    return a.map((x, i) => x + (b[i] - x) * f);
+  }
+
+  materialAt(material, time) {
+    if (material === "cycle") return this.cycleMaterial(time);
+    if (typeof material === "string") return this.materials.presets[material].slice();
+    return material.slice();
+  }
+
+  // Every sphere's metal in instance order; `override` (a name or "cycle") for all.
+  sphereMaterials(time, override = null) {
+    return this.data.scene.spheres.map((s) => this.materialAt(override ?? s.material, time));
+  }
+
+  animated(override, paused) {
+    const spheres = this.data.scene.spheres;
+    const moving =
+      this.data.plan.per_frame.includes("camera") ||
+      (spheres.length > 0 && (override ?? null) === "cycle") ||
+      (override === null && spheres.some((s) => s.material === "cycle"));
+    return moving && !paused;
+  }
+}
+
+// The window's orbit control (window.py, OrbitControl): the scene's camera until a drag.
+class OrbitControl {
+  constructor(maths, controls) {
+    this.maths = maths;
+    this.controls = controls;
+    this.reset();
+  }
+
+  reset() {
+    this.manual = false;
+    this.azimuth = this.elevation = this.radius = 0;
+    this.zoom = 1;
+  }
+
+  camera(time) {
+    const scripted = this.maths.cameraAt(time);
+    if (!this.manual && this.zoom === 1) return scripted;
+    const target = scripted.target;
+    let offset;
+    if (this.manual) {
+      const c = Math.cos(this.elevation);
+      offset = [c * Math.cos(this.azimuth), Math.sin(this.elevation), c * Math.sin(this.azimuth)].map(
+        (x) => this.radius * x,
+      );
+    } else {
+      offset = sub(scripted.eye, target);
+    }
+    return { ...scripted, eye: offset.map((x, i) => target[i] + x * this.zoom), up: [0, 1, 0] };
+  }
+
+  drag(dx, dy, current) {
+    const c = this.controls;
+    if (!this.manual) {
+      const offset = sub(current.eye, current.target);
+      const distance = Math.sqrt(dot3(offset, offset));
+      this.azimuth = Math.atan2(offset[2], offset[0]);
+      this.elevation = Math.asin(offset[1] / distance);
+      this.radius = distance / this.zoom;
+      this.manual = true;
+    }
+    this.azimuth += dx * c.drag_radians_per_pixel;
+    const elevation = this.elevation + dy * c.drag_radians_per_pixel;
+    this.elevation = Math.min(c.max_elevation, Math.max(-c.max_elevation, elevation));
+  }
+
+  // dy > 0 scrolls down, towards the user: zoom out, as the window does.
+  wheel(dy) {
+    const c = this.controls;
+    const zoom = this.zoom * c.wheel_zoom_per_notch ** (dy / c.wheel_units_per_notch);
+    this.zoom = Math.min(c.zoom_range[1], Math.max(c.zoom_range[0], zoom));
+  }
+}
+
+function outsideSpheres(eye, spheres, skip = null) {
+  return spheres.every((s, i) => {
+    if (i === skip) return true;
+    const d = sub(eye, s.center);
+    return Math.sqrt(dot3(d, d)) > s.radius * (1 + 1e-6);
+  });
+}
+
+// -- bytes ----------------------------------------------------------------------------
+
+function fromBase64(text) {
+  const raw = atob(text);
+  const bytes = new Uint8Array(raw.length);
+  for (let i = 0; i < raw.length; i++) bytes[i] = raw.charCodeAt(i);
+  return bytes;
+}
+
+function toBase64(bytes) {
+  let text = "";
+  for (let i = 0; i < bytes.length; i += 0x8000) {
+    text += String.fromCharCode.apply(null, bytes.subarray(i, i + 0x8000));
+  }
+  return btoa(text);
+}
+
+// The Frame struct of shaders/common.wgsl, at the offsets uniforms.py gives.
+function packFrame(data, matrices, eye) {
+  const { size, offsets } = data.frame_layout;
+  const f = new Float32Array(size / 4);
+  const put = (name, values) => f.set(values, offsets[name] / 4);
+  const columnMajor = (m) => [0, 1, 2, 3].flatMap((c) => [m[c], m[4 + c], m[8 + c], m[12 + c]]);
+  const scene = data.scene;
+  put("view_proj", columnMajor(matrices.viewProj));
+  put("sky_view_proj", columnMajor(matrices.skyViewProj));
+  put("eye", [...eye, 1]);
+  put("sun", [...scene.sun, 0]);
+  put("background", [...scene.background, 1]);
+  const floor = scene.floor;
+  if (floor) {
+    put("floor_tint", floor.tint);
+    for (const key of ["half_size", "light", "dark", "cell_size", "reflection"]) put(`floor_${key}`, [floor[key]]);
+  }
+  return f;
+}
+
+function packInstances(data, materials) {
+  const { size, offsets } = data.instance_layout;
+  const f = new Float32Array((size / 4) * data.scene.spheres.length);
+  data.scene.spheres.forEach((s, i) => {
+    f.set([...s.center, s.radius], (i * size + offsets.center_radius) / 4);
+    f.set(materials[i], (i * size + offsets.material) / 4);
+  });
+  return f;
+}
+
+// -- GPU objects shared by every target: modules, the sky cube, meshes ------------------
+
+async function checkedModule(device, label, code) {
+  const module = device.createShaderModule({ label, code });
+  const info = await module.getCompilationInfo();
+  const errors = info.messages.filter((m) => m.type === "error");
+  if (errors.length) {
+    const lines = errors.map((m) => `line ${m.lineNum}: ${m.message}`).join("\n");
+    throw new PageError(`the shader "${label}" does not compile on this browser's WebGPU:\n${lines}`);
+  }
+  return module;
+}
+
+class Mesh {
+  constructor(device, name, mesh) {
+    const make = (bytes, usage, what) => {
+      const buffer = device.createBuffer({ label: `${name} ${what}`, size: bytes.byteLength, usage, mappedAtCreation: true });
+      new Uint8Array(buffer.getMappedRange()).set(bytes);
+      buffer.unmap();
+      return buffer;
+    };
+    this.vertices = make(fromBase64(mesh.vertices), GPUBufferUsage.VERTEX, "vertex buffer");
+    this.indices = make(fromBase64(mesh.indices), GPUBufferUsage.INDEX, "index buffer");
+    this.count = mesh.count;
+  }
+
+  draw(pass, instances = 1, firstInstance = 0) {
+    pass.setVertexBuffer(0, this.vertices);
+    pass.setIndexBuffer(this.indices, "uint32");
+    pass.drawIndexed(this.count, instances, 0, 0, firstInstance);
+  }
+}
+
+class Shared {
+  static async create(device, data, sources) {
+    const shared = new Shared(device, data);
+    await shared.build(sources);
+    return shared;
+  }
+
+  constructor(device, data) {
+    this.device = device;
+    this.data = data;
+    this.settings = data.settings;
+    this.modules = new Map();
+    this.meshes = Object.fromEntries(Object.entries(data.meshes).map(([name, m]) => [name, new Mesh(device, name, m)]));
+  }
+
+  async build(sources) {
+    const { device, data } = this;
+    const source = (files) => files.map((name) => sources[name]).join("\n");
+    for (const pass of data.plan.passes) {
+      const key = pass.shader.join("+");
+      if (!this.modules.has(key)) this.modules.set(key, await checkedModule(device, `${pass.pipeline} shader`, source(pass.shader)));
+    }
+    this.frameLayout = device.createBindGroupLayout({
+      label: "frame bind group layout",
+      entries: [{ binding: 0, visibility: GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT, buffer: { type: "uniform" } }],
+    });
+    this.environmentLayout = null;
+    if (data.plan.passes.some((p) => p.environment === "cube")) {
+      const format = data.plan.cubemap?.format ?? "rgba8unorm";
+      const filterable = format !== "rgba32float" || device.features.has("float32-filterable");
+      this.environmentLayout = device.createBindGroupLayout({
+        label: "environment bind group layout",
+        entries: [
+          { binding: 0, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: filterable ? "float" : "unfilterable-float", viewDimension: "cube" } },
+          { binding: 1, visibility: GPUShaderStage.FRAGMENT, sampler: { type: filterable ? "filtering" : "non-filtering" } },
+        ],
+      });
+      // Clamp-to-edge on every axis so face edges do not bleed (cube_texture.py).
+      const filter = filterable ? "linear" : "nearest";
+      this.sampler = device.createSampler({
+        label: "sky sampler",
+        magFilter: filter,
+        minFilter: filter,
+        mipmapFilter: "nearest",
+        addressModeU: "clamp-to-edge",
+        addressModeV: "clamp-to-edge",
+        addressModeW: "clamp-to-edge",
+      });
+    }
+    this.cube = null;
+    if (data.plan.cubemap) {
+      this.cube = await this.bake(data.plan.cubemap, source(["sky", "bake"]));
+      this.skyEnvironment = this.environmentBindGroup(this.cube.createView({ dimension: "cube", arrayLayerCount: 6 }), "sky environment");
+    }
+  }
+
+  // The sky baked by the compute shader of `--bake gpu` (gpu_bake.py).
+  async bake(cubemap, code) {
+    const device = this.device;
+    const module = await checkedModule(device, "sky bake shader", code);
+    const texture = device.createTexture({
+      label: "sky cube texture",
+      size: [cubemap.size, cubemap.size, 6],
+      format: cubemap.format,
+      usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.STORAGE_BINDING | GPUTextureUsage.COPY_SRC,
+    });
+    device.pushErrorScope("validation");
+    const pipeline = device.createComputePipeline({
+      label: `sky bake pipeline (${cubemap.format}, ${cubemap.quantize})`,
+      layout: "auto",
+      compute: { module, entryPoint: `cs_bake_${cubemap.format}`, constants: { truncate: cubemap.quantize === "truncate" ? 1 : 0 } },
+    });
+    const params = device.createBuffer({ label: "sky bake parameters", size: 32, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    const values = new ArrayBuffer(32);
+    new Float32Array(values, 0, 3).set(cubemap.sun);
+    new Uint32Array(values, 16, 1)[0] = cubemap.size;
+    device.queue.writeBuffer(params, 0, values);
+    const binding = { rgba8unorm: 1, rgba16float: 2, rgba32float: 3 }[cubemap.format];
+    const bindGroup = device.createBindGroup({
+      label: "sky bake bind group",
+      layout: pipeline.getBindGroupLayout(0),
+      entries: [
+        { binding: 0, resource: { buffer: params } },
+        { binding, resource: texture.createView({ dimension: "2d-array", arrayLayerCount: 6 }) },
+      ],
+    });
+    const encoder = device.createCommandEncoder({ label: "sky bake encoder" });
+    const compute = encoder.beginComputePass({ label: "sky bake pass" });
+    compute.setPipeline(pipeline);
+    compute.setBindGroup(0, bindGroup);
+    const groups = Math.ceil(cubemap.size / 8);
+    compute.dispatchWorkgroups(groups, groups, 1); // each invocation: six faces
+    compute.end();
+    device.queue.submit([encoder.finish()]);
+    const error = await device.popErrorScope();
+    if (error) throw new PageError(`the sky could not be baked on this browser's GPU: ${error.message}`);
+    return texture;
+  }
+
+  environmentBindGroup(view, label) {
+    return this.device.createBindGroup({
+      label: `${label} bind group`,
+      layout: this.environmentLayout,
+      entries: [
+        { binding: 0, resource: view },
+        { binding: 1, resource: this.sampler },
+      ],
+    });
+  }
+
+  frameBinding(label) {
+    const buffer = this.device.createBuffer({ label: `${label} uniform buffer`, size: this.data.frame_layout.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    const bindGroup = this.device.createBindGroup({ label: `${label} bind group`, layout: this.frameLayout, entries: [{ binding: 0, resource: { buffer } }] });
+    return { buffer, bindGroup };
+  }
+}
+
+// -- drawing the scene into one colour format --------------------------------------------
+
+class SceneRenderer {
+  constructor(shared, format) {
+    this.shared = shared;
+    this.format = format;
+    this.device = shared.device;
+    this.data = shared.data;
+    this.samples = this.data.settings.msaa;
+    this.pipelines = new Map();
+    this.passes = this.data.plan.passes;
+    const frame = shared.frameBinding("frame");
+    this.uniformBuffer = frame.buffer;
+    this.frameBindGroup = frame.bindGroup;
+    this.instanceBuffer = null;
+    if (this.data.scene.spheres.length) {
+      this.instanceBuffer = this.device.createBuffer({
+        label: "sphere instance buffer",
+        size: this.data.instance_layout.size * this.data.scene.spheres.length,
+        usage: GPUBufferUsage.VERTEX | GPUBufferUsage.COPY_DST,
+      });
+    }
+    this.probes = this.data.probes.map((p) => this.makeProbe(p));
+    this.probesStale = true;
+    this.lastMaterials = null;
+    this.lastFrame = null;
+    this.size = [0, 0];
+    for (const pass of this.passes) this.pipeline(pass, pass.pipeline_state.cull); // the usual ones, now
+  }
+
+  pipeline(pass, cull) {
+    const state = pass.pipeline_state;
+    cull = state.canCull ? cull : "none";
+    const key = `${pass.shader.join("+")}|${state.vertex}|${state.fragment}|${state.depthStencil.depthCompare}|${cull}`;
+    let pipeline = this.pipelines.get(key);
+    if (!pipeline) {
+      const module = this.shared.modules.get(pass.shader.join("+"));
+      const layouts = [this.shared.frameLayout];
+      if (state.bindsEnvironment) layouts.push(this.shared.environmentLayout);
+      pipeline = this.device.createRenderPipeline({
+        label: `${pass.pipeline} pipeline`,
+        layout: this.device.createPipelineLayout({ bindGroupLayouts: layouts }),
+        vertex: { module, entryPoint: state.vertex, buffers: state.buffers },
+        primitive: { topology: "triangle-list", cullMode: cull },
+        depthStencil: state.depthStencil,
+        multisample: { count: this.samples },
+        fragment: { module, entryPoint: state.fragment, targets: [{ format: this.format }] },
+      });
+      this.pipelines.set(key, pipeline);
+    }
+    return pipeline;
+  }
+
+  attachments(width, height, label) {
+    const depth = this.device.createTexture({
+      label: `${label} depth texture`,
+      size: [width, height],
+      format: this.data.settings.depth_format,
+      usage: GPUTextureUsage.RENDER_ATTACHMENT,
+      sampleCount: this.samples,
+    });
+    let msaa = null;
+    if (this.samples > 1) {
+      msaa = this.device
+        .createTexture({ label: `${label} multisample colour`, size: [width, height], format: this.format, usage: GPUTextureUsage.RENDER_ATTACHMENT, sampleCount: this.samples })
+        .createView();
+    }
+    return { depth: depth.createView(), msaa, textures: [depth] };
+  }
+
+  // A sphere's own cube map (probe.py): six face renders of the scene, at its centre.
+  makeProbe(probe) {
+    const size = probe.size;
+    const texture = this.device.createTexture({
+      label: `sphere ${probe.instance} probe cube texture`,
+      size: [size, size, 6],
+      format: this.format,
+      usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING,
+    });
+    const faces = probe.faces.map((bytes, face) => {
+      const binding = this.shared.frameBinding(`sphere ${probe.instance} face ${face}`);
+      this.device.queue.writeBuffer(binding.buffer, 0, fromBase64(bytes));
+      return { view: texture.createView({ dimension: "2d", baseArrayLayer: face, arrayLayerCount: 1 }), bindGroup: binding.bindGroup };
+    });
+    const cube = texture.createView({ dimension: "cube", arrayLayerCount: 6 });
+    return {
+      instance: probe.instance,
+      cull: probe.cull,
+      faces,
+      bindGroup: this.shared.environmentBindGroup(cube, `sphere ${probe.instance} probe`),
+      ...this.attachments(size, size, `sphere ${probe.instance} probe`),
+    };
+  }
+
+  resize(width, height) {
+    if (width === this.size[0] && height === this.size[1]) return;
+    this.target?.textures.forEach((t) => t.destroy());
+    this.target = this.attachments(width, height, "frame");
+    this.size = [width, height];
+  }
+
+  // This frame's uniforms; the materials only when they change.
+  update(camera, materials) {
+    const [width, height] = this.size;
+    this.eyeOutside = outsideSpheres(camera.eye, this.data.scene.spheres);
+    const frame = packFrame(this.data, cameraMatrices(camera, width / Math.max(height, 1)), camera.eye);
+    if (!sameValues(frame, this.lastFrame)) {
+      this.device.queue.writeBuffer(this.uniformBuffer, 0, frame);
+      this.lastFrame = frame;
+    }
+    if (this.instanceBuffer) {
+      const instances = packInstances(this.data, materials);
+      if (!sameValues(instances, this.lastMaterials)) {
+        this.device.queue.writeBuffer(this.instanceBuffer, 0, instances);
+        this.lastMaterials = instances;
+        this.probesStale = true; // what the probes see has changed
+      }
+    }
+  }
+
+  beginPass(encoder, view, attachments, label) {
+    const colour = { view, clearValue: [...this.data.scene.background, 1], loadOp: "clear", storeOp: "store" };
+    if (attachments.msaa) Object.assign(colour, { view: attachments.msaa, resolveTarget: view, storeOp: "discard" });
+    return encoder.beginRenderPass({
+      label,
+      colorAttachments: [colour],
+      depthStencilAttachment: { view: attachments.depth, depthClearValue: 1, depthLoadOp: "clear", depthStoreOp: "discard" },
+    });
+  }
+
+  // The passes of the plan in order, as frame_bindings.draw_passes and passes.py.
+  drawPasses(pass, bindings) {
+    const meshes = this.shared.meshes;
+    pass.setBindGroup(0, bindings.frame);
+    if (bindings.environment) pass.setBindGroup(1, bindings.environment);
+    for (const planned of this.passes) {
+      const pipeline = this.pipeline(planned, bindings.cull);
+      switch (planned.kind) {
+        case "skybox":
+          pass.setPipeline(pipeline);
+          meshes.skybox.draw(pass);
+          break;
+        case "floor":
+          pass.setPipeline(pipeline);
+          meshes.floor.draw(pass);
+          break;
+        case "spheres": // every sphere reflecting the sky, in one instanced draw
+          pass.setPipeline(pipeline);
+          pass.setVertexBuffer(1, this.instanceBuffer);
+          meshes.sphere.draw(pass, planned.instances);
+          break;
+        case "probes": // inside a probe: the other probe spheres, as mirrors of the sky
+          if (bindings.insideProbe === null) break;
+          pass.setPipeline(pipeline);
+          pass.setVertexBuffer(1, this.instanceBuffer);
+          for (const probe of this.probes) if (probe.instance !== bindings.insideProbe) meshes.sphere.draw(pass, 1, probe.instance);
+          break;
+        case "probe_spheres": // each with its own probe's cube bound
+          if (bindings.insideProbe !== null) break;
+          pass.setPipeline(pipeline);
+          pass.setVertexBuffer(1, this.instanceBuffer);
+          for (const probe of this.probes) {
+            pass.setBindGroup(1, probe.bindGroup);
+            meshes.sphere.draw(pass, 1, probe.instance);
+          }
+          if (bindings.environment) pass.setBindGroup(1, bindings.environment);
+          break;
+        default:
+          throw new PageError(`scene.json names a pass this page cannot draw: ${planned.name}`);
+      }
+    }
+  }
+
+  encode(encoder, view) {
+    if (this.probes.length && this.probesStale) {
+      for (const probe of this.probes) {
+        probe.faces.forEach((face, f) => {
+          const pass = this.beginPass(encoder, face.view, probe, `probe face ${f} pass`);
+          this.drawPasses(pass, { frame: face.bindGroup, environment: this.shared.skyEnvironment, insideProbe: probe.instance, cull: probe.cull });
+          pass.end();
+        });
+      }
+      this.probesStale = false;
+    }
+    const pass = this.beginPass(encoder, view, this.target, "scene pass");
+    const cull = this.eyeOutside ? "front" : "none";
+    this.drawPasses(pass, { frame: this.frameBindGroup, environment: this.shared.skyEnvironment, insideProbe: null, cull });
+    pass.end();
+  }
+}
+
+function sameValues(a, b) {
+  if (!b || a.length !== b.length) return false;
+  for (let i = 0; i < a.length; i++) if (a[i] !== b[i]) return false;
+  return true;
+}
+
+// -- reading pixels back ------------------------------------------------------------------
+
+// Copy `size` texels of a 4-byte-texel (or wider) texture into rows without padding.
+async function readTexture(device, texture, [width, height, layers], texelBytes) {
+  const stride = Math.ceil((width * texelBytes) / 256) * 256;
+  const buffer = device.createBuffer({ label: "readback buffer", size: stride * height * layers, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
+  const encoder = device.createCommandEncoder({ label: "readback encoder" });
+  encoder.copyTextureToBuffer({ texture }, { buffer, bytesPerRow: stride, rowsPerImage: height }, [width, height, layers]);
+  device.queue.submit([encoder.finish()]);
+  // mapAsync waits for the copy (onSubmittedWorkDone is not usable in every browser).
+  await buffer.mapAsync(GPUMapMode.READ);
+  const padded = new Uint8Array(buffer.getMappedRange());
+  const row = width * texelBytes;
+  const out = new Uint8Array(row * height * layers);
+  for (let r = 0; r < height * layers; r++) out.set(padded.subarray(r * stride, r * stride + row), r * row);
+  buffer.unmap();
+  buffer.destroy();
+  return out;
+}
+
+// -- the page --------------------------------------------------------------------------
+
+function checkNumber(value, name, low, high) {
+  if (!Number.isInteger(value) || value < low || value > high) throw new RangeError(`${name} must be a whole number in ${low} .. ${high}, not ${value}`);
+  return value;
+}
+
+// Frames reach the screen through the WebGPU canvas, or, where taking a canvas texture
+// breaks the device (see canvasPresents), as a copy into a 2D canvas.
+class CanvasPresenter {
+  constructor(device, canvas) {
+    this.name = "webgpu canvas";
+    this.context = canvas.getContext("webgpu");
+    // The preferred format without sRGB encoding: bytes are 255 x the formula, as on the desktop.
+    this.format = navigator.gpu.getPreferredCanvasFormat().replace("-srgb", "");
+    this.context.configure({ device, format: this.format, alphaMode: "opaque" });
+  }
+
+  view() {
+    return this.context.getCurrentTexture().createView();
+  }
+
+  async present() {}
+}
+
+class CopyPresenter {
+  constructor(device, canvas) {
+    this.name = "2d canvas copy";
+    this.device = device;
+    this.canvas = canvas;
+    this.context = canvas.getContext("2d");
+    this.format = "rgba8unorm";
+    this.texture = null;
+  }
+
+  view(width, height) {
+    if (!this.texture || this.texture.width !== width || this.texture.height !== height) {
+      this.texture?.destroy();
+      this.texture = this.device.createTexture({ label: "presented frame", size: [width, height], format: this.format, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+    }
+    return this.texture.createView();
+  }
+
+  async present() {
+    const { width, height } = this.texture;
+    const rgba = await readTexture(this.device, this.texture, [width, height, 1], 4);
+    if (this.canvas.width === width && this.canvas.height === height) {
+      this.context.putImageData(new ImageData(new Uint8ClampedArray(rgba.buffer), width, height), 0, 0);
+    }
+  }
+}
+
+// Whether a WebGPU canvas can show frames here. Headless Chromium with SwiftShader loses
+// every device of the page once a canvas texture is taken (seen with Chromium 156), so a
+// throwaway device is asked first, before the page's own exists.
+async function canvasPresents() {
+  let device;
+  try {
+    device = await (await navigator.gpu.requestAdapter())?.requestDevice();
+  } catch {
+    return false; // the page's own request below says what went wrong
+  }
+  if (!device) return false;
+  const canvas = document.createElement("canvas");
+  canvas.width = canvas.height = 4;
+  const context = canvas.getContext("webgpu");
+  context.configure({ device, format: navigator.gpu.getPreferredCanvasFormat(), alphaMode: "opaque" });
+  const encoder = device.createCommandEncoder({ label: "canvas check" });
+  const view = context.getCurrentTexture().createView();
+  encoder.beginRenderPass({ colorAttachments: [{ view, loadOp: "clear", storeOp: "store", clearValue: [0, 0, 0, 1] }] }).end();
+  const buffer = device.createBuffer({ size: 4, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
+  device.queue.submit([encoder.finish()]);
+  await new Promise((resolve) => requestAnimationFrame(resolve)); // let the frame be presented
+  try {
+    await buffer.mapAsync(GPUMapMode.READ);
+    return true;
+  } catch {
+    return false;
+  } finally {
+    device.destroy();
+  }
+}
+
+class Page {
+  constructor(device, shared, maths, presents) {
+    this.device = device;
+    this.shared = shared;
+    this.data = shared.data;
+    this.maths = maths;
+    this.canvas = document.getElementById("view");
+    this.status = document.getElementById("status");
+    this.presenter = presents ? new CanvasPresenter(device, this.canvas) : new CopyPresenter(device, this.canvas);
+    this.format = this.presenter.format;
+    this.renderer = new SceneRenderer(shared, this.format);
+    this.offscreen = null; // the snapshot's rgba8unorm renderer, made on first use
+    this.control = new OrbitControl(maths, this.data.controls);
+    this.material = null; // a key's metal for every sphere, or null: the scene's
+    this.frames = 0; // frame N shows t = N / 60
+    this.paused = false;
+    this.drawn = 0;
+    this.fps = { since: performance.now(), frames: 0, value: null };
+    this.pending = false;
+    this.listen();
+  }
+
+  time() {
+    return this.frames / this.data.clock.frames_per_second;
+  }
+
+  animated() {
+    return this.maths.animated(this.material, this.paused);
+  }
+
+  // Ask for a frame; an animated scene keeps asking, a still one draws on demand.
+  // One frame is in flight at a time; a request during it draws once more after it.
+  requestDraw() {
+    if (failed) return;
+    if (this.pending) {
+      this.again = true;
+      return;
+    }
+    this.pending = true;
+    this.again = false;
+    requestAnimationFrame(async () => {
+      try {
+        await this.draw();
+      } catch (error) {
+        fail(error);
+        return;
+      }
+      this.pending = false;
+      if (this.again || this.animated()) this.requestDraw();
+    });
+  }
+
+  async draw() {
+    const [width, height] = [this.canvas.width, this.canvas.height];
+    if (width < 1 || height < 1) return;
+    const time = this.time();
+    const camera = this.control.camera(time);
+    this.renderer.resize(width, height);
+    this.renderer.update(camera, this.maths.sphereMaterials(time, this.material));
+    const encoder = this.device.createCommandEncoder({ label: "frame encoder" });
+    this.renderer.encode(encoder, this.presenter.view(width, height));
+    this.device.queue.submit([encoder.finish()]);
+    await this.presenter.present();
+    this.drawn += 1;
+    if (!this.paused) this.frames += 1; // the window's clock: every drawn frame counts
+    this.showStatus();
+  }
+
+  showStatus() {
+    const now = performance.now();
+    this.fps.frames += 1;
+    if (now - this.fps.since >= 1000) {
+      this.fps.value = (1000 * this.fps.frames) / (now - this.fps.since);
+      this.fps = { since: now, frames: 0, value: this.fps.value };
+    }
+    const metal = this.material ?? "scene metals";
+    let rate = this.fps.value === null ? "…" : `${this.fps.value.toFixed(0)} fps`;
+    if (this.paused) rate = "paused";
+    else if (!this.animated()) rate = "still (drawn on demand)";
+    this.status.textContent = `wgpu-skybox · ${rate} · ${metal} · ${this.canvas.width}×${this.canvas.height}`;
+  }
+
+  listen() {
+    const limit = this.device.limits.maxTextureDimension2D;
+    // The canvas follows its CSS size in device pixels (the device pixel ratio included).
+    let last = null;
+    const fit = (entry = last) => {
+      last = entry;
+      const ratio = window.devicePixelRatio || 1;
+      let width = Math.round(entry.contentRect.width * ratio);
+      let height = Math.round(entry.contentRect.height * ratio);
+      // The exact device-pixel size where the browser gives one that agrees up to
+      // rounding (Chromium's emulated pixel ratios report CSS pixels there).
+      const box = entry.devicePixelContentBoxSize?.[0];
+      if (box && Math.abs(box.inlineSize - width) <= 1 && Math.abs(box.blockSize - height) <= 1) {
+        [width, height] = [box.inlineSize, box.blockSize];
+      }
+      this.canvas.width = Math.max(1, Math.min(limit, width));
+      this.canvas.height = Math.max(1, Math.min(limit, height));
+      this.requestDraw();
+    };
+    new ResizeObserver((entries) => fit(entries[entries.length - 1])).observe(this.canvas);
+    // A new pixel ratio with the same CSS size (zoom, another screen) resizes nothing.
+    const watchRatio = () => {
+      matchMedia(`(resolution: ${window.devicePixelRatio}dppx)`).addEventListener(
+        "change",
+        () => {
+          if (last) fit();
+          watchRatio();
+        },
+        { once: true },
+      );
+    };
+    watchRatio();
+
+    window.addEventListener("keydown", (event) => {
+      const key = event.key;
+      const metals = this.data.materials.cycle;
+      if (["1", "2", "3", "4"].includes(key)) this.material = metals[Number(key) - 1];
+      else if (key.toLowerCase() === "c") this.material = "cycle";
+      else if (key === " ") this.paused = !this.paused;
+      else if (key.toLowerCase() === "r") this.control.reset();
+      else return;
+      event.preventDefault();
+      this.showStatus();
+      this.requestDraw();
+    });
+
+    let dragFrom = null;
+    this.canvas.addEventListener("pointerdown", (event) => {
+      if (event.button !== 0) return;
+      dragFrom = [event.clientX, event.clientY];
+      this.canvas.setPointerCapture(event.pointerId);
+      this.canvas.classList.add("dragging");
+    });
+    const endDrag = () => {
+      dragFrom = null;
+      this.canvas.classList.remove("dragging");
+    };
+    this.canvas.addEventListener("pointerup", endDrag);
+    this.canvas.addEventListener("pointercancel", endDrag);
+    this.canvas.addEventListener("pointermove", (event) => {
+      if (dragFrom === null) return;
+      const [dx, dy] = [event.clientX - dragFrom[0], event.clientY - dragFrom[1]];
+      dragFrom = [event.clientX, event.clientY];
+      this.control.drag(dx, dy, this.control.camera(this.time()));
+      this.requestDraw();
+    });
+    this.canvas.addEventListener(
+      "wheel",
+      (event) => {
+        event.preventDefault();
+        // Lines and pages as pixels: one notch is 100 units either way.
+        const scale = [1, 100 / 3, 100 * 3][event.deltaMode] ?? 1;
+        this.control.wheel(event.deltaY * scale);
+        this.requestDraw();
+      },
+      { passive: false },
+    );
+  }
+
+  // What the page draws at `frame` (or now): the camera's matrices and the metals.
+  state(frame = null, aspect = null) {
+    const time = frame === null ? this.time() : checkNumber(frame, "frame", 0, 2 ** 31 - 1) / this.data.clock.frames_per_second;
+    const camera = frame === null ? this.control.camera(time) : this.maths.cameraAt(time);
+    aspect ??= this.renderer.size[1] ? this.renderer.size[0] / this.renderer.size[1] : 4 / 3;
+    return {
+      frame: frame ?? this.frames,
+      time,
+      eye: camera.eye,
+      target: camera.target,
+      aspect,
+      ...cameraMatrices(camera, aspect),
+      materials: this.maths.sphereMaterials(time, frame === null ? this.material : null),
+      material: this.material,
+      paused: this.paused,
+      animated: this.animated(),
+      drawn: this.drawn,
+      canvas: [this.canvas.width, this.canvas.height],
+    };
+  }
+
+  // Frame `frame` of the scene (its own camera and metals) rendered offscreen.
+  async snapshot({ frame = 0, width = 640, height = 480 } = {}) {
+    const limit = this.device.limits.maxTextureDimension2D;
+    checkNumber(frame, "frame", 0, 2 ** 31 - 1);
+    checkNumber(width, "width", 1, limit);
+    checkNumber(height, "height", 1, limit);
+    this.offscreen ??= new SceneRenderer(this.shared, "rgba8unorm");
+    const time = frame / this.data.clock.frames_per_second;
+    const texture = this.device.createTexture({ label: "snapshot colour", size: [width, height], format: "rgba8unorm", usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+    this.offscreen.resize(width, height);
+    this.offscreen.update(this.maths.cameraAt(time), this.maths.sphereMaterials(time));
+    const encoder = this.device.createCommandEncoder({ label: "snapshot encoder" });
+    this.offscreen.encode(encoder, texture.createView());
+    this.device.queue.submit([encoder.finish()]);
+    const rgba = await readTexture(this.device, texture, [width, height, 1], 4);
+    texture.destroy();
+    return { width, height, rgba: toBase64(rgba) };
+  }
+
+  // The baked sky's six faces as the GPU holds them (layers +X, -X, +Y, -Y, +Z, -Z).
+  async faces() {
+    const cubemap = this.data.plan.cubemap;
+    if (!cubemap) throw new Error("this scene has no cube map");
+    const bytes = await readTexture(this.device, this.shared.cube, [cubemap.size, cubemap.size, 6], this.data.texel_bytes[cubemap.format]);
+    return { size: cubemap.size, format: cubemap.format, data: toBase64(bytes) };
+  }
+}
+
+async function fetchText(name) {
+  const response = await fetch(name, { cache: "no-store" });
+  if (!response.ok) throw new PageError(`${name} could not be loaded (HTTP ${response.status}): serve the whole folder that 'wgpu-skybox web' wrote`);
+  return response.text();
+}
+
+async function start() {
+  if (!navigator.gpu) {
+    throw new PageError(
+      "This browser has no WebGPU. Open the page in a browser that has it: a current Chrome or Edge, " +
+        "Firefox 141 or later on Windows, or Safari 26; on Linux, Chrome may need " +
+        "chrome://flags/#enable-unsafe-webgpu. The page must come from http://127.0.0.1, localhost or https.",
+    );
+  }
+  let data;
+  try {
+    data = JSON.parse(await fetchText("scene.json"));
+  } catch (error) {
+    throw error instanceof PageError ? error : new PageError(`scene.json is not valid JSON (${error.message}): write the site again with 'wgpu-skybox web'`);
+  }
+  if (data.format !== 1) throw new PageError(`scene.json has format ${data.format}, this page reads format 1: write the site again with 'wgpu-skybox web'`);
+  const presents = await canvasPresents();
+  const adapter = await navigator.gpu.requestAdapter();
+  if (!adapter) {
+    throw new PageError(
+      "WebGPU is present, but the browser found no GPU adapter for it (it may be switched off or the GPU unsupported). " +
+        "Check chrome://gpu, enable hardware acceleration, or try another browser.",
+    );
+  }
+  const wanted = data.plan.cubemap?.format === "rgba32float" && adapter.features.has("float32-filterable") ? ["float32-filterable"] : [];
+  let device;
+  try {
+    device = await adapter.requestDevice({ requiredFeatures: wanted });
+  } catch (error) {
+    throw new PageError(`the WebGPU device could not be created (${error.message}): close other GPU-heavy tabs and reload`);
+  }
+  device.lost.then((info) => {
+    if (info.reason !== "destroyed") fail(new PageError(`the WebGPU device was lost (${info.message}): reload the page`));
+  });
+  device.addEventListener("uncapturederror", (event) => fail(new PageError(`WebGPU reported an error: ${event.error.message}`)));
+
+  const names = new Set(["sky", "bake", ...data.plan.passes.flatMap((p) => p.shader)]);
+  const sources = {};
+  await Promise.all([...names].map(async (name) => (sources[name] = await fetchText(`shaders/${name}.wgsl`))));
+
+  device.pushErrorScope("validation");
+  const shared = await Shared.create(device, data, sources);
+  const maths = new SceneMaths(data);
+  const page = new Page(device, shared, maths, presents);
+  const error = await device.popErrorScope();
+  if (error) throw new PageError(`WebGPU refused the scene's pipelines: ${error.message}`);
+
+  api.state = (frame = null, aspect = null) => page.state(frame, aspect);
+  api.snapshot = (options) => page.snapshot(options);
+  api.faces = () => page.faces();
+  api.scene = data;
+  page.requestDraw();
+  const info = adapter.info ?? {};
+  const adapterName = [info.vendor, info.architecture, info.description].filter(Boolean).join(" ");
+  readyResolve({ adapter: adapterName, format: page.format, presentation: page.presenter.name });
+}
+
+start().catch(fail);

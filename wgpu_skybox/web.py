@@ -1,0 +1,261 @@
+"""The browser version: a static site drawing the same scene with the same WGSL.
+
+``write_site`` writes ``index.html``, the page's one ES module (``skybox.js``), the
+``shaders/*.wgsl`` files as they are and ``scene.json``. The Python code stays the
+one source of truth: scene.json carries the scene, its render plan, every pipeline's
+state, the uniform layouts, the meshes, the metals and the controls' constants, and
+the page builds exactly what it names. The sky is baked on the browser's GPU with the
+compute shader of ``--bake gpu``.
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import json
+import os
+import secrets
+import shutil
+from dataclasses import asdict, replace
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .atomic_file import name_limit
+from .cube_faces import FACE_AXES
+from .geometry import floor_quad, skybox_cube, unit_sphere
+from .gpu_resources import depth_stencil_state
+from .materials import CYCLE_ORDER, PRESETS, SECONDS_PER_METAL
+from .passes import pipeline_spec
+from .plan import PassKind, make_plan
+from .probe import face_uniforms, probe_sphere_cull
+from .scene import SEED_SCENE, Scene
+from .settings import SEED_SETTINGS, TEXEL_BYTES, RenderSettings
+from .timeline import FRAMES_PER_SECOND
+from .uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE
+from .wgsl import shader_folder
+
+SITE_FORMAT = 1  # scene.json's layout; the page refuses others
+PAGE_FILES = ("index.html", "skybox.js")
+_PAGE_SOURCE = Path(__file__).resolve().parent / "site"
+_GENERATOR = "wgpu-skybox"
+
+
+def _camel(name: str) -> str:
+    head, *rest = name.split("_")
+    return head + "".join(word.title() for word in rest)
+
+
+def _js_names(value):
+    """wgpu-py's snake_case descriptor keys as WebGPU's JavaScript camelCase."""
+    if isinstance(value, dict):
+        return {_camel(k): _js_names(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_js_names(v) for v in value]
+    return value
+
+
+def _base64(array: np.ndarray) -> str:
+    return base64.b64encode(np.ascontiguousarray(array).tobytes()).decode("ascii")
+
+
+def _mesh(vertices: np.ndarray, indices: np.ndarray) -> dict:
+    return {"vertices": _base64(vertices), "indices": _base64(indices), "count": int(indices.size)}
+
+
+def _layout(dtype: np.dtype) -> dict:
+    return {"size": dtype.itemsize, "offsets": {n: dtype.fields[n][1] for n in dtype.names}}
+
+
+def web_settings(settings: RenderSettings) -> RenderSettings:
+    """The settings as the page runs them: the sky is always baked on the GPU."""
+    return replace(settings, bake="gpu", supersample=1)
+
+
+def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> dict:
+    """The contents of scene.json: everything the page builds and animates from."""
+    settings = web_settings(settings)
+    plan = make_plan(scene, settings)
+    plan_json = plan.to_json()
+    for entry, planned in zip(plan_json["passes"], plan.passes):
+        spec = pipeline_spec(planned, settings)
+        entry["kind"] = planned.kind.name.lower()
+        entry["pipeline_state"] = {
+            "vertex": spec.vertex,
+            "fragment": spec.fragment,
+            "buffers": _js_names(spec.buffers),
+            "depthStencil": _js_names(depth_stencil_state(settings.depth_format, spec.skybox)),
+            "cull": spec.cull,
+            "canCull": spec.can_cull,
+            "bindsEnvironment": planned.environment == "cube",
+        }
+    order = [s for s in scene.spheres if s.reflects == "sky"]
+    order += [s for s in scene.spheres if s.reflects == "scene"]
+    first_probe = sum(s.reflects == "sky" for s in scene.spheres)
+    probes = [
+        {
+            "instance": first_probe + k,
+            "size": sphere.probe_size,
+            "cull": probe_sphere_cull(scene, sphere),
+            "faces": [base64.b64encode(f).decode("ascii") for f in face_uniforms(scene, sphere)],
+        }
+        for k, sphere in enumerate(s for s in scene.spheres if s.reflects == "scene")
+    ]
+    meshes = {}
+    if plan.pass_named(PassKind.SKYBOX) is not None:
+        meshes["skybox"] = _mesh(*skybox_cube())
+    if scene.floor is not None:
+        meshes["floor"] = _mesh(*floor_quad())
+    if scene.spheres:
+        sphere_mesh = (
+            skybox_cube()  # the ray-cast sphere's proxy cube
+            if settings.sphere == "analytic"
+            else unit_sphere(settings.sphere_bands, settings.sphere_segments)
+        )
+        meshes["sphere"] = _mesh(*sphere_mesh)
+    rig = scene.camera
+    return {
+        "generator": _GENERATOR,
+        "version": __version__,
+        "format": SITE_FORMAT,
+        "scene": {
+            "background": list(scene.background),
+            "sun": list(scene.sun),
+            "sky": asdict(scene.sky) if scene.sky is not None else None,
+            "camera": {
+                "eye": list(rig.eye) if rig.eye is not None else None,
+                "target": list(rig.target),
+                "fov": rig.fov,
+                "near": rig.near,
+                "far": rig.far,
+                "orbit": {
+                    "radius": rig.orbit_radius,
+                    "height": rig.orbit_height,
+                    "bob": rig.orbit_bob,
+                    "speed": rig.orbit_speed,
+                },
+            },
+            "floor": asdict(scene.floor) if scene.floor is not None else None,
+            # In instance order: the sky's mirrors first, then those with a probe.
+            "spheres": [
+                {
+                    "center": list(s.center),
+                    "radius": s.radius,
+                    "material": s.material if isinstance(s.material, str) else list(s.material),
+                    "reflects": s.reflects,
+                }
+                for s in order
+            ],
+        },
+        "settings": asdict(settings),
+        "plan": plan_json,
+        "texel_bytes": TEXEL_BYTES,
+        "frame_layout": _layout(FRAME_DTYPE),
+        "instance_layout": _layout(SPHERE_INSTANCE_DTYPE),
+        "probes": probes,
+        "meshes": meshes,
+        "face_axes": FACE_AXES.tolist(),
+        "materials": {
+            "presets": {name: list(value) for name, value in PRESETS.items()},
+            "cycle": list(CYCLE_ORDER),
+            "seconds_per_metal": SECONDS_PER_METAL,
+        },
+        "clock": {"frames_per_second": FRAMES_PER_SECOND},
+        "controls": _controls(),
+    }
+
+
+def _controls() -> dict:
+    from .window import DRAG_RADIANS_PER_PIXEL, MAX_ELEVATION, WHEEL_ZOOM_PER_NOTCH
+
+    return {
+        "drag_radians_per_pixel": DRAG_RADIANS_PER_PIXEL,
+        "wheel_zoom_per_notch": WHEEL_ZOOM_PER_NOTCH,
+        "wheel_units_per_notch": 100.0,
+        "max_elevation": MAX_ELEVATION,
+        "zoom_range": [0.2, 5.0],
+    }
+
+
+def is_site(folder: Path) -> bool:
+    """True when ``folder`` holds a site that ``write_site`` wrote."""
+    try:
+        with open(folder / "scene.json", "rb") as file:
+            head = file.read(200)
+    except OSError:
+        return False
+    return f'"generator": "{_GENERATOR}"'.encode() in head
+
+
+def check_site_folder(folder) -> Path:
+    """Raise ValueError unless ``folder`` may take a site: new, empty, or a site of ours."""
+    if not isinstance(folder, (str, os.PathLike)) or str(folder) == "":
+        raise ValueError("the site needs a folder name")
+    folder = Path(folder)
+    shown = repr(str(folder)[:80])
+    if folder.exists() or folder.is_symlink():
+        if not folder.is_dir():
+            raise ValueError(f"the output path exists and is not a folder: {shown}")
+        if any(folder.iterdir()) and not is_site(folder):
+            raise ValueError(
+                f"the folder {shown} holds other files: give a new or empty folder "
+                "(an existing site is replaced only where wgpu-skybox wrote it)"
+            )
+    parent = folder.parent
+    if not parent.is_dir():
+        raise ValueError(f"the folder that would hold the site does not exist: {str(parent)!r}")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"the folder {str(parent)!r} is not writable")
+    if len(folder.name.encode()) + 16 > name_limit(parent):
+        raise ValueError(f"the folder name is too long for its file system: {shown}")
+    return folder
+
+
+def write_site(folder, scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> Path:
+    """Write the static site for ``scene`` into ``folder``; returns the folder.
+
+    The site is built beside the folder and moved into place at once: an
+    interrupted or failed write leaves what was there. ``folder`` must be new,
+    empty, or a site this function wrote before (which it replaces).
+    """
+    folder = check_site_folder(folder)
+    data = json.dumps(site_data(scene, settings), indent=1)
+    staging = folder.parent / f".{folder.name}.{secrets.token_hex(4)}.tmp"
+    old = None
+    try:
+        (staging / "shaders").mkdir(parents=True)
+        for name in PAGE_FILES:
+            shutil.copyfile(_PAGE_SOURCE / name, staging / name)
+        for shader in sorted(shader_folder().glob("*.wgsl")):
+            shutil.copyfile(shader, staging / "shaders" / shader.name)
+        (staging / "scene.json").write_text(data + "\n", encoding="utf-8")
+        _sync_folder(staging)
+        if folder.exists():
+            old = folder.parent / f".{folder.name}.{secrets.token_hex(4)}.old"
+            os.replace(folder, old)
+        os.replace(staging, folder)
+    except BaseException:
+        if old is not None and not folder.exists():
+            os.replace(old, folder)  # put back what was there
+            old = None
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    finally:
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    return folder
+
+
+def _sync_folder(folder: Path) -> None:
+    """fsync every file written, so a crash cannot leave empty files in the site."""
+    for path in folder.rglob("*"):
+        if path.is_file():
+            with open(path, "rb") as file:
+                os.fsync(file.fileno())
+    with contextlib.suppress(OSError):
+        fd = os.open(folder, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
