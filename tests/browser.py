@@ -88,3 +88,32 @@ def serving(folder):
         server.shutdown()
         server.server_close()
         thread.join()
+
+
+def main(argv=None) -> int:
+    """``python tests/browser.py OUT.png [FRAME]``: a frame of the seed's page, read back
+    through ``window.skybox.snapshot`` in headless Chromium (the README's picture)."""
+    import sys
+    import tempfile
+
+    from playwright.sync_api import sync_playwright
+
+    from wgpu_skybox.png import write_png
+    from wgpu_skybox.web import write_site
+
+    args = sys.argv[1:] if argv is None else argv
+    out, frame = args[0], int(args[1]) if len(args) > 1 else 60
+    with tempfile.TemporaryDirectory() as folder, sync_playwright() as driver:
+        site = write_site(f"{folder}/site")
+        with serving(site) as server:
+            chromium = launch(driver)
+            page, _ = open_page(chromium, server.url)
+            info = ready(page)
+            write_png(out, snapshot(page, frame, 640, 480))
+            chromium.close()
+    print(f"wrote {out}: frame {frame} drawn by {info['adapter']}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
