@@ -22,7 +22,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from browser import CHROMIUM, launch, open_page, ready, serving, snapshot
-from conftest import IN_CI, REPO, run_cli
+from conftest import IN_CI, REPO, disk_full_after, run_cli
 
 from wgpu_skybox import PRESETS, RenderSettings, load_scene, render
 from wgpu_skybox.camera import perspective
@@ -392,6 +392,39 @@ def test_web_writes_a_site_and_replaces_only_its_own(tmp_path):
     assert refused.stderr.count("\n") == 1 and "error: the folder" in refused.stderr
     assert [p.name for p in other.iterdir()] == ["holiday.jpg"]
     assert (other / "holiday.jpg").read_bytes() == b"precious"
+
+
+def test_a_full_disk_leaves_the_earlier_site(tmp_path):
+    out = tmp_path / "site"
+    assert run_cli("web", out, "--msaa", "4").returncode == 0
+    before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    result = subprocess.run(
+        [sys.executable, "-m", "wgpu_skybox", "web", str(out)],
+        capture_output=True,
+        text=True,
+        preexec_fn=disk_full_after(64 * 1024),  # scene.json is larger than that
+        timeout=60,
+    )
+    assert result.returncode == 2, result
+    assert "File too large" in result.stderr and f"{out}/scene.json" in result.stderr
+    assert "Traceback" not in result.stderr
+    after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert after == before, "the earlier site changed"
+    assert [p.name for p in tmp_path.iterdir()] == ["site"], "staging folders were left"
+
+
+def test_the_snapshot_hook_refuses_bad_sizes(browser, site):
+    server = site()
+    page, _ = _page(browser, server)
+    for options, words in (
+        ({"width": 0, "height": 10}, "width must be a whole number"),
+        ({"width": 10.5, "height": 10}, "width must be a whole number"),
+        ({"width": 10, "height": 10**6}, "height must be a whole number"),
+        ({"frame": -1}, "frame must be a whole number"),
+    ):
+        with pytest.raises(Exception, match=words):
+            page.evaluate("(o) => window.skybox.snapshot(o)", options)
+    assert snapshot(page, 0, 8, 6).shape == (6, 8, 4)  # and the page still draws
 
 
 @pytest.mark.parametrize(

@@ -223,13 +223,17 @@ def write_site(folder, scene: Scene = SEED_SCENE, settings: RenderSettings = SEE
     data = json.dumps(site_data(scene, settings), indent=1)
     staging = folder.parent / f".{folder.name}.{secrets.token_hex(4)}.tmp"
     old = None
+    files = {name: (_PAGE_SOURCE / name).read_bytes() for name in PAGE_FILES}
+    for shader in sorted(shader_folder().glob("*.wgsl")):
+        files[f"shaders/{shader.name}"] = shader.read_bytes()
+    files["scene.json"] = (data + "\n").encode()
     try:
         (staging / "shaders").mkdir(parents=True)
-        for name in PAGE_FILES:
-            shutil.copyfile(_PAGE_SOURCE / name, staging / name)
-        for shader in sorted(shader_folder().glob("*.wgsl")):
-            shutil.copyfile(shader, staging / "shaders" / shader.name)
-        (staging / "scene.json").write_text(data + "\n", encoding="utf-8")
+        for name, content in files.items():
+            try:
+                (staging / name).write_bytes(content)
+            except OSError as exc:  # named as the site will have it
+                raise OSError(exc.errno, exc.strerror, str(folder / name)) from None
         _sync_folder(staging)
         if folder.exists():
             old = folder.parent / f".{folder.name}.{secrets.token_hex(4)}.old"
