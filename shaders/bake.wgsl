@@ -3,6 +3,7 @@
 // point per texel format, since a WGSL storage texture type names its format.
 
 override truncate: bool = true;  // floor(255 c) as the seed does, else round
+const SUN_SUBSAMPLES: u32 = 16u;
 
 struct BakeParams {
     sun: vec4f,   // xyz: unit sun direction
@@ -43,7 +44,31 @@ fn texel_grid(id: vec3u) -> TexelGrid {
 }
 
 fn face_colour(grid: TexelGrid, face: u32) -> vec3f {
-    return sky(face_direction(face, grid.s, grid.t) * grid.k, params.sun.xyz);
+    let d = face_direction(face, grid.s, grid.t) * grid.k;
+    let sun = params.sun.xyz;
+    if sun_coverage {
+        // The texel's points lie within sqrt(2) / N (its half-diagonal) of its centre.
+        let reach = 1.01 * sqrt(2.0) / f32(params.size) + 1e-6;
+        let angle = acos(clamp(dot(d, sun), -1.0, 1.0));
+        if abs(angle - acos(SUN_DISC_COS)) <= reach {
+            return sky_covered(d, sun, sun_share(grid, face));
+        }
+    }
+    return sky(d, sun);
+}
+
+// The disc's share of the texel, counted on SUN_SUBSAMPLES^2 points of its square.
+fn sun_share(grid: TexelGrid, face: u32) -> f32 {
+    let step = 2.0 / f32(params.size);
+    var inside = 0u;
+    for (var i = 0u; i < SUN_SUBSAMPLES; i++) {
+        for (var j = 0u; j < SUN_SUBSAMPLES; j++) {
+            let k = (vec2f(f32(i), f32(j)) + 0.5) / f32(SUN_SUBSAMPLES) - 0.5;
+            let p = face_direction(face, grid.s + k.x * step, grid.t + k.y * step);
+            inside += select(0u, 1u, dot(normalize(p), params.sun.xyz) > SUN_DISC_COS);
+        }
+    }
+    return f32(inside) / f32(SUN_SUBSAMPLES * SUN_SUBSAMPLES);
 }
 
 fn in_face(id: vec3u) -> bool {

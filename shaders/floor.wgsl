@@ -1,5 +1,9 @@
 // The floor pass: a checkerboard with a faint Fresnel reflection of the environment.
 
+// true: the light cells' share of the pixel's footprint, exactly, instead of the cell
+// at the pixel's centre (docs/formulas.md, section 5.1).
+override checker_filtered: bool = false;
+
 struct FloorVertex {
     @builtin(position) position: vec4f,
     // Interpolated at each sample: with MSAA the checker's edges, which lie inside
@@ -7,25 +11,80 @@ struct FloorVertex {
     @location(0) @interpolate(perspective, sample) world: vec3f,
 };
 
+// The same, shaded once a pixel (MSAA then resolves the floor's far edge only).
+struct FloorPixelVertex {
+    @builtin(position) position: vec4f,
+    @location(0) world: vec3f,
+};
+
+fn floor_world(corner: vec2f) -> vec3f {
+    let half_size = frame.floor_half_size;
+    return vec3f(corner.x * half_size, 0.0, corner.y * half_size);
+}
+
 @vertex
 fn vs_floor(@location(0) corner: vec2f) -> FloorVertex {
-    let half_size = frame.floor_half_size;
-    let world = vec3f(corner.x * half_size, 0.0, corner.y * half_size);
-    var out: FloorVertex;
-    out.position = frame.view_proj * vec4f(world, 1.0);
-    out.world = world;
-    return out;
+    let world = floor_world(corner);
+    return FloorVertex(frame.view_proj * vec4f(world, 1.0), world);
+}
+
+@vertex
+fn vs_floor_pixel(@location(0) corner: vec2f) -> FloorPixelVertex {
+    let world = floor_world(corner);
+    return FloorPixelVertex(frame.view_proj * vec4f(world, 1.0), world);
+}
+
+// The integral of the square wave that is +1 on even cells and -1 on odd ones
+// (period 2 in cell units): a triangle wave, 0 at even integers, 1 at odd ones.
+fn square_wave_integral(u: vec2f) -> vec2f {
+    return vec2f(1.0) - abs(2.0 * fract(0.5 * u) - vec2f(1.0));
+}
+
+// The light cells' share of a box of widths `width` (cell units) centred on `u`.
+// The checker is the product of two square waves, so over an axis-aligned box its
+// mean is the product of their means, each a difference of the integral above.
+fn light_share(u: vec2f, width: vec2f) -> f32 {
+    // Within one period first (exact: u and 2 floor(u / 2) are close), so the
+    // difference below keeps its precision for footprints of a thousandth of a cell.
+    let r = u - 2.0 * floor(0.5 * u);
+    let w = max(width, vec2f(1e-6));
+    let mean = (square_wave_integral(r + 0.5 * w) - square_wave_integral(r - 0.5 * w)) / w;
+    // Narrower than rounding can resolve: the cell at the centre, as unfiltered.
+    let sharp = select(vec2f(-1.0), vec2f(1.0), r < vec2f(1.0));
+    let m = clamp(select(mean, sharp, width < vec2f(1e-4)), vec2f(-1.0), vec2f(1.0));
+    return 0.5 + 0.5 * m.x * m.y;
+}
+
+fn shade_floor(world: vec3f) -> vec4f {
+    // With the seed's 2-unit cells: gx = floor(0.5 x + 100); the offset keeps floor()
+    // of negative coordinates consistent for |x| < 200 cells.
+    let u = world.xz / frame.floor_cell_size + vec2f(100.0);
+    // The pixel's footprint in cell units: the box with the second moments of the
+    // pixel square mapped by the derivatives, along x and along z.
+    let du = dpdx(u);
+    let dv = dpdy(u);
+    let width = sqrt(du * du + dv * dv);
+    var shade: f32;
+    if checker_filtered {
+        shade = mix(frame.floor_dark, frame.floor_light, light_share(u, width));
+    } else {
+        let cell = floor(u);
+        let even = (i32(cell.x) + i32(cell.y)) % 2 == 0;
+        shade = select(frame.floor_dark, frame.floor_light, even);
+    }
+    let base = shade * frame.floor_tint;
+    let n = vec3f(0.0, 1.0, 0.0);
+    let v = normalize(frame.eye.xyz - world);
+    let w = frame.floor_reflection * pow4(1.0 - cos_between(n, v));
+    return vec4f(mix(base, environment(reflect(-v, n)), w), 1.0);
 }
 
 @fragment
 fn fs_floor(in: FloorVertex) -> @location(0) vec4f {
-    // With the seed's 2-unit cells: gx = floor(0.5 x + 100); the offset keeps floor()
-    // of negative coordinates consistent for |x| < 200 cells.
-    let cell = floor(in.world.xz / frame.floor_cell_size + vec2f(100.0));
-    let even = (i32(cell.x) + i32(cell.y)) % 2 == 0;
-    let base = select(frame.floor_dark, frame.floor_light, even) * frame.floor_tint;
-    let n = vec3f(0.0, 1.0, 0.0);
-    let v = normalize(frame.eye.xyz - in.world);
-    let w = frame.floor_reflection * pow4(1.0 - cos_between(n, v));
-    return vec4f(mix(base, environment(reflect(-v, n)), w), 1.0);
+    return shade_floor(in.world);
+}
+
+@fragment
+fn fs_floor_pixel(in: FloorPixelVertex) -> @location(0) vec4f {
+    return shade_floor(in.world);
 }

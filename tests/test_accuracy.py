@@ -71,7 +71,7 @@ def test_the_ground_truth_agrees_with_an_independent_ray_tracer(device):
     truth = ground_truth(device, size)
     camera = SEED_SCENE.camera.at(STUDY_TIME)
     traced, _ = rt.trace(
-        camera.eye, camera.target, camera.fov, *size, ref.material(STUDY_TIME), samples=4
+        camera.eye, camera.target, camera.fov, *size, ref.material(STUDY_TIME), samples=8
     )
     diff = np.abs(truth[..., :3] - 255.0 * traced)
     assert diff.mean() <= 0.5, diff.mean()
@@ -178,7 +178,29 @@ def test_the_quick_study_writes_json_and_a_plot(device, tmp_path):
     }
     assert all(keys <= set(r) for r in rows)
     knobs = {r["knob"] for r in rows}
-    assert knobs == {"face_size", "format", "quantize", "bake", "sphere", "msaa", "sky"}
+    assert knobs == {
+        "face_size",
+        "format",
+        "quantize",
+        "bake",
+        "sphere",
+        "msaa",
+        "sky",
+        "checker",
+        "sun_edge",
+        "msaa_shading",
+        "quality",
+    }
+    (fine,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "fine"]
+    (seed,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "seed"]
+    assert fine["mean"] < seed["mean"] and fine["memory_bytes"] > seed["memory_bytes"]
+    from wgpu_skybox.bench.accuracy import Row, pareto_frontier
+
+    frontier = pareto_frontier([Row(**r) for r in rows])
+    costs, errors = [r.frame_ms for r in frontier], [r.mean for r in frontier]
+    assert costs == sorted(costs) and errors == sorted(errors, reverse=True)
+    assert frontier[0].frame_ms == min(r["frame_ms"] for r in rows)
+    assert frontier[-1].mean == min(r["mean"] for r in rows)
     assert len([r for r in rows if r["knob"] == "face_size"]) >= 4
     for knob in knobs:  # every knob marks exactly one seed default
         assert sum(r["default"] for r in rows if r["knob"] == knob) == 1, knob
@@ -205,7 +227,7 @@ def test_bad_knob_values_are_clear_errors(tmp_path):
 
 def test_ground_truth_settings_are_the_analytic_modes_supersampled():
     assert GROUND_TRUTH.sky == "analytic" and GROUND_TRUTH.sphere == "analytic"
-    assert GROUND_TRUTH.supersample == 4
+    assert GROUND_TRUTH.supersample == 8
 
 
 def test_the_face_size_goes_from_1_to_the_device_limit(device):

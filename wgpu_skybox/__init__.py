@@ -47,6 +47,7 @@ _EXPORTS = {
     "parse_scene": "scene_file",
     "SEED_SETTINGS": "settings",
     "RenderSettings": "settings",
+    "QUALITY_PRESETS": "settings",
     "SUN_DIRECTION": "sky",
     "sky": "sky",
     "frame_time": "timeline",

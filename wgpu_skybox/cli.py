@@ -150,12 +150,16 @@ def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
     from .scene import SEED_SCENE
     from .settings import (
         BAKE_MODES,
+        CHECKER_MODES,
         MAX_SUPERSAMPLE,
         MSAA_COUNTS,
+        MSAA_SHADING_MODES,
+        QUALITY_PRESETS,
         QUANTIZE_MODES,
         SEED_SETTINGS,
         SKY_MODES,
         SPHERE_MODES,
+        SUN_EDGE_MODES,
         TEXEL_FORMATS,
     )
 
@@ -166,6 +170,31 @@ def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
         "--scene", metavar="FILE", help="a TOML scene file (default: the seed's scene)"
     )
     quality = parser.add_argument_group("quality (defaults are the seed's)")
+    quality.add_argument(
+        "--quality",
+        choices=tuple(QUALITY_PRESETS),
+        help="a preset the options below then change: seed (the default look) or fine "
+        "(antialiased by analysis: filtered checker, covered sun edge, MSAA 4 shaded "
+        "once a pixel, rounded texels)",
+    )
+    quality.add_argument(
+        "--checker",
+        choices=CHECKER_MODES,
+        help=f"the floor's cells at the pixel centre, or averaged over the pixel "
+        f"(default {seed.checker})",
+    )
+    quality.add_argument(
+        "--sun-edge",
+        choices=SUN_EDGE_MODES,
+        help=f"the sun disc's edge as a step, or its share of each texel or pixel "
+        f"(default {seed.sun_edge})",
+    )
+    quality.add_argument(
+        "--msaa-shading",
+        choices=MSAA_SHADING_MODES,
+        help=f"with --msaa 4: shade the floor per sample, or once a pixel "
+        f"(default {seed.msaa_shading})",
+    )
     quality.add_argument(
         "--sky",
         choices=SKY_MODES,
@@ -427,6 +456,9 @@ _SETTING_OPTIONS = {
     "sky": "sky",
     "sphere": "sphere",
     "supersample": "supersample",
+    "checker": "checker",
+    "sun_edge": "sun_edge",
+    "msaa_shading": "msaa_shading",
 }
 
 
@@ -436,7 +468,7 @@ def scene_and_settings(args):
 
     from .scene import SEED_SCENE
     from .scene_file import load_scene
-    from .settings import SEED_SETTINGS
+    from .settings import QUALITY_PRESETS
 
     scene = load_scene(args.scene) if args.scene is not None else SEED_SCENE
     if args.face_size is not None:
@@ -450,7 +482,8 @@ def scene_and_settings(args):
     }
     if args.tessellation is not None:
         changes["sphere_bands"], changes["sphere_segments"] = args.tessellation
-    return scene, replace(SEED_SETTINGS, **changes)
+    base = QUALITY_PRESETS[getattr(args, "quality", None) or "seed"]
+    return scene, replace(base, **changes)
 
 
 def _snapshot(args) -> None:

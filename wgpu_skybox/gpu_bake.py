@@ -13,12 +13,18 @@ _BINDING = {"rgba8unorm": 1, "rgba16float": 2, "rgba32float": 3}
 
 
 class GPUBaker:
-    """Compiled once per (format, quantisation); ``bake`` then only dispatches.
+    """Compiled once per (format, quantisation, sun edge); ``bake`` then only dispatches.
 
     The format and quantisation come checked from RenderSettings.
     """
 
-    def __init__(self, device, texel_format: str = "rgba8unorm", quantize: str = "truncate"):
+    def __init__(
+        self,
+        device,
+        texel_format: str = "rgba8unorm",
+        quantize: str = "truncate",
+        sun_edge: str = "step",
+    ):
         self.device = device
         self.texel_format = texel_format
         module = device.create_shader_module(
@@ -30,7 +36,10 @@ class GPUBaker:
             compute={
                 "module": module,
                 "entry_point": f"cs_bake_{texel_format}",
-                "constants": {"truncate": 1 if quantize == "truncate" else 0},
+                "constants": {
+                    "truncate": int(quantize == "truncate"),
+                    "sun_coverage": int(sun_edge == "coverage"),
+                },
             },
         )
         self.params = device.create_buffer(

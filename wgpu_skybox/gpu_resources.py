@@ -119,7 +119,7 @@ class SharedResources:
         ``cull="front"`` drops the sphere mesh's far side (it is wound so that its
         outside faces are the back faces of the "ccw" convention).
         """
-        key = (plan.shader, spec.vertex, spec.fragment, spec.skybox, cull)
+        key = (plan.shader, spec.vertex, spec.fragment, spec.skybox, cull, spec.constants)
         if key in self._pipelines:
             return self._pipelines[key]
         layouts = [self.frame_layout]
@@ -141,6 +141,7 @@ class SharedResources:
             fragment={
                 "module": module,
                 "entry_point": spec.fragment,
+                "constants": dict(spec.constants),
                 "targets": [{"format": self.color_format}],
             },
         )

@@ -76,9 +76,12 @@ def scene_allocations(plan) -> list[Allocation]:
     return parts
 
 
-def frame_allocations(plan, width: int, height: int, readback: bool = True) -> list[Allocation]:
-    """What a frame of width x height pixels adds (its supersampled size included)."""
-    k = plan.supersample
+def frame_allocations(
+    plan, width: int, height: int, readback: bool = True, supersampled: bool = False
+) -> list[Allocation]:
+    """What a frame of width x height pixels adds (its supersampled size included;
+    ``supersampled=True``: the size given is already the supersampled one)."""
+    k = 1 if supersampled else plan.supersample
     w, h = width * k, height * k
     parts = attachments(w, h, plan.msaa, "frame")
     if readback:

@@ -15,7 +15,7 @@ from .materials import material_at
 from .render_stats import RenderStats
 from .renderer import SceneRenderer
 from .scene import SEED_SCENE, Scene
-from .settings import SEED_SETTINGS, RenderSettings
+from .settings import SEED_SETTINGS, RenderSettings, resolve_settings
 from .timeline import check_time
 
 OFFSCREEN_FORMAT = "rgba8unorm"  # non-sRGB: bytes are 255 * formula, as in the seed
@@ -123,7 +123,7 @@ class OffscreenRenderer:
     ):
         self.device = device or get_device()
         check_instance(scene, "scene", Scene)
-        check_instance(settings, "settings", RenderSettings)
+        settings = resolve_settings(settings)
         if scene_changes:  # sun=..., face_size=...: shorthands for the sky's fields
             scene = scene.with_sky(**scene_changes)
         self.scene_renderer = SceneRenderer(self.device, OFFSCREEN_FORMAT, scene, settings)
@@ -206,7 +206,7 @@ def render(
     only render. Safe to call from several threads (calls are serialised).
     """
     check_instance(scene, "scene", Scene)
-    check_instance(settings, "settings", RenderSettings)
+    settings = resolve_settings(settings)
     if sky_changes:
         scene = scene.with_sky(**sky_changes)
     device = get_device()  # the adapter chosen now (prefer_adapter, the environment)

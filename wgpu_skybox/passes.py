@@ -33,21 +33,33 @@ class PipelineSpec:
     skybox: bool = False
     cull: str = "none"  # the usual culling; "none" where culling is never allowed
     can_cull: bool = False
+    constants: tuple = ()  # (name, value) of the WGSL override constants it sets
 
 
 def pipeline_spec(pass_plan: PassPlan, settings: RenderSettings) -> PipelineSpec:
     """The pipeline of one planned pass under ``settings``."""
+    constants = ()
+    if pass_plan.environment == "analytic":  # the modules that hold sky.wgsl
+        constants += (("sun_coverage", int(settings.sun_edge == "coverage")),)
     if pass_plan.kind is PassKind.SKYBOX:
-        return PipelineSpec("vs_skybox", "fs_skybox", (POSITION_LAYOUT,), skybox=True)
+        return PipelineSpec(
+            "vs_skybox", "fs_skybox", (POSITION_LAYOUT,), skybox=True, constants=constants
+        )
     if pass_plan.kind is PassKind.FLOOR:
-        return PipelineSpec("vs_floor", "fs_floor", (CORNER_LAYOUT,))
+        # Shaded once a pixel when MSAA is asked to resolve coverage only.
+        pixel = settings.msaa > 1 and settings.msaa_shading == "pixel"
+        entries = ("vs_floor_pixel", "fs_floor_pixel") if pixel else ("vs_floor", "fs_floor")
+        constants += (("checker_filtered", int(settings.checker == "filtered")),)
+        return PipelineSpec(*entries, (CORNER_LAYOUT,), constants=constants)
     buffers = (POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT)
     if settings.sphere == "analytic":  # the proxy cube needs every face: never culled
-        return PipelineSpec("vs_sphere_raycast", "fs_sphere_raycast", buffers)
+        return PipelineSpec("vs_sphere_raycast", "fs_sphere_raycast", buffers, constants=constants)
     # From outside a sphere the mesh's far side is exactly the hidden half; a
     # probe's face views are mirrored, which flips which side that is.
     usual = "back" if pass_plan.kind is PassKind.PROBES else "front"
-    return PipelineSpec("vs_sphere", "fs_sphere", buffers, cull=usual, can_cull=True)
+    return PipelineSpec(
+        "vs_sphere", "fs_sphere", buffers, cull=usual, can_cull=True, constants=constants
+    )
 
 
 class _SpherePipelines:

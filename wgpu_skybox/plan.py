@@ -12,7 +12,7 @@ from enum import Enum
 
 from .arguments import check_instance
 from .scene import SEED_SCENE, Scene
-from .settings import SEED_SETTINGS, TEXEL_BYTES, RenderSettings
+from .settings import SEED_SETTINGS, TEXEL_BYTES, RenderSettings, resolve_settings
 
 
 @dataclass(frozen=True)
@@ -24,6 +24,7 @@ class CubemapPlan:
     bake: str  # "cpu" or "gpu"
     quantize: str
     sun: tuple
+    sun_edge: str = "step"  # or "coverage": the disc's share of each texel
 
     @property
     def memory_bytes(self) -> int:
@@ -120,7 +121,8 @@ class RenderPlan:
             c = self.cubemap
             lines.append(
                 f"cubemap: 6 x {c.size}x{c.size} {c.format}, baked on the {c.bake.upper()}"
-                f" ({c.quantize}), {c.memory_bytes / 2**20:.2f} MiB"
+                f" ({c.quantize}{', sun edge covered' if c.sun_edge == 'coverage' else ''}),"
+                f" {c.memory_bytes / 2**20:.2f} MiB"
             )
         for p in self.passes:
             per_frame = ", ".join(p.per_frame) or "nothing"
@@ -148,7 +150,7 @@ class RenderPlan:
 def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> RenderPlan:
     """Derive the render plan of ``scene`` under ``settings``."""
     check_instance(scene, "scene", Scene)
-    check_instance(settings, "settings", RenderSettings)
+    settings = resolve_settings(settings)
     has_sky = scene.sky is not None
     if not has_sky:
         environment = "flat"
@@ -162,6 +164,8 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         "flat": ("environment_flat",),
     }
     env_feature = {"cube": "env", "analytic": "env-analytic", "flat": "background"}
+    if settings.sun_edge == "coverage":
+        env_feature["analytic"] = "env-analytic-covered"
 
     camera_moves = not scene.camera.fixed
     animated = any(s.animated for s in scene.spheres)
@@ -235,7 +239,9 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     if scene.floor is not None:
         reflects = scene.floor.reflection > 0.0
         floor_env = environment if reflects else "flat"
-        features = ("checker",)
+        features = ("checker-filtered",) if settings.checker == "filtered" else ("checker",)
+        if settings.msaa > 1 and settings.msaa_shading == "pixel":
+            features += ("pixel-shaded",)
         if reflects:
             features += (env_feature[environment] if has_sky else "reflection",)
         passes.append(
@@ -271,6 +277,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             bake=settings.bake,
             quantize=settings.quantize,
             sun=scene.sky.sun,
+            sun_edge=settings.sun_edge,
         )
     per_frame = (("camera",) if camera_moves else ()) + (("materials",) if animated else ())
     if any("re-render" in p.per_frame for p in passes):

@@ -21,7 +21,7 @@ from .passes import PASS_CLASSES, ProbesPass
 from .plan import PassKind, RenderPlan, make_plan
 from .render_stats import RenderStats
 from .scene import SEED_SCENE, Scene
-from .settings import SEED_SETTINGS, TEXEL_DTYPES, RenderSettings
+from .settings import SEED_SETTINGS, TEXEL_DTYPES, RenderSettings, resolve_settings
 from .sky_cube import create_sky_cube
 from .uniforms import frame_bytes, sphere_instances
 
@@ -52,7 +52,7 @@ class SceneRenderer:
         self.device = device
         self.color_format = check_choice(color_format, "color_format", COLOR_FORMATS)
         self.scene = scene
-        self.settings = settings
+        self.settings = settings = resolve_settings(settings)
         self.plan: RenderPlan = make_plan(scene, settings)
         self.stats = RenderStats()
         self.draw_skybox = True
@@ -148,7 +148,10 @@ class SceneRenderer:
         if width > limit or height > limit:
             raise ValueError(f"width and height must be at most {limit} on this device")
         check_allocations(
-            scene_allocations(self.plan) + frame_allocations(self.plan, width, height),
+            # The size asked for is the one drawn: an offscreen renderer has already
+            # multiplied it by the supersampling factor.
+            scene_allocations(self.plan)
+            + frame_allocations(self.plan, width, height, supersampled=True),
             self.device,
         )
         self._depth_view, self._msaa_view = self.resources.attachments(width, height, "frame")

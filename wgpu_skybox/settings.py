@@ -22,6 +22,10 @@ BAKE_MODES = ("cpu", "gpu")
 SKY_MODES = ("cube", "analytic")
 SPHERE_MODES = ("mesh", "analytic")
 MSAA_COUNTS = (1, 4)
+# Antialiasing by analysis (docs/formulas.md, section 5): each off by default.
+CHECKER_MODES = ("sharp", "filtered")  # filtered: the cells averaged over the pixel
+SUN_EDGE_MODES = ("step", "coverage")  # coverage: the disc's share of each texel/pixel
+MSAA_SHADING_MODES = ("sample", "pixel")  # pixel: with MSAA, the floor shaded once a pixel
 DEPTH_FORMATS = ("depth24plus", "depth32float")
 MAX_SUPERSAMPLE = 8
 
@@ -40,9 +44,15 @@ class RenderSettings:
     sphere: str = "mesh"
     supersample: int = 1
     depth_format: str = "depth24plus"
+    checker: str = "sharp"
+    sun_edge: str = "step"
+    msaa_shading: str = "sample"
 
     def __post_init__(self):
         for name, choices in (
+            ("checker", CHECKER_MODES),
+            ("sun_edge", SUN_EDGE_MODES),
+            ("msaa_shading", MSAA_SHADING_MODES),
             ("texel_format", TEXEL_FORMATS),
             ("quantize", QUANTIZE_MODES),
             ("bake", BAKE_MODES),
@@ -61,3 +71,25 @@ class RenderSettings:
 
 
 SEED_SETTINGS = RenderSettings()
+
+
+# Named presets (``--quality NAME``): the seed's look, and the most accurate settings
+# that stay cheap (what "bench accuracy" measures them at is in the README).
+QUALITY_PRESETS = {
+    "seed": SEED_SETTINGS,
+    "fine": RenderSettings(
+        quantize="round", checker="filtered", sun_edge="coverage", msaa=4, msaa_shading="pixel"
+    ),
+}
+
+
+def resolve_settings(settings) -> RenderSettings:
+    """RenderSettings as given, or the preset of that name ("seed", "fine")."""
+    if isinstance(settings, str):
+        return QUALITY_PRESETS[check_choice(settings, "settings", tuple(QUALITY_PRESETS))]
+    if not isinstance(settings, RenderSettings):
+        raise TypeError(
+            "settings must be RenderSettings or a preset name "
+            f"({', '.join(QUALITY_PRESETS)}), not {type(settings).__name__}"
+        )
+    return settings

@@ -39,11 +39,13 @@ def sky(directions: ArrayLike, sun: Vector3 = SUN_DIRECTION) -> np.ndarray:
     return sky_from(d[..., 1], d @ normalize_sun(sun).astype(d.dtype))
 
 
-def sky_from(height, cos_sun) -> np.ndarray:
+def sky_from(height, cos_sun, disc_coverage=None) -> np.ndarray:
     """The sky from the only two things it depends on: d.y and dot(d, sun).
 
     Both are arrays of one shape; returns colours of that shape plus (3,), in
     their dtype, clamped to [0, 1]. docs/formulas.md, section 1, steps 1 to 7.
+    ``disc_coverage`` (the same shape, in [0, 1]) replaces the disc's step by its
+    share of each texel (section 9.2): the sky without the disc, mixed with the disc.
     """
     dtype = np.result_type(height, cos_sun)
     shape = np.shape(height)
@@ -61,6 +63,11 @@ def sky_from(height, cos_sun) -> np.ndarray:
         col += dtype.type(HORIZON[ch])
         col += (dtype.type(GROUND[ch]) - col) * g
         col += dtype.type(GLOW_STRENGTH * GLOW_COLOUR[ch]) * glow
-        col[disc] = SUN_DISC_COLOUR[ch]
+        if disc_coverage is None:
+            col[disc] = SUN_DISC_COLOUR[ch]
         colours[..., ch] = col
-    return np.clip(colours, 0.0, 1.0, out=colours).reshape(*shape, 3)
+    np.clip(colours, 0.0, 1.0, out=colours)
+    if disc_coverage is not None:
+        share = np.atleast_1d(disc_coverage).astype(dtype)[..., None]
+        colours += (SUN_DISC_COLOUR.astype(dtype) - colours) * share
+    return colours.reshape(*shape, 3)

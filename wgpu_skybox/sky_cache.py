@@ -60,9 +60,10 @@ def max_cache_bytes() -> int:
 
 
 def _key(cube) -> bytes:
-    return json.dumps(
-        [CACHE_VERSION, cube.size, cube.format, cube.quantize, [round(c, 15) for c in cube.sun]]
-    ).encode()
+    key = [CACHE_VERSION, cube.size, cube.format, cube.quantize, [round(c, 15) for c in cube.sun]]
+    if cube.sun_edge != "step":  # the seed's skies keep the keys they always had
+        key.append(cube.sun_edge)
+    return json.dumps(key).encode()
 
 
 def cache_path(cube) -> Path | None:

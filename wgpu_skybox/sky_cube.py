@@ -25,10 +25,11 @@ def create_sky_cube(device, cube, faces=None, use_cache: bool = True):
     if faces is not None:
         texture, view = upload_cube(device, faces)
     elif cube.bake == "gpu":
-        texture, view = GPUBaker(device, cube.format, cube.quantize).bake(cube.size, cube.sun)
+        baker = GPUBaker(device, cube.format, cube.quantize, cube.sun_edge)
+        texture, view = baker.bake(cube.size, cube.sun)
         source = "gpu"
     else:
-        texels = bake_faces(cube.size, cube.sun, cube.quantize, cube.format)
+        texels = bake_faces(cube.size, cube.sun, cube.quantize, cube.format, cube.sun_edge)
         texture, view = upload_cube(device, texels)
         if use_cache:  # only once the GPU has taken it: never cache what cannot load
             store_faces(cube, texels)

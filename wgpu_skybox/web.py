@@ -88,6 +88,7 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             "depthStencil": _js_names(depth_stencil_state(settings.depth_format, spec.skybox)),
             "cull": spec.cull,
             "canCull": spec.can_cull,
+            "constants": dict(spec.constants),
             "bindsEnvironment": planned.environment == "cube",
         }
     order = [s for s in scene.spheres if s.reflects == "sky"]

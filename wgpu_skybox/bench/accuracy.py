@@ -1,8 +1,8 @@
 """``wgpu-skybox bench accuracy``: what each quality knob costs in time and buys in accuracy.
 
 Every setting renders the seed's frame at t = 1 s and is compared with a ground
-truth rendered with the analytic sky and the analytic sphere at 4x4 supersampling.
-Each row changes one knob from the seed's settings.
+truth rendered with the analytic sky and the analytic sphere at 8x8 supersampling.
+Each row changes one knob from the seed's settings; the last row is the "fine" preset.
 """
 
 from __future__ import annotations
@@ -20,7 +20,9 @@ from ..offscreen import OffscreenRenderer
 from ..scene import SEED_SCENE
 from ..settings import (
     BAKE_MODES,
+    MAX_SUPERSAMPLE,
     MSAA_COUNTS,
+    QUALITY_PRESETS,
     QUANTIZE_MODES,
     SEED_SETTINGS,
     SKY_MODES,
@@ -30,8 +32,22 @@ from ..settings import (
 from .timers import bake_seconds, gpu_frame_ms
 
 STUDY_TIME = 1.0
-GROUND_TRUTH = RenderSettings(sky="analytic", sphere="analytic", supersample=4)
-KNOBS = ("face_size", "format", "quantize", "bake", "sphere", "msaa", "sky")
+# 8x8 samples a pixel: 4x4 alone differs from it by p99 3 and max 15 levels, as much as
+# the best settings' own error, so it could not tell them apart.
+GROUND_TRUTH = RenderSettings(sky="analytic", sphere="analytic", supersample=MAX_SUPERSAMPLE)
+KNOBS = (
+    "face_size",
+    "format",
+    "quantize",
+    "bake",
+    "sphere",
+    "msaa",
+    "sky",
+    "checker",
+    "sun_edge",
+    "msaa_shading",
+    "quality",
+)
 
 
 @dataclass
@@ -87,6 +103,21 @@ def _settings_sweep(quick: bool):
         rows.append(("sky", sky, replace(seed, sky=sky), seed_size))
     both = replace(seed, sky="analytic", sphere="analytic")
     rows.append(("sky", "analytic + analytic sphere", both, seed_size))
+    # Antialiasing by analysis: each part on its own, then the preset of all of them.
+    rows.append(("checker", "sharp", seed, seed_size))
+    rows.append(("checker", "filtered", replace(seed, checker="filtered"), seed_size))
+    rows.append(("sun_edge", "step", seed, seed_size))
+    rows.append(("sun_edge", "coverage", replace(seed, sun_edge="coverage"), seed_size))
+    covered = replace(seed, sky="analytic", sun_edge="coverage")
+    rows.append(("sun_edge", "coverage (analytic sky)", covered, seed_size))
+    rows.append(("msaa_shading", "sample (msaa 1)", seed, seed_size))
+    for shading in ("sample", "pixel"):
+        settings = replace(seed, msaa=4, msaa_shading=shading)
+        rows.append(("msaa_shading", f"{shading} (msaa 4)", settings, seed_size))
+        filtered = replace(settings, checker="filtered")
+        rows.append(("msaa_shading", f"{shading} (msaa 4, filtered)", filtered, seed_size))
+    rows.append(("quality", "seed", QUALITY_PRESETS["seed"], seed_size))
+    rows.append(("quality", "fine", QUALITY_PRESETS["fine"], seed_size))
     return [(*row, row[2] == seed and row[3] == seed_size) for row in rows]
 
 
@@ -110,7 +141,7 @@ def image_error(image: np.ndarray, truth: np.ndarray, interior=None) -> dict:
 
 
 def interior_mask(truth: np.ndarray, single_sample: np.ndarray) -> np.ndarray:
-    """Pixels away from geometric edges: where one sample already equals the 4x4 mean.
+    """Pixels away from geometric edges: where one sample already equals the truth.
 
     Edge pixels (where supersampling changes the value by more than 2 levels) and
     their neighbours are left out, so what remains measures shading, not aliasing.
@@ -137,7 +168,7 @@ def measure(device, scene, settings, size, truth, frames: int, interior=None) ->
 
 
 def ground_truth(device, size) -> np.ndarray:
-    """The reference frame: analytic sky and sphere, 4x4 samples per pixel."""
+    """The reference frame: analytic sky and sphere, 8x8 samples per pixel."""
     return OffscreenRenderer(device, settings=GROUND_TRUTH).render(STUDY_TIME, size)
 
 
@@ -223,9 +254,20 @@ def format_table(rows) -> str:
     ]
     out.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(out) + (
-        "\n(* = the seed's setting; errors in 8-bit levels against the 4x4-supersampled"
+        "\n(* = the seed's setting; errors in 8-bit levels against the 8x8-supersampled"
         " analytic frame;\n inner = pixels away from geometric edges, i.e. without aliasing)"
     )
+
+
+def pareto_frontier(rows, cost: str = "frame_ms", error: str = "mean") -> list:
+    """The rows no other row beats on both: for each error level, the cheapest row
+    that reaches it (sorted by cost, each with less error than every cheaper one)."""
+    frontier, best = [], math.inf
+    for row in sorted(rows, key=lambda r: (getattr(r, cost), getattr(r, error))):
+        if getattr(row, error) < best:
+            frontier.append(row)
+            best = getattr(row, error)
+    return frontier
 
 
 def plot_rows(rows, path) -> None:
@@ -242,7 +284,7 @@ def plot_rows(rows, path) -> None:
     from ..png import write_png
 
     fig, axes = plt.subplots(2, 2, figsize=(12, 9), dpi=100)
-    markers = "osD^vP*"
+    markers = "osD^vP*XhdH"
     for column, (key, xlabel) in enumerate(
         (("frame_ms", "GPU frame time (ms)"), ("bake_ms", "cube map bake + upload (ms)"))
     ):
@@ -250,13 +292,24 @@ def plot_rows(rows, path) -> None:
             (("mean", "mean error, whole frame"), ("interior_mean", "mean error, away from edges"))
         ):
             ax = axes[row][column]
+            if key == "frame_ms":  # the cheapest setting for each error level
+                frontier = pareto_frontier(rows, key, metric)
+                ax.step(
+                    [r.frame_ms for r in frontier],
+                    [max(getattr(r, metric), 1e-3) for r in frontier],
+                    where="post",
+                    color="black",
+                    lw=2.5,
+                    alpha=0.35,
+                    label="Pareto frontier",
+                )
             for k, knob in enumerate(KNOBS):
                 series = [r for r in rows if r.knob == knob and getattr(r, key) is not None]
                 if not series:
                     continue
                 x = [getattr(r, key) for r in series]
                 y = [max(getattr(r, metric), 1e-3) for r in series]  # log axes cannot show 0
-                colour = plt.cm.tab10(k)
+                colour = plt.cm.tab20(k)
                 ax.plot(x, y, marker=markers[k], color=colour, label=knob, alpha=0.85)
                 for r, xi, yi in zip(series, x, y):
                     if r.default:
@@ -269,7 +322,7 @@ def plot_rows(rows, path) -> None:
             ax.legend(fontsize=8)
     fig.suptitle(
         f"wgpu-skybox: accuracy against time on {adapter_summary()}\n"
-        "against the analytic frame at 4x4 supersampling; ringed: the seed's setting"
+        "against the analytic frame at 8x8 supersampling; ringed: the seed's setting"
     )
     fig.tight_layout()
     fig.canvas.draw()

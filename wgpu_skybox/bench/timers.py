@@ -101,7 +101,7 @@ def bake_seconds(device, size: int, settings=SEED_SETTINGS, repeats: int = 5) ->
     """
     texture = create_cube_texture(device, size, settings.texel_format, "bench cube texture")
     sun = SEED_SCENE.sun
-    baker = GPUBaker(device, settings.texel_format, settings.quantize)
+    baker = GPUBaker(device, settings.texel_format, settings.quantize, settings.sun_edge)
 
     def bake():
         if settings.bake == "gpu":
@@ -109,7 +109,9 @@ def bake_seconds(device, size: int, settings=SEED_SETTINGS, repeats: int = 5) ->
             baker.encode(encoder, texture, sun)
             device.queue.submit([encoder.finish()])
         else:
-            faces = bake_faces(size, sun, settings.quantize, settings.texel_format)
+            faces = bake_faces(
+                size, sun, settings.quantize, settings.texel_format, settings.sun_edge
+            )
             write_cube(device, texture, faces)
         wait_for_texture(device, texture)
 

@@ -19,7 +19,7 @@ _MAX_BATCH = 65535 * WORKGROUP  # one dispatch dimension holds 65535 workgroups
 def map_directions(
     device, label: str, shaders, entry: str, resources, directions, first_binding=None
 ):
-    """Run ``entry`` over directions (..., 3); returns float32 (..., 4).
+    """Run ``entry`` over directions (..., 3) (or any 4 numbers); returns float32 (..., 4).
 
     ``shaders`` names the WGSL files to join; ``resources`` are the resources of the
     shader's first bindings (0, 1, ...), in order; the inputs and results take the
@@ -27,8 +27,8 @@ def map_directions(
     """
     first = len(resources) if first_binding is None else first_binding
     d = np.asarray(directions, np.float32)
-    shape = d.shape[:-1]
-    flat = d.reshape(-1, 3)
+    shape, width = d.shape[:-1], d.shape[-1]
+    flat = d.reshape(-1, width)
     module = device.create_shader_module(label=f"{label} shader", code=shader_source(*shaders))
     pipeline = device.create_compute_pipeline(
         label=f"{label} pipeline",
@@ -38,7 +38,7 @@ def map_directions(
     out = np.empty((flat.shape[0], 4), np.float32)
     for start in range(0, flat.shape[0], _MAX_BATCH):
         batch = np.zeros((min(_MAX_BATCH, flat.shape[0] - start), 4), np.float32)
-        batch[:, :3] = flat[start : start + len(batch)]
+        batch[:, :width] = flat[start : start + len(batch)]
         source = device.create_buffer_with_data(
             label=f"{label} directions", data=batch, usage=wgpu.BufferUsage.STORAGE
         )

@@ -345,7 +345,11 @@ class Shared {
     const pipeline = device.createComputePipeline({
       label: `sky bake pipeline (${cubemap.format}, ${cubemap.quantize})`,
       layout: "auto",
-      compute: { module, entryPoint: `cs_bake_${cubemap.format}`, constants: { truncate: cubemap.quantize === "truncate" ? 1 : 0 } },
+      compute: {
+        module,
+        entryPoint: `cs_bake_${cubemap.format}`,
+        constants: { truncate: cubemap.quantize === "truncate" ? 1 : 0, sun_coverage: cubemap.sun_edge === "coverage" ? 1 : 0 },
+      },
     });
     const params = device.createBuffer({ label: "sky bake parameters", size: 32, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     const values = new ArrayBuffer(32);
@@ -425,7 +429,7 @@ class SceneRenderer {
   pipeline(pass, cull) {
     const state = pass.pipeline_state;
     cull = state.canCull ? cull : "none";
-    const key = `${pass.shader.join("+")}|${state.vertex}|${state.fragment}|${state.depthStencil.depthCompare}|${cull}`;
+    const key = `${pass.shader.join("+")}|${state.vertex}|${state.fragment}|${state.depthStencil.depthCompare}|${cull}|${JSON.stringify(state.constants)}`;
     let pipeline = this.pipelines.get(key);
     if (!pipeline) {
       const module = this.shared.modules.get(pass.shader.join("+"));
@@ -438,7 +442,7 @@ class SceneRenderer {
         primitive: { topology: "triangle-list", cullMode: cull },
         depthStencil: state.depthStencil,
         multisample: { count: this.samples },
-        fragment: { module, entryPoint: state.fragment, targets: [{ format: this.format }] },
+        fragment: { module, entryPoint: state.fragment, constants: state.constants, targets: [{ format: this.format }] },
       });
       this.pipelines.set(key, pipeline);
     }
@@ -924,7 +928,13 @@ async function start() {
   }
   if (data.format !== 1) throw new PageError(`scene.json has format ${data.format}, this page reads format 1: write the site again with 'wgpu-skybox web'`);
   const presents = await canvasPresents();
-  const adapter = await navigator.gpu.requestAdapter();
+  // A busy machine's GPU process can answer the first request with no adapter (seen
+  // with software adapters under load): ask again before saying there is none.
+  let adapter = null;
+  for (let attempt = 0; attempt < 4 && !adapter; attempt++) {
+    if (attempt) await new Promise((resolve) => setTimeout(resolve, 250 * attempt));
+    adapter = await navigator.gpu.requestAdapter();
+  }
   if (!adapter) {
     throw new PageError(
       "WebGPU is present, but the browser found no GPU adapter for it (it may be switched off or the GPU unsupported). " +
