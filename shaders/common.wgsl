@@ -12,7 +12,20 @@ struct Frame {
     floor_dark: f32,         // the dark cells' shade
     floor_cell_size: f32,    // a cell's side
     floor_reflection: f32,   // the reflection weight at grazing angles (0.4)
+    pixel_angle: f32,        // a pixel's height at unit distance: 2 tan(fov / 2) / height
 };
+
+// true: silhouettes are drawn by their exact share of each pixel (docs/formulas.md,
+// section 9.3): the opaque pass leaves the pixels an edge crosses to an edge pass
+// drawn after the sky, which blends the surface over what lies behind by that share.
+override edge_coverage: bool = false;
+
+// The share of a pixel on the inner side of an edge, from a signed distance that is
+// continuous across it (positive inside): a straight edge's box filter, which ramps
+// from 0 to 1 over the pixel's extent along the distance's gradient.
+fn edge_share(signed_distance: f32, extent: f32) -> f32 {
+    return clamp(signed_distance / max(extent, 1e-12) + 0.5, 0.0, 1.0);
+}
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 

@@ -9,6 +9,7 @@ struct RaycastVertex {
     @location(0) @interpolate(perspective, sample) world: vec3f,
     @location(1) @interpolate(flat) center_radius: vec4f,
     @location(2) @interpolate(flat) material: vec4f,
+    @location(3) @interpolate(flat) proxy_half_size: f32,
 };
 
 struct RaycastFragment {
@@ -18,18 +19,32 @@ struct RaycastFragment {
 
 @vertex
 fn vs_sphere_raycast(@location(0) corner: vec3f, instance: SphereInstance) -> RaycastVertex {
-    // A little larger than the sphere, so no silhouette pixel is left uncovered.
-    let world = instance.center_radius.xyz + instance.center_radius.w * 1.01 * corner;
+    // A little larger than the sphere, so no silhouette pixel is left uncovered: 1 %
+    // and two pixels at the sphere's distance (the edge pass draws the pixels just
+    // outside the silhouette too).
+    let centre = instance.center_radius.xyz;
+    let distance = abs((frame.view_proj * vec4f(centre, 1.0)).w);
+    let grow = 1.01 * instance.center_radius.w + 2.0 * frame.pixel_angle * distance;
+    let world = centre + grow * corner;
     var out: RaycastVertex;
     out.position = frame.view_proj * vec4f(world, 1.0);
     out.world = world;
     out.center_radius = instance.center_radius;
     out.material = instance.material;
+    out.proxy_half_size = grow;
     return out;
 }
 
-@fragment
-fn fs_sphere_raycast(in: RaycastVertex) -> RaycastFragment {
+// The ray through a fragment against the sphere: whether and where it hits, and the
+// sphere's share of the pixel from the ray's distance to the centre.
+struct RaycastHit {
+    hit: bool,
+    point: vec3f,
+    share: f32,
+    extent: f32,  // the pixel's extent in the ray's distance to the centre
+};
+
+fn raycast(in: RaycastVertex) -> RaycastHit {
     let eye = frame.eye.xyz;
     let ray = normalize(in.world - eye);
     let oc = eye - in.center_radius.xyz;
@@ -39,23 +54,72 @@ fn fs_sphere_raycast(in: RaycastVertex) -> RaycastFragment {
     let distance = length(oc);
     let c = (distance - r) * (distance + r);
     let disc = b * b - c;
-    if disc < 0.0 {
-        discard;
+    // The ray's closest approach to the centre, continuous across the silhouette:
+    // the sphere covers the pixel's share on the inner side of r (derivatives first,
+    // while every fragment of the quad is still running).
+    let miss = sqrt(max(distance * distance - b * b, 0.0));
+    let extent = fwidth(miss);
+    var share = edge_share(r - miss, extent);
+    if b >= 0.0 && c > 0.0 {
+        share = 0.0;  // the closest approach lies behind the eye: nothing to cover
     }
-    let root = sqrt(disc);
+    let root = sqrt(max(disc, 0.0));
     // Outside: the near root; inside (c < 0): the far one, as for the mesh's inner faces.
     var t = -b - root;
     if c < 0.0 {
         t = -b + root;
     }
-    if t <= 0.0 {
+    return RaycastHit(disc >= 0.0 && t > 0.0, eye + t * ray, select(share, 1.0, c < 0.0), extent);
+}
+
+fn raycast_depth(point: vec3f) -> f32 {
+    let clip = frame.view_proj * vec4f(point, 1.0);
+    return clip.z / clip.w;
+}
+
+@fragment
+fn fs_sphere_raycast(in: RaycastVertex) -> RaycastFragment {
+    let traced = raycast(in);
+    // With edge coverage, the pixels the silhouette crosses are the edge pass's.
+    if !traced.hit || (edge_coverage && traced.share < 1.0) {
         discard;
     }
-    let hit = eye + t * ray;
-    let n = (hit - in.center_radius.xyz) / r;
-    let clip = frame.view_proj * vec4f(hit, 1.0);
+    let n = (traced.point - in.center_radius.xyz) / in.center_radius.w;
+    let ray = normalize(traced.point - frame.eye.xyz);
     var out: RaycastFragment;
     out.colour = vec4f(shade_metal(n, -ray, in.material), 1.0);
-    out.depth = clip.z / clip.w;
+    out.depth = raycast_depth(traced.point);
+    return out;
+}
+
+// The pixels the silhouette crosses, blended over what lies behind by the share. A
+// ray that misses is shaded at the point of the silhouette nearest to it.
+@fragment
+fn fs_sphere_raycast_edge(
+    in: RaycastVertex, @builtin(front_facing) front: bool
+) -> RaycastFragment {
+    let traced = raycast(in);
+    let centre = in.center_radius.xyz;
+    let eye = frame.eye.xyz;
+    // Blending must see each pixel once: the proxy cube's near side only (its far
+    // side when the eye is inside the cube).
+    let outside = any(abs(eye - centre) > vec3f(in.proxy_half_size));
+    if traced.share <= 0.0 || traced.share >= 1.0 || front != outside {
+        discard;
+    }
+    // Shaded in the middle of the covered strip, where the rays pass the centre at
+    // r - share x extent / 2: along the rim the reflection turns fast, and the pixel's
+    // centre may not even hit the sphere.
+    let r = in.center_radius.w;
+    let ray = normalize(in.world - eye);
+    let closest = eye + dot(centre - eye, ray) * ray;
+    let across = normalize(closest - centre + 1e-7 * ray);
+    let m = clamp((r - 0.5 * traced.share * traced.extent) / r, 0.0, 1.0);
+    let n = m * across - sqrt(1.0 - m * m) * ray;
+    let point = centre + r * n;
+    let v = normalize(eye - point);
+    var out: RaycastFragment;
+    out.colour = vec4f(shade_metal(n, v, in.material), traced.share);
+    out.depth = raycast_depth(point);
     return out;
 }

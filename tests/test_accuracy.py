@@ -193,7 +193,7 @@ def test_the_quick_study_writes_json_and_a_plot(device, tmp_path):
     }
     (fine,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "fine"]
     (seed,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "seed"]
-    assert fine["mean"] < seed["mean"] and fine["memory_bytes"] > seed["memory_bytes"]
+    assert fine["mean"] < seed["mean"] and fine["max"] < seed["max"]
     from wgpu_skybox.bench.accuracy import Row, pareto_frontier
 
     frontier = pareto_frontier([Row(**r) for r in rows])

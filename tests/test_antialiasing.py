@@ -135,11 +135,11 @@ def test_the_gpu_bake_covers_the_edge_as_numpy_does(device):
 
 # -- the preset -----------------------------------------------------------------------------
 
-GOAL_MEAN, GOAL_P99 = 0.35, 3.0
-# The issue's goal for the largest error is 24 levels; four MSAA samples leave up to 39
-# on the sphere's silhouette and the floor's far edge (see the README, "What accuracy
-# costs"). This bound records where it stands and catches any regression.
-REACHED_MAX = 40.0
+GOAL_MEAN, GOAL_P99, GOAL_MAX = 0.35, 3.0, 24.0
+
+
+def _goal(error):
+    return error["mean"] <= GOAL_MEAN and error["p99"] <= GOAL_P99 and error["max"] <= GOAL_MAX
 
 
 @pytest.mark.parametrize("size", [(320, 240), (640, 480)])
@@ -148,26 +148,53 @@ def test_the_fine_preset_reaches_the_goal_on_the_seed(device, size):
     fine = render(time=1.0, size=size, settings="fine")
     seed = render(time=1.0, size=size)
     error, before = image_error(fine, truth), image_error(seed, truth)
-    assert error["mean"] <= GOAL_MEAN and error["p99"] <= GOAL_P99, error
-    assert error["max"] <= REACHED_MAX, error
-    assert error["mean"] < before["mean"] / 3 and error["p99"] < before["p99"] / 5, before
-
-
-# Seen from just above the floor its far edge, a silhouette that four MSAA samples
-# resolve, runs across the whole frame: more than 1 % of the pixels, so the p99 there
-# reaches 5 levels, not the goal's 3 (the seed's is 27).
-REACHED_GRAZING_P99 = 5.0
+    assert _goal(error), error
+    assert error["mean"] < before["mean"] / 4 and error["max"] < before["max"] / 3, before
 
 
 def test_the_fine_preset_on_a_grazing_view_of_the_floor(device):
+    from wgpu_skybox.offscreen import downsample
+
     camera = Camera(eye=(0.5, 0.35, 8.5), target=(0.0, 0.0, -9.0), fov=60)
-    truth = render(camera=camera, size=(320, 240), settings=GROUND_TRUTH)
+    # Seen from just above the floor a pixel near the horizon spans cells in depth:
+    # 8x8 samples are not enough for a truth there (they differ from 16x16 by a p99
+    # of 4 levels), so the truth is 16x16: 8x8 at twice the size, averaged down.
+    truth = downsample(render(camera=camera, size=(640, 480), settings=GROUND_TRUTH), 2)
     fine = render(camera=camera, size=(320, 240), settings="fine")
     seed = render(camera=camera, size=(320, 240))
     error, before = image_error(fine, truth), image_error(seed, truth)
-    assert error["mean"] <= GOAL_MEAN and error["p99"] <= REACHED_GRAZING_P99, error
-    assert error["max"] <= REACHED_MAX, error
+    assert _goal(error), error
     assert error["mean"] < before["mean"] / 4 and error["p99"] < before["p99"] / 5, before
+
+
+def test_analytic_edges_change_only_the_pixels_an_edge_crosses(device):
+    # With and without edge coverage, pixels away from every silhouette are the same.
+    base = RenderSettings(sphere="analytic", checker="filtered")
+    edged = replace(base, edges="analytic")
+    a = render(time=1.0, size=(320, 240), settings=base).astype(int)
+    b = render(time=1.0, size=(320, 240), settings=edged).astype(int)
+    changed = np.abs(a - b).max(axis=-1) > 0
+    assert 0 < changed.mean() < 0.03, changed.mean()
+    plan = make_plan(settings=edged)
+    names = [p.name for p in plan.passes]
+    assert names[-2:] == ["floor edges", "sphere edges"] and names.index("skybox") < len(names) - 2
+    # A mesh sphere's silhouette is a polygon: only the floor's border is covered.
+    mesh = make_plan(settings=replace(edged, sphere="mesh"))
+    assert [p.name for p in mesh.passes][-1] == "floor edges"
+
+
+def test_the_eye_inside_a_proxy_cube_still_draws_the_silhouette(device):
+    # Just outside the sphere but inside its proxy cube: the edge pass cannot cull.
+    from wgpu_skybox.scene import SEED_SCENE
+
+    sphere = SEED_SCENE.spheres[0]
+    eye = (sphere.center[0], sphere.center[1], sphere.center[2] + sphere.radius * 1.005)
+    camera = Camera(eye=eye, target=(3.0, 1.05, 3.0), fov=120)
+    fine = render(camera=camera, size=(64, 48), settings="fine")
+    plain = render(
+        camera=camera, size=(64, 48), settings=replace(QUALITY_PRESETS["fine"], edges="aliased")
+    )
+    assert np.abs(fine.astype(int) - plain.astype(int)).mean() < 2.0
 
 
 def test_presets_by_name_in_the_library_and_on_the_command_line(tmp_path):
@@ -175,8 +202,9 @@ def test_presets_by_name_in_the_library_and_on_the_command_line(tmp_path):
     fine = QUALITY_PRESETS["fine"]
     plan = make_plan(settings="fine")
     floor = plan.pass_named("floor")
-    assert floor.features[:2] == ("checker-filtered", "pixel-shaded")
-    assert plan.cubemap.sun_edge == "coverage" and plan.msaa == 4
+    assert floor.features[0] == "checker-filtered"
+    assert plan.cubemap.sun_edge == "coverage" and plan.cubemap.quantize == "round"
+    assert plan.pass_named("sphere edges") is not None and plan.msaa == 1
     assert make_plan(settings="seed").pass_named("floor").features[0] == "checker"
     with pytest.raises(ValueError, match="settings must be one of seed, fine"):
         make_plan(settings="finest")

@@ -24,7 +24,7 @@ import pytest
 from browser import CHROMIUM, launch, open_page, ready, serving, snapshot
 from conftest import IN_CI, REPO, disk_full_after, run_cli
 
-from wgpu_skybox import PRESETS, RenderSettings, load_scene, render
+from wgpu_skybox import PRESETS, QUALITY_PRESETS, RenderSettings, load_scene, render
 from wgpu_skybox.camera import perspective
 from wgpu_skybox.materials import material_at
 from wgpu_skybox.scene import SEED_SCENE
@@ -133,8 +133,18 @@ def test_example_scenes_match_the_desktop(browser, site, offscreen, path):
         RenderSettings(msaa=4, sphere="analytic"),
         RenderSettings(sky="analytic", sphere_bands=16, sphere_segments=24),
         RenderSettings(texel_format="rgba16float", quantize="round"),
+        QUALITY_PRESETS["fine"],
+        RenderSettings(
+            sky="analytic",
+            sun_edge="coverage",
+            checker="filtered",
+            msaa=4,
+            msaa_shading="pixel",
+            edges="analytic",
+            sphere="analytic",
+        ),
     ],
-    ids=["msaa4-raycast", "analytic-sky", "half-float-cube"],
+    ids=["msaa4-raycast", "analytic-sky", "half-float-cube", "fine", "analytic-everything"],
 )
 def test_quality_settings_match_the_desktop(browser, site, offscreen, settings):
     server = site(settings=settings)

@@ -151,6 +151,7 @@ def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
     from .settings import (
         BAKE_MODES,
         CHECKER_MODES,
+        EDGE_MODES,
         MAX_SUPERSAMPLE,
         MSAA_COUNTS,
         MSAA_SHADING_MODES,
@@ -174,8 +175,8 @@ def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
         "--quality",
         choices=tuple(QUALITY_PRESETS),
         help="a preset the options below then change: seed (the default look) or fine "
-        "(antialiased by analysis: filtered checker, covered sun edge, MSAA 4 shaded "
-        "once a pixel, rounded texels)",
+        "(antialiased by analysis: filtered checker, covered sun edge, analytic edges "
+        "on a ray-cast sphere, rounded texels)",
     )
     quality.add_argument(
         "--checker",
@@ -188,6 +189,12 @@ def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
         choices=SUN_EDGE_MODES,
         help=f"the sun disc's edge as a step, or its share of each texel or pixel "
         f"(default {seed.sun_edge})",
+    )
+    quality.add_argument(
+        "--edges",
+        choices=EDGE_MODES,
+        help="silhouettes (the floor's border, ray-cast spheres) as they fall on pixel "
+        f"centres, or by their share of each pixel (default {seed.edges})",
     )
     quality.add_argument(
         "--msaa-shading",
@@ -459,6 +466,7 @@ _SETTING_OPTIONS = {
     "checker": "checker",
     "sun_edge": "sun_edge",
     "msaa_shading": "msaa_shading",
+    "edges": "edges",
 }
 
 

@@ -55,3 +55,19 @@ def floor_quad() -> tuple[np.ndarray, np.ndarray]:
     """The unit square's corners (x, z) in [-1, 1]^2; the shader scales by the half size."""
     corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], np.float32)
     return corners, np.array([0, 3, 2, 0, 2, 1], np.uint32)
+
+
+# The floor's border ring, in units of its half size: the edge pass draws only it.
+BORDER_INNER, BORDER_OUTER = 0.75, 1.5
+
+
+def floor_border(inner: float = BORDER_INNER, outer: float = BORDER_OUTER):
+    """The ring between the squares of half sizes ``inner`` and ``outer`` (units of the
+    floor's half size): 8 corners (x, z) and 8 triangles, wound as the floor's quad."""
+    square = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], np.float32)
+    corners = np.concatenate([square * inner, square * outer]).astype(np.float32)
+    indices = []
+    for k in range(4):  # one trapezoid a side: inner k, k + 1 and outer k + 1, k
+        a, b = k, (k + 1) % 4
+        indices += [a, a + 4, b + 4, a, b + 4, b]
+    return corners, np.array(indices, np.uint32)

@@ -38,14 +38,31 @@ def create_environment_layout(device, filterable: bool = True):
     )
 
 
-def depth_stencil_state(depth_format: str, skybox: bool = False) -> dict:
-    """The depth test of a pass: the skybox is drawn last at depth 1.0 without
-    writing depth, so it fills exactly the pixels still at the cleared 1.0."""
+def depth_stencil_state(depth_format: str, overlay: str | None = None) -> dict:
+    """The depth test of a pass: opaque passes write depth and draw what is nearer.
+
+    ``overlay="sky"``: drawn after them at depth 1.0 without writing depth, with
+    less-equal, so it fills exactly the pixels still at the cleared 1.0.
+    ``overlay="edges"``: drawn after the sky without writing depth, with less, so a
+    pixel its opaque pass already drew (at the same depth) is not shaded again.
+    """
     return {
         "format": depth_format,
-        "depth_write_enabled": not skybox,
-        "depth_compare": "less-equal" if skybox else "less",
+        "depth_write_enabled": overlay is None,
+        "depth_compare": {"sky": "less-equal", "edges": "less", None: "less"}[overlay],
     }
+
+
+# Over what is there, by the fragment's alpha (an edge's share of the pixel); the
+# target's alpha stays 1.
+BLEND_BY_SHARE = {
+    "color": {
+        "operation": "add",
+        "src_factor": "src-alpha",
+        "dst_factor": "one-minus-src-alpha",
+    },
+    "alpha": {"operation": "add", "src_factor": "one", "dst_factor": "one-minus-src-alpha"},
+}
 
 
 class SharedResources:
@@ -53,6 +70,7 @@ class SharedResources:
 
     def __init__(self, device, color_format: str, scene, settings, plan, stats: RenderStats):
         self.device = device
+        self.plan = plan
         self.color_format = color_format
         self.scene = scene
         self.settings = settings
@@ -119,7 +137,7 @@ class SharedResources:
         ``cull="front"`` drops the sphere mesh's far side (it is wound so that its
         outside faces are the back faces of the "ccw" convention).
         """
-        key = (plan.shader, spec.vertex, spec.fragment, spec.skybox, cull, spec.constants)
+        key = (plan.shader, spec.vertex, spec.fragment, spec.overlay, cull, spec.constants)
         if key in self._pipelines:
             return self._pipelines[key]
         layouts = [self.frame_layout]
@@ -136,13 +154,18 @@ class SharedResources:
             ),
             vertex={"module": module, "entry_point": spec.vertex, "buffers": list(spec.buffers)},
             primitive={"topology": "triangle-list", "cull_mode": cull},
-            depth_stencil=depth_stencil_state(self.settings.depth_format, spec.skybox),
+            depth_stencil=depth_stencil_state(self.settings.depth_format, spec.overlay),
             multisample={"count": self.settings.msaa},
             fragment={
                 "module": module,
                 "entry_point": spec.fragment,
                 "constants": dict(spec.constants),
-                "targets": [{"format": self.color_format}],
+                "targets": [
+                    {
+                        "format": self.color_format,
+                        **({"blend": BLEND_BY_SHARE} if spec.blend else {}),
+                    }
+                ],
             },
         )
         self._pipelines[key] = pipeline

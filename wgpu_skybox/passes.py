@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .frame_bindings import FrameBindings
-from .geometry import floor_quad, skybox_cube
+from .geometry import floor_border, floor_quad, skybox_cube
 from .meshes import CORNER_LAYOUT, POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT, Mesh
 from .plan import PassKind, PassPlan
 from .probe import SceneProbe
@@ -21,7 +21,7 @@ from .settings import RenderSettings
 @dataclass(frozen=True)
 class PipelineSpec:
     """What a pass's pipeline is made of, beyond its plan: entry points, vertex buffers,
-    the skybox's depth state, and the sphere culling it is first built with.
+    its depth state and blending, and the sphere culling it is first built with.
 
     The desktop builds its pipelines from it and ``wgpu-skybox web`` writes it into
     the page's scene.json, so both build the same states.
@@ -30,35 +30,73 @@ class PipelineSpec:
     vertex: str
     fragment: str
     buffers: tuple
-    skybox: bool = False
+    overlay: str | None = None  # "sky" or "edges": drawn after the opaque passes
+    # (see gpu_resources.depth_stencil_state)
+    blend: bool = False  # blended by the fragment's alpha (an edge's share)
     cull: str = "none"  # the usual culling; "none" where culling is never allowed
     can_cull: bool = False
+    # The mesh's outside faces are its front faces (the proxy cube), the opposite of
+    # the sphere mesh's: a culling asked for in the sphere mesh's terms is flipped.
+    flipped: bool = False
     constants: tuple = ()  # (name, value) of the WGSL override constants it sets
 
 
-def pipeline_spec(pass_plan: PassPlan, settings: RenderSettings) -> PipelineSpec:
-    """The pipeline of one planned pass under ``settings``."""
+_SPHERE_BUFFERS = (POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT)
+_EDGE_PASSES = {PassKind.FLOOR: PassKind.FLOOR_EDGES, PassKind.SPHERES: PassKind.SPHERE_EDGES}
+
+
+def pipeline_spec(pass_plan: PassPlan, settings: RenderSettings, plan=None) -> PipelineSpec:
+    """The pipeline of one planned pass under ``settings`` (``plan``: the whole plan,
+    which says whether an edge pass follows it)."""
+    kind = pass_plan.kind
     constants = ()
     if pass_plan.environment == "analytic":  # the modules that hold sky.wgsl
         constants += (("sun_coverage", int(settings.sun_edge == "coverage")),)
-    if pass_plan.kind is PassKind.SKYBOX:
+    # A pass followed by its edge pass leaves the pixels its silhouette crosses.
+    edged = plan is not None and kind in _EDGE_PASSES and plan.pass_named(_EDGE_PASSES[kind])
+    constants += (("edge_coverage", int(bool(edged))),)
+    if kind is PassKind.SKYBOX:
         return PipelineSpec(
-            "vs_skybox", "fs_skybox", (POSITION_LAYOUT,), skybox=True, constants=constants
+            "vs_skybox", "fs_skybox", (POSITION_LAYOUT,), overlay="sky", constants=constants
         )
-    if pass_plan.kind is PassKind.FLOOR:
+    if kind is PassKind.FLOOR_EDGES:
+        return PipelineSpec(
+            "vs_floor_edge",
+            "fs_floor_edge",
+            (CORNER_LAYOUT,),
+            overlay="edges",
+            blend=True,
+            constants=constants + (("checker_filtered", int(settings.checker == "filtered")),),
+        )
+    if kind is PassKind.FLOOR:
         # Shaded once a pixel when MSAA is asked to resolve coverage only.
         pixel = settings.msaa > 1 and settings.msaa_shading == "pixel"
         entries = ("vs_floor_pixel", "fs_floor_pixel") if pixel else ("vs_floor", "fs_floor")
         constants += (("checker_filtered", int(settings.checker == "filtered")),)
         return PipelineSpec(*entries, (CORNER_LAYOUT,), constants=constants)
-    buffers = (POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT)
+    if kind is PassKind.SPHERE_EDGES:
+        # Blending must see each pixel once: the proxy cube's far side is culled
+        # whenever the eye is outside every proxy (see SceneRenderer.update).
+        return PipelineSpec(
+            "vs_sphere_raycast",
+            "fs_sphere_raycast_edge",
+            _SPHERE_BUFFERS,
+            overlay="edges",
+            blend=True,
+            cull="back",
+            can_cull=True,
+            flipped=True,
+            constants=constants,
+        )
     if settings.sphere == "analytic":  # the proxy cube needs every face: never culled
-        return PipelineSpec("vs_sphere_raycast", "fs_sphere_raycast", buffers, constants=constants)
+        return PipelineSpec(
+            "vs_sphere_raycast", "fs_sphere_raycast", _SPHERE_BUFFERS, constants=constants
+        )
     # From outside a sphere the mesh's far side is exactly the hidden half; a
     # probe's face views are mirrored, which flips which side that is.
-    usual = "back" if pass_plan.kind is PassKind.PROBES else "front"
+    usual = "back" if kind is PassKind.PROBES else "front"
     return PipelineSpec(
-        "vs_sphere", "fs_sphere", buffers, cull=usual, can_cull=True, constants=constants
+        "vs_sphere", "fs_sphere", _SPHERE_BUFFERS, cull=usual, can_cull=True, constants=constants
     )
 
 
@@ -74,12 +112,15 @@ class _SpherePipelines:
 
     def __init__(self, resources, plan):
         self.resources, self.plan = resources, plan
-        self.spec = pipeline_spec(plan, resources.settings)
-        self.get(FrameBindings(None, None, sphere_cull=self.spec.cull))  # the usual one, now
+        self.spec = spec = pipeline_spec(plan, resources.settings, resources.plan)
+        usual = {"front": "back", "back": "front"}.get(spec.cull) if spec.flipped else spec.cull
+        self.get(FrameBindings(None, None, sphere_cull=usual or "none"))  # the usual one, now
 
     def get(self, bindings: FrameBindings):
         """The pipeline for the culling these bindings allow."""
         cull = bindings.sphere_cull if self.spec.can_cull else "none"
+        if self.spec.flipped:
+            cull = {"front": "back", "back": "front"}.get(cull, cull)
         return self.resources.pipeline(self.plan, self.spec, cull=cull)
 
 
@@ -90,7 +131,8 @@ class SkyboxPass:
 
     def __init__(self, resources, plan):
         self.mesh = Mesh(resources.device, "skybox", *skybox_cube())
-        self.pipeline = resources.pipeline(plan, pipeline_spec(plan, resources.settings))
+        spec = pipeline_spec(plan, resources.settings, resources.plan)
+        self.pipeline = resources.pipeline(plan, spec)
 
     def draw(self, render_pass, bindings: FrameBindings) -> None:
         """Draw the cube around the camera."""
@@ -102,10 +144,12 @@ class FloorPass:
     """The polished checker floor."""
 
     kind = PassKind.FLOOR
+    mesh_name, make_mesh = "floor", staticmethod(floor_quad)
 
     def __init__(self, resources, plan):
-        self.mesh = Mesh(resources.device, "floor", *floor_quad())
-        self.pipeline = resources.pipeline(plan, pipeline_spec(plan, resources.settings))
+        self.mesh = Mesh(resources.device, self.mesh_name, *self.make_mesh())
+        spec = pipeline_spec(plan, resources.settings, resources.plan)
+        self.pipeline = resources.pipeline(plan, spec)
 
     def draw(self, render_pass, bindings: FrameBindings) -> None:
         """Draw the floor's two triangles."""
@@ -191,7 +235,30 @@ class ProbeSpheresPass:
             render_pass.set_bind_group(1, bindings.environment)
 
 
+class FloorEdgesPass(FloorPass):
+    """The pixels the floor's border crosses, drawn over the sky by the floor's share;
+    only the ring along the border is drawn."""
+
+    kind = PassKind.FLOOR_EDGES
+    mesh_name, make_mesh = "floor border", staticmethod(floor_border)
+
+
+class SphereEdgesPass(SpheresPass):
+    """The pixels the sky's spheres' silhouettes cross, blended by the spheres' share."""
+
+    kind = PassKind.SPHERE_EDGES
+
+
 PASS_CLASSES = {
-    cls.kind: cls for cls in (SpheresPass, ProbesPass, ProbeSpheresPass, FloorPass, SkyboxPass)
+    cls.kind: cls
+    for cls in (
+        SpheresPass,
+        ProbesPass,
+        ProbeSpheresPass,
+        FloorPass,
+        SkyboxPass,
+        FloorEdgesPass,
+        SphereEdgesPass,
+    )
 }
 assert set(PASS_CLASSES) == set(PassKind), "every kind of pass needs a class"

@@ -7,7 +7,7 @@ that does not reflect. ``wgpu-skybox plan`` prints it.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from enum import Enum
 
 from .arguments import check_instance
@@ -40,6 +40,9 @@ class PassKind(Enum):
     PROBE_SPHERES = "sphere scene-reflection"  # those spheres, each with its own cube
     FLOOR = "floor"
     SKYBOX = "skybox"
+    # Drawn after the sky: the pixels a silhouette crosses, blended by their share.
+    FLOOR_EDGES = "floor edges"
+    SPHERE_EDGES = "sphere edges"
 
 
 @dataclass(frozen=True)
@@ -269,6 +272,28 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             )
         )
 
+    if settings.edges == "analytic":
+        floor_pass = next((p for p in passes if p.kind is PassKind.FLOOR), None)
+        if floor_pass is not None:
+            passes.append(
+                replace(
+                    floor_pass,
+                    kind=PassKind.FLOOR_EDGES,
+                    pipeline=f"{floor_pass.pipeline} edges",
+                    features=("coverage", "blend"),
+                )
+            )
+        sphere_pass = next((p for p in passes if p.kind is PassKind.SPHERES), None)
+        if sphere_pass is not None and raycast:  # a mesh's silhouette is a polygon
+            passes.append(
+                replace(
+                    sphere_pass,
+                    kind=PassKind.SPHERE_EDGES,
+                    pipeline="sphere raycast edges",
+                    features=("coverage", "blend"),
+                )
+            )
+
     cubemap = None
     if environment == "cube":  # a sky sampled from a cube: the skybox pass needs it
         cubemap = CubemapPlan(
@@ -294,6 +319,11 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     count = len(scene.spheres)
     probe_face = (count - 1) * per_sphere + rest  # a probe leaves its own sphere out
     triangles = count * per_sphere + rest + 6 * len(probe_spheres) * probe_face
+    for p in passes:  # the edge passes draw the floor and the sky's spheres again
+        if p.kind is PassKind.FLOOR_EDGES:
+            triangles += 2
+        elif p.kind is PassKind.SPHERE_EDGES:
+            triangles += p.instances * per_sphere
     return RenderPlan(
         cubemap=cubemap,
         passes=tuple(passes),

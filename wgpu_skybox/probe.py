@@ -46,7 +46,10 @@ def face_uniforms(scene, sphere) -> list[bytes]:
     # Just outside the sphere itself, out to the scene camera's far plane.
     near = max(1e-4, 0.01 * sphere.radius)
     far = max(scene.camera.far, 10.0 * sphere.radius)
-    return [frame_bytes(_FaceCamera(sphere.center, f, near, far), 1.0, scene) for f in range(6)]
+    size = sphere.probe_size
+    return [
+        frame_bytes(_FaceCamera(sphere.center, f, near, far), 1.0, scene, size) for f in range(6)
+    ]
 
 
 def probe_sphere_cull(scene, sphere) -> str:

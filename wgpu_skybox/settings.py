@@ -26,6 +26,7 @@ MSAA_COUNTS = (1, 4)
 CHECKER_MODES = ("sharp", "filtered")  # filtered: the cells averaged over the pixel
 SUN_EDGE_MODES = ("step", "coverage")  # coverage: the disc's share of each texel/pixel
 MSAA_SHADING_MODES = ("sample", "pixel")  # pixel: with MSAA, the floor shaded once a pixel
+EDGE_MODES = ("aliased", "analytic")  # analytic: silhouettes by their share of each pixel
 DEPTH_FORMATS = ("depth24plus", "depth32float")
 MAX_SUPERSAMPLE = 8
 
@@ -47,9 +48,11 @@ class RenderSettings:
     checker: str = "sharp"
     sun_edge: str = "step"
     msaa_shading: str = "sample"
+    edges: str = "aliased"
 
     def __post_init__(self):
         for name, choices in (
+            ("edges", EDGE_MODES),
             ("checker", CHECKER_MODES),
             ("sun_edge", SUN_EDGE_MODES),
             ("msaa_shading", MSAA_SHADING_MODES),
@@ -78,7 +81,11 @@ SEED_SETTINGS = RenderSettings()
 QUALITY_PRESETS = {
     "seed": SEED_SETTINGS,
     "fine": RenderSettings(
-        quantize="round", checker="filtered", sun_edge="coverage", msaa=4, msaa_shading="pixel"
+        quantize="round",
+        checker="filtered",
+        sun_edge="coverage",
+        sphere="analytic",
+        edges="analytic",
     ),
 }
 

@@ -26,10 +26,11 @@ FRAME_DTYPE = np.dtype(
             "floor_dark",
             "floor_cell_size",
             "floor_reflection",
+            "pixel_angle",
         ],
-        "formats": [_MAT4, _MAT4, _VEC4, _VEC4, _VEC4, "<3f4"] + ["<f4"] * 5,
-        "offsets": [0, 64, 128, 144, 160, 176, 188, 192, 196, 200, 204],
-        "itemsize": 208,
+        "formats": [_MAT4, _MAT4, _VEC4, _VEC4, _VEC4, "<3f4"] + ["<f4"] * 6,
+        "offsets": [0, 64, 128, 144, 160, 176, 188, 192, 196, 200, 204, 208],
+        "itemsize": 224,
     }
 )
 
@@ -38,7 +39,9 @@ SPHERE_INSTANCE_DTYPE = np.dtype(
 )
 
 
-def frame_uniforms(view_proj, sky_view_proj, eye, sun, background=(0, 0, 0), floor=None):
+def frame_uniforms(
+    view_proj, sky_view_proj, eye, sun, background=(0, 0, 0), floor=None, pixel_angle=0.0
+):
     """Pack one frame's values (float64 on the host) into a FRAME_DTYPE record."""
     frame = np.zeros((), FRAME_DTYPE)
     # numpy matrices are row-major; WGSL mat4x4f is column-major: store transposed.
@@ -49,6 +52,7 @@ def frame_uniforms(view_proj, sky_view_proj, eye, sun, background=(0, 0, 0), flo
     frame["sun"][:3] = sun
     frame["background"][:3] = background
     frame["background"][3] = 1.0
+    frame["pixel_angle"] = pixel_angle
     if floor is not None:
         frame["floor_tint"] = floor.tint
         frame["floor_half_size"] = floor.half_size
@@ -59,8 +63,9 @@ def frame_uniforms(view_proj, sky_view_proj, eye, sun, background=(0, 0, 0), flo
     return frame
 
 
-def frame_bytes(camera, aspect: float, scene) -> bytes:
-    """The FRAME_DTYPE bytes of ``scene`` seen by ``camera`` at ``aspect`` (width / height)."""
+def frame_bytes(camera, aspect: float, scene, height: int = 1) -> bytes:
+    """The FRAME_DTYPE bytes of ``scene`` seen by ``camera`` at ``aspect`` (width / height),
+    in a frame ``height`` pixels high."""
     projection = camera.projection(aspect)
     return frame_uniforms(
         view_proj=projection @ camera.view(),
@@ -69,6 +74,7 @@ def frame_bytes(camera, aspect: float, scene) -> bytes:
         sun=scene.sun,
         background=scene.background,
         floor=scene.floor,
+        pixel_angle=2.0 / (projection[1, 1] * max(height, 1)),
     ).tobytes()
 
 

@@ -24,8 +24,8 @@ import numpy as np
 from . import __version__
 from .atomic_file import name_limit
 from .cube_faces import FACE_AXES
-from .geometry import floor_quad, skybox_cube, unit_sphere
-from .gpu_resources import depth_stencil_state
+from .geometry import floor_border, floor_quad, skybox_cube, unit_sphere
+from .gpu_resources import BLEND_BY_SHARE, depth_stencil_state
 from .materials import CYCLE_ORDER, PRESETS, SECONDS_PER_METAL
 from .passes import pipeline_spec
 from .plan import PassKind, make_plan
@@ -79,15 +79,17 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     plan = make_plan(scene, settings)
     plan_json = plan.to_json()
     for entry, planned in zip(plan_json["passes"], plan.passes):
-        spec = pipeline_spec(planned, settings)
+        spec = pipeline_spec(planned, settings, plan)
         entry["kind"] = planned.kind.name.lower()
         entry["pipeline_state"] = {
             "vertex": spec.vertex,
             "fragment": spec.fragment,
             "buffers": _js_names(spec.buffers),
-            "depthStencil": _js_names(depth_stencil_state(settings.depth_format, spec.skybox)),
+            "depthStencil": _js_names(depth_stencil_state(settings.depth_format, spec.overlay)),
+            "blend": _js_names(BLEND_BY_SHARE) if spec.blend else None,
             "cull": spec.cull,
             "canCull": spec.can_cull,
+            "flipped": spec.flipped,
             "constants": dict(spec.constants),
             "bindsEnvironment": planned.environment == "cube",
         }
@@ -108,6 +110,8 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         meshes["skybox"] = _mesh(*skybox_cube())
     if scene.floor is not None:
         meshes["floor"] = _mesh(*floor_quad())
+    if plan.pass_named(PassKind.FLOOR_EDGES) is not None:
+        meshes["floor_border"] = _mesh(*floor_border())
     if scene.spheres:
         sphere_mesh = (
             skybox_cube()  # the ray-cast sphere's proxy cube

@@ -78,7 +78,7 @@ function cameraMatrices(camera, aspect) {
   const view = viewMatrix(camera.eye, camera.target, camera.up);
   const direction = unit(sub(camera.target, camera.eye))[0];
   const skyView = viewMatrix([0, 0, 0], direction, camera.up);
-  return { viewProj: multiply(projection, view), skyViewProj: multiply(projection, skyView) };
+  return { viewProj: multiply(projection, view), skyViewProj: multiply(projection, skyView), focal: projection[5] };
 }
 
 function orbitEye(time, orbit) {
@@ -195,6 +195,15 @@ function outsideSpheres(eye, spheres, skip = null) {
   });
 }
 
+// Outside every ray-cast sphere's proxy cube (frame_bindings.outside_proxies).
+function outsideProxies(eye, spheres, pixelAngle) {
+  return spheres.every((s) => {
+    const offset = sub(eye, s.center);
+    const halfSize = 1.01 * s.radius + 2 * pixelAngle * Math.sqrt(dot3(offset, offset));
+    return Math.max(...offset.map(Math.abs)) > halfSize * (1 + 1e-6);
+  });
+}
+
 // -- bytes ----------------------------------------------------------------------------
 
 function fromBase64(text) {
@@ -213,7 +222,7 @@ function toBase64(bytes) {
 }
 
 // The Frame struct of shaders/common.wgsl, at the offsets uniforms.py gives.
-function packFrame(data, matrices, eye) {
+function packFrame(data, matrices, eye, height) {
   const { size, offsets } = data.frame_layout;
   const f = new Float32Array(size / 4);
   const put = (name, values) => f.set(values, offsets[name] / 4);
@@ -224,6 +233,7 @@ function packFrame(data, matrices, eye) {
   put("eye", [...eye, 1]);
   put("sun", [...scene.sun, 0]);
   put("background", [...scene.background, 1]);
+  put("pixel_angle", [2 / (matrices.focal * Math.max(height, 1))]);
   const floor = scene.floor;
   if (floor) {
     put("floor_tint", floor.tint);
@@ -423,12 +433,17 @@ class SceneRenderer {
     this.lastMaterials = null;
     this.lastFrame = null;
     this.size = [0, 0];
-    for (const pass of this.passes) this.pipeline(pass, pass.pipeline_state.cull); // the usual ones, now
+    for (const pass of this.passes) {
+      const state = pass.pipeline_state;
+      this.pipeline(pass, state.flipped ? { front: "back", back: "front" }[state.cull] : state.cull); // the usual ones, now
+    }
   }
 
   pipeline(pass, cull) {
     const state = pass.pipeline_state;
     cull = state.canCull ? cull : "none";
+    // The proxy cube's outside faces are front faces, the sphere mesh's back faces.
+    if (state.flipped) cull = { front: "back", back: "front" }[cull] ?? cull;
     const key = `${pass.shader.join("+")}|${state.vertex}|${state.fragment}|${state.depthStencil.depthCompare}|${cull}|${JSON.stringify(state.constants)}`;
     let pipeline = this.pipelines.get(key);
     if (!pipeline) {
@@ -442,7 +457,12 @@ class SceneRenderer {
         primitive: { topology: "triangle-list", cullMode: cull },
         depthStencil: state.depthStencil,
         multisample: { count: this.samples },
-        fragment: { module, entryPoint: state.fragment, constants: state.constants, targets: [{ format: this.format }] },
+        fragment: {
+          module,
+          entryPoint: state.fragment,
+          constants: state.constants,
+          targets: [state.blend ? { format: this.format, blend: state.blend } : { format: this.format }],
+        },
       });
       this.pipelines.set(key, pipeline);
     }
@@ -500,8 +520,14 @@ class SceneRenderer {
   // This frame's uniforms; the materials only when they change.
   update(camera, materials) {
     const [width, height] = this.size;
-    this.eyeOutside = outsideSpheres(camera.eye, this.data.scene.spheres);
-    const frame = packFrame(this.data, cameraMatrices(camera, width / Math.max(height, 1)), camera.eye);
+    const matrices = cameraMatrices(camera, width / Math.max(height, 1));
+    const spheres = this.data.scene.spheres;
+    this.eyeOutside = outsideSpheres(camera.eye, spheres);
+    if (this.eyeOutside && this.passes.some((p) => p.kind === "sphere_edges")) {
+      // The edge pass culls its proxies' far sides only from outside them all.
+      this.eyeOutside = outsideProxies(camera.eye, spheres, 2 / (matrices.focal * Math.max(height, 1)));
+    }
+    const frame = packFrame(this.data, matrices, camera.eye, height);
     if (!sameValues(frame, this.lastFrame)) {
       this.device.queue.writeBuffer(this.uniformBuffer, 0, frame);
       this.lastFrame = frame;
@@ -542,7 +568,12 @@ class SceneRenderer {
           pass.setPipeline(pipeline);
           meshes.floor.draw(pass);
           break;
+        case "floor_edges": // the ring along the floor's border, blended by its share
+          pass.setPipeline(pipeline);
+          meshes.floor_border.draw(pass);
+          break;
         case "spheres": // every sphere reflecting the sky, in one instanced draw
+        case "sphere_edges": // and their silhouettes, blended by their share
           pass.setPipeline(pipeline);
           pass.setVertexBuffer(1, this.instanceBuffer);
           meshes.sphere.draw(pass, planned.instances);
