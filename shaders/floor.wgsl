@@ -1,7 +1,7 @@
 // The floor pass: a checkerboard with a faint Fresnel reflection of the environment.
 
 // true: the light cells' share of the pixel's footprint, exactly, instead of the cell
-// at the pixel's centre (docs/formulas.md, section 5.1).
+// at the pixel's centre (docs/formulas.md, section 9.1).
 override checker_filtered: bool = false;
 
 struct FloorVertex {

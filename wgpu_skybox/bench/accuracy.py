@@ -29,7 +29,7 @@ from ..settings import (
     TEXEL_FORMATS,
     RenderSettings,
 )
-from .timers import bake_seconds, gpu_frame_ms
+from .timers import bake_seconds, gpu_frame_ms, interleaved_gpu_ms
 
 STUDY_TIME = 1.0
 # 8x8 samples a pixel: 4x4 alone differs from it by p99 3 and max 15 levels, as much as
@@ -331,10 +331,12 @@ def plot_rows(rows, path) -> None:
     write_png(path, image)
 
 
-def write_json(rows, path) -> None:
-    """Write ``{"adapter": ..., "rows": [...]}`` atomically; an infinite PSNR is null."""
+def write_json(rows, path, preset_cost=None) -> None:
+    """Write ``{"adapter": ..., "rows": [...], "preset_cost": {...}}`` atomically; an
+    infinite PSNR is null."""
     data = {
         "adapter": adapter_summary(),
+        "preset_cost": preset_cost,
         "rows": [
             {
                 k: (None if isinstance(v, float) and math.isinf(v) else v)
@@ -347,15 +349,30 @@ def write_json(rows, path) -> None:
     write_atomically(path, lambda file: file.write(text))
 
 
+def preset_cost(size=(320, 240), frames: int = 60) -> dict:
+    """The "fine" preset's GPU frame time against the seed's, frames interleaved."""
+    device = get_device()
+    renderers = [
+        OffscreenRenderer(device, settings=QUALITY_PRESETS[name]) for name in ("seed", "fine")
+    ]
+    seed_ms, fine_ms = interleaved_gpu_ms(renderers, frames, size, time=STUDY_TIME)
+    return {"seed_ms": seed_ms, "fine_ms": fine_ms, "ratio": fine_ms / seed_ms}
+
+
 def run_accuracy_bench(quick=False, json_path=None, plot_path=None, size=(320, 240)):
     """Run the study and report it: table on stdout, optional JSON and plot."""
     rows = run_study(quick=quick, size=size)
+    cost = preset_cost(size, 20 if quick else 60)
     print(
         f"wgpu-skybox accuracy at {size[0]}x{size[1]}, t = {STUDY_TIME} s, on {adapter_summary()}"
     )
     print(format_table(rows))
+    print(
+        f"fine / seed GPU frame time, frames interleaved: {cost['ratio']:.2f} "
+        f"({cost['fine_ms']:.2f} ms / {cost['seed_ms']:.2f} ms)"
+    )
     if json_path:
-        write_json(rows, json_path)
+        write_json(rows, json_path, cost)
     if plot_path:
         plot_rows(rows, plot_path)
     return rows

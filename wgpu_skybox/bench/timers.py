@@ -94,6 +94,23 @@ def gpu_frame_ms(renderer: OffscreenRenderer, frames: int, size=(640, 480), time
     return statistics.median(samples) if samples[0] is not None else float("nan")
 
 
+def interleaved_gpu_ms(renderers, frames: int, size=(640, 480), time=None) -> list[float]:
+    """Median GPU time of each renderer's scene pass, their frames taken in turn (so a
+    busy machine slows all of them alike), in ms."""
+    timers = [GPUTimer(r.device, "bench frame") for r in renderers]
+    for renderer in renderers:
+        renderer.render(0.0, size)  # warm up: pipelines, targets
+    samples = [[] for _ in renderers]
+    for frame in range(frames):
+        t = frame / 60.0 if time is None else time
+        for renderer, timer, out in zip(renderers, timers, samples):
+            encoder, _ = renderer.encode_frame(t, size, timestamp_writes=timer.pass_writes())
+            timer.encode_resolve(encoder)
+            renderer.device.queue.submit([encoder.finish()])
+            out.append(timer.read_ms())
+    return [statistics.median(s) if s[0] is not None else float("nan") for s in samples]
+
+
 def bake_seconds(device, size: int, settings=SEED_SETTINGS, repeats: int = 5) -> float:
     """Median wall seconds until a baked cube map is ready on the GPU.
 
