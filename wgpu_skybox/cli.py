@@ -1,4 +1,5 @@
-"""The command line: ``wgpu-skybox snapshot | window | video | web | serve | plan | bench``.
+"""The command line: ``wgpu-skybox snapshot | window | video | web | serve | export-sky |
+plan | bench``.
 
 A thin layer over the library: it parses and validates, builds a Scene and
 RenderSettings, and calls the same render path the library and the tests use.
@@ -170,13 +171,21 @@ def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
     parser.add_argument(
         "--scene", metavar="FILE", help="a TOML scene file (default: the seed's scene)"
     )
+    if not web:  # the page bakes the procedural sky
+        parser.add_argument(
+            "--sky-image",
+            metavar="PATH",
+            help="a sky from images instead of the scene's: a folder of six faces "
+            "(px/nx/py/ny/pz/nz, posx/negx/..., right/left/top/bottom/front/back), a "
+            "cross (4:3 or 3:4) or a panorama (2:1); PNG or JPEG (default: the scene's sky)",
+        )
     quality = parser.add_argument_group("quality (defaults are the seed's)")
     quality.add_argument(
         "--quality",
         choices=tuple(QUALITY_PRESETS),
         help="a preset the options below then change: seed (the default look) or fine "
         "(antialiased by analysis: filtered checker, covered sun edge, analytic edges "
-        "on a ray-cast sphere, rounded texels)",
+        "on a ray-cast sphere, rounded texels; default seed)",
     )
     quality.add_argument(
         "--checker",
@@ -409,6 +418,29 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_scene_options(serve, snapshot=False, web=True)
 
+    export = commands.add_parser(
+        "export-sky",
+        help="write the sky as images (six faces, a cross or a panorama)",
+        description="Write the scene's sky, the procedural one included, as images in "
+        "three.js's orientation, so it can be used in other tools and loaded back.",
+    )
+    export.add_argument(
+        "out", metavar="OUT", help="a folder for faces, else a .png file (cross, equirect)"
+    )
+    export.add_argument(
+        "--layout",
+        choices=("faces", "cross", "equirect"),
+        required=True,
+        help="six face images, a 4:3 cross, or a 2:1 panorama four faces wide (no default)",
+    )
+    export.add_argument(
+        "--size",
+        type=_positive_count,
+        metavar="N",
+        help="the face size (default the sky's own; a panorama is 4N x 2N)",
+    )
+    _add_scene_options(export, snapshot=False)
+
     plan = commands.add_parser("plan", help="print what the renderer builds for a scene")
     plan.add_argument("--json", action="store_true", help="print the plan as JSON (default text)")
     _add_size(plan, "the frame size the memory estimate is for")
@@ -479,6 +511,8 @@ def scene_and_settings(args):
     from .settings import QUALITY_PRESETS
 
     scene = load_scene(args.scene) if args.scene is not None else SEED_SCENE
+    if getattr(args, "sky_image", None) is not None:
+        scene = _with_sky_image(scene, args.sky_image)
     if args.face_size is not None:
         if scene.sky is None:
             raise UsageError("--face-size needs a scene with a [sky]")
@@ -492,6 +526,31 @@ def scene_and_settings(args):
         changes["sphere_bands"], changes["sphere_segments"] = args.tessellation
     base = QUALITY_PRESETS[getattr(args, "quality", None) or "seed"]
     return scene, replace(base, **changes)
+
+
+def _with_sky_image(scene, path: str):
+    """The scene with its sky made from the images at ``path`` (a folder or a file)."""
+    from dataclasses import replace
+    from pathlib import Path
+
+    from .scene import Sky
+
+    if path == "":
+        raise UsageError("--sky-image needs a path: a folder of six faces, a cross or a panorama")
+    sky = Sky(faces=path) if Path(path).is_dir() else Sky(image=path)
+    return replace(scene, sky=sky)
+
+
+def _export_sky(args) -> None:
+    from .sky_export import export_sky
+
+    scene, settings = scene_and_settings(args)
+    if args.size is not None:
+        if scene.sky is None:
+            raise UsageError("--size needs a scene with a sky")
+        scene = scene.with_sky(face_size=args.size)
+    written = export_sky(args.out, args.layout, scene, settings)
+    print(f"wrote {', '.join(map(str, written))}")
 
 
 def _snapshot(args) -> None:
@@ -748,6 +807,7 @@ def _run(parser, args) -> int:
         "bench": _bench,
         "web": _web,
         "serve": _serve,
+        "export-sky": _export_sky,
     }
     try:
         handler[args.command](args)

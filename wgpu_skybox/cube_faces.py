@@ -75,14 +75,11 @@ def cube_directions(size: int, dtype=np.float64) -> np.ndarray:
     return np.stack([face_directions(f, size, dtype) for f in range(6)])
 
 
-def direction_to_texel(directions: ArrayLike, size: int) -> tuple[np.ndarray, ...]:
-    """Choose the face by the major axis and invert the table.
-
-    Returns integer arrays (face, x, y) for directions of shape (..., 3). Ties
-    between axes go to X before Y before Z, as in the Vulkan specification.
-    """
+def face_coordinates(directions: ArrayLike) -> tuple[np.ndarray, ...]:
+    """Choose the face by the major axis and invert the table: (face, s, t) for
+    directions of shape (..., 3), s and t in [-1, 1]. Ties between axes go to X
+    before Y before Z, as in the Vulkan specification."""
     d = check_directions(directions).astype(np.float64)
-    size = check_integer(size, "size", 1, MAX_FACE_SIZE)
     x, y, z = d[..., 0], d[..., 1], d[..., 2]
     ax, ay, az = np.abs(x), np.abs(y), np.abs(z)
     use_x = (ax >= ay) & (ax >= az)
@@ -94,6 +91,13 @@ def direction_to_texel(directions: ArrayLike, size: int) -> tuple[np.ndarray, ..
     ma = np.where(use_x, ax, np.where(use_y, ay, az))
     s = np.einsum("...i,...i->...", d, FACE_AXES[face, 1]) / ma
     t = np.einsum("...i,...i->...", d, FACE_AXES[face, 2]) / ma
+    return face.astype(np.int64), s, t
+
+
+def direction_to_texel(directions: ArrayLike, size: int) -> tuple[np.ndarray, ...]:
+    """The texel (face, x, y) each direction of shape (..., 3) falls in (integer arrays)."""
+    size = check_integer(size, "size", 1, MAX_FACE_SIZE)
+    face, s, t = face_coordinates(directions)
     xi = np.clip(np.floor((s + 1.0) * 0.5 * size), 0, size - 1).astype(np.int64)
     yi = np.clip(np.floor((t + 1.0) * 0.5 * size), 0, size - 1).astype(np.int64)
-    return face.astype(np.int64), xi, yi
+    return face, xi, yi

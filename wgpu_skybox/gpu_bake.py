@@ -82,3 +82,72 @@ class GPUBaker:
         self.encode(encoder, texture, sun)
         self.device.queue.submit([encoder.finish()])
         return texture, cube_view(texture, f"{label} cube view")
+
+
+class PanoramaConverter:
+    """An equirectangular panorama (HxWx3 uint8) to a cube map, by a compute pass."""
+
+    def __init__(self, device):
+        self.device = device
+        module = device.create_shader_module(
+            label="panorama conversion shader", code=shader_source("sky", "bake", "equirect")
+        )
+        self.pipeline = device.create_compute_pipeline(
+            label="panorama conversion pipeline",
+            layout="auto",
+            compute={"module": module, "entry_point": "cs_equirect"},
+        )
+        self.sampler = device.create_sampler(
+            label="panorama sampler",
+            mag_filter="linear",
+            min_filter="linear",
+            address_mode_u="repeat",  # around the horizon, the seam is not an edge
+            address_mode_v="clamp-to-edge",
+        )
+
+    def convert(self, panorama: np.ndarray, size: int, label: str = "sky cube texture"):
+        """A new rgba8unorm cube texture of face ``size``; returns (texture, view)."""
+        height, width = panorama.shape[:2]
+        source = self.device.create_texture(
+            label="panorama texture",
+            size=(width, height, 1),
+            format="rgba8unorm",
+            usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST,
+        )
+        texels = np.full((height, width, 4), 255, np.uint8)
+        texels[..., :3] = panorama
+        self.device.queue.write_texture(
+            {"texture": source, "origin": (0, 0, 0), "mip_level": 0},
+            texels,
+            {"offset": 0, "bytes_per_row": width * 4, "rows_per_image": height},
+            (width, height, 1),
+        )
+        texture = create_cube_texture(self.device, size, "rgba8unorm", label)
+        params = np.zeros(8, np.float32)
+        params[4:5] = np.array([size], np.uint32).view(np.float32)
+        uniform = self.device.create_buffer_with_data(
+            label="panorama conversion parameters", data=params, usage=wgpu.BufferUsage.UNIFORM
+        )
+        layout = self.pipeline.get_bind_group_layout(0)
+        bind_group = self.device.create_bind_group(
+            label="panorama conversion bind group",
+            layout=layout,
+            entries=[
+                {"binding": 0, "resource": {"buffer": uniform}},
+                {
+                    "binding": 1,
+                    "resource": texture.create_view(dimension="2d-array", array_layer_count=6),
+                },
+                {"binding": 4, "resource": source.create_view()},
+                {"binding": 5, "resource": self.sampler},
+            ],
+        )
+        encoder = self.device.create_command_encoder(label="panorama conversion encoder")
+        compute = encoder.begin_compute_pass(label="panorama conversion pass")
+        compute.set_pipeline(self.pipeline)
+        compute.set_bind_group(0, bind_group)
+        groups = (size + 7) // 8
+        compute.dispatch_workgroups(groups, groups, 1)
+        compute.end()
+        self.device.queue.submit([encoder.finish()])
+        return texture, cube_view(texture, f"{label} cube view")

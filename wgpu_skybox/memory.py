@@ -64,6 +64,9 @@ def scene_allocations(plan) -> list[Allocation]:
     if plan.cubemap is not None:
         cube = plan.cubemap
         parts.append(Allocation("sky cube map", 6 * cube.size**2 * TEXEL_BYTES[cube.format]))
+        if cube.layout == "equirect":  # the panorama, on the GPU while it is converted
+            width, height = cube.source_size
+            parts.append(Allocation("sky panorama", width * height * COLOUR_BYTES))
     for i, size in enumerate(plan.probe_sizes):
         parts.append(Allocation(f"probe {i} cube map", 6 * size * size * COLOUR_BYTES))
         parts += attachments(size, size, plan.msaa, f"probe {i}")

@@ -25,6 +25,9 @@ class CubemapPlan:
     quantize: str
     sun: tuple
     sun_edge: str = "step"  # or "coverage": the disc's share of each texel
+    layout: str = "procedural"  # or the images it is read from: faces, (vertical) cross, equirect
+    sources: tuple = ()  # the image files read
+    source_size: tuple = ()  # a panorama's (width, height), converted on the GPU
 
     @property
     def memory_bytes(self) -> int:
@@ -122,10 +125,19 @@ class RenderPlan:
             lines.append("cubemap: none")
         else:
             c = self.cubemap
+            if c.layout == "procedural":
+                made = f"baked on the {c.bake.upper()} ({c.quantize}"
+                made += ", sun edge covered)" if c.sun_edge == "coverage" else ")"
+            elif c.layout == "equirect":
+                width, height = c.source_size
+                made = f"converted on the GPU from the {width}x{height} panorama {c.sources[0]}"
+            elif c.layout == "faces":
+                made = "read from the face images " + ", ".join(c.sources)
+            else:
+                made = f"cut from the {c.layout} {c.sources[0]}"
             lines.append(
-                f"cubemap: 6 x {c.size}x{c.size} {c.format}, baked on the {c.bake.upper()}"
-                f" ({c.quantize}{', sun edge covered' if c.sun_edge == 'coverage' else ''}),"
-                f" {c.memory_bytes / 2**20:.2f} MiB"
+                f"cubemap: 6 x {c.size}x{c.size} {c.format}, {made}, "
+                f"{c.memory_bytes / 2**20:.2f} MiB"
             )
         for p in self.passes:
             per_frame = ", ".join(p.per_frame) or "nothing"
@@ -158,6 +170,11 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     if not has_sky:
         environment = "flat"
     elif settings.sky == "analytic":
+        if not scene.sky.procedural:
+            raise ValueError(
+                "the analytic sky is the procedural sky's formula; this sky comes from "
+                "images: leave out --sky analytic"
+            )
         environment = "analytic"
     else:
         environment = "cube"
@@ -296,13 +313,19 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
 
     cubemap = None
     if environment == "cube":  # a sky sampled from a cube: the skybox pass needs it
+        sky = scene.sky
+        images = not sky.procedural
         cubemap = CubemapPlan(
-            size=scene.sky.face_size,
-            format=settings.texel_format,
-            bake=settings.bake,
-            quantize=settings.quantize,
-            sun=scene.sky.sun,
-            sun_edge=settings.sun_edge,
+            size=sky.face_size,
+            # Image skies are 8-bit: read as they are, or converted on the GPU.
+            format="rgba8unorm" if images else settings.texel_format,
+            bake=("gpu" if sky.layout == "equirect" else "cpu") if images else settings.bake,
+            quantize="round" if images else settings.quantize,
+            sun=sky.sun,
+            sun_edge="step" if images else settings.sun_edge,
+            layout=sky.layout,
+            sources=sky.sources,
+            source_size=sky.image_size,
         )
     per_frame = (("camera",) if camera_moves else ()) + (("materials",) if animated else ())
     if any("re-render" in p.per_frame for p in passes):

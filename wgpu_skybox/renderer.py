@@ -60,8 +60,17 @@ class SceneRenderer:
         self.draw_skybox = True
         self.cull_spheres = True
         limit = device.limits["max-texture-dimension-2d"]
-        if self.plan.cubemap is not None and self.plan.cubemap.size > limit:
-            raise ValueError(f"the cube map face size must be at most {limit} on this device")
+        cube = self.plan.cubemap
+        if cube is not None and cube.size > limit:
+            where = f" ({cube.sources[0]})" if cube.sources else ""
+            raise ValueError(
+                f"the cube map face size{where} must be at most {limit} on this device"
+            )
+        if cube is not None and cube.layout == "equirect" and max(cube.source_size) > limit:
+            raise ValueError(
+                f"{cube.sources[0]}: a panorama of {cube.source_size[0]}x{cube.source_size[1]} "
+                f"is larger than this device's {limit} pixels a side"
+            )
         if faces is not None:
             faces = self._check_faces(faces)
         # Refuse what cannot fit before anything is baked or allocated.

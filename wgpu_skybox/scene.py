@@ -6,9 +6,17 @@ Scenes are plain frozen dataclasses; ``scene_file.py`` reads them from TOML and
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field, replace
 
-from .arguments import check_choice, check_instance, check_integer, check_number, check_vector
+from .arguments import (
+    check_choice,
+    check_instance,
+    check_integer,
+    check_number,
+    check_vector,
+    excerpt,
+)
 from .camera import (
     DEFAULT_FAR,
     DEFAULT_FOV,
@@ -33,16 +41,75 @@ MAX_SPHERES = 4096
 
 @dataclass(frozen=True)
 class Sky:
-    """The procedural sky: where the sun is, and the cube map's face size."""
+    """The sky: the procedural one (where the sun is), or one from images.
+
+    ``faces``: six face image paths (+X, -X, +Y, -Y, +Z, -Z: px, nx, py, ny, pz, nz) or
+    a folder holding them by a usual naming; ``image``: a cross (4:3 or 3:4) or an
+    equirectangular panorama (2:1). The face size is the images' own, or for a
+    panorama its width / 4 unless ``face_size`` is given (the procedural sky's: 256).
+    """
 
     sun: tuple = tuple(SUN_DIRECTION)
-    face_size: int = 256
+    face_size: int | None = None
+    faces: tuple | str | None = None
+    image: str | None = None
+    layout: str = field(default="procedural", init=False)  # how the cube map is made
+    image_size: tuple = field(default=(), init=False)  # the panorama's (width, height)
 
     def __post_init__(self):
+        from . import sky_images
+
         object.__setattr__(self, "sun", tuple(normalize_sun(self.sun)))
-        object.__setattr__(
-            self, "face_size", check_integer(self.face_size, "face_size", 1, MAX_FACE_SIZE)
-        )
+        size = self.face_size
+        if size is not None:
+            size = check_integer(size, "face_size", 1, MAX_FACE_SIZE)
+        if self.faces is not None and self.image is not None:
+            raise ValueError("a sky takes faces or an image, not both")
+        if self.faces is not None:
+            faces = self.faces
+            if isinstance(faces, (str, os.PathLike)):
+                faces = sky_images.find_faces(faces)
+            elif isinstance(faces, (list, tuple)) and len(faces) == 6:
+                faces = tuple(faces)
+            else:
+                raise ValueError(
+                    "faces must be six image paths (+X, -X, +Y, -Y, +Z, -Z) or a folder"
+                )
+            faces = tuple(str(f) for f in faces)
+            image_size = sky_images.check_faces(faces)
+            if size is not None and size != image_size:
+                raise ValueError(f"face_size {size} is not the face images' size, {image_size}")
+            object.__setattr__(self, "faces", faces)
+            object.__setattr__(self, "layout", "faces")
+            size = image_size
+        elif self.image is not None:
+            image = str(self.image)
+            width, height = sky_images.image_size(image)
+            try:
+                layout = sky_images.layout_of(width, height)
+            except ValueError as exc:
+                raise sky_images.SkyImageError(f"{excerpt(image)}: {exc}") from None
+            if layout == "equirect":
+                object.__setattr__(self, "image_size", (width, height))
+                size = size if size is not None else max(1, width // 4)
+            else:
+                cross_size = width // (4 if layout == "cross" else 3)
+                if size is not None and size != cross_size:
+                    raise ValueError(f"face_size {size} is not the cross's face size, {cross_size}")
+                size = cross_size
+            object.__setattr__(self, "image", image)
+            object.__setattr__(self, "layout", layout)
+        object.__setattr__(self, "face_size", 256 if size is None else size)
+
+    @property
+    def procedural(self) -> bool:
+        """True for the procedural sky (no images)."""
+        return self.layout == "procedural"
+
+    @property
+    def sources(self) -> tuple:
+        """The image files the sky is made from (none for the procedural sky)."""
+        return self.faces or ((self.image,) if self.image else ())
 
 
 @dataclass(frozen=True)

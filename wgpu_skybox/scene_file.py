@@ -4,6 +4,8 @@ background = [r, g, b]        # where no sky is (default black)
 [sky]                         # absent: no sky at all
 sun = [0.45, 0.55, 0.85]      # normalised by the program
 face_size = 256
+faces = "folder"              # or six images [+X, -X, +Y, -Y, +Z, -Z], or instead
+image = "sky.png"             # a cross (4:3, 3:4) or a panorama (2:1); paths from the file
 [camera]                      # no eye: the seed's orbit (radius, height, bob, speed)
 eye = [x, y, z]
 target = [0, 0.9, 0]
@@ -69,13 +71,26 @@ def _check_material(value):
     return None if valid else f"one of {', '.join(MATERIAL_CHOICES)} or [r, g, b, reflectivity]"
 
 
+def _check_faces(value):
+    if isinstance(value, str) and value:
+        return None
+    if isinstance(value, list) and len(value) == 6 and all(isinstance(v, str) and v for v in value):
+        return None
+    return "a folder, or six image paths (+X, -X, +Y, -Y, +Z, -Z)"
+
+
 def _check_reflects(value):
     return None if value in ("sky", "scene") else '"sky" or "scene"'
 
 
 # section -> key -> (check, dataclass field)
 _SCHEMA = {
-    "sky": {"sun": (_check_vector(3), "sun"), "face_size": (_check_integer, "face_size")},
+    "sky": {
+        "sun": (_check_vector(3), "sun"),
+        "face_size": (_check_integer, "face_size"),
+        "faces": (lambda v: _check_faces(v), "faces"),
+        "image": (lambda v: None if isinstance(v, str) and v else "a file path", "image"),
+    },
     "camera": {
         "eye": (_check_vector(3), "eye"),
         "target": (_check_vector(3), "target"),
@@ -107,6 +122,23 @@ _CLASSES = {"sky": Sky, "camera": CameraRig, "sphere": Sphere, "floor": Floor}
 _TOP_LEVEL = ("background", "sky", "camera", "sphere", "floor")
 
 
+def _sky_paths(table, folder):
+    """The [sky] table with its image paths taken relative to the scene's folder."""
+    if not isinstance(table, dict) or folder is None:
+        return table
+
+    def resolve(value):
+        return str(Path(folder) / value) if isinstance(value, str) and value else value
+
+    table = dict(table)
+    if "image" in table:
+        table["image"] = resolve(table["image"])
+    if "faces" in table:
+        faces = table["faces"]
+        table["faces"] = [resolve(f) for f in faces] if isinstance(faces, list) else resolve(faces)
+    return table
+
+
 class SceneFileError(ValueError):
     """A scene file that cannot be read or does not describe a valid scene."""
 
@@ -134,8 +166,11 @@ def _section(path, name: str, table, where: str):
         raise SceneFileError(f"{path}: {where}: {exc}") from None
 
 
-def parse_scene(text: str, path: str = "<scene>") -> Scene:
-    """A Scene from TOML text; raises SceneFileError naming ``path`` and the key."""
+def parse_scene(text: str, path: str = "<scene>", folder=None) -> Scene:
+    """A Scene from TOML text; raises SceneFileError naming ``path`` and the key.
+
+    Relative sky image paths are taken from ``folder`` (the working folder if None).
+    """
     if not isinstance(text, str):
         raise TypeError(f"text must be a str of TOML, not {excerpt(text)}")
     if len(text) > MAX_SCENE_BYTES:
@@ -167,7 +202,9 @@ def parse_scene(text: str, path: str = "<scene>") -> Scene:
     try:
         return Scene(
             background=tuple(background),
-            sky=_section(path, "sky", data["sky"], "[sky]") if "sky" in data else None,
+            sky=_section(path, "sky", _sky_paths(data["sky"], folder), "[sky]")
+            if "sky" in data
+            else None,
             camera=_section(path, "camera", data.get("camera", {}), "[camera]"),
             spheres=tuple(
                 _section(path, "sphere", s, f"[[sphere]] #{i + 1}") for i, s in enumerate(spheres)
@@ -217,4 +254,4 @@ def load_scene(path) -> Scene:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
         raise SceneFileError(f"{path}: not UTF-8 text (scene files are TOML)") from None
-    return parse_scene(text, str(path))
+    return parse_scene(text, str(path), path.parent)

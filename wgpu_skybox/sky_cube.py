@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from .bake import bake_faces
 from .cube_texture import upload_cube
 from .gpu_bake import GPUBaker
@@ -18,6 +20,9 @@ def create_sky_cube(device, cube, faces=None, use_cache: bool = True):
     GPU has taken it; ``source`` is "given", "cache", "gpu" or "cpu".
     """
     start = time.perf_counter()
+    if faces is None and cube.layout != "procedural":
+        texture, view = load_image_sky(device, cube)
+        return texture, view, "images", time.perf_counter() - start
     source = "given"
     if faces is None and use_cache and cube.bake == "cpu":
         faces = load_faces(cube)
@@ -35,3 +40,23 @@ def create_sky_cube(device, cube, faces=None, use_cache: bool = True):
             store_faces(cube, texels)
         source = "cpu"
     return texture, view, source, time.perf_counter() - start
+
+
+def load_image_sky(device, cube):
+    """The cube map of an image sky: faces and crosses read here, panoramas converted
+    on the GPU; returns (texture, view)."""
+    from . import sky_images
+    from .gpu_bake import PanoramaConverter
+
+    if cube.layout == "equirect":
+        panorama = sky_images.read_image(cube.sources[0])
+        return PanoramaConverter(device).convert(panorama, cube.size)
+    if cube.layout == "faces":
+        faces = [sky_images.read_image(path) for path in cube.sources]
+        sky_images.check_faces(cube.sources)
+    else:
+        faces = sky_images.cross_to_faces(sky_images.read_image(cube.sources[0]), cube.layout)
+    layers = sky_images.faces_to_layers(faces)
+    texels = np.full((*layers.shape[:3], 4), 255, np.uint8)
+    texels[..., :3] = layers
+    return upload_cube(device, texels)

@@ -76,6 +76,11 @@ def web_settings(settings: RenderSettings) -> RenderSettings:
 def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> dict:
     """The contents of scene.json: everything the page builds and animates from."""
     settings = web_settings(settings)
+    if scene.sky is not None and not scene.sky.procedural:
+        raise ValueError(
+            "the web page bakes the procedural sky and reads no sky images yet: "
+            "give a scene with a procedural [sky]"
+        )
     plan = make_plan(scene, settings)
     plan_json = plan.to_json()
     for entry, planned in zip(plan_json["passes"], plan.passes):

@@ -1,0 +1,210 @@
+"""Skies from images: six faces, a cross, or an equirectangular panorama, in and out.
+
+The orientation is three.js's, so a set of images shows the same in both (proven by
+tests/test_sky_images.py against three.js itself). Looking along +Z, -Z, +X or -X with
+up +Y, a face appears as an image viewer shows it, top up and not mirrored; as in
+three.js, the image named "px" (right) is the one seen looking along -X and "nx"
+(left) the one along +X, while "pz" (front) is seen along +Z. In terms of the cube's
+layers (cube_faces.py), layer +X holds nx and layer -X holds px, and every layer holds
+its image mirrored left to right. A panorama's column is ``atan2(d.z, d.x) / 2 pi + 1/2``
+of its width and its row ``1/2 - asin(d.y) / pi`` of its height (top row first).
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+import numpy as np
+
+from .arguments import excerpt
+
+FACE_NAMES = ("px", "nx", "py", "ny", "pz", "nz")
+# The usual names of the six faces, each list in the order of FACE_NAMES.
+FACE_NAMINGS = (
+    FACE_NAMES,
+    ("posx", "negx", "posy", "negy", "posz", "negz"),
+    ("right", "left", "top", "bottom", "front", "back"),
+)
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+# layer k of the cube holds this face image (an index into FACE_NAMES), mirrored.
+LAYER_FACES = (1, 0, 2, 3, 4, 5)
+# Where each face sits in a horizontal cross (4 x 3 faces), as (column, row):
+#        py
+#    nx  pz  px  nz
+#        ny
+CROSS_CELLS = {"px": (2, 1), "nx": (0, 1), "py": (1, 0), "ny": (1, 2), "pz": (1, 1), "nz": (3, 1)}
+# ... and in a vertical cross (3 x 4), nz below ny, turned half a turn.
+VERTICAL_CROSS_CELLS = {"px": (2, 1), "nx": (0, 1), "py": (1, 0), "ny": (1, 2), "pz": (1, 1)}
+VERTICAL_CROSS_CELLS["nz"] = (1, 3)
+MAX_IMAGE_BYTES = 512 << 20  # a sky image file larger than this is refused unread
+MAX_IMAGE_PIXELS = 1 << 28  # 16384 x 16384: Pillow's decompression-bomb check, ours
+
+
+class SkyImageError(ValueError):
+    """A sky image that cannot be used; the message names the file and what is wrong."""
+
+
+def _shown(path) -> str:
+    return excerpt(str(path))
+
+
+def _check_file(path) -> Path:
+    path = Path(path)
+    try:
+        info = os.stat(path)
+    except OSError as exc:
+        raise SkyImageError(f"{_shown(path)}: {exc.strerror.lower()}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise SkyImageError(f"{_shown(path)}: not a regular file (a sky image is a PNG or JPEG)")
+    if info.st_size > MAX_IMAGE_BYTES:
+        raise SkyImageError(f"{_shown(path)}: larger than {MAX_IMAGE_BYTES >> 20} MiB")
+    if path.suffix.lower() not in IMAGE_SUFFIXES:
+        raise SkyImageError(
+            f"{_shown(path)}: not a PNG or JPEG file (.png, .jpg, .jpeg are read; "
+            "HDR and EXR skies are not supported yet)"
+        )
+    return path
+
+
+def image_size(path) -> tuple[int, int]:
+    """(width, height) of an image file, read from its header only."""
+    from PIL import Image, UnidentifiedImageError
+
+    path = _check_file(path)
+    try:
+        with Image.open(path) as image:
+            width, height = image.size
+    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
+        raise SkyImageError(f"{_shown(path)}: not a readable image ({exc})") from None
+    if width * height > MAX_IMAGE_PIXELS:
+        raise SkyImageError(f"{_shown(path)}: {width}x{height} is more pixels than a sky needs")
+    return width, height
+
+
+def read_image(path) -> np.ndarray:
+    """An image file as HxWx3 uint8 (alpha dropped, palettes and grey expanded)."""
+    from PIL import Image, UnidentifiedImageError
+
+    path = _check_file(path)
+    image_size(path)
+    try:
+        with Image.open(path) as image:
+            image.load()  # a truncated file fails here, not later
+            return np.asarray(image.convert("RGB")).copy()
+    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
+        raise SkyImageError(f"{_shown(path)}: cannot be read ({exc})") from None
+
+
+def find_faces(folder) -> tuple[Path, ...]:
+    """The six face files of ``folder`` by one of the usual namings, in FACE_NAMES order."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise SkyImageError(f"{_shown(folder)}: not a folder of six face images")
+    files = {p.stem.lower(): p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES}
+    for naming in FACE_NAMINGS:
+        if all(name in files for name in naming):
+            return tuple(files[name] for name in naming)
+    expected = "; ".join("/".join(naming) for naming in FACE_NAMINGS)
+    raise SkyImageError(
+        f"{_shown(folder)}: no six face images by a usual naming ({expected}; .png or .jpg)"
+    )
+
+
+def layout_of(width: int, height: int) -> str:
+    """ "cross" (4:3), "vertical cross" (3:4) or "equirect" (2:1), told apart by aspect."""
+    if width * 3 == height * 4 and width % 4 == 0:
+        return "cross"
+    if width * 4 == height * 3 and width % 3 == 0:
+        return "vertical cross"
+    if width == 2 * height:
+        return "equirect"
+    raise ValueError(
+        f"{width}x{height} is neither a cross (4:3 or 3:4, whole faces) nor a panorama (2:1)"
+    )
+
+
+def check_faces(paths) -> int:
+    """The face size of six face files: square, all of one size; else SkyImageError."""
+    sizes = [image_size(p) for p in paths]
+    for path, (width, height) in zip(paths, sizes):
+        if width != height:
+            raise SkyImageError(f"{_shown(path)}: a face must be square, not {width}x{height}")
+    if len(set(sizes)) != 1:
+        listing = ", ".join(f"{Path(p).name} {w}x{h}" for p, (w, h) in zip(paths, sizes))
+        raise SkyImageError(f"the six faces must be of one size: {listing}")
+    return sizes[0][0]
+
+
+def faces_to_layers(faces) -> np.ndarray:
+    """Six face images (FACE_NAMES order, each NxNx3) as the cube's six layers."""
+    return np.stack([np.asarray(faces[k])[:, ::-1] for k in LAYER_FACES])
+
+
+def layers_to_faces(layers) -> list[np.ndarray]:
+    """The inverse of faces_to_layers: the six face images in FACE_NAMES order."""
+    faces = [None] * 6
+    for layer, k in enumerate(LAYER_FACES):
+        faces[k] = np.ascontiguousarray(np.asarray(layers[layer])[:, ::-1])
+    return faces
+
+
+def _cells(layout: str) -> dict:
+    return CROSS_CELLS if layout == "cross" else VERTICAL_CROSS_CELLS
+
+
+def cross_to_faces(image: np.ndarray, layout: str) -> list[np.ndarray]:
+    """The six faces (FACE_NAMES order) cut from a horizontal or vertical cross."""
+    n = image.shape[1] // (4 if layout == "cross" else 3)
+    faces = []
+    for name in FACE_NAMES:
+        column, row = _cells(layout)[name]
+        face = image[row * n : (row + 1) * n, column * n : (column + 1) * n]
+        if layout == "vertical cross" and name == "nz":
+            face = face[::-1, ::-1]  # stored upside down below the bottom face
+        faces.append(face)
+    return faces
+
+
+def faces_to_cross(faces, layout: str = "cross") -> np.ndarray:
+    """A horizontal (or vertical) cross of six faces; the empty cells are black."""
+    n = faces[0].shape[0]
+    columns, rows = (4, 3) if layout == "cross" else (3, 4)
+    image = np.zeros((rows * n, columns * n, faces[0].shape[2]), faces[0].dtype)
+    for name, face in zip(FACE_NAMES, faces):
+        column, row = _cells(layout)[name]
+        if layout == "vertical cross" and name == "nz":
+            face = face[::-1, ::-1]
+        image[row * n : (row + 1) * n, column * n : (column + 1) * n] = face
+    return image
+
+
+def panorama_directions(width: int, height: int) -> np.ndarray:
+    """The unit direction of every pixel centre of a width x height panorama."""
+    u = (np.arange(width) + 0.5) / width
+    v = (np.arange(height) + 0.5) / height
+    azimuth = (u - 0.5) * 2.0 * np.pi  # atan2(z, x)
+    elevation = (0.5 - v) * np.pi
+    el, az = np.meshgrid(elevation, azimuth, indexing="ij")
+    return np.stack([np.cos(el) * np.cos(az), np.sin(el), np.cos(el) * np.sin(az)], axis=-1)
+
+
+def layers_to_panorama(layers: np.ndarray, width: int) -> np.ndarray:
+    """A 2:1 panorama sampled from the cube's layers (bilinear, within each face)."""
+    from .cube_faces import face_coordinates
+
+    height = width // 2
+    directions = panorama_directions(width, height).reshape(-1, 3)
+    face, s, t = face_coordinates(directions)
+    n = layers.shape[1]
+    x = np.clip((s + 1.0) * 0.5 * n - 0.5, 0, n - 1)
+    y = np.clip((t + 1.0) * 0.5 * n - 0.5, 0, n - 1)
+    x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
+    x1, y1 = np.minimum(x0 + 1, n - 1), np.minimum(y0 + 1, n - 1)
+    fx, fy = (x - x0)[:, None], (y - y0)[:, None]
+    data = layers.astype(np.float64)
+    top = data[face, y0, x0] * (1 - fx) + data[face, y0, x1] * fx
+    bottom = data[face, y1, x0] * (1 - fx) + data[face, y1, x1] * fx
+    pixels = top * (1 - fy) + bottom * fy
+    return np.clip(np.rint(pixels), 0, 255).astype(np.uint8).reshape(height, width, -1)
