@@ -13,7 +13,18 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: setup system venv run test bench bench-accuracy lint format snapshot clean
 
-setup: system venv
+# three.js from the npm registry, for the test that shows the same sky images in
+# three.js and in wgpu-skybox (tests/test_sky_images.py); never committed.
+THREE_VERSION := 0.187.0
+THREE := tests/.three/node_modules/three/build/three.module.js
+
+setup: system venv $(THREE)
+
+$(THREE):
+	@command -v npm >/dev/null || { $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends nodejs npm; }
+	npm install --silent --no-audit --no-fund --prefix tests/.three three@$(THREE_VERSION)
+	@touch $@
 
 # Install lavapipe (software Vulkan) and Xvfb only when they are missing, so a
 # second run needs no network.

@@ -15,7 +15,6 @@ from .arguments import (
     check_integer,
     check_number,
     check_vector,
-    excerpt,
 )
 from .camera import (
     DEFAULT_FAR,
@@ -88,7 +87,7 @@ class Sky:
             try:
                 layout = sky_images.layout_of(width, height)
             except ValueError as exc:
-                raise sky_images.SkyImageError(f"{excerpt(image)}: {exc}") from None
+                raise sky_images.SkyImageError(f"{sky_images.shown(image)}: {exc}") from None
             if layout == "equirect":
                 object.__setattr__(self, "image_size", (width, height))
                 size = size if size is not None else max(1, width // 4)

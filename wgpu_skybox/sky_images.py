@@ -14,11 +14,10 @@ from __future__ import annotations
 
 import os
 import stat
+import warnings
 from pathlib import Path
 
 import numpy as np
-
-from .arguments import excerpt
 
 FACE_NAMES = ("px", "nx", "py", "ny", "pz", "nz")
 # The usual names of the six faces, each list in the order of FACE_NAMES.
@@ -46,8 +45,16 @@ class SkyImageError(ValueError):
     """A sky image that cannot be used; the message names the file and what is wrong."""
 
 
-def _shown(path) -> str:
-    return excerpt(str(path))
+def shown(path) -> str:
+    """A path as a message shows it: long ones keep their end, where the name is."""
+    text = str(path)
+    return text if len(text) <= 70 else "..." + text[-67:]
+
+
+def _reason(exc, path) -> str:
+    """What went wrong, without the path again (Pillow's messages repeat it)."""
+    text = str(exc).replace(f"'{path}'", "").replace(str(path), "").strip(" :")
+    return text or type(exc).__name__
 
 
 def _check_file(path) -> Path:
@@ -55,14 +62,14 @@ def _check_file(path) -> Path:
     try:
         info = os.stat(path)
     except OSError as exc:
-        raise SkyImageError(f"{_shown(path)}: {exc.strerror.lower()}") from None
+        raise SkyImageError(f"{shown(path)}: {exc.strerror.lower()}") from None
     if not stat.S_ISREG(info.st_mode):
-        raise SkyImageError(f"{_shown(path)}: not a regular file (a sky image is a PNG or JPEG)")
+        raise SkyImageError(f"{shown(path)}: not a regular file (a sky image is a PNG or JPEG)")
     if info.st_size > MAX_IMAGE_BYTES:
-        raise SkyImageError(f"{_shown(path)}: larger than {MAX_IMAGE_BYTES >> 20} MiB")
+        raise SkyImageError(f"{shown(path)}: larger than {MAX_IMAGE_BYTES >> 20} MiB")
     if path.suffix.lower() not in IMAGE_SUFFIXES:
         raise SkyImageError(
-            f"{_shown(path)}: not a PNG or JPEG file (.png, .jpg, .jpeg are read; "
+            f"{shown(path)}: not a PNG or JPEG file (.png, .jpg, .jpeg are read; "
             "HDR and EXR skies are not supported yet)"
         )
     return path
@@ -74,12 +81,19 @@ def image_size(path) -> tuple[int, int]:
 
     path = _check_file(path)
     try:
-        with Image.open(path) as image:
-            width, height = image.size
-    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
-        raise SkyImageError(f"{_shown(path)}: not a readable image ({exc})") from None
+        with warnings.catch_warnings():
+            # Our own limit below, not Pillow's warning on stderr for large images.
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(path) as image:
+                width, height = image.size
+    except Image.DecompressionBombError:
+        raise SkyImageError(f"{shown(path)}: more pixels than a sky needs") from None
+    except UnidentifiedImageError:
+        raise SkyImageError(f"{shown(path)}: not a readable image (not PNG or JPEG data)") from None
+    except (OSError, SyntaxError, ValueError) as exc:
+        raise SkyImageError(f"{shown(path)}: not a readable image ({_reason(exc, path)})") from None
     if width * height > MAX_IMAGE_PIXELS:
-        raise SkyImageError(f"{_shown(path)}: {width}x{height} is more pixels than a sky needs")
+        raise SkyImageError(f"{shown(path)}: {width}x{height} is more pixels than a sky needs")
     return width, height
 
 
@@ -90,25 +104,29 @@ def read_image(path) -> np.ndarray:
     path = _check_file(path)
     image_size(path)
     try:
-        with Image.open(path) as image:
-            image.load()  # a truncated file fails here, not later
-            return np.asarray(image.convert("RGB")).copy()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(path) as image:
+                image.load()  # a truncated file fails here, not later
+                return np.asarray(image.convert("RGB")).copy()
+    except Image.DecompressionBombError:
+        raise SkyImageError(f"{shown(path)}: more pixels than a sky needs") from None
     except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
-        raise SkyImageError(f"{_shown(path)}: cannot be read ({exc})") from None
+        raise SkyImageError(f"{shown(path)}: cannot be read ({_reason(exc, path)})") from None
 
 
 def find_faces(folder) -> tuple[Path, ...]:
     """The six face files of ``folder`` by one of the usual namings, in FACE_NAMES order."""
     folder = Path(folder)
     if not folder.is_dir():
-        raise SkyImageError(f"{_shown(folder)}: not a folder of six face images")
+        raise SkyImageError(f"{shown(folder)}: not a folder of six face images")
     files = {p.stem.lower(): p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES}
     for naming in FACE_NAMINGS:
         if all(name in files for name in naming):
             return tuple(files[name] for name in naming)
     expected = "; ".join("/".join(naming) for naming in FACE_NAMINGS)
     raise SkyImageError(
-        f"{_shown(folder)}: no six face images by a usual naming ({expected}; .png or .jpg)"
+        f"{shown(folder)}: no six face images by a usual naming ({expected}; .png or .jpg)"
     )
 
 
@@ -130,7 +148,7 @@ def check_faces(paths) -> int:
     sizes = [image_size(p) for p in paths]
     for path, (width, height) in zip(paths, sizes):
         if width != height:
-            raise SkyImageError(f"{_shown(path)}: a face must be square, not {width}x{height}")
+            raise SkyImageError(f"{shown(path)}: a face must be square, not {width}x{height}")
     if len(set(sizes)) != 1:
         listing = ", ".join(f"{Path(p).name} {w}x{h}" for p, (w, h) in zip(paths, sizes))
         raise SkyImageError(f"the six faces must be of one size: {listing}")
