@@ -32,7 +32,12 @@ from wgpu_skybox.settings import SEED_SETTINGS
 from wgpu_skybox.web import site_data, write_site
 from wgpu_skybox.window import OrbitControl
 
-SCENES = sorted((REPO / "docs" / "scenes").glob("*.toml"))
+# The example scenes the page draws: those with the procedural sky (or none).
+SCENES = [
+    path
+    for path in sorted((REPO / "docs" / "scenes").glob("*.toml"))
+    if "image =" not in path.read_text() and "faces =" not in path.read_text()
+]
 # The page against the desktop, in 8-bit levels over every channel of every pixel.
 MEAN_LEVELS, P99_LEVELS = 0.5, 2.0
 
@@ -505,6 +510,12 @@ def test_serve_on_a_port_in_use_is_exit_2():
         result = run_cli("serve", "--port", port, timeout=30)
     assert result.returncode == 2
     assert f"port {port} is in use" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_an_image_sky_is_refused_with_a_reason(tmp_path):
+    result = run_cli("web", tmp_path / "site", "--scene", REPO / "docs" / "scenes" / "compass.toml")
+    assert result.returncode == 2 and "procedural sky" in result.stderr, result.stderr
+    assert not (tmp_path / "site").exists()
 
 
 def test_the_wheel_carries_the_page(tmp_path):
