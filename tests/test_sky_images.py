@@ -387,7 +387,7 @@ def _bad(tmp_path):
     cases["no such file"] = (tmp_path / "nowhere.png", "no such file")
     text = tmp_path / "sky.txt"
     text.write_text("a sky")
-    cases["not an image file"] = (text, "not a PNG or JPEG")
+    cases["not an image file"] = (text, "not a sky image")
     huge = tmp_path / "huge.png"
     huge.write_bytes(_png_header(40000, 20000))
     cases["too many pixels"] = (huge, "more pixels than a sky needs")

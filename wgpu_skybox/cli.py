@@ -15,7 +15,7 @@ import os
 import re
 import sys
 
-from .interrupts import Interrupted, install_signal_handlers, settle
+from .interrupts import Interrupted, ignore_late_signals, install_signal_handlers, settle
 
 EXIT_USAGE = 2
 EXIT_BROKEN_PIPE = 128 + 13  # what a shell reports for a tool killed by SIGPIPE
@@ -779,6 +779,8 @@ def main(argv: list[str] | None = None) -> int:
     except (UsageError, ValueError) as exc:
         status = _report("wgpu-skybox", command, str(exc))
     held = settle()  # a signal that came inside a wgpu callback and is still held
+    if argv is None:  # the program itself (not a call from Python): only teardown is left
+        ignore_late_signals()
     return 128 + held if held is not None else status
 
 

@@ -85,17 +85,18 @@ class GPUBaker:
 
 
 class PanoramaConverter:
-    """An equirectangular panorama (HxWx3 uint8) to a cube map, by a compute pass."""
+    """An equirectangular panorama to a cube map, by a compute pass: HxWx3 uint8 into
+    rgba8unorm, or float32 (HDR) into rgba16float."""
 
-    def __init__(self, device):
-        self.device = device
+    def __init__(self, device, texel_format: str = "rgba8unorm"):
+        self.device, self.texel_format = device, texel_format
         module = device.create_shader_module(
             label="panorama conversion shader", code=shader_source("sky", "bake", "equirect")
         )
         self.pipeline = device.create_compute_pipeline(
             label="panorama conversion pipeline",
             layout="auto",
-            compute={"module": module, "entry_point": "cs_equirect"},
+            compute={"module": module, "entry_point": f"cs_equirect_{texel_format}"},
         )
         self.sampler = device.create_sampler(
             label="panorama sampler",
@@ -106,23 +107,29 @@ class PanoramaConverter:
         )
 
     def convert(self, panorama: np.ndarray, size: int, label: str = "sky cube texture"):
-        """A new rgba8unorm cube texture of face ``size``; returns (texture, view)."""
+        """A new cube texture of face ``size`` in the converter's format; returns
+        (texture, view)."""
         height, width = panorama.shape[:2]
         source = self.device.create_texture(
             label="panorama texture",
             size=(width, height, 1),
-            format="rgba8unorm",
+            format=self.texel_format,
             usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST,
         )
-        texels = np.full((height, width, 4), 255, np.uint8)
+        hdr = self.texel_format == "rgba16float"
+        texels = (
+            np.ones((height, width, 4), np.float16)
+            if hdr
+            else np.full((height, width, 4), 255, np.uint8)
+        )
         texels[..., :3] = panorama
         self.device.queue.write_texture(
             {"texture": source, "origin": (0, 0, 0), "mip_level": 0},
             texels,
-            {"offset": 0, "bytes_per_row": width * 4, "rows_per_image": height},
+            {"offset": 0, "bytes_per_row": width * texels.itemsize * 4, "rows_per_image": height},
             (width, height, 1),
         )
-        texture = create_cube_texture(self.device, size, "rgba8unorm", label)
+        texture = create_cube_texture(self.device, size, self.texel_format, label)
         params = np.zeros(8, np.float32)
         params[4:5] = np.array([size], np.uint32).view(np.float32)
         uniform = self.device.create_buffer_with_data(
@@ -135,7 +142,7 @@ class PanoramaConverter:
             entries=[
                 {"binding": 0, "resource": {"buffer": uniform}},
                 {
-                    "binding": 1,
+                    "binding": _BINDING[self.texel_format],
                     "resource": texture.create_view(dimension="2d-array", array_layer_count=6),
                 },
                 {"binding": 4, "resource": source.create_view()},

@@ -71,7 +71,9 @@ class SharedResources:
     def __init__(self, device, color_format: str, scene, settings, plan, stats: RenderStats):
         self.device = device
         self.plan = plan
-        self.color_format = color_format
+        self.target_format = color_format  # what the frame is finally drawn into
+        # What the scene's passes draw in: the target's format, or float for a tone map.
+        self.color_format = plan.scene_format or color_format
         self.scene = scene
         self.settings = settings
         self.stats = stats

@@ -70,3 +70,12 @@ def settle() -> int | None:
     """Stop waiting to raise a held signal; returns it (the command should end so)."""
     signal.setitimer(signal.ITIMER_REAL, 0)
     return _held.pop(0) if _held else None
+
+
+def ignore_late_signals() -> None:
+    """The command has ended: a signal during the interpreter's teardown (releasing
+    the GPU device can take a moment) must not turn its result into a failure."""
+    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
+        number = getattr(signal, name, None)
+        if number is not None:
+            signal.signal(number, signal.SIG_IGN)

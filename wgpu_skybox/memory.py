@@ -87,6 +87,8 @@ def frame_allocations(
     k = 1 if supersampled else plan.supersample
     w, h = width * k, height * k
     parts = attachments(w, h, plan.msaa, "frame")
+    if plan.scene_format is not None:  # the float scene colour a tone map reads
+        parts.append(Allocation("frame scene colour", w * h * 8))
     if readback:
         parts.append(Allocation("offscreen colour", w * h * COLOUR_BYTES))
         parts.append(Allocation("readback buffer", (w * 4 + 255) // 256 * 256 * h))

@@ -235,6 +235,61 @@ class ProbeSpheresPass:
             render_pass.set_bind_group(1, bindings.environment)
 
 
+class ToneMapPass:
+    """An HDR sky's frame: the scene's float colour, exposed and tone mapped into the
+    target in a pass of its own (the renderer draws it after the scene pass)."""
+
+    kind = PassKind.TONE_MAP
+
+    def __init__(self, resources, plan):
+        import wgpu
+
+        from .wgsl import shader_source
+
+        device = resources.device
+        operator, exposure = resources.plan.tone_map
+        module = device.create_shader_module(label="tone map shader", code=shader_source("tonemap"))
+        self.layout = device.create_bind_group_layout(
+            label="tone map bind group layout",
+            entries=[
+                {
+                    "binding": 0,
+                    "visibility": wgpu.ShaderStage.FRAGMENT,
+                    "texture": {"sample_type": "unfilterable-float"},
+                }
+            ],
+        )
+        constants = {"exposure": exposure, "tone_operator": ("aces", "reinhard").index(operator)}
+        self.pipeline = device.create_render_pipeline(
+            label=plan.pipeline,
+            layout=device.create_pipeline_layout(bind_group_layouts=[self.layout]),
+            vertex={"module": module, "entry_point": "vs_tone_map", "buffers": []},
+            primitive={"topology": "triangle-list"},
+            fragment={
+                "module": module,
+                "entry_point": "fs_tone_map",
+                "constants": constants,
+                "targets": [{"format": resources.target_format}],
+            },
+        )
+        resources.stats.pipelines_created += 1
+        self.device, self.bind_group = device, None
+
+    def bind(self, scene_view) -> None:
+        """Read the scene's float colour from ``scene_view`` (after each resize)."""
+        self.bind_group = self.device.create_bind_group(
+            label="tone map bind group",
+            layout=self.layout,
+            entries=[{"binding": 0, "resource": scene_view}],
+        )
+
+    def draw(self, render_pass, bindings=None) -> None:
+        """The full-screen triangle, into the target."""
+        render_pass.set_pipeline(self.pipeline)
+        render_pass.set_bind_group(0, self.bind_group)
+        render_pass.draw(3)
+
+
 class FloorEdgesPass(FloorPass):
     """The pixels the floor's border crosses, drawn over the sky by the floor's share;
     only the ring along the border is drawn."""
@@ -259,6 +314,7 @@ PASS_CLASSES = {
         SkyboxPass,
         FloorEdgesPass,
         SphereEdgesPass,
+        ToneMapPass,
     )
 }
 assert set(PASS_CLASSES) == set(PassKind), "every kind of pass needs a class"

@@ -46,6 +46,8 @@ class PassKind(Enum):
     # Drawn after the sky: the pixels a silhouette crosses, blended by their share.
     FLOOR_EDGES = "floor edges"
     SPHERE_EDGES = "sphere edges"
+    # An HDR sky's frame is drawn in float colour, then mapped into the target.
+    TONE_MAP = "tone map"
 
 
 @dataclass(frozen=True)
@@ -79,6 +81,13 @@ class RenderPlan:
     triangles_per_frame: int = 0  # the probes' six faces included
     msaa: int = 1
     supersample: int = 1
+    tone_map: tuple | None = None  # (operator, exposure) of an HDR sky
+
+    @property
+    def scene_format(self) -> str | None:
+        """The colour format the scene is drawn in before the target: float for an HDR
+        sky's tone map, else None (the target's own)."""
+        return "rgba16float" if self.tone_map is not None else None
 
     def memory_bytes(self, size=(640, 480)) -> dict:
         """GPU memory in bytes: ``scene`` (any frame size) and ``frame`` at ``size``."""
@@ -116,6 +125,7 @@ class RenderPlan:
             "per_frame": list(self.per_frame),
             "static": self.static,
             "triangles_per_frame": self.triangles_per_frame,
+            "tone_map": list(self.tone_map) if self.tone_map else None,
         }
 
     def describe(self) -> str:
@@ -311,14 +321,31 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                 )
             )
 
+    tone_map = None
+    if has_sky and scene.sky.hdr:  # only an HDR sky builds a tone-map stage
+        tone_map = (scene.sky.tone_map, scene.sky.exposure)
+        passes.append(
+            PassPlan(
+                kind=PassKind.TONE_MAP,
+                pipeline=f"tone map ({tone_map[0]})",
+                features=(tone_map[0], f"exposure {tone_map[1]:g}", "rgba16float scene"),
+                instances=1,
+                per_frame=(),
+                environment="flat",
+                shader=("tonemap",),
+            )
+        )
+
     cubemap = None
     if environment == "cube":  # a sky sampled from a cube: the skybox pass needs it
         sky = scene.sky
         images = not sky.procedural
         cubemap = CubemapPlan(
             size=sky.face_size,
-            # Image skies are 8-bit: read as they are, or converted on the GPU.
-            format="rgba8unorm" if images else settings.texel_format,
+            # Image skies are read as they are: 8-bit, or kept in float when HDR.
+            format=("rgba16float" if sky.hdr else "rgba8unorm")
+            if images
+            else settings.texel_format,
             bake=("gpu" if sky.layout == "equirect" else "cpu") if images else settings.bake,
             quantize="round" if images else settings.quantize,
             sun=sky.sun,
@@ -344,7 +371,9 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     triangles = count * per_sphere + rest + 6 * len(probe_spheres) * probe_face
     for p in passes:  # the edge passes draw the floor and the sky's spheres again
         if p.kind is PassKind.FLOOR_EDGES:
-            triangles += 2
+            triangles += 8  # the ring along the border
+        elif p.kind is PassKind.TONE_MAP:
+            triangles += 1
         elif p.kind is PassKind.SPHERE_EDGES:
             triangles += p.instances * per_sphere
     return RenderPlan(
@@ -357,4 +386,5 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         triangles_per_frame=triangles,
         msaa=settings.msaa,
         supersample=settings.supersample,
+        tone_map=tone_map,
     )

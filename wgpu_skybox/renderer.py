@@ -96,6 +96,9 @@ class SceneRenderer:
         self.sphere_order += [s for s in scene.spheres if s.reflects == "scene"]
         self.passes = [PASS_CLASSES[p.kind](self.resources, p) for p in self.plan.passes]
         self._probes = next((p for p in self.passes if isinstance(p, ProbesPass)), None)
+        # An HDR sky: the scene is drawn into a float texture, then tone mapped.
+        self._tone_map = next((p for p in self.passes if p.kind is PassKind.TONE_MAP), None)
+        self._scene_view = None
         self._depth_view = self._msaa_view = None
         self._size = (0, 0)
         self._last_frame = self._last_materials = None
@@ -166,6 +169,17 @@ class SceneRenderer:
             self.device,
         )
         self._depth_view, self._msaa_view = self.resources.attachments(width, height, "frame")
+        if self._tone_map is not None:
+            import wgpu
+
+            texture = self.device.create_texture(
+                label="frame scene colour texture (float, before the tone map)",
+                size=(width, height, 1),
+                format=self.plan.scene_format,
+                usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING,
+            )
+            self._scene_view = texture.create_view(label="frame scene colour view")
+            self._tone_map.bind(self._scene_view)
         self._size = (width, height)
 
     def update(self, camera: Camera, time: float = 0.0, material=None) -> None:
@@ -203,17 +217,26 @@ class SceneRenderer:
         """
         if self._depth_view is None:
             raise RuntimeError("call resize(width, height) before rendering")
-        passes = [p for p in self.passes if self.draw_skybox or p.kind is not PassKind.SKYBOX]
+        left_out = {PassKind.TONE_MAP} | (set() if self.draw_skybox else {PassKind.SKYBOX})
+        passes = [p for p in self.passes if p.kind not in left_out]
         if self._probes is not None and self._probes_stale:
             self._probes.encode(encoder, passes, self.environment_bind_group)
             self._probes_stale = False
             self.stats.probe_renders += 1
+        scene_view = target_view if self._tone_map is None else self._scene_view
         render_pass = self.resources.begin_pass(
-            encoder, target_view, self._depth_view, self._msaa_view, "scene pass", timestamp_writes
+            encoder, scene_view, self._depth_view, self._msaa_view, "scene pass", timestamp_writes
         )
         cull = "front" if self._eye_outside and self.cull_spheres else "none"
         render_pass.execute_bundles([self._bundle(passes, cull)])
         render_pass.end()
+        if self._tone_map is not None:
+            tone_pass = encoder.begin_render_pass(
+                label="tone map pass",
+                color_attachments=[{"view": target_view, "load_op": "clear", "store_op": "store"}],
+            )
+            self._tone_map.draw(tone_pass)
+            tone_pass.end()
 
     def _bundle(self, passes, cull: str):
         """The frame's draws, recorded once per variant (sphere culling, the skybox).
@@ -226,7 +249,7 @@ class SceneRenderer:
             settings = self.settings
             encoder = self.device.create_render_bundle_encoder(
                 label="scene bundle encoder",
-                color_formats=[self.color_format],
+                color_formats=[self.resources.color_format],
                 depth_stencil_format=settings.depth_format,
                 sample_count=settings.msaa,
             )

@@ -34,6 +34,7 @@ from .materials import material_at
 from .sky import SUN_DIRECTION, normalize_sun
 
 MAX_FACE_SIZE = 65536  # the device may allow less: the renderer checks
+TONE_MAPS = ("aces", "reinhard")
 MAX_PROBE_SIZE = 2048
 MAX_SPHERES = 4096
 
@@ -52,6 +53,9 @@ class Sky:
     face_size: int | None = None
     faces: tuple | str | None = None
     image: str | None = None
+    # HDR skies only (.hdr, .exr): the frame's exposure and tone map, "aces" or "reinhard".
+    exposure: float = 1.0
+    tone_map: str | None = None
     layout: str = field(default="procedural", init=False)  # how the cube map is made
     image_size: tuple = field(default=(), init=False)  # the panorama's (width, height)
 
@@ -99,6 +103,23 @@ class Sky:
             object.__setattr__(self, "image", image)
             object.__setattr__(self, "layout", layout)
         object.__setattr__(self, "face_size", 256 if size is None else size)
+        exposure = check_number(self.exposure, "exposure", 1e-6, 1e6)
+        object.__setattr__(self, "exposure", exposure)
+        if self.hdr:
+            tone_map = "aces" if self.tone_map is None else self.tone_map
+            object.__setattr__(self, "tone_map", check_choice(tone_map, "tone_map", TONE_MAPS))
+        elif self.tone_map is not None or exposure != 1.0:
+            raise ValueError(
+                "exposure and tone_map apply to HDR skies (.hdr, .exr); an 8-bit sky "
+                "is shown as it is"
+            )
+
+    @property
+    def hdr(self) -> bool:
+        """True for a sky from float images: kept in a float cube, then tone mapped."""
+        from .sky_images import is_hdr
+
+        return any(is_hdr(path) for path in self.sources)
 
     @property
     def procedural(self) -> bool:

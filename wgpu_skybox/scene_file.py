@@ -6,6 +6,7 @@ sun = [0.45, 0.55, 0.85]      # normalised by the program
 face_size = 256
 faces = "folder"              # or six images [+X, -X, +Y, -Y, +Z, -Z], or instead
 image = "sky.png"             # a cross (4:3, 3:4) or a panorama (2:1); paths from the file
+exposure = 1.0                # HDR skies (.hdr, .exr) only, and tone_map = "aces" | "reinhard"
 [camera]                      # no eye: the seed's orbit (radius, height, bob, speed)
 eye = [x, y, z]
 target = [0, 0.9, 0]
@@ -90,6 +91,11 @@ _SCHEMA = {
         "face_size": (_check_integer, "face_size"),
         "faces": (lambda v: _check_faces(v), "faces"),
         "image": (lambda v: None if isinstance(v, str) and v else "a file path", "image"),
+        "exposure": (_check_number, "exposure"),
+        "tone_map": (
+            lambda v: None if v in ("aces", "reinhard") else '"aces" or "reinhard"',
+            "tone_map",
+        ),
     },
     "camera": {
         "eye": (_check_vector(3), "eye"),

@@ -44,19 +44,22 @@ def create_sky_cube(device, cube, faces=None, use_cache: bool = True):
 
 def load_image_sky(device, cube):
     """The cube map of an image sky: faces and crosses read here, panoramas converted
-    on the GPU; returns (texture, view)."""
+    on the GPU; 8-bit, or float16 for HDR images; returns (texture, view)."""
     from . import sky_images
     from .gpu_bake import PanoramaConverter
 
     if cube.layout == "equirect":
         panorama = sky_images.read_image(cube.sources[0])
-        return PanoramaConverter(device).convert(panorama, cube.size)
+        return PanoramaConverter(device, cube.format).convert(panorama, cube.size)
     if cube.layout == "faces":
-        faces = [sky_images.read_image(path) for path in cube.sources]
         sky_images.check_faces(cube.sources)
+        faces = [sky_images.read_image(path) for path in cube.sources]
     else:
         faces = sky_images.cross_to_faces(sky_images.read_image(cube.sources[0]), cube.layout)
     layers = sky_images.faces_to_layers(faces)
-    texels = np.full((*layers.shape[:3], 4), 255, np.uint8)
+    if cube.format == "rgba16float":
+        texels = np.ones((*layers.shape[:3], 4), np.float16)
+    else:
+        texels = np.full((*layers.shape[:3], 4), 255, np.uint8)
     texels[..., :3] = layers
     return upload_cube(device, texels)

@@ -26,7 +26,8 @@ FACE_NAMINGS = (
     ("posx", "negx", "posy", "negy", "posz", "negz"),
     ("right", "left", "top", "bottom", "front", "back"),
 )
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+HDR_SUFFIXES = (".hdr", ".exr")  # float images: Radiance (read here), OpenEXR ([hdr] extra)
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", *HDR_SUFFIXES)
 # layer k of the cube holds this face image (an index into FACE_NAMES), mirrored.
 LAYER_FACES = (1, 0, 2, 3, 4, 5)
 # Where each face sits in a horizontal cross (4 x 3 faces), as (column, row):
@@ -69,10 +70,31 @@ def _check_file(path) -> Path:
         raise SkyImageError(f"{shown(path)}: larger than {MAX_IMAGE_BYTES >> 20} MiB")
     if path.suffix.lower() not in IMAGE_SUFFIXES:
         raise SkyImageError(
-            f"{shown(path)}: not a PNG or JPEG file (.png, .jpg, .jpeg are read; "
-            "HDR and EXR skies are not supported yet)"
+            f"{shown(path)}: not a sky image (.png, .jpg, .jpeg, and .hdr or .exr for HDR)"
         )
     return path
+
+
+def is_hdr(path) -> bool:
+    """True for a float (HDR) image file, by its suffix."""
+    return Path(path).suffix.lower() in HDR_SUFFIXES
+
+
+def _read_hdr(path: Path) -> np.ndarray:
+    from .hdr_image import HDRImageError, read_exr, read_radiance
+
+    try:
+        if path.suffix.lower() == ".exr":
+            image = read_exr(path)
+        else:
+            image = read_radiance(path.read_bytes())
+    except HDRImageError as exc:
+        raise SkyImageError(f"{shown(path)}: {exc}") from None
+    except OSError as exc:
+        raise SkyImageError(f"{shown(path)}: cannot be read ({exc.strerror})") from None
+    if not np.all(np.isfinite(image)) or image.min() < 0:
+        raise SkyImageError(f"{shown(path)}: holds negative or non-finite colours")
+    return image
 
 
 def image_size(path) -> tuple[int, int]:
@@ -80,6 +102,9 @@ def image_size(path) -> tuple[int, int]:
     from PIL import Image, UnidentifiedImageError
 
     path = _check_file(path)
+    if is_hdr(path):  # small enough to read whole (files are at most MAX_IMAGE_BYTES)
+        height, width = _read_hdr(path).shape[:2]
+        return width, height
     try:
         with warnings.catch_warnings():
             # Our own limit below, not Pillow's warning on stderr for large images.
@@ -98,10 +123,13 @@ def image_size(path) -> tuple[int, int]:
 
 
 def read_image(path) -> np.ndarray:
-    """An image file as HxWx3 uint8 (alpha dropped, palettes and grey expanded)."""
+    """An image file as HxWx3: uint8 (alpha dropped, palettes and grey expanded), or
+    float32 linear colours for .hdr and .exr."""
     from PIL import Image, UnidentifiedImageError
 
     path = _check_file(path)
+    if is_hdr(path):
+        return _read_hdr(path)
     image_size(path)
     try:
         with warnings.catch_warnings():
@@ -144,7 +172,9 @@ def layout_of(width: int, height: int) -> str:
 
 
 def check_faces(paths) -> int:
-    """The face size of six face files: square, all of one size; else SkyImageError."""
+    """The face size of six face files: square, all of one size, all HDR or none."""
+    if len({is_hdr(p) for p in paths}) > 1:
+        raise SkyImageError("the six faces must be all HDR (.hdr, .exr) or all not")
     sizes = [image_size(p) for p in paths]
     for path, (width, height) in zip(paths, sizes):
         if width != height:
