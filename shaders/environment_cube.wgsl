@@ -8,3 +8,12 @@
 fn environment(direction: vec3f) -> vec3f {
     return textureSampleLevel(sky_cube, sky_sampler, direction, 0.0).rgb;
 }
+
+// The sky's GGX-prefiltered mip chain: level k holds roughness k / (levels - 1). One
+// level (the plan builds no mips when no material is rough): the mirror's lookup.
+override sky_mip_levels: f32 = 1.0;
+
+fn environment_rough(direction: vec3f, roughness: f32) -> vec3f {
+    let level = roughness * (sky_mip_levels - 1.0);
+    return textureSampleLevel(sky_cube, sky_sampler, direction, level).rgb;
+}

@@ -3,3 +3,9 @@
 fn environment(direction: vec3f) -> vec3f {
     return frame.background.rgb;
 }
+
+// No mips here: a rough metal reflects the same as a mirror (the plan refuses rough
+// metals under the analytic sky).
+fn environment_rough(direction: vec3f, roughness: f32) -> vec3f {
+    return environment(direction);
+}

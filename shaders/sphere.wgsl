@@ -3,6 +3,7 @@
 struct SphereInstance {
     @location(1) center_radius: vec4f,  // xyz: centre, w: radius
     @location(2) material: vec4f,       // rgb: metal tint, a: reflectivity
+    @location(3) roughness: f32,        // 0: a mirror
 };
 
 struct SphereVertex {
@@ -10,13 +11,14 @@ struct SphereVertex {
     @location(0) world: vec3f,
     @location(1) normal: vec3f,
     @location(2) @interpolate(flat) material: vec4f,
+    @location(3) @interpolate(flat) roughness: f32,
 };
 
-fn shade_metal(n: vec3f, v: vec3f, material: vec4f) -> vec3f {
+fn shade_metal(n: vec3f, v: vec3f, material: vec4f, roughness: f32) -> vec3f {
     let c = cos_between(n, v);
     let f0 = material.rgb * material.a;
     let fresnel = f0 + (vec3f(1.0) - f0) * pow5(1.0 - c);
-    return environment(reflect(-v, n)) * fresnel;
+    return environment_rough(reflect(-v, n), roughness) * fresnel;
 }
 
 // The mesh is a unit UV sphere: its vertex positions are its normals.
@@ -28,6 +30,7 @@ fn vs_sphere(@location(0) normal: vec3f, instance: SphereInstance) -> SphereVert
     out.world = world;
     out.normal = normal;
     out.material = instance.material;
+    out.roughness = instance.roughness;
     return out;
 }
 
@@ -35,5 +38,5 @@ fn vs_sphere(@location(0) normal: vec3f, instance: SphereInstance) -> SphereVert
 fn fs_sphere(in: SphereVertex) -> @location(0) vec4f {
     let n = normalize(in.normal);
     let v = normalize(frame.eye.xyz - in.world);
-    return vec4f(shade_metal(n, v, in.material), 1.0);
+    return vec4f(shade_metal(n, v, in.material, in.roughness), 1.0);
 }

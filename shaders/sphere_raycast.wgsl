@@ -10,6 +10,7 @@ struct RaycastVertex {
     @location(1) @interpolate(flat) center_radius: vec4f,
     @location(2) @interpolate(flat) material: vec4f,
     @location(3) @interpolate(flat) proxy_half_size: f32,
+    @location(4) @interpolate(flat) roughness: f32,
 };
 
 struct RaycastFragment {
@@ -32,6 +33,7 @@ fn vs_sphere_raycast(@location(0) corner: vec3f, instance: SphereInstance) -> Ra
     out.center_radius = instance.center_radius;
     out.material = instance.material;
     out.proxy_half_size = grow;
+    out.roughness = instance.roughness;
     return out;
 }
 
@@ -87,7 +89,7 @@ fn fs_sphere_raycast(in: RaycastVertex) -> RaycastFragment {
     let n = (traced.point - in.center_radius.xyz) / in.center_radius.w;
     let ray = normalize(traced.point - frame.eye.xyz);
     var out: RaycastFragment;
-    out.colour = vec4f(shade_metal(n, -ray, in.material), 1.0);
+    out.colour = vec4f(shade_metal(n, -ray, in.material, in.roughness), 1.0);
     out.depth = raycast_depth(traced.point);
     return out;
 }
@@ -119,7 +121,7 @@ fn fs_sphere_raycast_edge(
     let point = centre + r * n;
     let v = normalize(eye - point);
     var out: RaycastFragment;
-    out.colour = vec4f(shade_metal(n, v, in.material), traced.share);
+    out.colour = vec4f(shade_metal(n, v, in.material, in.roughness), traced.share);
     out.depth = raycast_depth(point);
     return out;
 }

@@ -190,17 +190,21 @@ def test_the_quick_study_writes_json_and_a_plot(device, tmp_path):
         "sun_edge",
         "msaa_shading",
         "quality",
+        "prefilter",
     }
     (fine,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "fine"]
     (seed,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "seed"]
     assert fine["mean"] < seed["mean"] and fine["max"] < seed["max"]
     from wgpu_skybox.bench.accuracy import Row, pareto_frontier
 
-    frontier = pareto_frontier([Row(**r) for r in rows])
+    frontier = pareto_frontier([Row(**r) for r in rows if r["knob"] != "prefilter"])
     costs, errors = [r.frame_ms for r in frontier], [r.mean for r in frontier]
     assert costs == sorted(costs) and errors == sorted(errors, reverse=True)
-    assert frontier[0].frame_ms == min(r["frame_ms"] for r in rows)
-    assert frontier[-1].mean == min(r["mean"] for r in rows)
+    same_truth = [r for r in rows if r["knob"] != "prefilter"]
+    assert frontier[0].frame_ms == min(r["frame_ms"] for r in same_truth)
+    assert frontier[-1].mean == min(r["mean"] for r in same_truth)
+    prefilter = [r for r in rows if r["knob"] == "prefilter"]  # error falls with samples
+    assert [r["mean"] for r in prefilter] == sorted((r["mean"] for r in prefilter), reverse=True)
     assert len([r for r in rows if r["knob"] == "face_size"]) >= 4
     for knob in knobs:  # every knob marks exactly one seed default
         assert sum(r["default"] for r in rows if r["knob"] == knob) == 1, knob

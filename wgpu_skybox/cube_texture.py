@@ -9,7 +9,11 @@ from .settings import TEXEL_BYTES, TEXEL_DTYPES
 
 
 def create_cube_texture(
-    device, size: int, texel_format: str = "rgba8unorm", label: str = "sky cube texture"
+    device,
+    size: int,
+    texel_format: str = "rgba8unorm",
+    label: str = "sky cube texture",
+    mip_levels: int = 1,
 ):
     """An empty 6-layer texture for a cube map; writable by upload and by compute."""
     usage = wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST
@@ -19,7 +23,7 @@ def create_cube_texture(
         size=(size, size, 6),
         format=texel_format,
         usage=usage,
-        mip_level_count=1,
+        mip_level_count=mip_levels,
     )
 
 
@@ -69,7 +73,8 @@ def wait_for_texture(device, texture) -> None:
 
 
 def create_sky_sampler(device, linear: bool = True):
-    """Linear filtering, clamp-to-edge on u, v and w so face edges do not bleed.
+    """Linear filtering, clamp-to-edge on u, v and w so face edges do not bleed; between
+    mip levels too (a rough metal's level is fractional).
 
     ``linear=False`` gives nearest filtering, for formats the device cannot filter.
     """
@@ -78,7 +83,7 @@ def create_sky_sampler(device, linear: bool = True):
         label="sky sampler",
         mag_filter=filter_mode,
         min_filter=filter_mode,
-        mipmap_filter="nearest",
+        mipmap_filter=filter_mode,
         address_mode_u="clamp-to-edge",
         address_mode_v="clamp-to-edge",
         address_mode_w="clamp-to-edge",
@@ -86,10 +91,11 @@ def create_sky_sampler(device, linear: bool = True):
 
 
 def texture_bytes(texture) -> int:
-    """The memory a texture's texels take (one mip level, as created here)."""
+    """The memory a texture's texels take, every mip level included."""
     width, height, layers = texture.size
     texel = TEXEL_BYTES.get(str(texture.format), 4)  # colour formats; depth is 4 bytes
-    return width * height * layers * texel * texture.sample_count
+    texels = sum(max(1, width >> k) * max(1, height >> k) for k in range(texture.mip_level_count))
+    return texels * layers * texel * texture.sample_count
 
 
 def read_cube(device, texture) -> np.ndarray:

@@ -158,3 +158,71 @@ class PanoramaConverter:
         compute.end()
         self.device.queue.submit([encoder.finish()])
         return texture, cube_view(texture, f"{label} cube view")
+
+
+class Prefilter:
+    """The GGX-prefiltered mip chain of a cube texture, level 0 its source, by compute
+    passes (one a level): level k holds roughness k / (levels - 1)."""
+
+    def __init__(self, device, texel_format: str = "rgba8unorm"):
+        self.device, self.texel_format = device, texel_format
+        module = device.create_shader_module(
+            label="sky prefilter shader", code=shader_source("sky", "bake", "prefilter")
+        )
+        self.pipeline = device.create_compute_pipeline(
+            label=f"sky prefilter pipeline ({texel_format})",
+            layout="auto",
+            compute={"module": module, "entry_point": f"cs_prefilter_{texel_format}"},
+        )
+        self.sampler = device.create_sampler(
+            label="sky prefilter sampler",
+            mag_filter="linear",
+            min_filter="linear",
+            address_mode_u="clamp-to-edge",
+            address_mode_v="clamp-to-edge",
+            address_mode_w="clamp-to-edge",
+        )
+
+    def encode(self, encoder, texture, samples: int) -> None:
+        """Record the prefilter of every level above 0 of ``texture`` (6 layers)."""
+        levels = texture.mip_level_count
+        size = texture.size[0]
+        source = texture.create_view(
+            label="sky prefilter source", dimension="cube", base_mip_level=0, mip_level_count=1
+        )
+        for level in range(1, levels):
+            n = max(1, size >> level)
+            params = np.zeros(8, np.float32)
+            params[4:5] = np.array([n], np.uint32).view(np.float32)
+            grid = self.device.create_buffer_with_data(
+                label="sky prefilter grid", data=params, usage=wgpu.BufferUsage.UNIFORM
+            )
+            lobe = np.array([level / (levels - 1), 0, 0, 0], np.float32)
+            lobe[1:2] = np.array([samples], np.uint32).view(np.float32)
+            lobe_buffer = self.device.create_buffer_with_data(
+                label="sky prefilter lobe", data=lobe, usage=wgpu.BufferUsage.UNIFORM
+            )
+            target = texture.create_view(
+                label=f"sky prefilter level {level}",
+                dimension="2d-array",
+                base_mip_level=level,
+                mip_level_count=1,
+                array_layer_count=6,
+            )
+            bind_group = self.device.create_bind_group(
+                label=f"sky prefilter level {level} bind group",
+                layout=self.pipeline.get_bind_group_layout(0),
+                entries=[
+                    {"binding": 0, "resource": {"buffer": grid}},
+                    {"binding": _BINDING[self.texel_format], "resource": target},
+                    {"binding": 6, "resource": {"buffer": lobe_buffer}},
+                    {"binding": 7, "resource": source},
+                    {"binding": 8, "resource": self.sampler},
+                ],
+            )
+            compute = encoder.begin_compute_pass(label=f"sky prefilter level {level}")
+            compute.set_pipeline(self.pipeline)
+            compute.set_bind_group(0, bind_group)
+            groups = (n + 7) // 8
+            compute.dispatch_workgroups(groups, groups, 1)
+            compute.end()

@@ -7,7 +7,7 @@ import wgpu
 
 from .uniforms import SPHERE_INSTANCE_DTYPE
 
-_ATTRIBUTE_BYTES = {"float32x2": 8, "float32x3": 12, "float32x4": 16}
+_ATTRIBUTE_BYTES = {"float32": 4, "float32x2": 8, "float32x3": 12, "float32x4": 16}
 
 
 def vertex_layout(stride: int, formats, step_mode="vertex", first_location=0) -> dict:
@@ -22,7 +22,10 @@ def vertex_layout(stride: int, formats, step_mode="vertex", first_location=0) ->
 POSITION_LAYOUT = vertex_layout(12, ("float32x3",))
 CORNER_LAYOUT = vertex_layout(8, ("float32x2",))
 SPHERE_INSTANCE_LAYOUT = vertex_layout(
-    SPHERE_INSTANCE_DTYPE.itemsize, ("float32x4", "float32x4"), "instance", first_location=1
+    SPHERE_INSTANCE_DTYPE.itemsize,
+    ("float32x4", "float32x4", "float32"),
+    "instance",
+    first_location=1,
 )
 
 

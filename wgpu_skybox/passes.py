@@ -43,6 +43,8 @@ class PipelineSpec:
 
 _SPHERE_BUFFERS = (POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT)
 _EDGE_PASSES = {PassKind.FLOOR: PassKind.FLOOR_EDGES, PassKind.SPHERES: PassKind.SPHERE_EDGES}
+# The passes whose spheres reflect the sky's cube (and so its mips, when rough).
+_SKY_SPHERES = (PassKind.SPHERES, PassKind.PROBES, PassKind.SPHERE_EDGES)
 
 
 def pipeline_spec(pass_plan: PassPlan, settings: RenderSettings, plan=None) -> PipelineSpec:
@@ -55,6 +57,9 @@ def pipeline_spec(pass_plan: PassPlan, settings: RenderSettings, plan=None) -> P
     # A pass followed by its edge pass leaves the pixels its silhouette crosses.
     edged = plan is not None and kind in _EDGE_PASSES and plan.pass_named(_EDGE_PASSES[kind])
     constants += (("edge_coverage", int(bool(edged))),)
+    sky_mips = plan is not None and plan.cubemap is not None and plan.cubemap.mip_levels > 1
+    if sky_mips and pass_plan.environment == "cube" and kind in _SKY_SPHERES:
+        constants += (("sky_mip_levels", float(plan.cubemap.mip_levels)),)
     if kind is PassKind.SKYBOX:
         return PipelineSpec(
             "vs_skybox", "fs_skybox", (POSITION_LAYOUT,), overlay="sky", constants=constants

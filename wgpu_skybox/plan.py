@@ -28,11 +28,14 @@ class CubemapPlan:
     layout: str = "procedural"  # or the images it is read from: faces, (vertical) cross, equirect
     sources: tuple = ()  # the image files read
     source_size: tuple = ()  # a panorama's (width, height), converted on the GPU
+    mip_levels: int = 1  # above 1: a GGX-prefiltered chain for rough metals
+    prefilter_samples: int = 0
 
     @property
     def memory_bytes(self) -> int:
-        """Bytes of texel memory the cube map takes."""
-        return 6 * self.size * self.size * TEXEL_BYTES[self.format]
+        """Bytes of texel memory the cube map takes, its mip chain included."""
+        texels = sum(max(1, self.size >> k) ** 2 for k in range(self.mip_levels))
+        return 6 * texels * TEXEL_BYTES[self.format]
 
 
 class PassKind(Enum):
@@ -145,6 +148,8 @@ class RenderPlan:
                 made = "read from the face images " + ", ".join(c.sources)
             else:
                 made = f"cut from the {c.layout} {c.sources[0]}"
+            if c.mip_levels > 1:
+                made += f", {c.mip_levels - 1} GGX-prefiltered mips ({c.prefilter_samples} samples)"
             lines.append(
                 f"cubemap: 6 x {c.size}x{c.size} {c.format}, {made}, "
                 f"{c.memory_bytes / 2**20:.2f} MiB"
@@ -197,6 +202,16 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     if settings.sun_edge == "coverage":
         env_feature["analytic"] = "env-analytic-covered"
 
+    # Rough metals sample the sky's prefiltered mips; nothing is built without them.
+    rough = any(s.roughness > 0.0 for s in scene.spheres)
+    if rough and environment == "analytic":
+        raise ValueError(
+            "rough metals sample the sky cube's prefiltered mips: leave out --sky analytic"
+        )
+    mip_levels = 1
+    if rough and environment == "cube":  # down to 8 x 8 texels a face
+        mip_levels = max(1, scene.sky.face_size.bit_length() - 1 - 2)
+
     camera_moves = not scene.camera.fixed
     animated = any(s.animated for s in scene.spheres)
     passes = []
@@ -216,7 +231,13 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             PassPlan(
                 kind=PassKind.SPHERES,
                 pipeline=sphere_pipeline,
-                features=("fresnel", env_feature[environment], "instanced", *shape),
+                features=(
+                    "fresnel",
+                    env_feature[environment],
+                    "instanced",
+                    *shape,
+                    *(("rough",) if mip_levels > 1 else ()),
+                ),
                 instances=len(sky_spheres),
                 per_frame=sphere_per_frame,
                 environment=environment,
@@ -353,6 +374,8 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             layout=sky.layout,
             sources=sky.sources,
             source_size=sky.image_size,
+            mip_levels=mip_levels,
+            prefilter_samples=settings.prefilter_samples if mip_levels > 1 else 0,
         )
     per_frame = (("camera",) if camera_moves else ()) + (("materials",) if animated else ())
     if any("re-render" in p.per_frame for p in passes):

@@ -141,6 +141,7 @@ class Sphere:
     material: object = "cycle"
     reflects: str = "sky"
     probe_size: int = 128  # face size of the cube map a "scene" sphere renders
+    roughness: float = 0.0  # 0: the seed's mirror; above 0 the sky's prefiltered mips
 
     def __post_init__(self):
         center = check_vector(self.center, "a sphere's center", limit=MAX_COORDINATE)
@@ -153,6 +154,7 @@ class Sphere:
         object.__setattr__(
             self, "probe_size", check_integer(self.probe_size, "probe_size", 1, MAX_PROBE_SIZE)
         )
+        object.__setattr__(self, "roughness", check_number(self.roughness, "roughness", 0.0, 1.0))
 
     @property
     def animated(self) -> bool:

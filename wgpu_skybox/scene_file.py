@@ -16,6 +16,7 @@ center = [0, 1.05, 0]
 radius = 1.0
 material = "cycle"            # chrome | gold | copper | steel | cycle | [r, g, b, refl]
 reflects = "sky"              # or "scene": its own cube map of the scene around it
+roughness = 0                 # 0: a mirror; up to 1: the sky's GGX-prefiltered mips
 [floor]                       # absent: no floor
 half_size = 9
 reflection = 0.4              # and cell_size, light, dark, tint = [r, g, b]
@@ -114,6 +115,7 @@ _SCHEMA = {
         "material": (_check_material, "material"),
         "reflects": (_check_reflects, "reflects"),
         "probe_size": (_check_integer, "probe_size"),
+        "roughness": (_check_number, "roughness"),
     },
     "floor": {
         "half_size": (_check_number, "half_size"),

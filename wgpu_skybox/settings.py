@@ -49,6 +49,7 @@ class RenderSettings:
     sun_edge: str = "step"
     msaa_shading: str = "sample"
     edges: str = "aliased"
+    prefilter_samples: int = 64  # GGX samples a texel of a rough metal's mip chain
 
     def __post_init__(self):
         for name, choices in (
@@ -69,6 +70,7 @@ class RenderSettings:
             ("sphere_bands", 2, 4096),
             ("sphere_segments", 3, 4096),
             ("supersample", 1, MAX_SUPERSAMPLE),
+            ("prefilter_samples", 1, 1 << 16),
         ):
             object.__setattr__(self, name, check_integer(getattr(self, name), name, low, high))
 

@@ -13,6 +13,35 @@ from .sky_cache import load_faces, store_faces
 
 
 def create_sky_cube(device, cube, faces=None, use_cache: bool = True):
+    """The cube map a CubemapPlan describes, its prefiltered mips included; returns
+    (texture, view, source, seconds)."""
+    texture, view, source, seconds = _level_zero(device, cube, faces, use_cache)
+    if cube.mip_levels > 1:
+        start = time.perf_counter()
+        texture, view = _with_mips(device, cube, texture)
+        seconds += time.perf_counter() - start
+    return texture, view, source, seconds
+
+
+def _with_mips(device, cube, level_zero):
+    """A texture with the plan's mip chain: level 0 copied, the rest prefiltered."""
+    from .cube_texture import create_cube_texture, cube_view
+    from .gpu_bake import Prefilter
+
+    size = cube.size
+    texture = create_cube_texture(device, size, cube.format, "sky cube texture", cube.mip_levels)
+    encoder = device.create_command_encoder(label="sky mip chain encoder")
+    encoder.copy_texture_to_texture(
+        {"texture": level_zero, "mip_level": 0, "origin": (0, 0, 0)},
+        {"texture": texture, "mip_level": 0, "origin": (0, 0, 0)},
+        (size, size, 6),
+    )
+    Prefilter(device, cube.format).encode(encoder, texture, cube.prefilter_samples)
+    device.queue.submit([encoder.finish()])
+    return texture, cube_view(texture, "sky cube texture cube view")
+
+
+def _level_zero(device, cube, faces=None, use_cache: bool = True):
     """The cube map a CubemapPlan describes; returns (texture, view, source, seconds).
 
     ``faces`` (already checked against the plan) are uploaded as they are; otherwise

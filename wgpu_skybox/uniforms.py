@@ -35,7 +35,11 @@ FRAME_DTYPE = np.dtype(
 )
 
 SPHERE_INSTANCE_DTYPE = np.dtype(
-    {"names": ["center_radius", "material"], "formats": [_VEC4, _VEC4], "offsets": [0, 16]}
+    {
+        "names": ["center_radius", "material", "roughness"],
+        "formats": [_VEC4, _VEC4, "<f4"],
+        "offsets": [0, 16, 32],
+    }
 )
 
 
@@ -83,4 +87,5 @@ def sphere_instances(spheres, materials) -> np.ndarray:
     instances = np.zeros(len(spheres), SPHERE_INSTANCE_DTYPE)
     instances["center_radius"] = [(*s.center, s.radius) for s in spheres]
     instances["material"] = materials
+    instances["roughness"] = [s.roughness for s in spheres]
     return instances

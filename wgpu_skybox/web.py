@@ -82,6 +82,11 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             "give a scene with a procedural [sky]"
         )
     plan = make_plan(scene, settings)
+    if plan.cubemap is not None and plan.cubemap.mip_levels > 1:
+        raise ValueError(
+            "the web page does not prefilter the sky for rough metals yet: "
+            "give the spheres roughness 0"
+        )
     plan_json = plan.to_json()
     for entry, planned in zip(plan_json["passes"], plan.passes):
         spec = pipeline_spec(planned, settings, plan)
@@ -154,6 +159,7 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                     "radius": s.radius,
                     "material": s.material if isinstance(s.material, str) else list(s.material),
                     "reflects": s.reflects,
+                    "roughness": s.roughness,
                 }
                 for s in order
             ],

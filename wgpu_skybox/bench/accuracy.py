@@ -29,7 +29,7 @@ from ..settings import (
     TEXEL_FORMATS,
     RenderSettings,
 )
-from .timers import bake_seconds, gpu_frame_ms, interleaved_gpu_ms
+from .timers import bake_seconds, gpu_frame_ms, interleaved_gpu_ms, prefilter_seconds
 
 STUDY_TIME = 1.0
 # 8x8 samples a pixel: 4x4 alone differs from it by p99 3 and max 15 levels, as much as
@@ -47,7 +47,14 @@ KNOBS = (
     "sun_edge",
     "msaa_shading",
     "quality",
+    "prefilter",
 )
+# The prefilter rows: the seed's frame with a rough chrome sphere, against the same
+# frame prefiltered with many samples (a Monte Carlo reference).
+ROUGH_SCENE = replace(
+    SEED_SCENE, spheres=(replace(SEED_SCENE.spheres[0], material="chrome", roughness=0.5),)
+)
+PREFILTER_REFERENCE = 4096
 
 
 @dataclass
@@ -212,6 +219,29 @@ def run_study(quick: bool = False, size=(320, 240), frames: int | None = None, p
         rows.append(Row(knob=knob, value=value, default=is_default, bake_ms=bake_ms, **measured))
         if bar:
             bar.step(f"{knob}={value}")
+    return rows + prefilter_rows(device, quick, size, frames)
+
+
+def prefilter_rows(device, quick: bool, size, frames: int) -> list:
+    """Rows of the GGX prefilter's sample count, a rough sphere against a reference
+    prefiltered with PREFILTER_REFERENCE samples; "bake ms" is the prefilter's time."""
+    reference = replace(SEED_SETTINGS, prefilter_samples=PREFILTER_REFERENCE)
+    truth = OffscreenRenderer(device, ROUGH_SCENE, reference).render(STUDY_TIME, size)
+    face_size = ROUGH_SCENE.sky.face_size
+    rows = []
+    for samples in (16, 64, 256) if quick else (4, 16, 64, 256, 1024):
+        settings = replace(SEED_SETTINGS, prefilter_samples=samples)
+        measured = measure(device, ROUGH_SCENE, settings, size, truth, frames)
+        measured |= {"interior_mean": measured["mean"], "interior_max": measured["max"]}
+        rows.append(
+            Row(
+                knob="prefilter",
+                value=f"{samples} samples",
+                default=samples == SEED_SETTINGS.prefilter_samples,
+                bake_ms=1000 * prefilter_seconds(device, face_size, samples),
+                **measured,
+            )
+        )
     return rows
 
 
@@ -293,7 +323,9 @@ def plot_rows(rows, path) -> None:
         ):
             ax = axes[row][column]
             if key == "frame_ms":  # the cheapest setting for each error level
-                frontier = pareto_frontier(rows, key, metric)
+                # The prefilter rows have a reference of their own: not on the frontier.
+                same_truth = [r for r in rows if r.knob != "prefilter"]
+                frontier = pareto_frontier(same_truth, key, metric)
                 ax.step(
                     [r.frame_ms for r in frontier],
                     [max(getattr(r, metric), 1e-3) for r in frontier],
@@ -310,7 +342,9 @@ def plot_rows(rows, path) -> None:
                 x = [getattr(r, key) for r in series]
                 y = [max(getattr(r, metric), 1e-3) for r in series]  # log axes cannot show 0
                 colour = plt.cm.tab20(k)
-                ax.plot(x, y, marker=markers[k], color=colour, label=knob, alpha=0.85)
+                ax.plot(
+                    x, y, marker=markers[k % len(markers)], color=colour, label=knob, alpha=0.85
+                )
                 for r, xi, yi in zip(series, x, y):
                     if r.default:
                         ax.plot(xi, yi, "o", ms=14, mfc="none", mec="black")

@@ -136,3 +136,21 @@ def bake_seconds(device, size: int, settings=SEED_SETTINGS, repeats: int = 5) ->
     seconds = median_seconds(bake, repeats)
     texture.destroy()
     return seconds
+
+
+def prefilter_seconds(device, size: int, samples: int, repeats: int = 3) -> float:
+    """Median wall seconds of the GGX prefilter of a face-``size`` sky's mip chain."""
+    from ..cube_texture import wait_for_texture
+    from ..gpu_bake import Prefilter
+
+    levels = max(2, size.bit_length() - 3)
+    texture = create_cube_texture(device, size, "rgba8unorm", "bench mip chain", levels)
+    prefilter = Prefilter(device)
+
+    def run():
+        encoder = device.create_command_encoder(label="bench prefilter encoder")
+        prefilter.encode(encoder, texture, samples)
+        device.queue.submit([encoder.finish()])
+        wait_for_texture(device, texture)
+
+    return median_seconds(run, repeats)

@@ -248,6 +248,7 @@ function packInstances(data, materials) {
   data.scene.spheres.forEach((s, i) => {
     f.set([...s.center, s.radius], (i * size + offsets.center_radius) / 4);
     f.set(materials[i], (i * size + offsets.material) / 4);
+    f[(i * size + offsets.roughness) / 4] = s.roughness;
   });
   return f;
 }

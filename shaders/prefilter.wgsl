@@ -1,0 +1,73 @@
+// The sky's GGX-prefiltered mip chain for rough metals (docs/formulas.md, section 11):
+// each texel of a level is the environment seen through a GGX lobe of that level's
+// roughness around its direction (N = V = R, the split-sum approximation), estimated
+// with `samples` Hammersley points. Joined after sky.wgsl and bake.wgsl (the face table,
+// the texel grid of `params.size`, here the level's, and the storage views).
+
+struct PrefilterParams {
+    roughness: f32,
+    samples: u32,
+};
+
+@group(0) @binding(6) var<uniform> prefilter: PrefilterParams;
+@group(0) @binding(7) var source_cube: texture_cube<f32>;  // level 0: the mirror's sky
+@group(0) @binding(8) var source_sampler: sampler;
+
+const PI: f32 = 3.141592653589793;
+
+// The i-th of n Hammersley points in [0, 1)^2 (the radical inverse in base 2).
+fn hammersley(i: u32, n: u32) -> vec2f {
+    return vec2f((f32(i) + 0.5) / f32(n), f32(reverseBits(i)) * 2.3283064365386963e-10);
+}
+
+// A half vector drawn from the GGX distribution of width a = roughness^2 around n.
+fn ggx_half_vector(xi: vec2f, n: vec3f, a: f32) -> vec3f {
+    let phi = 2.0 * PI * xi.x;
+    let cos_theta = sqrt((1.0 - xi.y) / (1.0 + (a * a - 1.0) * xi.y));
+    let sin_theta = sqrt(max(1.0 - cos_theta * cos_theta, 0.0));
+    let h = vec3f(sin_theta * cos(phi), sin_theta * sin(phi), cos_theta);
+    let up = select(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 0.0, 1.0), abs(n.z) < 0.999);
+    let tangent = normalize(cross(up, n));
+    let bitangent = cross(n, tangent);
+    return normalize(tangent * h.x + bitangent * h.y + n * h.z);
+}
+
+fn prefiltered(n: vec3f) -> vec3f {
+    let a = prefilter.roughness * prefilter.roughness;
+    var total = vec3f(0.0);
+    var weight = 0.0;
+    for (var i = 0u; i < prefilter.samples; i++) {
+        let h = ggx_half_vector(hammersley(i, prefilter.samples), n, a);
+        let l = 2.0 * dot(n, h) * h - n;  // the view is the normal: V = N
+        let n_dot_l = dot(n, l);
+        if n_dot_l > 0.0 {
+            total += textureSampleLevel(source_cube, source_sampler, l, 0.0).rgb * n_dot_l;
+            weight += n_dot_l;
+        }
+    }
+    return total / max(weight, 1e-6);
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn cs_prefilter_rgba8unorm(@builtin(global_invocation_id) id: vec3u) {
+    if !in_face(id) {
+        return;
+    }
+    let grid = texel_grid(id);
+    for (var face = 0u; face < 6u; face++) {
+        let n = face_direction(face, grid.s, grid.t) * grid.k;
+        textureStore(faces_rgba8unorm, id.xy, face, vec4f(prefiltered(n), 1.0));
+    }
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn cs_prefilter_rgba16float(@builtin(global_invocation_id) id: vec3u) {
+    if !in_face(id) {
+        return;
+    }
+    let grid = texel_grid(id);
+    for (var face = 0u; face < 6u; face++) {
+        let n = face_direction(face, grid.s, grid.t) * grid.k;
+        textureStore(faces_rgba16float, id.xy, face, vec4f(prefiltered(n), 1.0));
+    }
+}
