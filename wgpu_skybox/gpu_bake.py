@@ -84,20 +84,26 @@ class GPUBaker:
         return texture, cube_view(texture, f"{label} cube view")
 
 
+def _compute_pipeline(device, label: str, shader: str, texel_format: str):
+    """A compute pipeline of ``shaders/<shader>.wgsl`` (joined after sky and bake),
+    entry point ``cs_<shader>_<format>``."""
+    module = device.create_shader_module(
+        label=f"{label} shader", code=shader_source("sky", "bake", shader)
+    )
+    return device.create_compute_pipeline(
+        label=f"{label} pipeline ({texel_format})",
+        layout="auto",
+        compute={"module": module, "entry_point": f"cs_{shader}_{texel_format}"},
+    )
+
+
 class PanoramaConverter:
     """An equirectangular panorama to a cube map, by a compute pass: HxWx3 uint8 into
     rgba8unorm, or float32 (HDR) into rgba16float."""
 
     def __init__(self, device, texel_format: str = "rgba8unorm"):
         self.device, self.texel_format = device, texel_format
-        module = device.create_shader_module(
-            label="panorama conversion shader", code=shader_source("sky", "bake", "equirect")
-        )
-        self.pipeline = device.create_compute_pipeline(
-            label="panorama conversion pipeline",
-            layout="auto",
-            compute={"module": module, "entry_point": f"cs_equirect_{texel_format}"},
-        )
+        self.pipeline = _compute_pipeline(device, "panorama conversion", "equirect", texel_format)
         self.sampler = device.create_sampler(
             label="panorama sampler",
             mag_filter="linear",
@@ -166,14 +172,7 @@ class Prefilter:
 
     def __init__(self, device, texel_format: str = "rgba8unorm"):
         self.device, self.texel_format = device, texel_format
-        module = device.create_shader_module(
-            label="sky prefilter shader", code=shader_source("sky", "bake", "prefilter")
-        )
-        self.pipeline = device.create_compute_pipeline(
-            label=f"sky prefilter pipeline ({texel_format})",
-            layout="auto",
-            compute={"module": module, "entry_point": f"cs_prefilter_{texel_format}"},
-        )
+        self.pipeline = _compute_pipeline(device, "sky prefilter", "prefilter", texel_format)
         self.sampler = device.create_sampler(
             label="sky prefilter sampler",
             mag_filter="linear",

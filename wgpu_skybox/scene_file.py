@@ -136,7 +136,7 @@ def _sky_paths(table, folder):
         return table
 
     def resolve(value):
-        return str(Path(folder) / value) if isinstance(value, str) and value else value
+        return os.path.normpath(Path(folder) / value) if isinstance(value, str) and value else value
 
     table = dict(table)
     if "image" in table:
