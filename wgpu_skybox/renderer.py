@@ -99,6 +99,7 @@ class SceneRenderer:
         # An HDR sky: the scene is drawn into a float texture, then tone mapped.
         self._tone_map = next((p for p in self.passes if p.kind is PassKind.TONE_MAP), None)
         self._scene_view = None
+        self._edge_culling = self.plan.pass_named(PassKind.SPHERE_EDGES) is not None
         self._depth_view = self._msaa_view = None
         self._size = (0, 0)
         self._last_frame = self._last_materials = None
@@ -189,7 +190,7 @@ class SceneRenderer:
         """
         width, height = self._size
         self._eye_outside = outside_spheres(np.asarray(camera.eye), self.scene.spheres)
-        if self._eye_outside and self.plan.pass_named(PassKind.SPHERE_EDGES) is not None:
+        if self._eye_outside and self._edge_culling:
             # The edge pass culls its proxies' far sides only from outside them all.
             pixel_angle = 2.0 * math.tan(math.radians(camera.fov) / 2.0) / max(height, 1)
             self._eye_outside = outside_proxies(camera.eye, self.scene.spheres, pixel_angle)
