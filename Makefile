@@ -4,21 +4,22 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
-# lavapipe (software Vulkan), Xvfb, xdotool (real input events for the window tests),
-# the X libraries glfw loads at run time, and Chromium (WebGPU on SwiftShader) for the
-# web page's tests.
+# lavapipe (software Vulkan), Xvfb, xdotool (real input events for the window tests) and
+# the X libraries glfw loads at run time; for the tests only, Chromium (WebGPU on
+# SwiftShader: the web page, and three.js).
 SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 xvfb xdotool libx11-6 libxrandr2 libxcursor1 \
-	libxi6 libxinerama1 chromium
+	libxi6 libxinerama1
+TEST_PACKAGES := chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup system venv run test bench bench-accuracy lint format snapshot clean
+.PHONY: setup system test-system packages venv run test bench bench-accuracy lint format snapshot clean
 
 # three.js from the npm registry, for the test that shows the same sky images in
 # three.js and in wgpu-skybox (tests/test_sky_images.py); never committed.
 THREE_VERSION := 0.187.0
 THREE := tests/.three/node_modules/three/build/three.module.js
 
-setup: system venv $(THREE)
+setup: system venv
 
 $(THREE):
 	@command -v npm >/dev/null || { $(SUDO) apt-get update -qq && \
@@ -29,7 +30,13 @@ $(THREE):
 # Install lavapipe (software Vulkan) and Xvfb only when they are missing, so a
 # second run needs no network.
 system:
-	@missing=""; for p in $(SYSTEM_PACKAGES); do \
+	@$(MAKE) --no-print-directory packages PACKAGES="$(SYSTEM_PACKAGES)"
+
+test-system:
+	@$(MAKE) --no-print-directory packages PACKAGES="$(TEST_PACKAGES)"
+
+packages:
+	@missing=""; for p in $(PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
 	python3 -c "import ensurepip, venv" 2>/dev/null || missing="$$missing python3-venv"; \
@@ -59,7 +66,7 @@ run: setup
 snapshot: setup
 	$(VENV)/bin/wgpu-skybox snapshot skybox.png --time 1
 
-test: setup
+test: setup test-system $(THREE)
 	$(VENV)/bin/ruff check wgpu_skybox tests
 	$(VENV)/bin/ruff format --check wgpu_skybox tests
 	$(PY) -m pytest -n auto
