@@ -82,8 +82,10 @@ def test_damaged_radiance_files_are_refused(tmp_path):
         (b"P6\n" + data, "not a Radiance file"),
         (data.replace(b"\n\n", b"\n", 1)[:200], "header does not end"),
         (data.replace(b"-Y 32 +X 64", b"+Y 32 +X 64"), "usual orientation"),
-        (data[: len(data) // 2], "scanline"),
+        (data[: len(data) // 2], "scanline|too short"),
         (data.replace(b"FORMAT=32-bit_rle_rgbe", b"FORMAT=32-bit_rle_xyze"), "unsupported format"),
+        (data.replace(b"-Y 32 +X 64", b"-Y 9000 +X 9000"), "too short for 9000x9000"),
+        (data.replace(b"-Y 32 +X 64", b"-Y 60000 +X 60000"), "more pixels than a sky needs"),
     ):
         with pytest.raises(HDRImageError, match=words):
             read_radiance(damaged)
@@ -168,5 +170,5 @@ def test_exposure_and_tone_map_belong_to_hdr_skies(tmp_path):
 def test_a_broken_hdr_sky_is_exit_2(tmp_path):
     (tmp_path / "sky.hdr").write_bytes(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 8 +X 16\n\x02")
     result = run_cli("snapshot", tmp_path / "out.png", "--sky-image", tmp_path / "sky.hdr")
-    assert result.returncode == 2 and "sky.hdr: the file ends in scanline" in result.stderr
+    assert result.returncode == 2 and "sky.hdr: the file is too short" in result.stderr
     assert not (tmp_path / "out.png").exists()

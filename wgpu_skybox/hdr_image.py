@@ -13,6 +13,8 @@ import re
 import numpy as np
 
 MAX_HEADER_BYTES = 1 << 16
+# 16384 x 8192: a larger float panorama would take gigabytes before the GPU refuses it.
+MAX_PIXELS = 1 << 27
 _RESOLUTION = re.compile(rb"^-Y (\d+) \+X (\d+)$")
 
 
@@ -40,10 +42,22 @@ def read_radiance(data: bytes) -> np.ndarray:
     height, width = int(match[1]), int(match[2])
     if not (0 < width <= 65536 and 0 < height <= 65536):
         raise HDRImageError(f"a size of {width}x{height} is not an image's")
-    rgbe = _scanlines(memoryview(data)[newline + 1 :], width, height)
+    _check_pixels(width, height)
+    body = memoryview(data)[newline + 1 :]
+    # Even run-length encoded, a scanline takes some bytes: refuse a file too short for
+    # the size it claims before allocating for it.
+    shortest = 4 + 8 * -(-width // 127) if 8 <= width < 32768 else 4 * width
+    if len(body) < height * shortest:
+        raise HDRImageError(f"the file is too short for {width}x{height} scanlines")
+    rgbe = _scanlines(body, width, height)
     exponent = rgbe[..., 3].astype(np.int32)
     scale = np.where(exponent > 0, np.ldexp(1.0, exponent - 136), 0.0).astype(np.float32)
     return rgbe[..., :3].astype(np.float32) * scale[..., None]
+
+
+def _check_pixels(width: int, height: int) -> None:
+    if width * height > MAX_PIXELS:
+        raise HDRImageError(f"{width}x{height} is more pixels than a sky needs")
 
 
 def _scanlines(body: memoryview, width: int, height: int) -> np.ndarray:
@@ -99,6 +113,9 @@ def read_exr(path) -> np.ndarray:
             "reading OpenEXR needs the [hdr] extra: pip install 'wgpu-skybox[hdr]'"
         ) from None
     try:
+        with OpenEXR.File(str(path), header_only=True) as file:
+            low, high = file.header()["dataWindow"]
+        _check_pixels(int(high[0] - low[0] + 1), int(high[1] - low[1] + 1))
         with OpenEXR.File(str(path)) as file:
             channels = file.channels()
             if "RGB" in channels:
