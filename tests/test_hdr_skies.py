@@ -172,3 +172,18 @@ def test_a_broken_hdr_sky_is_exit_2(tmp_path):
     result = run_cli("snapshot", tmp_path / "out.png", "--sky-image", tmp_path / "sky.hdr")
     assert result.returncode == 2 and "sky.hdr: the file is too short" in result.stderr
     assert not (tmp_path / "out.png").exists()
+
+
+@pytest.mark.window
+def test_an_hdr_sky_in_the_window_is_its_snapshot(device, display, tmp_path):
+    from conftest import read_png
+
+    write_hdr(tmp_path / "sky.hdr", gradient(256, 128))
+    shot, snap = tmp_path / "window.png", tmp_path / "snapshot.png"
+    options = ["--sky-image", tmp_path / "sky.hdr", "--size", "160x120"]
+    result = run_cli(
+        "window", "--max-frames", "3", "--screenshot", shot, *options, env={"DISPLAY": display}
+    )
+    assert result.returncode == 0, result.stderr
+    assert run_cli("snapshot", snap, "--frame", "2", *options).returncode == 0
+    assert np.abs(read_png(shot).astype(int) - read_png(snap).astype(int)).max() <= 2

@@ -74,6 +74,22 @@ def test_a_scene_file_with_quality_options_in_the_window(device, display, tmp_pa
     assert np.abs(read_png(shot).astype(int) - read_png(snap).astype(int)).max() <= 2
 
 
+def test_an_image_sky_a_rough_sphere_and_the_fine_preset_in_the_window(device, display, tmp_path):
+    # The panorama conversion, the prefiltered mips and the edge passes, drawn into the
+    # window's surface: the frame on the screen is the snapshot of that frame.
+    from conftest import REPO
+
+    shot, snap = tmp_path / "window.png", tmp_path / "snapshot.png"
+    options = ["--scene", REPO / "docs" / "scenes" / "compass.toml", "--quality", "fine"]
+    options += ["--size", "200x150"]
+    result = run_cli(
+        "window", "--max-frames", "3", "--screenshot", shot, *options, env={"DISPLAY": display}
+    )
+    assert result.returncode == 0, result.stderr
+    assert run_cli("snapshot", snap, "--frame", "2", *options).returncode == 0
+    assert np.abs(read_png(shot).astype(int) - read_png(snap).astype(int)).max() <= 2
+
+
 def test_no_display_is_a_clear_error():
     result = run_cli("window", "--max-frames", "1", env={"DISPLAY": "", "WAYLAND_DISPLAY": ""})
     assert result.returncode == 2
