@@ -51,8 +51,9 @@ def test_only_a_rough_material_builds_mips(tmp_path):
         Sphere(roughness=1.5)
     scene = tmp_path / "rough.toml"
     scene.write_text("[sky]\n[[sphere]]\nroughness = 0.3\n")
-    result = run_cli("plan", "--scene", scene)
-    assert result.returncode == 0 and "GGX-prefiltered" in result.stdout
+    result = run_cli("plan", "--scene", scene, "--prefilter-samples", 256)
+    assert result.returncode == 0 and "GGX-prefiltered mips (256 samples)" in result.stdout
+    assert run_cli("plan", "--prefilter-samples", 0).returncode == 2
     scene.write_text("[sky]\n[[sphere]]\nroughness = -1\n")
     bad = run_cli("plan", "--scene", scene)
     assert bad.returncode == 2 and "roughness" in bad.stderr

@@ -206,6 +206,13 @@ def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
         f"centres, or by their share of each pixel (default {seed.edges})",
     )
     quality.add_argument(
+        "--prefilter-samples",
+        type=_positive_count,
+        metavar="N",
+        help="GGX samples a texel of the sky's mips for rough metals "
+        f"(default {seed.prefilter_samples})",
+    )
+    quality.add_argument(
         "--msaa-shading",
         choices=MSAA_SHADING_MODES,
         help=f"with --msaa 4: shade the floor per sample, or once a pixel "
@@ -499,6 +506,7 @@ _SETTING_OPTIONS = {
     "sun_edge": "sun_edge",
     "msaa_shading": "msaa_shading",
     "edges": "edges",
+    "prefilter_samples": "prefilter_samples",
 }
 
 
