@@ -425,6 +425,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_scene_options(serve, snapshot=False, web=True)
 
+    from .sky_export import EXPORT_LAYOUTS
+
     export = commands.add_parser(
         "export-sky",
         help="write the sky as images (six faces, a cross or a panorama)",
@@ -436,7 +438,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     export.add_argument(
         "--layout",
-        choices=("faces", "cross", "equirect"),
+        choices=EXPORT_LAYOUTS,
         required=True,
         help="six face images, a 4:3 cross, or a 2:1 panorama four faces wide (no default)",
     )

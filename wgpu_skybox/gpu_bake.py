@@ -84,6 +84,18 @@ class GPUBaker:
         return texture, cube_view(texture, f"{label} cube view")
 
 
+def _linear_sampler(device, label: str, around: str = "clamp-to-edge"):
+    """Linear filtering, clamped to the edge except ``around`` (u's address mode)."""
+    return device.create_sampler(
+        label=label,
+        mag_filter="linear",
+        min_filter="linear",
+        address_mode_u=around,
+        address_mode_v="clamp-to-edge",
+        address_mode_w="clamp-to-edge",
+    )
+
+
 def _compute_pipeline(device, label: str, shader: str, texel_format: str):
     """A compute pipeline of ``shaders/<shader>.wgsl`` (joined after sky and bake),
     entry point ``cs_<shader>_<format>``."""
@@ -104,13 +116,8 @@ class PanoramaConverter:
     def __init__(self, device, texel_format: str = "rgba8unorm"):
         self.device, self.texel_format = device, texel_format
         self.pipeline = _compute_pipeline(device, "panorama conversion", "equirect", texel_format)
-        self.sampler = device.create_sampler(
-            label="panorama sampler",
-            mag_filter="linear",
-            min_filter="linear",
-            address_mode_u="repeat",  # around the horizon, the seam is not an edge
-            address_mode_v="clamp-to-edge",
-        )
+        # Around the horizon the panorama's seam is not an edge: it repeats in u.
+        self.sampler = _linear_sampler(device, "panorama sampler", around="repeat")
 
     def convert(self, panorama: np.ndarray, size: int, label: str = "sky cube texture"):
         """A new cube texture of face ``size`` in the converter's format; returns
@@ -173,14 +180,7 @@ class Prefilter:
     def __init__(self, device, texel_format: str = "rgba8unorm"):
         self.device, self.texel_format = device, texel_format
         self.pipeline = _compute_pipeline(device, "sky prefilter", "prefilter", texel_format)
-        self.sampler = device.create_sampler(
-            label="sky prefilter sampler",
-            mag_filter="linear",
-            min_filter="linear",
-            address_mode_u="clamp-to-edge",
-            address_mode_v="clamp-to-edge",
-            address_mode_w="clamp-to-edge",
-        )
+        self.sampler = _linear_sampler(device, "sky prefilter sampler")
 
     def encode(self, encoder, texture, samples: int) -> None:
         """Record the prefilter of every level above 0 of ``texture`` (6 layers)."""

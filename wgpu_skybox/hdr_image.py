@@ -24,6 +24,32 @@ class HDRImageError(ValueError):
 
 def read_radiance(data: bytes) -> np.ndarray:
     """A Radiance RGBE file's bytes as HxWx3 float32."""
+    width, height, start = _radiance_header(data)
+    body = memoryview(data)[start:]
+    # Even run-length encoded, a scanline takes some bytes: refuse a file too short for
+    # the size it claims before allocating for it.
+    shortest = 4 + 8 * -(-width // 127) if 8 <= width < 32768 else 4 * width
+    if len(body) < height * shortest:
+        raise HDRImageError(f"the file is too short for {width}x{height} scanlines")
+    rgbe = _scanlines(body, width, height)
+    exponent = rgbe[..., 3].astype(np.int32)
+    scale = np.where(exponent > 0, np.ldexp(1.0, exponent - 136), 0.0).astype(np.float32)
+    return rgbe[..., :3].astype(np.float32) * scale[..., None]
+
+
+def hdr_size(path) -> tuple[int, int]:
+    """(width, height) of a .hdr or .exr file, from its header only."""
+    if str(path).lower().endswith(".exr"):
+        low, high = _exr_window(path)
+        return int(high[0] - low[0] + 1), int(high[1] - low[1] + 1)
+    with open(path, "rb") as file:
+        head = file.read(MAX_HEADER_BYTES + 64)
+    width, height, _ = _radiance_header(head)
+    return width, height
+
+
+def _radiance_header(data: bytes) -> tuple[int, int, int]:
+    """(width, height, offset of the first scanline), the size checked."""
     if not (data.startswith(b"#?RADIANCE") or data.startswith(b"#?RGBE")):
         raise HDRImageError("not a Radiance file (it must begin with #?RADIANCE)")
     end = data.find(b"\n\n", 0, MAX_HEADER_BYTES)
@@ -43,16 +69,7 @@ def read_radiance(data: bytes) -> np.ndarray:
     if not (0 < width <= 65536 and 0 < height <= 65536):
         raise HDRImageError(f"a size of {width}x{height} is not an image's")
     _check_pixels(width, height)
-    body = memoryview(data)[newline + 1 :]
-    # Even run-length encoded, a scanline takes some bytes: refuse a file too short for
-    # the size it claims before allocating for it.
-    shortest = 4 + 8 * -(-width // 127) if 8 <= width < 32768 else 4 * width
-    if len(body) < height * shortest:
-        raise HDRImageError(f"the file is too short for {width}x{height} scanlines")
-    rgbe = _scanlines(body, width, height)
-    exponent = rgbe[..., 3].astype(np.int32)
-    scale = np.where(exponent > 0, np.ldexp(1.0, exponent - 136), 0.0).astype(np.float32)
-    return rgbe[..., :3].astype(np.float32) * scale[..., None]
+    return width, height, newline + 1
 
 
 def _check_pixels(width: int, height: int) -> None:
@@ -104,18 +121,32 @@ def _scanlines(body: memoryview, width: int, height: int) -> np.ndarray:
     return out
 
 
-def read_exr(path) -> np.ndarray:
-    """An OpenEXR file's RGB as HxWx3 float32 (needs the [hdr] extra: OpenEXR)."""
+def _openexr():
     try:
         import OpenEXR
     except ImportError:
         raise HDRImageError(
             "reading OpenEXR needs the [hdr] extra: pip install 'wgpu-skybox[hdr]'"
         ) from None
+    return OpenEXR
+
+
+def _exr_window(path):
+    """The data window ((x0, y0), (x1, y1)) of an OpenEXR file, its header only."""
+    OpenEXR = _openexr()
     try:
         with OpenEXR.File(str(path), header_only=True) as file:
-            low, high = file.header()["dataWindow"]
-        _check_pixels(int(high[0] - low[0] + 1), int(high[1] - low[1] + 1))
+            return file.header()["dataWindow"]
+    except Exception as exc:  # OpenEXR raises its own kinds
+        raise HDRImageError(f"not a readable OpenEXR file ({exc})") from None
+
+
+def read_exr(path) -> np.ndarray:
+    """An OpenEXR file's RGB as HxWx3 float32 (needs the [hdr] extra: OpenEXR)."""
+    OpenEXR = _openexr()
+    width, height = hdr_size(path)
+    _check_pixels(width, height)
+    try:
         with OpenEXR.File(str(path)) as file:
             channels = file.channels()
             if "RGB" in channels:

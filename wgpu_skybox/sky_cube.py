@@ -80,11 +80,16 @@ def load_image_sky(device, cube):
     if cube.layout == "equirect":
         panorama = sky_images.read_image(cube.sources[0])
         return PanoramaConverter(device, cube.format).convert(panorama, cube.size)
-    if cube.layout == "faces":
-        sky_images.check_faces(cube.sources)
+    if cube.layout == "faces":  # their sizes were checked from their headers (scene.Sky)
         faces = [sky_images.read_image(path) for path in cube.sources]
     else:
         faces = sky_images.cross_to_faces(sky_images.read_image(cube.sources[0]), cube.layout)
+    paths = cube.sources if cube.layout == "faces" else cube.sources * 6  # a cross: one file
+    for path, face in zip(paths, faces):
+        if face.shape[:2] != (cube.size, cube.size):  # changed since it was planned
+            raise sky_images.SkyImageError(
+                f"{sky_images.shown(path)}: its size changed since the scene was read"
+            )
     layers = sky_images.faces_to_layers(faces)
     if cube.format == "rgba16float":
         texels = np.ones((*layers.shape[:3], 4), np.float16)

@@ -102,9 +102,15 @@ def image_size(path) -> tuple[int, int]:
     from PIL import Image, UnidentifiedImageError
 
     path = _check_file(path)
-    if is_hdr(path):  # small enough to read whole (files are at most MAX_IMAGE_BYTES)
-        height, width = _read_hdr(path).shape[:2]
-        return width, height
+    if is_hdr(path):
+        from .hdr_image import HDRImageError, hdr_size
+
+        try:
+            return hdr_size(path)
+        except HDRImageError as exc:
+            raise SkyImageError(f"{shown(path)}: {exc}") from None
+        except OSError as exc:
+            raise SkyImageError(f"{shown(path)}: cannot be read ({exc.strerror})") from None
     try:
         with warnings.catch_warnings():
             # Our own limit below, not Pillow's warning on stderr for large images.
