@@ -1,6 +1,6 @@
-// The analytic sphere: each instance draws its bounding cube and every fragment
-// intersects the exact sphere, writing the hit's own depth so the floor still
-// meets it where it should. Concatenated after sphere.wgsl (shade_metal).
+// The analytic sphere: each instance draws a polygon around its silhouette and
+// every fragment intersects the exact sphere, writing the hit's own depth so the
+// floor still meets it where it should. Concatenated after sphere.wgsl (shade_metal).
 
 struct RaycastVertex {
     @builtin(position) position: vec4f,
@@ -9,14 +9,55 @@ struct RaycastVertex {
     @location(0) @interpolate(perspective, sample) world: vec3f,
     @location(1) @interpolate(flat) center_radius: vec4f,
     @location(2) @interpolate(flat) material: vec4f,
-    @location(3) @interpolate(flat) proxy_half_size: f32,
-    @location(4) @interpolate(flat) roughness: f32,
+    @location(3) @interpolate(flat) roughness: f32,
 };
 
 struct RaycastFragment {
     @location(0) colour: vec4f,
     @builtin(frag_depth) depth: f32,
 };
+
+// The proxy's corners lie on the unit circle (geometry.silhouette_polygon, 16 sides):
+// scaled by 1 / cos(pi / 16), its edges surround the circle.
+const SILHOUETTE_WIDEN: f32 = 1.0195911582083184;
+
+// Two unit vectors square to the unit vector `axis` and to each other.
+fn plane_basis(axis: vec3f) -> mat2x3f {
+    var helper = vec3f(0.0, 1.0, 0.0);
+    if abs(axis.y) > 0.9 {
+        helper = vec3f(1.0, 0.0, 0.0);
+    }
+    let u = normalize(cross(axis, helper));
+    return mat2x3f(u, cross(axis, u));
+}
+
+// Where a proxy corner goes: a polygon square to the eye around the sphere's
+// silhouette, or, with the eye near or inside the sphere, one across the whole view.
+// Either way every ray that meets the sphere crosses the polygon exactly once.
+fn proxy_corner(corner: vec2f, centre: vec3f, grow: f32) -> vec3f {
+    let eye = frame.eye.xyz;
+    let toward = centre - eye;
+    let distance = length(toward);
+    if distance > 1.25 * grow {
+        // The rays touching the grown sphere meet the plane through its centre, square
+        // to them, on a circle of radius grow d / sqrt(d^2 - grow^2).
+        let reach = grow * distance / sqrt((distance - grow) * (distance + grow));
+        return centre + reach * SILHOUETTE_WIDEN * (plane_basis(toward / distance) * corner);
+    }
+    // Read off the matrix: clip w = forward . (p - eye), clip z = a w + b, and rows
+    // x and y are the rotation's scaled by the focal lengths (fx, fy). The polygon
+    // stands at the view depth where z / w = 0.5, between the near and far planes,
+    // just larger than the view there (half sizes depth / fx and depth / fy).
+    let m = frame.view_proj;
+    let forward = normalize(vec3f(m[0].w, m[1].w, m[2].w));
+    let a = -dot(vec3f(m[0].z, m[1].z, m[2].z), forward);
+    let depth = (m[3].z + a * m[3].w) / (0.5 + a);
+    let fx = length(vec3f(m[0].x, m[1].x, m[2].x));
+    let fy = length(vec3f(m[0].y, m[1].y, m[2].y));
+    let half_diagonal = depth * sqrt(1.0 / (fx * fx) + 1.0 / (fy * fy));
+    let span = 1.1 * half_diagonal * SILHOUETTE_WIDEN;
+    return eye + depth * forward + span * (plane_basis(forward) * corner);
+}
 
 @vertex
 fn vs_sphere_raycast(@location(0) corner: vec3f, instance: SphereInstance) -> RaycastVertex {
@@ -26,13 +67,12 @@ fn vs_sphere_raycast(@location(0) corner: vec3f, instance: SphereInstance) -> Ra
     let centre = instance.center_radius.xyz;
     let distance = abs((frame.view_proj * vec4f(centre, 1.0)).w);
     let grow = 1.01 * instance.center_radius.w + 2.0 * frame.pixel_angle * distance;
-    let world = centre + grow * corner;
+    let world = proxy_corner(corner.xy, centre, grow);
     var out: RaycastVertex;
     out.position = frame.view_proj * vec4f(world, 1.0);
     out.world = world;
     out.center_radius = instance.center_radius;
     out.material = instance.material;
-    out.proxy_half_size = grow;
     out.roughness = instance.roughness;
     return out;
 }
@@ -97,16 +137,12 @@ fn fs_sphere_raycast(in: RaycastVertex) -> RaycastFragment {
 // The pixels the silhouette crosses, blended over what lies behind by the share. A
 // ray that misses is shaded at the point of the silhouette nearest to it.
 @fragment
-fn fs_sphere_raycast_edge(
-    in: RaycastVertex, @builtin(front_facing) front: bool
-) -> RaycastFragment {
+fn fs_sphere_raycast_edge(in: RaycastVertex) -> RaycastFragment {
     let traced = raycast(in);
     let centre = in.center_radius.xyz;
     let eye = frame.eye.xyz;
-    // Blending must see each pixel once: the proxy cube's near side only (its far
-    // side when the eye is inside the cube).
-    let outside = any(abs(eye - centre) > vec3f(in.proxy_half_size));
-    if traced.share <= 0.0 || traced.share >= 1.0 || front != outside {
+    // Blending sees each pixel once: the proxy is a single polygon.
+    if traced.share <= 0.0 || traced.share >= 1.0 {
         discard;
     }
     // Shaded in the middle of the covered strip, where the rays pass the centre at

@@ -183,8 +183,8 @@ def test_analytic_edges_change_only_the_pixels_an_edge_crosses(device):
     assert [p.name for p in mesh.passes][-1] == "floor edges"
 
 
-def test_the_eye_inside_a_proxy_cube_still_draws_the_silhouette(device):
-    # Just outside the sphere but inside its proxy cube: the edge pass cannot cull.
+def test_the_eye_just_outside_the_sphere_still_draws_the_silhouette(device):
+    # Just outside the sphere: the proxy spans the whole view, the edge pass draws once.
     from wgpu_skybox.scene import SEED_SCENE
 
     sphere = SEED_SCENE.spheres[0]

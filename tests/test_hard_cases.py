@@ -154,6 +154,34 @@ def test_eye_below_the_floor_looking_up(offscreen):
     assert_levels(image, expected, floor, name="below-the-floor")
 
 
+# The ray-cast sphere's proxy: a polygon facing the eye around the silhouette, and
+# one across the whole view once the eye is within 1.25 grown radii of the centre
+# (shaders/sphere_raycast.wgsl). Either must let every ray that meets the sphere in.
+# At 160x120 and 70 degrees a pixel is 0.0117 at unit distance, so the switch lies
+# near 1.25 (1.01 + 2 x 0.0117 d), d = 1.31.
+
+
+@pytest.mark.parametrize("distance", [60.0, 6.0, 1.6, 1.33, 1.30, 1.1, 1.011, 0.6])
+def test_the_ray_cast_proxy_lets_every_ray_that_meets_the_sphere_in(device, distance):
+    camera_axis = np.array([0.62, 0.35, 0.70]) / np.linalg.norm([0.62, 0.35, 0.70])
+    centre = np.array(rt.CENTER)
+    eye = centre + distance * camera_axis
+    # Looking a little past the centre, so the sphere is off the view's axis.
+    target = centre - camera_axis + np.array([0.3, 0.1, 0.0])
+    camera = Camera(eye=tuple(eye), target=tuple(target))
+    size = (160, 120)
+    for quality in (RenderSettings(sphere="analytic"), "fine"):
+        image = OffscreenRenderer(device, settings=quality).render(0.0, size, camera, "gold")
+        expected, kind = rt.trace(eye, target, camera.fov, *size, ref.MATERIALS["gold"])
+        labels = rt.seed_labels(eye, target, camera.fov, *size)
+        sphere = (kind == rt.SPHERE) & away_from_edges(labels)
+        if distance < 30:
+            assert sphere.sum() > 50
+        if sphere.any():  # a hole in the proxy would show the floor or the sky here
+            assert_levels(image, expected, sphere, name=f"proxy-{distance:g}")
+        assert not has_clear_pixels(image)
+
+
 # 4. Grazing angles -----------------------------------------------------------------
 
 

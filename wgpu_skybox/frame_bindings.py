@@ -36,17 +36,6 @@ def outside_spheres(eye, spheres, skip=None) -> bool:
     return bool(np.all(np.linalg.norm(centres - eye, axis=1) > radii * (1 + 1e-6)))
 
 
-def outside_proxies(eye, spheres, pixel_angle: float) -> bool:
-    """True when ``eye`` lies outside every ray-cast sphere's proxy cube: half size
-    1.01 r plus two pixels at the sphere's distance (shaders/sphere_raycast.wgsl)."""
-    for s in spheres:
-        offset = [e - c for e, c in zip(eye, s.center)]
-        half_size = 1.01 * s.radius + 2.0 * pixel_angle * math.hypot(*offset)
-        if max(abs(o) for o in offset) <= half_size * (1 + 1e-6):
-            return False
-    return True
-
-
 def draw_passes(render_pass, passes, bindings: FrameBindings) -> None:
     """Draw ``passes`` in order into an open render pass."""
     render_pass.set_bind_group(0, bindings.frame)

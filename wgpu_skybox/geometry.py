@@ -29,6 +29,22 @@ def skybox_cube() -> tuple[np.ndarray, np.ndarray]:
     return corners, np.array(indices, np.uint32)
 
 
+SILHOUETTE_SIDES = 16  # the ray-cast sphere's proxy: 1.3 % more area than the disc
+
+
+def silhouette_polygon(sides: int = SILHOUETTE_SIDES) -> tuple[np.ndarray, np.ndarray]:
+    """The ray-cast sphere's proxy: a regular polygon's corners on the unit circle
+    (float32, (sides, 3), z = 0) and its fan of uint32 triangle indices.
+
+    The vertex shader stands it facing the eye around the sphere's silhouette
+    (shaders/sphere_raycast.wgsl), so every ray that meets the sphere crosses it once.
+    """
+    angles = np.arange(sides) * (2.0 * math.pi / sides)
+    corners = np.stack([np.cos(angles), np.sin(angles), np.zeros(sides)], axis=1)
+    indices = [i for k in range(1, sides - 1) for i in (0, k, k + 1)]
+    return corners.astype(np.float32), np.array(indices, np.uint32)
+
+
 def unit_sphere(
     bands: int = SPHERE_BANDS, segments: int = SPHERE_SEGMENTS
 ) -> tuple[np.ndarray, np.ndarray]:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import wgpu
 
 from .cube_texture import create_sky_sampler
-from .geometry import skybox_cube, unit_sphere
+from .geometry import silhouette_polygon, unit_sphere
 from .meshes import Mesh
 from .render_stats import RenderStats
 from .uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE
@@ -101,8 +101,8 @@ class SharedResources:
                 size=SPHERE_INSTANCE_DTYPE.itemsize * len(scene.spheres),
                 usage=wgpu.BufferUsage.VERTEX | wgpu.BufferUsage.COPY_DST,
             )
-            if settings.sphere == "analytic":  # ray cast inside a bounding cube
-                self.sphere_mesh = Mesh(device, "sphere proxy", *skybox_cube())
+            if settings.sphere == "analytic":  # ray cast inside a polygon facing the eye
+                self.sphere_mesh = Mesh(device, "sphere proxy", *silhouette_polygon())
             else:
                 mesh = unit_sphere(settings.sphere_bands, settings.sphere_segments)
                 self.sphere_mesh = Mesh(device, "sphere", *mesh)

@@ -35,9 +35,6 @@ class PipelineSpec:
     blend: bool = False  # blended by the fragment's alpha (an edge's share)
     cull: str = "none"  # the usual culling; "none" where culling is never allowed
     can_cull: bool = False
-    # The mesh's outside faces are its front faces (the proxy cube), the opposite of
-    # the sphere mesh's: a culling asked for in the sphere mesh's terms is flipped.
-    flipped: bool = False
     constants: tuple = ()  # (name, value) of the WGSL override constants it sets
 
 
@@ -79,21 +76,16 @@ def pipeline_spec(pass_plan: PassPlan, settings: RenderSettings, plan=None) -> P
         entries = ("vs_floor_pixel", "fs_floor_pixel") if pixel else ("vs_floor", "fs_floor")
         constants += (("checker_filtered", int(settings.checker == "filtered")),)
         return PipelineSpec(*entries, (CORNER_LAYOUT,), constants=constants)
-    if kind is PassKind.SPHERE_EDGES:
-        # Blending must see each pixel once: the proxy cube's far side is culled
-        # whenever the eye is outside every proxy (see SceneRenderer.update).
+    if kind is PassKind.SPHERE_EDGES:  # blending sees each pixel once: one proxy polygon
         return PipelineSpec(
             "vs_sphere_raycast",
             "fs_sphere_raycast_edge",
             _SPHERE_BUFFERS,
             overlay="edges",
             blend=True,
-            cull="back",
-            can_cull=True,
-            flipped=True,
             constants=constants,
         )
-    if settings.sphere == "analytic":  # the proxy cube needs every face: never culled
+    if settings.sphere == "analytic":  # one polygon facing the eye: nothing to cull
         return PipelineSpec(
             "vs_sphere_raycast", "fs_sphere_raycast", _SPHERE_BUFFERS, constants=constants
         )
@@ -110,22 +102,19 @@ class _SpherePipelines:
 
     From outside a sphere the triangles facing away are exactly the hidden ones, so
     culling them (half the mesh) leaves the image as it was; with the eye inside or
-    on a sphere nothing may be culled. The ray-cast sphere needs every face of its
-    proxy cube and is never culled. The usual variant is built at once, the other on
-    first use.
+    on a sphere nothing may be culled. The ray-cast sphere's proxy is one polygon
+    facing the eye and is never culled. The usual variant is built at once, the other
+    on first use.
     """
 
     def __init__(self, resources, plan):
         self.resources, self.plan = resources, plan
         self.spec = spec = pipeline_spec(plan, resources.settings, resources.plan)
-        usual = {"front": "back", "back": "front"}.get(spec.cull) if spec.flipped else spec.cull
-        self.get(FrameBindings(None, None, sphere_cull=usual or "none"))  # the usual one, now
+        self.get(FrameBindings(None, None, sphere_cull=spec.cull))  # the usual one, now
 
     def get(self, bindings: FrameBindings):
         """The pipeline for the culling these bindings allow."""
         cull = bindings.sphere_cull if self.spec.can_cull else "none"
-        if self.spec.flipped:
-            cull = {"front": "back", "back": "front"}.get(cull, cull)
         return self.resources.pipeline(self.plan, self.spec, cull=cull)
 
 

@@ -8,14 +8,12 @@ the plan names, and nothing the plan leaves out.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .arguments import check_choice, check_instance, check_integer
 from .camera import Camera
 from .cube_texture import texture_bytes
-from .frame_bindings import FrameBindings, draw_passes, outside_proxies, outside_spheres
+from .frame_bindings import FrameBindings, draw_passes, outside_spheres
 from .gpu_resources import SharedResources
 from .materials import material_at
 from .memory import check_allocations, check_triangles, frame_allocations, scene_allocations
@@ -99,7 +97,6 @@ class SceneRenderer:
         # An HDR sky: the scene is drawn into a float texture, then tone mapped.
         self._tone_map = next((p for p in self.passes if p.kind is PassKind.TONE_MAP), None)
         self._scene_view = None
-        self._edge_culling = self.plan.pass_named(PassKind.SPHERE_EDGES) is not None
         self._depth_view = self._msaa_view = None
         self._size = (0, 0)
         self._last_frame = self._last_materials = None
@@ -190,10 +187,6 @@ class SceneRenderer:
         """
         width, height = self._size
         self._eye_outside = outside_spheres(np.asarray(camera.eye), self.scene.spheres)
-        if self._eye_outside and self._edge_culling:
-            # The edge pass culls its proxies' far sides only from outside them all.
-            pixel_angle = 2.0 * math.tan(math.radians(camera.fov) / 2.0) / max(height, 1)
-            self._eye_outside = outside_proxies(camera.eye, self.scene.spheres, pixel_angle)
         frame = frame_bytes(camera, width / max(height, 1), self.scene, height)
         if frame != self._last_frame:  # a still scene writes its uniforms once
             self.device.queue.write_buffer(self.uniform_buffer, 0, frame)

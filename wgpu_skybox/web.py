@@ -24,7 +24,7 @@ import numpy as np
 from . import __version__
 from .atomic_file import name_limit
 from .cube_faces import FACE_AXES
-from .geometry import floor_border, floor_quad, skybox_cube, unit_sphere
+from .geometry import floor_border, floor_quad, silhouette_polygon, skybox_cube, unit_sphere
 from .gpu_resources import BLEND_BY_SHARE, depth_stencil_state
 from .materials import CYCLE_ORDER, PRESETS, SECONDS_PER_METAL
 from .passes import pipeline_spec
@@ -99,7 +99,6 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             "blend": _js_names(BLEND_BY_SHARE) if spec.blend else None,
             "cull": spec.cull,
             "canCull": spec.can_cull,
-            "flipped": spec.flipped,
             "constants": dict(spec.constants),
             "bindsEnvironment": planned.environment == "cube",
         }
@@ -124,7 +123,7 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         meshes["floor_border"] = _mesh(*floor_border())
     if scene.spheres:
         sphere_mesh = (
-            skybox_cube()  # the ray-cast sphere's proxy cube
+            silhouette_polygon()  # the ray-cast sphere's proxy
             if settings.sphere == "analytic"
             else unit_sphere(settings.sphere_bands, settings.sphere_segments)
         )

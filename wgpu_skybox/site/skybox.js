@@ -195,15 +195,6 @@ function outsideSpheres(eye, spheres, skip = null) {
   });
 }
 
-// Outside every ray-cast sphere's proxy cube (frame_bindings.outside_proxies).
-function outsideProxies(eye, spheres, pixelAngle) {
-  return spheres.every((s) => {
-    const offset = sub(eye, s.center);
-    const halfSize = 1.01 * s.radius + 2 * pixelAngle * Math.sqrt(dot3(offset, offset));
-    return Math.max(...offset.map(Math.abs)) > halfSize * (1 + 1e-6);
-  });
-}
-
 // -- bytes ----------------------------------------------------------------------------
 
 function fromBase64(text) {
@@ -436,15 +427,13 @@ class SceneRenderer {
     this.size = [0, 0];
     for (const pass of this.passes) {
       const state = pass.pipeline_state;
-      this.pipeline(pass, state.flipped ? { front: "back", back: "front" }[state.cull] : state.cull); // the usual ones, now
+      this.pipeline(pass, state.cull); // the usual ones, now
     }
   }
 
   pipeline(pass, cull) {
     const state = pass.pipeline_state;
     cull = state.canCull ? cull : "none";
-    // The proxy cube's outside faces are front faces, the sphere mesh's back faces.
-    if (state.flipped) cull = { front: "back", back: "front" }[cull] ?? cull;
     const key = `${pass.shader.join("+")}|${state.vertex}|${state.fragment}|${state.depthStencil.depthCompare}|${cull}|${JSON.stringify(state.constants)}`;
     let pipeline = this.pipelines.get(key);
     if (!pipeline) {
@@ -524,10 +513,6 @@ class SceneRenderer {
     const matrices = cameraMatrices(camera, width / Math.max(height, 1));
     const spheres = this.data.scene.spheres;
     this.eyeOutside = outsideSpheres(camera.eye, spheres);
-    if (this.eyeOutside && this.passes.some((p) => p.kind === "sphere_edges")) {
-      // The edge pass culls its proxies' far sides only from outside them all.
-      this.eyeOutside = outsideProxies(camera.eye, spheres, 2 / (matrices.focal * Math.max(height, 1)));
-    }
     const frame = packFrame(this.data, matrices, camera.eye, height);
     if (!sameValues(frame, this.lastFrame)) {
       this.device.queue.writeBuffer(this.uniformBuffer, 0, frame);
