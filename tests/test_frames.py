@@ -137,3 +137,24 @@ def test_a_full_disk_during_a_frame_range_names_the_file(device, tmp_path):
     line = _error_line_with_a_full_disk("snapshot", tmp_path / "f_%03d.png", "--frames", "0:20")
     assert "File too large" in line and "f_0" in line, line
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]  # no temporary left
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="nice is per thread on Linux only")
+def test_the_encoder_threads_run_below_the_renderer():
+    # An encoder that preempts a rendering thread delays the whole frame.
+    import os
+    import threading
+
+    from wgpu_skybox.frames import _yield_to_rendering
+
+    seen = []
+
+    def encoder():
+        _yield_to_rendering()
+        seen.append(os.getpriority(os.PRIO_PROCESS, threading.get_native_id()))
+
+    thread = threading.Thread(target=encoder)
+    thread.start()
+    thread.join()
+    assert seen == [19]
+    assert os.getpriority(os.PRIO_PROCESS, threading.get_native_id()) < 19  # not the caller

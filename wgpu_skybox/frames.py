@@ -3,12 +3,14 @@
 ``render_frames`` yields the images of frames A .. B-1 (frame N shows t = N / 60, as the
 window and ``snapshot --frame N`` do); ``write_frames`` writes them to files named by a
 printf pattern (``out_%04d.png``), encoding PNGs on worker threads while the next frame
-renders. The device keeps rendering while zlib (which releases the GIL) compresses.
+renders. The device keeps rendering while the compressor (which releases the GIL)
+works, at the lowest priority so that it fills the gaps the renderer leaves.
 """
 
 from __future__ import annotations
 
 import collections
+import contextlib
 import re
 import sys
 from collections.abc import Callable, Iterator
@@ -95,7 +97,8 @@ def write_frames(pattern: str, frames: range, progress: bool = False, **render_o
         write_atomically(name(frame), lambda file: file.write(data))
 
     done = 0
-    with ThreadPoolExecutor(ENCODE_THREADS, thread_name_prefix="png") as pool:
+    pool = ThreadPoolExecutor(ENCODE_THREADS, "png", initializer=_yield_to_rendering)
+    with pool:
         pending = collections.deque()
         try:
             for frame, image in render_frames(frames, **render_options):
@@ -117,6 +120,22 @@ def write_frames(pattern: str, frames: range, progress: bool = False, **render_o
     if progress:
         print(file=sys.stderr)
     return done
+
+
+def _yield_to_rendering() -> None:
+    """Run this encoder thread at the lowest priority (Linux, where nice is per thread).
+
+    The renderer's threads (lavapipe's included) share the same cores; an encoder that
+    preempts one of them delays the whole frame, while at nice 19 it fills the gaps
+    the renderer leaves (measured: 0.74 of the render-and-readback rate at nice 0,
+    0.81 to 0.89 at nice 19).
+    """
+    if sys.platform.startswith("linux"):
+        import os
+        import threading
+
+        with contextlib.suppress(OSError):
+            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
 
 
 def _draw_progress(done: int, total: int, width: int = 40) -> None:

@@ -128,17 +128,27 @@ def _window_frame_cpu_ms(device, frames: int) -> float:
 
 
 def _sequence_seconds(frames: int, size) -> float:
-    """Seconds a frame of ``snapshot OUT_%04d.png --frames 0:N``, files included."""
+    """Seconds a frame of ``snapshot OUT_%04d.png --frames A:B`` once it runs, files
+    included: the difference between a long and a short range over the frames between,
+    so the renderer's set-up (paid once a run) is left out, as it is from the
+    render-and-readback figure it is compared with. The median of three."""
     import time
 
     from ..frames import write_frames
 
+    short = max(frames // 5, 2)
+    samples = []
     with tempfile.TemporaryDirectory() as folder:
         pattern = str(Path(folder) / "frame_%05d.png")
-        write_frames(pattern, range(2), size=size)  # warm up: the renderer, the pool
-        start = time.perf_counter()
-        write_frames(pattern, range(frames), size=size)
-        return (time.perf_counter() - start) / frames
+        write_frames(pattern, range(2), size=size)  # warm up: the pipelines, the pool
+        for _ in range(3):
+            start = time.perf_counter()
+            write_frames(pattern, range(short), size=size)
+            middle = time.perf_counter()
+            write_frames(pattern, range(frames), size=size)
+            end = time.perf_counter()
+            samples.append(((end - middle) - (middle - start)) / (frames - short))
+    return statistics.median(samples)
 
 
 def _start_up_rows() -> list[dict]:
