@@ -51,12 +51,13 @@ def device():
         pytest.skip(f"no GPU adapter here (install mesa-vulkan-drivers): {exc}")
 
 
-@pytest.fixture(scope="session")
-def offscreen(device):
-    """One offscreen renderer with the seed's settings, shared by the pixel tests."""
-    from wgpu_skybox import OffscreenRenderer
+@pytest.fixture(scope="session", params=["analytic", "mesh"], ids=["ray-cast", "mesh"])
+def offscreen(device, request):
+    """An offscreen renderer with the seed's settings, shared by the pixel tests: once
+    with the ray-cast sphere (the default), once with the seed's 48x64 mesh."""
+    from wgpu_skybox import OffscreenRenderer, RenderSettings
 
-    return OffscreenRenderer(device)
+    return OffscreenRenderer(device, settings=RenderSettings(sphere=request.param))
 
 
 def _free_display() -> int:

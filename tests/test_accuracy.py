@@ -1,6 +1,7 @@
 """Exact reference modes and quality knobs: properties, not timings."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -132,7 +133,8 @@ def test_the_error_does_not_rise_as_the_face_size_grows(device):
 
 def test_the_error_does_not_rise_as_the_tessellation_grows(device):
     grids = ((4, 6), (12, 16), (48, 64), (128, 192))
-    rows = [(SEED_SCENE, RenderSettings(sphere_bands=b, sphere_segments=s)) for b, s in grids]
+    mesh = RenderSettings(sphere="mesh")
+    rows = [(SEED_SCENE, replace(mesh, sphere_bands=b, sphere_segments=s)) for b, s in grids]
     errors = _study_errors(device, rows)
     assert all(b <= a + 1e-3 for a, b in zip(errors, errors[1:])), errors
     assert errors[0] > errors[-1] + 0.05

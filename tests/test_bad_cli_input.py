@@ -68,6 +68,10 @@ SIZE_AND_MEMORY = {
         ["snapshot", "OUT", "--scene", "MANY", "--tessellation", "4096x4096"],
         "triangles",
     ),
+    "a tessellation of the ray-cast sphere": (
+        ["snapshot", "OUT", "--tessellation", "12x16", "--sphere", "analytic"],
+        "mesh sphere's",
+    ),
 }
 
 

@@ -257,7 +257,7 @@ def test_a_frame_over_the_budget_is_refused_and_the_renderer_stays_usable(device
 
 def test_geometry_is_capped_per_frame(device):
     spheres = tuple(Sphere(center=(i * 3.0, 1, 0)) for i in range(4096))
-    settings_ = RenderSettings(sphere_bands=4096, sphere_segments=4096)
+    settings_ = RenderSettings(sphere="mesh", sphere_bands=4096, sphere_segments=4096)
     with pytest.raises(MemoryBudgetError, match="triangles"):
         OffscreenRenderer(device, scene=Scene(spheres=spheres), settings=settings_)
 
@@ -267,9 +267,15 @@ def test_the_memory_estimate_adds_up_the_textures(device):
 
     plan = make_plan()
     memory = plan.memory_bytes((640, 480))
-    # The seed: a 256 rgba8 cube, the 48x64 sphere mesh; a 640x480 frame's depth,
-    # colour and 256-byte-aligned readback rows (2560 bytes).
-    mesh = 49 * 65 * 12 + 2 * 48 * 64 * 3 * 4
-    assert memory["scene"] == 6 * 256 * 256 * 4 + mesh
+    # The seed: a 256 rgba8 cube, the ray-cast sphere's 16-gon (16 corners, a fan of
+    # 14 triangles); a 640x480 frame's depth, colour and 256-byte-aligned readback
+    # rows (2560 bytes).
+    polygon = 16 * 12 + 14 * 3 * 4
+    assert memory["scene"] == 6 * 256 * 256 * 4 + polygon
     assert memory["frame"] == 640 * 480 * 4 * 2 + 2560 * 480
-    assert plan.triangles_per_frame == 2 * 48 * 64 + 2 + 12
+    assert plan.triangles_per_frame == 14 + 2 + 12
+    # The seed's 48x64 mesh instead.
+    mesh_plan = make_plan(settings=RenderSettings(sphere="mesh"))
+    mesh = 49 * 65 * 12 + 2 * 48 * 64 * 3 * 4
+    assert mesh_plan.memory_bytes((640, 480))["scene"] == 6 * 256 * 256 * 4 + mesh
+    assert mesh_plan.triangles_per_frame == 2 * 48 * 64 + 2 + 12

@@ -52,9 +52,10 @@ def test_bench_scenes_reports_every_variant(device, tmp_path):
         "sky only": 1,
         "spheres only (no sky, no floor)": 1,
         "16 spheres": 3,
-        # The probe's face views are mirrored, so in them the spheres cull the other
-        # way: one more pipeline than the sphere, the floor and the skybox.
-        "one reflects = scene sphere": 4,
+        # Both spheres share the ray-cast pipeline (the probe's cube is bound in its
+        # place) and its proxy is never culled, so the probe's mirrored face views need
+        # no pipeline of their own (the mesh's would: it culls the other way there).
+        "one reflects = scene sphere": 3,
     }
     for name, pipelines in expected_pipelines.items():
         columns = lines[name].split()

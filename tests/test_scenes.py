@@ -484,8 +484,13 @@ def test_two_probe_spheres_without_a_sky_see_each_other(device):
     assert_levels(image, expected, inner, name="two-probes")
 
 
+# The standard positions of 4x MSAA's samples in a pixel (Vulkan, D3D, WebGPU).
+MSAA4_SAMPLES = ((0.375, 0.125), (0.875, 0.375), (0.125, 0.625), (0.625, 0.875))
+
+
+@pytest.mark.parametrize("sphere", ["analytic", "mesh"])
 @pytest.mark.parametrize("msaa", [1, 4])
-def test_the_mirror_scene_matches_the_ray_tracer_with_and_without_msaa(device, msaa):
+def test_the_mirror_scene_matches_the_ray_tracer_with_and_without_msaa(device, msaa, sphere):
     # Multisampled probe faces must land in their own cube layers (lavapipe resolves
     # every layer into layer 0 unless each face resolves into a 2D texture first).
     from conftest import REPO
@@ -496,8 +501,17 @@ def test_the_mirror_scene_matches_the_ray_tracer_with_and_without_msaa(device, m
     scene = load_scene(REPO / "docs" / "scenes" / "mirror.toml")
     camera = scene.camera.at(0.0)
     size = (160, 120)
-    image, _ = render(scene, camera, size=size, device=device, settings=RenderSettings(msaa=msaa))
+    settings = RenderSettings(msaa=msaa, sphere=sphere)
+    image, _ = render(scene, camera, size=size, device=device, settings=settings)
     expected, hit = traced(scene, camera, size=size)
+    if msaa == 4 and sphere == "analytic":
+        # The ray-cast sphere casts a ray at each sample: the mirror's reflection of
+        # the checker is the average of the four samples' (the mesh's is the centre's).
+        rays = [
+            rt.camera_rays(camera.eye, camera.target, camera.fov, *size, jitter=j)
+            for j in MSAA4_SAMPLES
+        ]
+        expected = np.mean([rt.trace_scene(scene, camera.eye, r)[0] for r in rays], axis=0)
     mirror = (hit == 0) & ~near(hit != 0)
     assert mirror.sum() > 500
     diff = levels(image, expected)[mirror]

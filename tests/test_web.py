@@ -414,10 +414,11 @@ def test_a_full_disk_leaves_the_earlier_site(tmp_path):
     assert run_cli("web", out, "--msaa", "4").returncode == 0
     before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
     result = subprocess.run(
-        [sys.executable, "-m", "wgpu_skybox", "web", str(out)],
+        [sys.executable, "-m", "wgpu_skybox", "web", str(out), "--sphere", "mesh"],
         capture_output=True,
         text=True,
-        preexec_fn=disk_full_after(64 * 1024),  # scene.json is larger than that
+        # With the sphere's mesh in it, scene.json is larger than that.
+        preexec_fn=disk_full_after(64 * 1024),
         timeout=60,
     )
     assert result.returncode == 2, result

@@ -226,7 +226,8 @@ def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
     quality.add_argument(
         "--sphere",
         choices=SPHERE_MODES,
-        help=f"UV-sphere mesh, or a per-pixel ray cast (default {seed.sphere})",
+        help="a per-pixel ray cast of the exact sphere, or the seed's UV-sphere mesh "
+        f"(default {seed.sphere})",
     )
     quality.add_argument(
         "--face-size",
@@ -255,7 +256,7 @@ def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
         "--tessellation",
         type=_tessellation,
         metavar="BxS",
-        help="sphere latitude bands x longitude segments "
+        help="the mesh sphere's latitude bands x longitude segments; implies --sphere mesh "
         f"(default {seed.sphere_bands}x{seed.sphere_segments})",
     )
     quality.add_argument(
@@ -532,7 +533,10 @@ def scene_and_settings(args):
         for option, field in _SETTING_OPTIONS.items()
         if getattr(args, option, None) is not None
     }
-    if args.tessellation is not None:
+    if args.tessellation is not None:  # a tessellation is the mesh's
+        if changes.get("sphere", "mesh") != "mesh":
+            raise UsageError("--tessellation is the mesh sphere's: leave out --sphere analytic")
+        changes["sphere"] = "mesh"
         changes["sphere_bands"], changes["sphere_segments"] = args.tessellation
     base = QUALITY_PRESETS[getattr(args, "quality", None) or "seed"]
     return scene, replace(base, **changes)

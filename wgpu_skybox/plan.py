@@ -11,6 +11,7 @@ from dataclasses import asdict, dataclass, field, replace
 from enum import Enum
 
 from .arguments import check_instance
+from .geometry import SILHOUETTE_SIDES
 from .scene import SEED_SCENE, Scene
 from .settings import SEED_SETTINGS, TEXEL_BYTES, RenderSettings, resolve_settings
 
@@ -383,7 +384,8 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     sphere_mesh = None
     if scene.spheres:
         if raycast:
-            sphere_mesh = (8, 12)  # the bounding cube each ray-cast sphere is drawn as
+            # The polygon around its silhouette each ray-cast sphere is drawn as.
+            sphere_mesh = (SILHOUETTE_SIDES, SILHOUETTE_SIDES - 2)
         else:
             bands, segments = settings.sphere_bands, settings.sphere_segments
             sphere_mesh = ((bands + 1) * (segments + 1), 2 * bands * segments)

@@ -42,7 +42,7 @@ class RenderSettings:
     sphere_segments: int = SPHERE_SEGMENTS
     msaa: int = 1
     sky: str = "cube"
-    sphere: str = "mesh"
+    sphere: str = "analytic"
     supersample: int = 1
     depth_format: str = "depth24plus"
     checker: str = "sharp"

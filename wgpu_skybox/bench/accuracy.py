@@ -100,16 +100,14 @@ def _settings_sweep(quick: bool):
         if quick
         else ((6, 8), (12, 16), (24, 32), (48, 64), (96, 128), (192, 256))
     )
-    for bands, segments in tessellations:
-        settings = replace(seed, sphere_bands=bands, sphere_segments=segments)
-        rows.append(("sphere", f"{bands}x{segments}", settings, seed_size))
+    for bands, segments in tessellations:  # the mesh, at the seed's 48x64 and around it
+        settings = replace(seed, sphere="mesh", sphere_bands=bands, sphere_segments=segments)
+        rows.append(("sphere", f"mesh {bands}x{segments}", settings, seed_size))
     rows.append(("sphere", "analytic", replace(seed, sphere="analytic"), seed_size))
     for samples in MSAA_COUNTS:
         rows.append(("msaa", str(samples), replace(seed, msaa=samples), seed_size))
     for sky in SKY_MODES:
         rows.append(("sky", sky, replace(seed, sky=sky), seed_size))
-    both = replace(seed, sky="analytic", sphere="analytic")
-    rows.append(("sky", "analytic + analytic sphere", both, seed_size))
     # Antialiasing by analysis: each part on its own, then the preset of all of them.
     rows.append(("checker", "sharp", seed, seed_size))
     rows.append(("checker", "filtered", replace(seed, checker="filtered"), seed_size))
