@@ -158,3 +158,20 @@ def test_the_encoder_threads_run_below_the_renderer():
     thread.join()
     assert seen == [19]
     assert os.getpriority(os.PRIO_PROCESS, threading.get_native_id()) < 19  # not the caller
+
+
+def test_every_frame_gets_the_usual_permissions(device, tmp_path):
+    # The encoder threads write files at once; reading the umask means setting it, so
+    # a race would give some frames 0666 (the umask read as 0).
+    import os
+    import stat
+
+    from wgpu_skybox.frames import write_frames
+
+    previous = os.umask(0o022)
+    try:
+        assert write_frames(str(tmp_path / "f_%03d.png"), range(40), size=(8, 6)) == 40
+    finally:
+        os.umask(previous)
+    modes = {stat.S_IMODE(p.stat().st_mode) for p in tmp_path.iterdir()}
+    assert modes == {0o644}

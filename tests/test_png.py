@@ -1,4 +1,4 @@
-"""The PNG encoder: every path (RGB packing, RGBA, ISA-L or zlib) decodes to the same pixels."""
+"""The PNG encoder: every path (RGB or RGBA, ISA-L or zlib) decodes to the same pixels."""
 
 import io
 import zlib
@@ -24,7 +24,6 @@ def random_image(height, width, channels, opaque=True, seed=0):
     return image
 
 
-# Texel counts that are and are not multiples of 4 (the packing's fast and plain paths).
 SHAPES = [(480, 640), (3, 5), (7, 3), (1, 1), (2, 2), (1, 4097)]
 
 
@@ -45,6 +44,9 @@ def test_every_path_decodes_to_the_pixels(monkeypatch, shape, level, fast):
     np.testing.assert_array_equal(decode(encode_png(translucent, level)), translucent)
     rgb = random_image(*shape, 3, seed=2)
     np.testing.assert_array_equal(decode(encode_png(rgb, level)), rgb)
+    kept = decode(encode_png(opaque, level, opaque_as_rgb=False))  # as sequences write
+    assert kept.shape == (*shape, 4)
+    np.testing.assert_array_equal(kept, opaque)
 
 
 def test_a_strided_view_is_encoded_as_its_pixels():

@@ -11,6 +11,7 @@ import contextlib
 import os
 import secrets
 import stat
+import threading
 from pathlib import Path
 
 TEMPORARY_SUFFIX = ".tmp"
@@ -59,6 +60,18 @@ def check_output_path(path, suffix: str = ".png") -> Path:
     return path
 
 
+_umask_lock = threading.Lock()
+
+
+def _current_umask() -> int:
+    """The process's umask. Reading it means setting it, so the two calls are made
+    under a lock: frame sequences write files from several threads at once."""
+    with _umask_lock:
+        umask = os.umask(0o077)
+        os.umask(umask)
+    return umask
+
+
 def write_atomically(path, write) -> None:
     """Call ``write(binary_file)`` on a temporary file, then rename it to ``path``.
 
@@ -69,9 +82,7 @@ def write_atomically(path, write) -> None:
     try:
         mode = stat.S_IMODE(os.stat(path).st_mode)
     except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        mode = 0o666 & ~umask
+        mode = 0o666 & ~_current_umask()
     temporary = path.parent / temporary_name(path)
     try:
         fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)

@@ -93,7 +93,7 @@ def write_frames(pattern: str, frames: range, progress: bool = False, **render_o
     from .atomic_file import write_atomically
 
     def write(frame: int, image: np.ndarray) -> None:
-        data = encode_png(image, SEQUENCE_LEVEL)
+        data = encode_png(image, SEQUENCE_LEVEL, opaque_as_rgb=False)  # speed first
         write_atomically(name(frame), lambda file: file.write(data))
 
     done = 0
