@@ -1,10 +1,16 @@
 """The numpy uniform dtype mirrors the WGSL struct (WGSL's alignment rules)."""
 
+import math
 import re
 
 import numpy as np
+from conftest import REPO
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
-from wgpu_skybox.uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE, frame_uniforms
+from wgpu_skybox import Camera
+from wgpu_skybox.scene_file import load_scene
+from wgpu_skybox.uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE, frame_bytes, frame_uniforms
 from wgpu_skybox.wgsl import shader_folder
 
 # (align, size) from the WGSL specification's memory layout table.
@@ -58,3 +64,32 @@ def test_matrices_are_stored_column_major():
     # WGSL reads column 0 first: m[0,0], m[1,0], m[2,0], m[3,0].
     np.testing.assert_array_equal(flat[:4], m[:, 0])
     np.testing.assert_array_equal(flat[32:36], [1, 2, 3, 1])
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    eye=st.tuples(*[st.floats(-9.9e5, 9.9e5)] * 3),
+    offset=st.tuples(*[st.floats(-1e3, 1e3)] * 3),
+    fov=st.floats(0.01, 179.99),
+    aspect=st.floats(1e-3, 1e3),
+    height=st.integers(1, 16384),
+    scene_name=st.sampled_from(["seed", "night", "still-life", "mirror"]),
+)
+def test_frame_bytes_are_the_numpy_record(eye, offset, fov, aspect, height, scene_name):
+    # frame_bytes packs the record by hand (a frame calls it); it must be the
+    # FRAME_DTYPE record that frame_uniforms fills, byte for byte.
+    target = tuple(e + o for e, o in zip(eye, offset))
+    assume(math.dist(eye, target) > 1e-6 * (1 + max(map(abs, eye))))
+    camera = Camera(eye=eye, target=target, fov=fov)
+    scene = load_scene(REPO / "docs" / "scenes" / f"{scene_name}.toml")
+    projection = camera.projection(aspect)
+    expected = frame_uniforms(
+        view_proj=projection @ camera.view(),
+        sky_view_proj=projection @ camera.sky_view(),
+        eye=camera.eye,
+        sun=scene.sun,
+        background=scene.background,
+        floor=scene.floor,
+        pixel_angle=2.0 / (projection[1, 1] * height),
+    ).tobytes()
+    assert frame_bytes(camera, aspect, scene, height) == expected

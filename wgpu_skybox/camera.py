@@ -129,14 +129,13 @@ class Camera:
         object.__setattr__(
             self, "target", check_vector(self.target, "target", limit=MAX_COORDINATE)
         )
-        eye, target = np.array(self.eye), np.array(self.target)
-        if not np.linalg.norm(target - eye) >= MIN_VIEW_DISTANCE:
+        if not math.dist(self.eye, self.target) >= MIN_VIEW_DISTANCE:
             raise ValueError(
                 f"the eye and the target must be different points, at least "
                 f"{MIN_VIEW_DISTANCE:g} apart"
             )
         object.__setattr__(self, "up", check_vector(self.up, "up", limit=MAX_COORDINATE))
-        if not np.linalg.norm(self.up) > 1e-12:
+        if not math.hypot(*self.up) > 1e-12:
             raise ValueError("the up vector must not be zero")
         object.__setattr__(self, "fov", check_number(self.fov, "fov", 0.01, 179.99))
         object.__setattr__(self, "near", check_number(self.near, "near", 1e-6, 1e6))

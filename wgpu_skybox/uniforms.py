@@ -7,6 +7,9 @@
 
 from __future__ import annotations
 
+import functools
+import struct
+
 import numpy as np
 
 _VEC4 = "<4f4"
@@ -67,19 +70,48 @@ def frame_uniforms(
     return frame
 
 
+# A frame's record in three parts: what the camera changes (the two matrices, the eye),
+# what only the scene decides (cached per scene), and the pixel angle between them.
+_CAMERA_PART = struct.Struct("<36f")  # bytes 0..144
+_PIXEL_ANGLE = struct.Struct("<f")  # bytes 208..212
+_SCENE_SPANS = ((144, 208), (212, FRAME_DTYPE.itemsize))
+
+
+@functools.lru_cache(maxsize=16)
+def _scene_parts(scene) -> tuple[bytes, bytes]:
+    record = frame_uniforms(
+        np.eye(4), np.eye(4), (0, 0, 0), scene.sun, scene.background, scene.floor
+    )
+    data = record.tobytes()
+    return tuple(data[start:end] for start, end in _SCENE_SPANS)
+
+
+def _column_major(rows) -> list:
+    return [rows[r][c] for c in range(4) for r in range(4)]
+
+
 def frame_bytes(camera, aspect: float, scene, height: int = 1) -> bytes:
     """The FRAME_DTYPE bytes of ``scene`` seen by ``camera`` at ``aspect`` (width / height),
-    in a frame ``height`` pixels high."""
+    in a frame ``height`` pixels high.
+
+    The same bytes as ``frame_uniforms(...).tobytes()`` (tested), packed without numpy
+    records: a frame calls this, and the window's frame time is mostly Python.
+    """
     projection = camera.projection(aspect)
-    return frame_uniforms(
-        view_proj=projection @ camera.view(),
-        sky_view_proj=projection @ camera.sky_view(),
-        eye=camera.eye,
-        sun=scene.sun,
-        background=scene.background,
-        floor=scene.floor,
-        pixel_angle=2.0 / (projection[1, 1] * max(height, 1)),
-    ).tobytes()
+    view_proj = (projection @ camera.view()).tolist()
+    sky_view_proj = (projection @ camera.sky_view()).tolist()
+    middle, tail = _scene_parts(scene)
+    pixel_angle = 2.0 / (float(projection[1, 1]) * max(height, 1))
+    return b"".join(
+        (
+            _CAMERA_PART.pack(
+                *_column_major(view_proj), *_column_major(sky_view_proj), *camera.eye, 1.0
+            ),
+            middle,
+            _PIXEL_ANGLE.pack(pixel_angle),
+            tail,
+        )
+    )
 
 
 def sphere_instances(spheres, materials) -> np.ndarray:
