@@ -53,6 +53,10 @@ WRONG_TYPES = {
 
 # The right kind, a wrong value: ValueError, naming the argument.
 WRONG_VALUES = {
+    "a tessellation of the ray-cast sphere": (
+        lambda: RenderSettings(sphere_bands=12, sphere_segments=16),
+        "mesh sphere's",
+    ),
     "time 10**400": (lambda: render(time=10**400, size=(8, 8)), "time"),
     "eye 10**400": (lambda: Camera(eye=(10**400, 0, 0)), "eye"),
     "material ''": (lambda: render(size=(8, 8), material=""), "material"),

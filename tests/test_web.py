@@ -136,7 +136,7 @@ def test_example_scenes_match_the_desktop(browser, site, offscreen, path):
     "settings",
     [
         RenderSettings(msaa=4, sphere="analytic"),
-        RenderSettings(sky="analytic", sphere_bands=16, sphere_segments=24),
+        RenderSettings(sky="analytic", sphere="mesh", sphere_bands=16, sphere_segments=24),
         RenderSettings(texel_format="rgba16float", quantize="round"),
         QUALITY_PRESETS["fine"],
         RenderSettings(

@@ -73,6 +73,12 @@ class RenderSettings:
             ("prefilter_samples", 1, 1 << 16),
         ):
             object.__setattr__(self, name, check_integer(getattr(self, name), name, low, high))
+        tessellated = (self.sphere_bands, self.sphere_segments) != (SPHERE_BANDS, SPHERE_SEGMENTS)
+        if tessellated and self.sphere != "mesh":  # it would change nothing
+            raise ValueError(
+                "sphere_bands and sphere_segments are the mesh sphere's: "
+                "set sphere='mesh' to tessellate it"
+            )
 
 
 SEED_SETTINGS = RenderSettings()
