@@ -161,6 +161,25 @@ def test_eye_below_the_floor_looking_up(offscreen):
 # near 1.25 (1.01 + 2 x 0.0117 d), d = 1.31.
 
 
+def test_the_proxy_polygon_surrounds_the_circle_the_shader_widens_it_for():
+    # The mesh's corners lie on the unit circle; the shader pushes them out by
+    # 1 / cos(pi / sides) so that the polygon's edges, not only its corners, clear it.
+    import re
+
+    from wgpu_skybox.geometry import SILHOUETTE_SIDES, silhouette_polygon
+    from wgpu_skybox.wgsl import shader_folder
+
+    source = (shader_folder() / "sphere_raycast.wgsl").read_text()
+    widen = float(re.search(r"const SILHOUETTE_WIDEN: f32 = ([0-9.]+);", source)[1])
+    assert widen == pytest.approx(1.0 / math.cos(math.pi / SILHOUETTE_SIDES), rel=1e-12)
+    corners, indices = silhouette_polygon()
+    assert len(corners) == SILHOUETTE_SIDES and len(indices) == 3 * (SILHOUETTE_SIDES - 2)
+    np.testing.assert_allclose(np.hypot(corners[:, 0], corners[:, 1]), 1.0, atol=1e-7)
+    # The edges' midpoints, widened, lie on or beyond the circle.
+    middles = widen * (corners + np.roll(corners, -1, axis=0)) / 2.0
+    assert np.hypot(middles[:, 0], middles[:, 1]).min() >= 1.0 - 1e-6
+
+
 @pytest.mark.parametrize("distance", [60.0, 6.0, 1.6, 1.33, 1.30, 1.1, 1.011, 0.6])
 def test_the_ray_cast_proxy_lets_every_ray_that_meets_the_sphere_in(device, distance):
     camera_axis = np.array([0.62, 0.35, 0.70]) / np.linalg.norm([0.62, 0.35, 0.70])

@@ -127,8 +127,8 @@ def _yield_to_rendering() -> None:
 
     The renderer's threads (lavapipe's included) share the same cores; an encoder that
     preempts one of them delays the whole frame, while at nice 19 it fills the gaps
-    the renderer leaves (measured: 0.74 of the render-and-readback rate at nice 0,
-    0.81 to 0.89 at nice 19).
+    the renderer leaves (measured with the mesh sphere and RGB frames: 0.74 of the
+    render-and-readback rate at nice 0, 0.81 to 0.89 at nice 19).
     """
     if sys.platform.startswith("linux"):
         import os
