@@ -308,6 +308,46 @@ def test_ctrl_c_while_the_device_opens_is_quiet(device, tmp_path):
         assert err == "", (delay, err)
 
 
+_SIGNAL_IN_A_WEAKREF_CALLBACK = """
+import os, signal, time, weakref
+from wgpu_skybox.interrupts import install_signal_handlers
+
+install_signal_handlers()
+
+
+class Thing:
+    pass
+
+
+def callback(_ref):
+    os.kill(os.getpid(), signal.SIGINT)  # the handler runs in here
+    sum(range(1000))
+
+
+thing = Thing()
+ref = weakref.ref(thing, callback)
+try:
+    del thing  # runs the callback, where Python cannot propagate an exception
+    time.sleep(2.0)
+    print("not interrupted")
+except KeyboardInterrupt:
+    print("interrupted after the callback")
+"""
+
+
+def test_ctrl_c_inside_a_weakref_callback_is_raised_after_it():
+    # The import system's module locks are weakref callbacks: a Ctrl-C arriving in one
+    # was printed as "Exception ignored" and lost, and the command ran on.
+    result = subprocess.run(
+        [sys.executable, "-c", _SIGNAL_IN_A_WEAKREF_CALLBACK],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.stdout == "interrupted after the callback\n", result
+    assert result.stderr == ""
+
+
 def test_a_signal_inside_the_write_removes_the_temporary(tmp_path):
     from wgpu_skybox.atomic_file import write_atomically
     from wgpu_skybox.interrupts import Interrupted, install_signal_handlers

@@ -6,12 +6,15 @@ callbacks, which native code calls (a device request, a buffer map). An exceptio
 raised in one is printed by cffi as "Exception ignored from cffi callback" with a
 traceback and swallowed, and the wgpu call then fails. So a signal that arrives
 inside a callback is held, and raised a few milliseconds later, once the callback has
-returned.
+returned. Python swallows an exception in the same way wherever it cannot propagate
+one (a weakref callback, such as the import system's, or a ``__del__``): when that
+happens to a signal's exception, it is held and raised again in the same way.
 """
 
 from __future__ import annotations
 
 import signal
+import sys
 
 _RETRY_SECONDS = 0.005
 _held: list[int] = []
@@ -35,15 +38,32 @@ def _inside_a_callback(frame) -> bool:
 
 
 def _raise(signum: int):
-    if signum == signal.SIGINT:
-        raise KeyboardInterrupt
-    raise Interrupted(signum)
+    error = KeyboardInterrupt() if signum == signal.SIGINT else Interrupted(signum)
+    error.from_signal = signum  # how the unraisable hook knows it for a signal's
+    raise error
+
+
+def _hold(signum: int) -> None:
+    _held.append(signum)
+    signal.setitimer(signal.ITIMER_REAL, _RETRY_SECONDS)
+
+
+def _on_unraisable(unraisable) -> None:
+    """A signal's exception raised where Python cannot propagate it: raise it again
+    a moment later instead of printing it (and losing it)."""
+    signum = getattr(unraisable.exc_value, "from_signal", None)
+    if signum is None:
+        _previous_unraisable_hook(unraisable)
+        return
+    _hold(signum)
+
+
+_previous_unraisable_hook = sys.unraisablehook
 
 
 def _on_signal(signum, frame):
     if _inside_a_callback(frame):
-        _held.append(signum)
-        signal.setitimer(signal.ITIMER_REAL, _RETRY_SECONDS)
+        _hold(signum)
         return
     _raise(signum)
 
@@ -64,6 +84,7 @@ def install_signal_handlers() -> None:
         if number is not None:
             signal.signal(number, _on_signal)
     signal.signal(signal.SIGALRM, _on_retry)
+    sys.unraisablehook = _on_unraisable
 
 
 def settle() -> int | None:
