@@ -13,6 +13,8 @@ struct Frame {
     floor_cell_size: f32,    // a cell's side
     floor_reflection: f32,   // the reflection weight at grazing angles (0.4)
     pixel_angle: f32,        // a pixel's height at unit distance: 2 tan(fov / 2) / height
+    near: f32,               // the view depths of the near and far planes
+    far: f32,
 };
 
 // true: silhouettes are drawn by their exact share of each pixel (docs/formulas.md,

@@ -44,14 +44,15 @@ fn proxy_corner(corner: vec2f, centre: vec3f, grow: f32) -> vec3f {
         let reach = grow * distance / sqrt((distance - grow) * (distance + grow));
         return centre + reach * SILHOUETTE_WIDEN * (plane_basis(toward / distance) * corner);
     }
-    // Read off the matrix: clip w = forward . (p - eye), clip z = a w + b, and rows
-    // x and y are the rotation's scaled by the focal lengths (fx, fy). The polygon
-    // stands at the view depth where z / w = 0.5, between the near and far planes,
-    // just larger than the view there (half sizes depth / fx and depth / fy).
+    // Read off the matrix: clip w = forward . (p - eye), and rows x and y are the
+    // rotation's scaled by the focal lengths (fx, fy). The polygon stands ten grown
+    // radii ahead, kept between the near plane and halfway to the far one, far enough
+    // that the rays' directions keep their precision however close the near plane is,
+    // and just larger than the view there (half sizes depth / fx and depth / fy).
     let m = frame.view_proj;
     let forward = normalize(vec3f(m[0].w, m[1].w, m[2].w));
-    let a = -dot(vec3f(m[0].z, m[1].z, m[2].z), forward);
-    let depth = (m[3].z + a * m[3].w) / (0.5 + a);
+    let middle = 0.5 * (frame.near + frame.far);
+    let depth = clamp(10.0 * grow, min(2.0 * frame.near, middle), middle);
     let fx = length(vec3f(m[0].x, m[1].x, m[2].x));
     let fy = length(vec3f(m[0].y, m[1].y, m[2].y));
     let half_diagonal = depth * sqrt(1.0 / (fx * fx) + 1.0 / (fy * fy));

@@ -180,24 +180,31 @@ def test_the_proxy_polygon_surrounds_the_circle_the_shader_widens_it_for():
     assert np.hypot(middles[:, 0], middles[:, 1]).min() >= 1.0 - 1e-6
 
 
-@pytest.mark.parametrize("distance", [60.0, 6.0, 1.6, 1.33, 1.30, 1.1, 1.011, 0.6])
-def test_the_ray_cast_proxy_lets_every_ray_that_meets_the_sphere_in(device, distance):
+@pytest.mark.parametrize(
+    "distance,near,far",
+    [(d, 0.1, 50.0) for d in (60.0, 6.0, 1.6, 1.33, 1.30, 1.1, 1.011, 0.6)]
+    # The view-wide polygon with tiny near planes (its rays must keep their precision),
+    # and with a far plane nearer than ten radii (it stands halfway there instead).
+    + [(0.6, 1e-5, 50.0), (1.1, 1e-5, 50.0), (0.6, 1e-6, 5.0), (0.6, 0.3, 5.0)],
+)
+def test_the_ray_cast_proxy_lets_every_ray_that_meets_the_sphere_in(device, distance, near, far):
     camera_axis = np.array([0.62, 0.35, 0.70]) / np.linalg.norm([0.62, 0.35, 0.70])
     centre = np.array(rt.CENTER)
     eye = centre + distance * camera_axis
     # Looking a little past the centre, so the sphere is off the view's axis.
     target = centre - camera_axis + np.array([0.3, 0.1, 0.0])
-    camera = Camera(eye=tuple(eye), target=tuple(target))
+    camera = Camera(eye=tuple(eye), target=tuple(target), near=near, far=far)
     size = (160, 120)
     for quality in (RenderSettings(sphere="analytic"), "fine"):
         image = OffscreenRenderer(device, settings=quality).render(0.0, size, camera, "gold")
+        # Not clipped by the near plane: the ray cast draws hits nearer than it too.
         expected, kind = rt.trace(eye, target, camera.fov, *size, ref.MATERIALS["gold"])
         labels = rt.seed_labels(eye, target, camera.fov, *size)
         sphere = (kind == rt.SPHERE) & away_from_edges(labels)
         if distance < 30:
             assert sphere.sum() > 50
         if sphere.any():  # a hole in the proxy would show the floor or the sky here
-            assert_levels(image, expected, sphere, name=f"proxy-{distance:g}")
+            assert_levels(image, expected, sphere, name=f"proxy-{distance:g}-{near:g}-{far:g}")
         assert not has_clear_pixels(image)
 
 

@@ -91,5 +91,7 @@ def test_frame_bytes_are_the_numpy_record(eye, offset, fov, aspect, height, scen
         background=scene.background,
         floor=scene.floor,
         pixel_angle=2.0 / (projection[1, 1] * height),
+        near=camera.near,
+        far=camera.far,
     ).tobytes()
     assert frame_bytes(camera, aspect, scene, height) == expected

@@ -30,9 +30,11 @@ FRAME_DTYPE = np.dtype(
             "floor_cell_size",
             "floor_reflection",
             "pixel_angle",
+            "near",
+            "far",
         ],
-        "formats": [_MAT4, _MAT4, _VEC4, _VEC4, _VEC4, "<3f4"] + ["<f4"] * 6,
-        "offsets": [0, 64, 128, 144, 160, 176, 188, 192, 196, 200, 204, 208],
+        "formats": [_MAT4, _MAT4, _VEC4, _VEC4, _VEC4, "<3f4"] + ["<f4"] * 8,
+        "offsets": [0, 64, 128, 144, 160, 176, 188, 192, 196, 200, 204, 208, 212, 216],
         "itemsize": 224,
     }
 )
@@ -47,7 +49,15 @@ SPHERE_INSTANCE_DTYPE = np.dtype(
 
 
 def frame_uniforms(
-    view_proj, sky_view_proj, eye, sun, background=(0, 0, 0), floor=None, pixel_angle=0.0
+    view_proj,
+    sky_view_proj,
+    eye,
+    sun,
+    background=(0, 0, 0),
+    floor=None,
+    pixel_angle=0.0,
+    near=0.0,
+    far=0.0,
 ):
     """Pack one frame's values (float64 on the host) into a FRAME_DTYPE record."""
     frame = np.zeros((), FRAME_DTYPE)
@@ -60,6 +70,7 @@ def frame_uniforms(
     frame["background"][:3] = background
     frame["background"][3] = 1.0
     frame["pixel_angle"] = pixel_angle
+    frame["near"], frame["far"] = near, far
     if floor is not None:
         frame["floor_tint"] = floor.tint
         frame["floor_half_size"] = floor.half_size
@@ -70,11 +81,12 @@ def frame_uniforms(
     return frame
 
 
-# A frame's record in three parts: what the camera changes (the two matrices, the eye),
-# what only the scene decides (cached per scene), and the pixel angle between them.
+# A frame's record in three parts: what the camera changes (the two matrices, the eye;
+# the pixel angle and the near and far planes), what only the scene decides between
+# them (cached per scene), and the padding.
 _CAMERA_PART = struct.Struct("<36f")  # bytes 0..144
-_PIXEL_ANGLE = struct.Struct("<f")  # bytes 208..212
-_SCENE_SPANS = ((144, 208), (212, FRAME_DTYPE.itemsize))
+_LENS_PART = struct.Struct("<3f")  # bytes 208..220
+_SCENE_SPANS = ((144, 208), (220, FRAME_DTYPE.itemsize))
 
 
 @functools.lru_cache(maxsize=16)
@@ -108,7 +120,7 @@ def frame_bytes(camera, aspect: float, scene, height: int = 1) -> bytes:
                 *_column_major(view_proj), *_column_major(sky_view_proj), *camera.eye, 1.0
             ),
             middle,
-            _PIXEL_ANGLE.pack(pixel_angle),
+            _LENS_PART.pack(pixel_angle, camera.near, camera.far),
             tail,
         )
     )

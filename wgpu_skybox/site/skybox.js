@@ -78,7 +78,13 @@ function cameraMatrices(camera, aspect) {
   const view = viewMatrix(camera.eye, camera.target, camera.up);
   const direction = unit(sub(camera.target, camera.eye))[0];
   const skyView = viewMatrix([0, 0, 0], direction, camera.up);
-  return { viewProj: multiply(projection, view), skyViewProj: multiply(projection, skyView), focal: projection[5] };
+  return {
+    viewProj: multiply(projection, view),
+    skyViewProj: multiply(projection, skyView),
+    focal: projection[5],
+    near: camera.near,
+    far: camera.far,
+  };
 }
 
 function orbitEye(time, orbit) {
@@ -225,6 +231,8 @@ function packFrame(data, matrices, eye, height) {
   put("sun", [...scene.sun, 0]);
   put("background", [...scene.background, 1]);
   put("pixel_angle", [2 / (matrices.focal * Math.max(height, 1))]);
+  put("near", [matrices.near]);
+  put("far", [matrices.far]);
   const floor = scene.floor;
   if (floor) {
     put("floor_tint", floor.tint);
