@@ -15,7 +15,12 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
     rows = json.loads(out.read_text())["rows"]
     names = {(r["name"], r["size"]) for r in rows}
     for size in ("640x480", "1920x1080"):
-        for name in ("seed frame", "sky only frame", "no sphere (floor + sky) frame"):
+        for name in (
+            "seed frame",
+            "sky only frame",
+            "no sphere (floor + sky) frame",
+            "seed frame, mesh sphere",
+        ):
             assert (name, size) in names and name in result.stdout
     assert ("window frame on the CPU (camera, update, encode, submit)", "640x480") in names
     for name in (

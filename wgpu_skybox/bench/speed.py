@@ -47,6 +47,8 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
         "seed": OffscreenRenderer(device),
         "sky only": OffscreenRenderer(device, scene=Scene(spheres=(), floor=None)),
         "no sphere (floor + sky)": OffscreenRenderer(device, scene=replace(SEED_SCENE, spheres=())),
+        # The seed's 48x64 UV sphere in place of the ray-cast one (the default).
+        "mesh sphere": OffscreenRenderer(device, settings=replace(SEED_SETTINGS, sphere="mesh")),
     }
     rows = []
     for size in SIZES:
@@ -72,6 +74,17 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
         for name in ("sky only", "no sphere (floor + sky)"):
             ratio = gpu["seed"] / gpu[name]
             rows.append(_row(f"{name} frame", size, gpu[name], ratio=ratio))
+        # Printed as mesh / ray-cast: how much the default saves.
+        mesh = gpu["mesh sphere"]
+        rows.append(
+            _row(
+                "seed frame, mesh sphere",
+                size,
+                mesh,
+                ratio=mesh / gpu["seed"],
+                note="(the ratio: mesh / ray-cast)",
+            )
+        )
     rows.append(
         _row(
             "window frame on the CPU (camera, update, encode, submit)",
@@ -187,7 +200,7 @@ def _print(rows) -> None:
         def show(value, spec):
             return format(value, spec) if value is not None else "-".rjust(len(format(0, spec)))
 
-        extra = ""
+        extra = f"  {r['note']}" if "note" in r else ""
         if "render_only_ms" in r:
             extra = f"  (without the readback {r['render_only_ms']:.2f} ms)"
         if "peak_rss_mb" in r:
