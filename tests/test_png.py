@@ -1,10 +1,12 @@
 """The PNG encoder: every path (RGB or RGBA, ISA-L or zlib) decodes to the same pixels."""
 
 import io
+import platform
 import zlib
 
 import numpy as np
 import pytest
+from conftest import IN_CI
 from PIL import Image
 
 from wgpu_skybox import png
@@ -24,6 +26,8 @@ def random_image(height, width, channels, opaque=True, seed=0):
     return image
 
 
+# The machines pyproject.toml asks for isal on (it has wheels for them).
+ISAL_MACHINES = ("x86_64", "AMD64", "aarch64", "arm64")
 SHAPES = [(480, 640), (3, 5), (7, 3), (1, 1), (2, 2), (1, 4097)]
 
 
@@ -32,6 +36,9 @@ SHAPES = [(480, 640), (3, 5), (7, 3), (1, 1), (2, 2), (1, 4097)]
 @pytest.mark.parametrize("fast", [True, False], ids=["isal", "zlib"])
 def test_every_path_decodes_to_the_pixels(monkeypatch, shape, level, fast):
     if fast and png._fast_zlib is None:
+        if IN_CI and platform.machine() in ISAL_MACHINES:
+            pytest.fail("CI=true and isal is missing: pip install -e . installs it here")
+        # Elsewhere (no isal wheel for this machine) the zlib variant below still runs.
         pytest.skip("isal has no wheel for this platform; the zlib path is tested")
     if not fast:
         monkeypatch.setattr(png, "_fast_zlib", None)

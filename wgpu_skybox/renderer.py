@@ -186,7 +186,10 @@ class SceneRenderer:
         ``material`` (a preset name, "cycle" or 4 numbers) overrides every sphere's.
         """
         width, height = self._size
-        self._eye_outside = outside_spheres(np.asarray(camera.eye), self.scene.spheres)
+        # Only a mesh sphere culls (the ray-cast proxy is one polygon): the test, and a
+        # second bundle, are the mesh's alone.
+        mesh = self.settings.sphere == "mesh"
+        self._eye_outside = mesh and outside_spheres(camera.eye, self.scene.spheres)
         frame = frame_bytes(camera, width / max(height, 1), self.scene, height)
         if frame != self._last_frame:  # a still scene writes its uniforms once
             self.device.queue.write_buffer(self.uniform_buffer, 0, frame)
