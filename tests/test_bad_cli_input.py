@@ -292,6 +292,39 @@ def test_a_signal_at_any_moment_ends_quietly_and_leaves_no_temporary(
         assert out.read_bytes() == b"the user's file"
 
 
+_SIGNAL_DURING_THE_IMPORTS = """
+import os, signal, sys, time
+
+
+class SignalOnArgparse:  # a real SIGINT, delivered while the command line is imported
+    def find_spec(self, name, path, target=None):
+        if name == "argparse":
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+        return None
+
+
+sys.meta_path.insert(0, SignalOnArgparse())
+sys.argv = ["wgpu-skybox", "snapshot", sys.argv[1]]
+from wgpu_skybox.entry import run
+
+run()
+"""
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_during_start_up_is_quiet(tmp_path, signum):
+    # The command line's imports take a while on a busy machine; a signal then must end
+    # the program as one during a command does, not with Python's traceback.
+    code = _SIGNAL_DURING_THE_IMPORTS.replace("signal.SIGINT)", f"{int(signum)})")
+    out = tmp_path / "out.png"
+    result = subprocess.run(
+        [sys.executable, "-c", code, str(out)], capture_output=True, text=True, timeout=60
+    )
+    assert (result.returncode, result.stderr) == (128 + signum, "")
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_ctrl_c_while_the_device_opens_is_quiet(device, tmp_path):
     # The device request and buffer maps run Python callbacks from native code; a
     # KeyboardInterrupt raised inside one would be printed and swallowed by cffi.

@@ -1,7 +1,5 @@
 """``python -m wgpu_skybox``: the same program as the ``wgpu-skybox`` command."""
 
-import sys
+from .entry import run
 
-from .cli import main
-
-sys.exit(main())
+run()
