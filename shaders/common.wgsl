@@ -45,3 +45,23 @@ fn pow4(x: f32) -> f32 {
 fn pow5(x: f32) -> f32 {
     return pow4(x) * x;
 }
+
+// true: colours are lit in linear light and encoded to sRGB on output (the scene's
+// [output] color = "srgb"); the seed's colours (checker, tints, metals, the procedural
+// sky, the background) are display values, decoded here where light is computed.
+override linear_light: bool = false;
+// true: this pass's surfaces may be diffuse, lit by the sky's irradiance.
+override sky_lit: bool = false;
+
+const PI: f32 = 3.141592653589793;
+
+// The sRGB transfer function's inverse (IEC 61966-2-1), as three.js's sRGBTransferEOTF.
+fn srgb_to_linear(c: vec3f) -> vec3f {
+    let curve = pow(c * 0.9478672986 + vec3f(0.0521327014), vec3f(2.4));
+    return select(curve, c * 0.0773993808, c <= vec3f(0.04045));
+}
+
+// A display colour in the light the frame is computed in.
+fn display_to_linear(c: vec3f) -> vec3f {
+    return select(c, srgb_to_linear(max(c, vec3f(0.0))), linear_light);
+}

@@ -3,10 +3,18 @@
 @group(1) @binding(0) var sky_cube: texture_cube<f32>;
 @group(1) @binding(1) var sky_sampler: sampler;
 
+// true: float texels holding display values (the procedural sky baked in float under
+// linear light), decoded after sampling; 8-bit ones are decoded by an sRGB view.
+override environment_display: bool = false;
+
+fn environment_light(c: vec3f) -> vec3f {
+    return select(c, srgb_to_linear(max(c, vec3f(0.0))), environment_display);
+}
+
 // An explicit level keeps the lookup legal in non-uniform control flow; the cube
 // has a single mip level anyway.
 fn environment(direction: vec3f) -> vec3f {
-    return textureSampleLevel(sky_cube, sky_sampler, direction, 0.0).rgb;
+    return environment_light(textureSampleLevel(sky_cube, sky_sampler, direction, 0.0).rgb);
 }
 
 // The sky's GGX-prefiltered mip chain: level k holds roughness k / (levels - 1). One
@@ -15,5 +23,5 @@ override sky_mip_levels: f32 = 1.0;
 
 fn environment_rough(direction: vec3f, roughness: f32) -> vec3f {
     let level = roughness * (sky_mip_levels - 1.0);
-    return textureSampleLevel(sky_cube, sky_sampler, direction, level).rgb;
+    return environment_light(textureSampleLevel(sky_cube, sky_sampler, direction, level).rgb);
 }

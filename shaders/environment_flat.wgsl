@@ -1,7 +1,7 @@
 // No sky: reflections (and the background) show one flat colour; nothing is bound.
 
 fn environment(direction: vec3f) -> vec3f {
-    return frame.background.rgb;
+    return display_to_linear(frame.background.rgb);
 }
 
 // No mips here: a rough metal reflects the same as a mirror (the plan refuses rough

@@ -13,9 +13,9 @@ fn environment(direction: vec3f) -> vec3f {
         // number: the step, as without coverage.
         let usable = width > 0.0 && width < 1.0;
         let share = clamp((s - SUN_DISC_COS) / max(width, 1e-7) + 0.5, 0.0, 1.0);
-        return sky_covered(d, sun, select(f32(s > SUN_DISC_COS), share, usable));
+        return display_to_linear(sky_covered(d, sun, select(f32(s > SUN_DISC_COS), share, usable)));
     }
-    return sky(d, sun);
+    return display_to_linear(sky(d, sun));
 }
 
 // No mips here: a rough metal reflects the same as a mirror (the plan refuses rough

@@ -1,6 +1,8 @@
 // An equirectangular panorama converted to the cube map, all six layers at once.
-// Joined after sky.wgsl and bake.wgsl (the face table, the texel grid and the storage
-// views); rgba8unorm for 8-bit panoramas, rgba16float for HDR ones. The panorama's convention is three.js's (wgpu_skybox/sky_images.py):
+// Joined after sky.wgsl, bake.wgsl (the face table and the texel grid) and
+// storage_out.wgsl (the cube's storage view, in its format). An 8-bit panorama is
+// sampled through an sRGB view under linear light (decoded before filtering) and
+// stored encoded again. The panorama's convention is three.js's (wgpu_skybox/sky_images.py):
 // column atan2(d.z, d.x) / 2 pi + 1/2, row 1/2 - asin(d.y) / pi, top row first.
 
 @group(0) @binding(4) var panorama: texture_2d<f32>;
@@ -15,25 +17,13 @@ fn panorama_colour(d: vec3f) -> vec3f {
 }
 
 @compute @workgroup_size(8, 8, 1)
-fn cs_equirect_rgba8unorm(@builtin(global_invocation_id) id: vec3u) {
+fn cs_equirect(@builtin(global_invocation_id) id: vec3u) {
     if !in_face(id) {
         return;
     }
     let grid = texel_grid(id);
     for (var face = 0u; face < 6u; face++) {
         let d = face_direction(face, grid.s, grid.t) * grid.k;
-        textureStore(faces_rgba8unorm, id.xy, face, vec4f(panorama_colour(d), 1.0));
-    }
-}
-
-@compute @workgroup_size(8, 8, 1)
-fn cs_equirect_rgba16float(@builtin(global_invocation_id) id: vec3u) {
-    if !in_face(id) {
-        return;
-    }
-    let grid = texel_grid(id);
-    for (var face = 0u; face < 6u; face++) {
-        let d = face_direction(face, grid.s, grid.t) * grid.k;
-        textureStore(faces_rgba16float, id.xy, face, vec4f(panorama_colour(d), 1.0));
+        textureStore(faces_out, id.xy, face, vec4f(stored(panorama_colour(d)), 1.0));
     }
 }

@@ -119,8 +119,11 @@ fn shade_floor(world: vec3f) -> vec4f {
         let even = (i32(cell.x) + i32(cell.y)) % 2 == 0;
         shade = select(frame.floor_dark, frame.floor_light, even);
     }
-    let base = shade * frame.floor_tint;
+    var base = display_to_linear(shade * frame.floor_tint);
     let n = vec3f(0.0, 1.0, 0.0);
+    if sky_lit {  // [floor] lit = "sky": the checker as a diffuse albedo under the sky
+        base *= irradiance(n) / PI;
+    }
     let v = normalize(frame.eye.xyz - world);
     let w = frame.floor_reflection * pow4(1.0 - cos_between(n, v));
     return vec4f(mix(base, environment(reflect(-v, n)), w), 1.0);

@@ -1,8 +1,10 @@
 // The sky's GGX-prefiltered mip chain for rough metals (docs/formulas.md, section 11):
 // each texel of a level is the environment seen through a GGX lobe of that level's
 // roughness around its direction (N = V = R, the split-sum approximation), estimated
-// with `samples` Hammersley points. Joined after sky.wgsl and bake.wgsl (the face table,
-// the texel grid of `params.size`, here the level's, and the storage views).
+// with `samples` Hammersley points. Joined after sky.wgsl, bake.wgsl (the face table and
+// the texel grid of `params.size`, here the level's) and storage_out.wgsl (the level's
+// storage view). Under linear light an 8-bit cube is read through an sRGB view, so the
+// lobe averages linear light, and stored encoded again.
 
 struct PrefilterParams {
     roughness: f32,
@@ -49,25 +51,13 @@ fn prefiltered(n: vec3f) -> vec3f {
 }
 
 @compute @workgroup_size(8, 8, 1)
-fn cs_prefilter_rgba8unorm(@builtin(global_invocation_id) id: vec3u) {
+fn cs_prefilter(@builtin(global_invocation_id) id: vec3u) {
     if !in_face(id) {
         return;
     }
     let grid = texel_grid(id);
     for (var face = 0u; face < 6u; face++) {
         let n = face_direction(face, grid.s, grid.t) * grid.k;
-        textureStore(faces_rgba8unorm, id.xy, face, vec4f(prefiltered(n), 1.0));
-    }
-}
-
-@compute @workgroup_size(8, 8, 1)
-fn cs_prefilter_rgba16float(@builtin(global_invocation_id) id: vec3u) {
-    if !in_face(id) {
-        return;
-    }
-    let grid = texel_grid(id);
-    for (var face = 0u; face < 6u; face++) {
-        let n = face_direction(face, grid.s, grid.t) * grid.k;
-        textureStore(faces_rgba16float, id.xy, face, vec4f(prefiltered(n), 1.0));
+        textureStore(faces_out, id.xy, face, vec4f(stored(prefiltered(n)), 1.0));
     }
 }

@@ -16,9 +16,18 @@ struct SphereVertex {
 
 fn shade_metal(n: vec3f, v: vec3f, material: vec4f, roughness: f32) -> vec3f {
     let c = cos_between(n, v);
-    let f0 = material.rgb * material.a;
+    let f0 = display_to_linear(material.rgb) * material.a;
     let fresnel = f0 + (vec3f(1.0) - f0) * pow5(1.0 - c);
     return environment_rough(reflect(-v, n), roughness) * fresnel;
+}
+
+// A sphere's colour: a metal, or (reflectivity below 0) a diffuse surface of albedo
+// rgb lit by the sky's irradiance, Lambert's albedo / pi times E(n). The metal is
+// always computed: the analytic sky takes derivatives, which need uniform control flow.
+fn shade_sphere(n: vec3f, v: vec3f, material: vec4f, roughness: f32) -> vec3f {
+    let metal = shade_metal(n, v, material, roughness);
+    let diffuse = display_to_linear(material.rgb) * irradiance(n) / PI;
+    return select(metal, diffuse, sky_lit && material.a < 0.0);
 }
 
 // The mesh is a unit UV sphere: its vertex positions are its normals.
@@ -38,5 +47,5 @@ fn vs_sphere(@location(0) normal: vec3f, instance: SphereInstance) -> SphereVert
 fn fs_sphere(in: SphereVertex) -> @location(0) vec4f {
     let n = normalize(in.normal);
     let v = normalize(frame.eye.xyz - in.world);
-    return vec4f(shade_metal(n, v, in.material, in.roughness), 1.0);
+    return vec4f(shade_sphere(n, v, in.material, in.roughness), 1.0);
 }

@@ -1,6 +1,6 @@
 // The analytic sphere: each instance draws a polygon around its silhouette and
 // every fragment intersects the exact sphere, writing the hit's own depth so the
-// floor still meets it where it should. Concatenated after sphere.wgsl (shade_metal).
+// floor still meets it where it should. Concatenated after sphere.wgsl (shade_sphere).
 
 struct RaycastVertex {
     @builtin(position) position: vec4f,
@@ -130,7 +130,7 @@ fn fs_sphere_raycast(in: RaycastVertex) -> RaycastFragment {
     let n = (traced.point - in.center_radius.xyz) / in.center_radius.w;
     let ray = normalize(traced.point - frame.eye.xyz);
     var out: RaycastFragment;
-    out.colour = vec4f(shade_metal(n, -ray, in.material, in.roughness), 1.0);
+    out.colour = vec4f(shade_sphere(n, -ray, in.material, in.roughness), 1.0);
     out.depth = raycast_depth(traced.point);
     return out;
 }
@@ -158,7 +158,7 @@ fn fs_sphere_raycast_edge(in: RaycastVertex) -> RaycastFragment {
     let point = centre + r * n;
     let v = normalize(eye - point);
     var out: RaycastFragment;
-    out.colour = vec4f(shade_metal(n, v, in.material, in.roughness), traced.share);
+    out.colour = vec4f(shade_sphere(n, v, in.material, in.roughness), traced.share);
     out.depth = raycast_depth(point);
     return out;
 }

@@ -1,8 +1,12 @@
-// The tone-map pass of an HDR sky's frame: the scene, drawn in linear float colour,
-// scaled by the exposure and mapped into [0, 1] (docs/formulas.md, section 10).
+// The output pass: the scene, drawn in linear float colour, scaled by the exposure,
+// mapped into [0, 1] by three.js's tone mapping of that name and encoded to sRGB
+// before the 8-bit write (docs/formulas.md, sections 8 and 10).
 
 override exposure: f32 = 1.0;
-override tone_operator: u32 = 0u;  // 0: ACES (Narkowicz's fit), 1: Reinhard
+// 0: ACES filmic (three.js), 1: Reinhard, 2: AgX, 3: Khronos PBR Neutral, 4: linear,
+// 5: none (as three.js's NoToneMapping: no exposure, clamped by the 8-bit write)
+override tone_operator: u32 = 0u;
+override encode_srgb: bool = true;  // false: the tone-mapped values written as they are
 
 @group(0) @binding(0) var scene_colour: texture_2d<f32>;
 
@@ -13,16 +17,109 @@ fn vs_tone_map(@builtin(vertex_index) index: u32) -> @builtin(position) vec4f {
     return vec4f(corner * 2.0 - 1.0, 0.0, 1.0);
 }
 
-fn aces(x: vec3f) -> vec3f {
-    return clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), vec3f(0.0), vec3f(1.0));
+fn saturate3(x: vec3f) -> vec3f {
+    return clamp(x, vec3f(0.0), vec3f(1.0));
+}
+
+// Stephen Hill's fit of the ACES RRT and ODT, with three.js's sRGB-to-AP1 input and
+// AP1-to-sRGB output matrices and its 1 / 0.6 exposure scale. WGSL matrices are built
+// from columns, as GLSL's: the columns below are three.js's, as it writes them.
+fn aces_filmic(colour: vec3f) -> vec3f {
+    let input = mat3x3f(
+        vec3f(0.59719, 0.07600, 0.02840),
+        vec3f(0.35458, 0.90834, 0.13383),
+        vec3f(0.04823, 0.01566, 0.83777),
+    );
+    let output = mat3x3f(
+        vec3f(1.60475, -0.10208, -0.00327),
+        vec3f(-0.53108, 1.10813, -0.07276),
+        vec3f(-0.07367, -0.00605, 1.07602),
+    );
+    let v = input * (colour / 0.6);
+    let a = v * (v + 0.0245786) - 0.000090537;
+    let b = v * (0.983729 * v + 0.4329510) + 0.238081;
+    return saturate3(output * (a / b));
 }
 
 fn reinhard(x: vec3f) -> vec3f {
-    return x / (vec3f(1.0) + x);
+    return saturate3(x / (vec3f(1.0) + x));
+}
+
+// AgX as three.js has it (Filament's, after Blender's): Rec. 2020 primaries, the
+// inset matrix, a log2 encoding from -12.47393 to 4.026069 EV, a sigmoid polynomial,
+// the outset matrix, then back to linear sRGB.
+fn agx(colour: vec3f) -> vec3f {
+    let srgb_to_rec2020 = mat3x3f(
+        vec3f(0.6274, 0.0691, 0.0164),
+        vec3f(0.3293, 0.9195, 0.0880),
+        vec3f(0.0433, 0.0113, 0.8956),
+    );
+    let rec2020_to_srgb = mat3x3f(
+        vec3f(1.6605, -0.1246, -0.0182),
+        vec3f(-0.5876, 1.1329, -0.1006),
+        vec3f(-0.0728, -0.0083, 1.1187),
+    );
+    let inset = mat3x3f(
+        vec3f(0.856627153315983, 0.137318972929847, 0.11189821299995),
+        vec3f(0.0951212405381588, 0.761241990602591, 0.0767994186031903),
+        vec3f(0.0482516061458583, 0.101439036467562, 0.811302368396859),
+    );
+    let outset = mat3x3f(
+        vec3f(1.1271005818144368, -0.1413297634984383, -0.14132976349843826),
+        vec3f(-0.11060664309660323, 1.157823702216272, -0.11060664309660294),
+        vec3f(-0.016493938717834573, -0.016493938717834257, 1.2519364065950405),
+    );
+    let min_ev = -12.47393;
+    let max_ev = 4.026069;
+    var c = inset * (srgb_to_rec2020 * colour);
+    c = (log2(max(c, vec3f(1e-10))) - min_ev) / (max_ev - min_ev);
+    c = saturate3(c);
+    let x2 = c * c;
+    let x4 = x2 * x2;
+    c = 15.5 * x4 * x2 - 40.14 * x4 * c + 31.96 * x4 - 6.868 * x2 * c + 0.4298 * x2
+        + 0.1191 * c - 0.00232;
+    c = pow(max(outset * c, vec3f(0.0)), vec3f(2.2));
+    return saturate3(rec2020_to_srgb * c);
+}
+
+// Khronos PBR Neutral, as three.js has it.
+fn neutral(colour: vec3f) -> vec3f {
+    let start_compression = 0.8 - 0.04;
+    let desaturation = 0.15;
+    let x = min(colour.r, min(colour.g, colour.b));
+    let offset = select(0.04, x - 6.25 * x * x, x < 0.08);
+    let c = colour - offset;
+    let peak = max(c.r, max(c.g, c.b));
+    if peak < start_compression {
+        return c;
+    }
+    let d = 1.0 - start_compression;
+    let new_peak = 1.0 - d * d / (peak + d - start_compression);
+    let g = 1.0 - 1.0 / (desaturation * (peak - new_peak) + 1.0);
+    return mix(c * (new_peak / peak), vec3f(new_peak), g);
+}
+
+fn tone_mapped(colour: vec3f) -> vec3f {
+    let x = colour * exposure;
+    switch tone_operator {
+        case 0u: { return aces_filmic(x); }
+        case 1u: { return reinhard(x); }
+        case 2u: { return agx(x); }
+        case 3u: { return neutral(x); }
+        case 4u: { return saturate3(x); }
+        default: { return colour; }
+    }
+}
+
+// The sRGB transfer function (IEC 61966-2-1), as three.js's sRGBTransferOETF.
+fn srgb_encode(linear: vec3f) -> vec3f {
+    let c = saturate3(linear);
+    let curve = 1.055 * pow(c, vec3f(1.0 / 2.4)) - 0.055;
+    return select(curve, c * 12.92, c <= vec3f(0.0031308));
 }
 
 @fragment
 fn fs_tone_map(@builtin(position) position: vec4f) -> @location(0) vec4f {
-    let linear = textureLoad(scene_colour, vec2i(position.xy), 0).rgb * exposure;
-    return vec4f(select(aces(linear), reinhard(linear), tone_operator == 1u), 1.0);
+    let linear = tone_mapped(textureLoad(scene_colour, vec2i(position.xy), 0).rgb);
+    return vec4f(select(linear, srgb_encode(linear), encode_srgb), 1.0);
 }

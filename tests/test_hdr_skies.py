@@ -3,6 +3,7 @@ frame exposed and tone mapped; an 8-bit sky builds no tone-mapping stage at all.
 
 from __future__ import annotations
 
+import colour_reference
 import numpy as np
 import pytest
 from conftest import run_cli
@@ -116,25 +117,33 @@ def _uniform_hdr_faces(folder, value):
     return folder
 
 
-def aces(x):  # Narkowicz's fit, as docs/formulas.md writes it
-    return np.clip((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0, 1)
-
-
 @pytest.mark.parametrize(
-    "tone_map, exposure, operator",
-    [("aces", 1.0, aces), ("aces", 0.25, aces), ("reinhard", 2.0, lambda x: x / (1 + x))],
+    "tone_map, exposure",
+    [
+        ("aces", 1.0),
+        ("aces", 0.25),
+        ("reinhard", 2.0),
+        ("agx", 1.0),
+        ("neutral", 0.5),
+        ("linear", 0.3),
+        ("none", 4.0),
+    ],
 )
-def test_the_frame_is_exposed_and_tone_mapped(device, tmp_path, tone_map, exposure, operator):
+@pytest.mark.parametrize("color", ["srgb", "seed"])
+def test_the_frame_is_exposed_tone_mapped_and_encoded(device, tmp_path, tone_map, exposure, color):
+    """Each operator as three.js writes it (tests/colour_reference.py), then sRGB-encoded
+    (the default), or written linear under [output] color = "seed"."""
     value = np.array([3.0, 1.5, 0.25])  # brighter than white: only a tone map shows it
     faces = _uniform_hdr_faces(tmp_path / "sky", value)
     sky = Sky(faces=faces, exposure=exposure, tone_map=tone_map)
     image = render(
         camera=Camera(eye=(0, 0, 0), target=(1, 0.2, 0.3)),
         size=(32, 24),
-        scene=Scene(sky=sky, spheres=(), floor=None),
+        scene=Scene(sky=sky, spheres=(), floor=None, color=color),
     )
     stored = read_radiance((faces / "px.hdr").read_bytes())[0, 0]  # RGBE's own rounding
-    expected = 255.0 * operator(exposure * stored.astype(np.float16).astype(np.float64))
+    mapped = colour_reference.tone_map(tone_map, stored.astype(np.float16), exposure)
+    expected = 255.0 * (colour_reference.srgb_encode(mapped) if color == "srgb" else mapped)
     assert np.abs(image[..., :3] - expected).max() <= 1.0
 
 
@@ -147,7 +156,8 @@ def test_only_an_hdr_sky_builds_a_tone_map(tmp_path):
     assert ldr.tone_map is None and ldr.scene_format is None
     assert "tone map" not in [p.name for p in ldr.passes]
     text = run_cli("plan", "--sky-image", faces).stdout
-    assert "pass tone map: pipeline 'tone map (aces)'" in text and "rgba16float" in text
+    assert "pass tone map: pipeline 'tone map (aces, srgb out)'" in text
+    assert "rgba16float" in text
     assert hdr.memory_bytes()["frame"] > ldr.memory_bytes()["frame"]  # the float frame
 
 
@@ -157,7 +167,7 @@ def test_exposure_and_tone_map_belong_to_hdr_skies(tmp_path):
     with pytest.raises(ValueError, match="apply to HDR skies"):
         Sky(tone_map="aces")
     faces = _uniform_hdr_faces(tmp_path / "sky", np.array([1.0, 1.0, 1.0]))
-    with pytest.raises(ValueError, match="tone_map must be one of aces, reinhard"):
+    with pytest.raises(ValueError, match="tone_map must be one of aces, reinhard, agx"):
         Sky(faces=faces, tone_map="filmic")
     (faces / "nz.hdr").unlink()
     from PIL import Image

@@ -12,9 +12,11 @@ import os
 import shutil
 import struct
 import zlib
+from dataclasses import replace
 
 import numpy as np
 import pytest
+from colour_reference import srgb_encode
 from conftest import IN_CI, REPO, run_cli
 from PIL import Image, ImageDraw
 
@@ -27,6 +29,7 @@ from wgpu_skybox.sky_images import (
     faces_to_layers,
     layers_to_faces,
     layers_to_panorama,
+    panorama_directions,
 )
 
 # A distinct colour a face, and two marks that tell every turn and mirror apart: a
@@ -183,7 +186,8 @@ def test_export_then_load_gives_the_same_frame(device, tmp_path, layout):
     assert result.returncode == 0, result.stderr
     camera = Camera.orbit(1.0)
     original = render(camera=camera, size=(160, 120), scene=Scene().with_sky(face_size=128))
-    loaded = Scene(sky=Sky(faces=out) if layout == "faces" else Sky(image=str(out)))
+    sky = Sky(faces=out) if layout == "faces" else Sky(image=str(out))
+    loaded = Scene(sky=sky, color="seed")  # the seed's own colour rule, as exported
     assert loaded.sky.face_size == 128
     image = render(camera=camera, size=(160, 120), scene=loaded)
     diff = np.abs(image.astype(int) - original.astype(int))
@@ -213,8 +217,13 @@ THREE = REPO / "tests" / ".three" / "node_modules" / "three" / "build"
 THREE_PAGE = """<!doctype html><html><head><link rel="icon" href="data:,"></head><body>
 <script type="module">
 import * as THREE from "./three.module.js";
-const renderer = new THREE.WebGLRenderer({ antialias: false });
-renderer.outputColorSpace = THREE.LinearSRGBColorSpace;  // bytes out as they are
+// Drawn into the canvas, as a user sees it: three.js applies its tone mapping and
+// output colour space only there (a render target gets linear light).
+const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+renderer.setPixelRatio(1);
+document.body.appendChild(renderer.domElement);
+// three.js's defaults: sRGB output, 8-bit images decoded from sRGB (colorSpace below),
+// float images linear; the tone mapping and exposure as the test asks.
 const scene = new THREE.Scene();
 function toBase64(bytes) {
   let text = "";
@@ -223,26 +232,45 @@ function toBase64(bytes) {
   }
   return btoa(text);
 }
-window.show = async ({ faces, panorama, views, width, height, fov }) => {
+const TONE_MAPPINGS = {
+  none: THREE.NoToneMapping, linear: THREE.LinearToneMapping,
+  reinhard: THREE.ReinhardToneMapping, aces: THREE.ACESFilmicToneMapping,
+  agx: THREE.AgXToneMapping, neutral: THREE.NeutralToneMapping,
+};
+function floatPanorama({ width, height, data }) {
+  // Half floats (as our cube keeps them), RGBA; a DataTexture is not flipped, so its
+  // first row is v = 0, the bottom of the panorama: the rows come bottom first.
+  const bytes = Uint8Array.from(atob(data), (c) => c.charCodeAt(0));
+  const texture = new THREE.DataTexture(new Uint16Array(bytes.buffer), width, height,
+    THREE.RGBAFormat, THREE.HalfFloatType);
+  texture.colorSpace = THREE.LinearSRGBColorSpace;
+  return texture;
+}
+window.show = async (options) => {
+  const { faces, panorama, hdr, views, width, height, fov, toneMapping, exposure, raw } = options;
+  // raw: bytes in and out as they are (wgpu-skybox's [output] color = "seed")
+  renderer.outputColorSpace = raw ? THREE.LinearSRGBColorSpace : THREE.SRGBColorSpace;
+  renderer.toneMapping = TONE_MAPPINGS[toneMapping || "none"];
+  renderer.toneMappingExposure = exposure ?? 1.0;
   const texture = faces
     ? await new THREE.CubeTextureLoader().loadAsync(faces)
-    : await new THREE.TextureLoader().loadAsync(panorama);
-  if (panorama) texture.mapping = THREE.EquirectangularReflectionMapping;
-  texture.colorSpace = THREE.NoColorSpace;  // bytes in as they are
+    : hdr ? floatPanorama(hdr) : await new THREE.TextureLoader().loadAsync(panorama);
+  if (!faces) texture.mapping = THREE.EquirectangularReflectionMapping;
+  if (!hdr) texture.colorSpace = raw ? THREE.NoColorSpace : THREE.SRGBColorSpace;
   texture.generateMipmaps = false;
   texture.minFilter = THREE.LinearFilter;
   texture.needsUpdate = true;  // the settings above take effect on the next upload
   scene.background = texture;
-  const target = new THREE.WebGLRenderTarget(width, height);
+  renderer.setSize(width, height, false);
+  const gl = renderer.getContext();
   const frames = [];
   for (const { direction, up } of views) {
     const camera = new THREE.PerspectiveCamera(fov, width / height, 0.1, 100);
     camera.up.set(...up);
     camera.lookAt(...direction);
-    renderer.setRenderTarget(target);
     renderer.render(scene, camera);
     const pixels = new Uint8Array(width * height * 4);
-    renderer.readRenderTargetPixels(target, 0, 0, width, height, pixels);
+    gl.readPixels(0, 0, width, height, gl.RGBA, gl.UNSIGNED_BYTE, pixels);
     const rows = new Uint8Array(pixels.length);  // WebGL rows come bottom first
     const row = width * 4;
     for (let y = 0; y < height; y++) {
@@ -300,13 +328,18 @@ THREE_VIEWS = [
     ((-0.7, 0.35, -0.6), (0, 1, 0)),
     ((0.2, 1.0, -0.1), (0, 0, -1)),
     ((0.1, -1.0, 0.3), (0, 0, 1)),
+    # Straight up and straight down with up +Y: three.js's lookAt nudges the view by
+    # 1e-4 along z, which sets the roll; ours must be the same.
+    ((0.0, 1.0, 0.0), (0, 1, 0)),
+    ((0.0, -1.0, 0.0), (0, 1, 0)),
 ]
 
 
-def _compare_with_three(frames, sky, fov, width, height):
+def _compare_with_three(frames, sky, fov, width, height, color=None):
     worst = []
+    scene = replace(sky_only(sky), color=color)
     for (direction, up), three in zip(THREE_VIEWS, frames):
-        ours = render(camera=look(direction, up, fov), size=(width, height), scene=sky_only(sky))
+        ours = render(camera=look(direction, up, fov), size=(width, height), scene=scene)
         diff = np.abs(ours[..., :3].astype(int) - three[..., :3].astype(int))
         worst.append((diff.mean(), np.percentile(diff, 99)))
     return worst
@@ -333,6 +366,8 @@ def test_three_js_shows_the_same_faces(device, three_page, tmp_path):
 
 
 def test_three_js_shows_the_same_panorama(device, three_page, tmp_path):
+    """Faces with a distinct gradient each, as a panorama, under the seed's rule (bytes in
+    and out as they are): where and how the panorama lands."""
     page, folder, log = three_page
     panorama = layers_to_panorama(faces_to_layers([smooth_face(k) for k in range(6)]), 512)
     Image.fromarray(panorama).save(os.path.join(folder, "panorama.png"))
@@ -340,10 +375,78 @@ def test_three_js_shows_the_same_panorama(device, three_page, tmp_path):
     width, height, fov = 96, 72, 75.0
     views = [{"direction": d, "up": u} for d, u in THREE_VIEWS]
     options = {"panorama": "panorama.png", "views": views, "width": width, "height": height}
-    frames = _three_frames(page, options | {"fov": fov}, width, height)
+    frames = _three_frames(page, options | {"fov": fov, "raw": True}, width, height)
     sky = Sky(image=str(tmp_path / "panorama.png"))
-    for mean, p99 in _compare_with_three(frames, sky, fov, width, height):
-        assert mean <= 1.0 and p99 <= 3, (mean, p99)
+    errors = _compare_with_three(frames, sky, fov, width, height, color="seed")
+    for mean, p99 in errors:
+        assert mean <= 1.0 and p99 <= 3, errors
+    assert not log.errors
+
+
+def test_three_js_decodes_and_encodes_an_8_bit_panorama_the_same(device, three_page, tmp_path):
+    """The colour rule for 8-bit skies: decoded from sRGB before filtering, encoded on
+    output, as three.js does with colorSpace = SRGBColorSpace and its default output."""
+    page, folder, log = three_page
+    image = np.clip(np.rint(255 * srgb_encode(hdr_panorama() / 9.5)), 0, 255).astype(np.uint8)
+    Image.fromarray(image).save(os.path.join(folder, "smooth.png"))
+    Image.fromarray(image).save(tmp_path / "smooth.png")
+    width, height, fov = 96, 72, 75.0
+    views = [{"direction": d, "up": u} for d, u in THREE_VIEWS]
+    options = {"panorama": "smooth.png", "views": views, "width": width, "height": height}
+    frames = _three_frames(page, options | {"fov": fov}, width, height)
+    errors = _compare_with_three(
+        frames, Sky(image=str(tmp_path / "smooth.png")), fov, width, height
+    )
+    for mean, p99 in errors:
+        assert mean <= 0.6 and p99 <= 3, errors
+    assert not log.errors
+
+
+def _half_floats(image: np.ndarray) -> str:
+    """An HxWx3 float image as base64 RGBA half floats, rows bottom first (DataTexture)."""
+    texels = np.ones((*image.shape[:2], 4), np.float16)
+    texels[..., :3] = image
+    return base64.b64encode(np.ascontiguousarray(texels[::-1]).tobytes()).decode()
+
+
+def hdr_panorama(width=256) -> np.ndarray:
+    """A float panorama with colours from deep shadow to far beyond white: every part of
+    each tone curve is crossed, hues included."""
+    height = width // 2
+    d = panorama_directions(width, height)
+    up = 0.5 + 0.5 * d[..., 1]
+    colours = np.stack(
+        [
+            0.02 + 6.0 * up**3,
+            0.05 + 2.5 * (0.5 + 0.5 * d[..., 0]) ** 2,
+            0.01 + 9.0 * np.clip(d[..., 2], 0, 1) ** 4 + 0.3 * up,
+        ],
+        -1,
+    )
+    return colours.astype(np.float16).astype(np.float32)  # as both keep it
+
+
+@pytest.mark.parametrize("tone_map", ["aces", "reinhard", "agx", "neutral", "linear", "none"])
+def test_three_js_tone_maps_an_hdr_panorama_the_same(device, three_page, tmp_path, tone_map):
+    """The colour rule: an HDR sky exposed, tone mapped by three.js's operator of that
+    name and sRGB-encoded, as three.js r187 shows it with its default output."""
+    import OpenEXR
+
+    page, folder, log = three_page
+    image = hdr_panorama()
+    exposure = 0.8
+    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION}, {"RGB": image}) as file:
+        file.write(str(tmp_path / "sky.exr"))
+    width, height, fov = 96, 72, 75.0
+    views = [{"direction": d, "up": u} for d, u in THREE_VIEWS]
+    hdr = {"width": image.shape[1], "height": image.shape[0], "data": _half_floats(image)}
+    options = {"hdr": hdr, "views": views, "width": width, "height": height, "fov": fov}
+    options |= {"toneMapping": tone_map, "exposure": exposure}
+    frames = _three_frames(page, options, width, height)
+    sky = Sky(image=str(tmp_path / "sky.exr"), tone_map=tone_map, exposure=exposure)
+    errors = _compare_with_three(frames, sky, fov, width, height)
+    for mean, p99 in errors:
+        assert mean <= 0.6 and p99 <= 3, errors
     assert not log.errors
 
 

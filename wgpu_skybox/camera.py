@@ -29,11 +29,11 @@ MIN_VIEW_DISTANCE = 1e-9
 def look_at(eye: Vector3, target: Vector3, up: Vector3 = WORLD_UP) -> np.ndarray:
     """Right-handed view matrix looking from ``eye`` towards ``target``.
 
-    Straight along ``up`` (or against it) the usual cross product vanishes; the
-    basis then falls back to the world axis least aligned with the view, so it
-    stays finite. No fixed rule can be continuous on every direction (the hairy
-    ball theorem), so a camera that moves through the poles should carry its own
-    up from frame to frame: see ``Camera.moved_to``.
+    Straight along ``up`` (or against it) the usual cross product vanishes; the roll
+    is then found as three.js's ``lookAt`` finds it (from the view nudged by 1e-4),
+    so it is the one a three.js user sees, and the basis stays finite. No fixed rule can be continuous on every
+    direction (the hairy ball theorem), so a camera that moves through the poles
+    should carry its own up from frame to frame: see ``Camera.moved_to``.
     """
     eye = check_vector(eye, "eye", limit=MAX_COORDINATE)
     target = check_vector(target, "target", limit=MAX_COORDINATE)
@@ -59,11 +59,22 @@ def _view_matrix(eye, target, up) -> np.ndarray:
     forward, length = _unit((target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]))
     if not length >= MIN_VIEW_DISTANCE:
         raise ValueError("the eye and the target must be different points")
-    right = _cross(forward, _unit(up)[0])
+    unit_up = _unit(up)[0]
+    right = _cross(forward, unit_up)
     if math.sqrt(right[0] ** 2 + right[1] ** 2 + right[2] ** 2) < 1e-9:
-        magnitudes = [abs(c) for c in forward]
-        axis = magnitudes.index(min(magnitudes))  # the world axis least aligned
-        right = _cross(forward, tuple(float(k == axis) for k in range(3)))
+        # Straight along up: three.js's Matrix4.lookAt nudges the view by 1e-4 along z
+        # (along x when up is z) to find its right vector; the same nudge gives the
+        # same roll here (tests/test_sky_images.py holds the two side by side), while
+        # the view itself stays exactly where it was asked to look.
+        nudge = (1e-4, 0.0, 0.0) if abs(unit_up[2]) == 1.0 else (0.0, 0.0, 1e-4)
+        back = _unit(tuple(-f + n for f, n in zip(forward, nudge)))[0]
+        right = _cross((-back[0], -back[1], -back[2]), unit_up)
+        along = sum(r * f for r, f in zip(right, forward))
+        right = tuple(r - along * f for r, f in zip(right, forward))  # square to the view
+        if math.sqrt(right[0] ** 2 + right[1] ** 2 + right[2] ** 2) < 1e-12:
+            magnitudes = [abs(c) for c in forward]
+            axis = magnitudes.index(min(magnitudes))  # the world axis least aligned
+            right = _cross(forward, tuple(float(k == axis) for k in range(3)))
     right = _unit(right)[0]
     true_up = _cross(right, forward)
     back = (-forward[0], -forward[1], -forward[2])

@@ -147,6 +147,84 @@ def _add_device_options(parser) -> None:
     )
 
 
+def _add_sky_image(parser) -> None:
+    parser.add_argument(
+        "--sky-image",
+        metavar="PATH",
+        help="a sky from images instead of the scene's: a folder of six faces "
+        "(px/nx/py/ny/pz/nz, posx/negx/..., right/left/top/bottom/front/back), a "
+        "cross (4:3 or 3:4) or a panorama (2:1); PNG or JPEG, or HDR as Radiance .hdr "
+        "or OpenEXR .exr (default: the scene's sky)",
+    )
+
+
+def _add_colour_options(parser, what: str) -> None:
+    from .scene import OUTPUT_COLORS, TONE_MAPS
+
+    colour = parser.add_argument_group("colour")
+    colour.add_argument(
+        "--tone-map",
+        choices=TONE_MAPS,
+        help=f"HDR skies (.hdr, .exr) only: how {what} maps their light into [0, 1], "
+        "by three.js's operators of these names (default: the scene's, else aces)",
+    )
+    colour.add_argument(
+        "--exposure",
+        type=_finite,
+        metavar="X",
+        help="HDR skies only: the light is multiplied by X before the tone map "
+        "(default: the scene's, else 1)",
+    )
+    colour.add_argument(
+        "--color",
+        choices=OUTPUT_COLORS,
+        help="srgb: light computed in linear light, encoded to sRGB on output, as "
+        "three.js shows it; seed: the formula's values written as they are (default: "
+        "the scene's [output] color, else srgb for image skies and seed otherwise)",
+    )
+
+
+def _add_export_options(parser) -> None:
+    """What changes an exported sky: where it comes from and how it is made, and the
+    tone map of an 8-bit file of an HDR sky; nothing about the frame."""
+    from .settings import BAKE_MODES, QUANTIZE_MODES, SEED_SETTINGS, SUN_EDGE_MODES, TEXEL_FORMATS
+    from .sky_export import IMAGE_FORMATS
+
+    seed = SEED_SETTINGS
+    _add_device_options(parser)
+    parser.add_argument("--scene", metavar="FILE", help="a TOML scene file (default: the seed's)")
+    _add_sky_image(parser)
+    parser.add_argument(
+        "--image-format",
+        choices=IMAGE_FORMATS,
+        help="--layout faces: the face files' format (default png for an 8-bit sky, exr "
+        "for a float one); a cross or panorama takes OUT's suffix",
+    )
+    _add_colour_options(parser, "an 8-bit PNG of the sky")
+    sky = parser.add_argument_group("the procedural sky's bake (defaults are the seed's)")
+    sky.add_argument(
+        "--texel-format",
+        choices=TEXEL_FORMATS,
+        help="the cube's texel format; a float one exports as .exr or .hdr, and for "
+        f"HDR images rgba32float keeps values beyond half floats (default {seed.texel_format})",
+    )
+    sky.add_argument(
+        "--quantize",
+        choices=QUANTIZE_MODES,
+        help=f"how the bake rounds to the format (default {seed.quantize})",
+    )
+    sky.add_argument(
+        "--bake",
+        choices=BAKE_MODES,
+        help=f"bake with numpy or a compute shader (default {seed.bake})",
+    )
+    sky.add_argument(
+        "--sun-edge",
+        choices=SUN_EDGE_MODES,
+        help=f"the sun disc's edge as a step, or its share of each texel (default {seed.sun_edge})",
+    )
+
+
 def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
     from .scene import SEED_SCENE
     from .settings import (
@@ -172,13 +250,8 @@ def _add_scene_options(parser, *, snapshot: bool, web: bool = False) -> None:
         "--scene", metavar="FILE", help="a TOML scene file (default: the seed's scene)"
     )
     if not web:  # the page bakes the procedural sky
-        parser.add_argument(
-            "--sky-image",
-            metavar="PATH",
-            help="a sky from images instead of the scene's: a folder of six faces "
-            "(px/nx/py/ny/pz/nz, posx/negx/..., right/left/top/bottom/front/back), a "
-            "cross (4:3 or 3:4) or a panorama (2:1); PNG or JPEG (default: the scene's sky)",
-        )
+        _add_sky_image(parser)
+        _add_colour_options(parser, "the frame shows")
     quality = parser.add_argument_group("quality (defaults are the seed's)")
     quality.add_argument(
         "--quality",
@@ -435,7 +508,9 @@ def build_parser() -> argparse.ArgumentParser:
         "three.js's orientation, so it can be used in other tools and loaded back.",
     )
     export.add_argument(
-        "out", metavar="OUT", help="a folder for faces, else a .png file (cross, equirect)"
+        "out",
+        metavar="OUT",
+        help="a folder for faces, else a .png, .exr or .hdr file (cross, equirect)",
     )
     export.add_argument(
         "--layout",
@@ -449,7 +524,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="the face size (default the sky's own; a panorama is 4N x 2N)",
     )
-    _add_scene_options(export, snapshot=False)
+    _add_export_options(export)
 
     plan = commands.add_parser("plan", help="print what the renderer builds for a scene")
     plan.add_argument("--json", action="store_true", help="print the plan as JSON (default text)")
@@ -524,7 +599,19 @@ def scene_and_settings(args):
     scene = load_scene(args.scene) if args.scene is not None else SEED_SCENE
     if getattr(args, "sky_image", None) is not None:
         scene = _with_sky_image(scene, args.sky_image)
-    if args.face_size is not None:
+    if getattr(args, "color", None) is not None:
+        scene = replace(scene, color=args.color)
+    if getattr(args, "command", None) != "export-sky":  # there it makes the 8-bit file
+        sky_changes = {
+            key: getattr(args, key)
+            for key in ("tone_map", "exposure")
+            if getattr(args, key, None) is not None
+        }
+        if sky_changes:
+            if scene.sky is None or not scene.sky.hdr:
+                raise UsageError("--tone-map and --exposure apply to HDR skies (.hdr, .exr)")
+            scene = scene.with_sky(**sky_changes)
+    if getattr(args, "face_size", None) is not None:
         if scene.sky is None:
             raise UsageError("--face-size needs a scene with a [sky]")
         scene = scene.with_sky(face_size=args.face_size)
@@ -533,7 +620,7 @@ def scene_and_settings(args):
         for option, field in _SETTING_OPTIONS.items()
         if getattr(args, option, None) is not None
     }
-    if args.tessellation is not None:  # a tessellation is the mesh's
+    if getattr(args, "tessellation", None) is not None:  # a tessellation is the mesh's
         if changes.get("sphere", "mesh") != "mesh":
             raise UsageError("--tessellation is the mesh sphere's: leave out --sphere analytic")
         changes["sphere"] = "mesh"
@@ -563,7 +650,15 @@ def _export_sky(args) -> None:
         if scene.sky is None:
             raise UsageError("--size needs a scene with a sky")
         scene = scene.with_sky(face_size=args.size)
-    written = export_sky(args.out, args.layout, scene, settings)
+    written = export_sky(
+        args.out,
+        args.layout,
+        scene,
+        settings,
+        image_format=args.image_format,
+        tone_map=args.tone_map,
+        exposure=1.0 if args.exposure is None else args.exposure,
+    )
     print(f"wrote {', '.join(map(str, written))}")
 
 

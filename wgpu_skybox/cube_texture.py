@@ -7,6 +7,8 @@ import wgpu
 
 from .settings import TEXEL_BYTES, TEXEL_DTYPES
 
+SRGB_FORMAT = "rgba8unorm-srgb"  # 8-bit display values, decoded when sampled
+
 
 def create_cube_texture(
     device,
@@ -15,9 +17,12 @@ def create_cube_texture(
     label: str = "sky cube texture",
     mip_levels: int = 1,
 ):
-    """An empty 6-layer texture for a cube map; writable by upload and by compute."""
+    """An empty 6-layer texture for a cube map; writable by upload and, but for the
+    sRGB format (which storage cannot take), by compute."""
     usage = wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST
-    usage |= wgpu.TextureUsage.STORAGE_BINDING | wgpu.TextureUsage.COPY_SRC
+    usage |= wgpu.TextureUsage.COPY_SRC
+    if texel_format != SRGB_FORMAT:
+        usage |= wgpu.TextureUsage.STORAGE_BINDING
     return device.create_texture(
         label=label,
         size=(size, size, 6),
@@ -32,18 +37,46 @@ def cube_view(texture, label: str = "sky cube view"):
     return texture.create_view(label=label, dimension="cube", array_layer_count=6)
 
 
-def upload_cube(device, faces: np.ndarray, label: str = "sky cube texture"):
+def as_srgb(device, texture, label: str = "sky cube texture"):
+    """An rgba8unorm cube texture's copy in rgba8unorm-srgb, every mip level: the same
+    bytes, now decoded to linear light before filtering when sampled (a copy may change
+    only the sRGB-ness of a format); returns (texture, view)."""
+    size, levels = texture.size[0], texture.mip_level_count
+    srgb = create_cube_texture(device, size, SRGB_FORMAT, label, levels)
+    encoder = device.create_command_encoder(label=f"{label} sRGB copy encoder")
+    for level in range(levels):
+        n = max(1, size >> level)
+        encoder.copy_texture_to_texture(
+            {"texture": texture, "mip_level": level, "origin": (0, 0, 0)},
+            {"texture": srgb, "mip_level": level, "origin": (0, 0, 0)},
+            (n, n, 6),
+        )
+    device.queue.submit([encoder.finish()])
+    return srgb, cube_view(srgb, f"{label} cube view")
+
+
+def float16_texels(colours: np.ndarray) -> np.ndarray:
+    """Float colours as float16, values beyond its largest (65504) clamped first, so a
+    bright sun stays the brightest a half float holds, never infinity."""
+    limit = float(np.finfo(np.float16).max)
+    return np.minimum(colours, limit).astype(np.float16)
+
+
+def upload_cube(device, faces: np.ndarray, label: str = "sky cube texture", srgb: bool = False):
     """Upload faces of shape (6, N, N, 4) into a new cube texture; returns (texture, view).
 
-    The dtype picks the format: uint8 -> rgba8unorm, float16 -> rgba16float,
-    float32 -> rgba32float.
+    The dtype picks the format: uint8 -> rgba8unorm (rgba8unorm-srgb with ``srgb``),
+    float16 -> rgba16float, float32 -> rgba32float.
     """
     formats = {np.dtype(v): k for k, v in TEXEL_DTYPES.items()}
     if faces.ndim != 4 or faces.shape[0] != 6 or faces.shape[3] != 4:
         raise ValueError("faces must have shape (6, N, N, 4)")
     if faces.dtype not in formats:
         raise ValueError("faces must be uint8, float16 or float32")
-    texture = create_cube_texture(device, faces.shape[1], formats[faces.dtype], label)
+    texel_format = formats[faces.dtype]
+    if srgb and texel_format == "rgba8unorm":
+        texel_format = SRGB_FORMAT
+    texture = create_cube_texture(device, faces.shape[1], texel_format, label)
     write_cube(device, texture, faces)
     return texture, cube_view(texture, f"{label} cube view")
 
@@ -56,7 +89,7 @@ def write_cube(device, texture, faces: np.ndarray) -> None:
         np.ascontiguousarray(faces),
         {
             "offset": 0,
-            "bytes_per_row": size * TEXEL_BYTES[str(texture.format)],
+            "bytes_per_row": size * texel_bytes(texture),
             "rows_per_image": size,
         },
         (size, size, 6),
@@ -93,7 +126,7 @@ def create_sky_sampler(device, linear: bool = True):
 def texture_bytes(texture) -> int:
     """The memory a texture's texels take, every mip level included."""
     width, height, layers = texture.size
-    texel = TEXEL_BYTES.get(str(texture.format), 4)  # colour formats; depth is 4 bytes
+    texel = TEXEL_BYTES.get(str(texture.format), 4)  # colour formats; depth, sRGB: 4 bytes
     texels = sum(max(1, width >> k) * max(1, height >> k) for k in range(texture.mip_level_count))
     return texels * layers * texel * texture.sample_count
 
@@ -101,10 +134,15 @@ def texture_bytes(texture) -> int:
 def read_cube(device, texture) -> np.ndarray:
     """Read a cube texture back as (6, N, N, 4) in its texel dtype."""
     size = texture.size[0]
-    fmt = str(texture.format)
+    fmt = str(texture.format).removesuffix("-srgb")
     data = device.queue.read_texture(
         {"texture": texture, "origin": (0, 0, 0), "mip_level": 0},
         {"offset": 0, "bytes_per_row": size * TEXEL_BYTES[fmt], "rows_per_image": size},
         (size, size, 6),
     )
     return np.frombuffer(data, TEXEL_DTYPES[fmt]).reshape(6, size, size, 4).copy()
+
+
+def texel_bytes(texture) -> int:
+    """Bytes a texel of a colour texture takes (its sRGB variant as the plain format)."""
+    return TEXEL_BYTES[str(texture.format).removesuffix("-srgb")]

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from .cube_texture import create_cube_texture, cube_view
+from .cube_texture import SRGB_FORMAT, as_srgb, create_cube_texture, cube_view, float16_texels
 from .sky import normalize_sun
-from .wgsl import shader_source
+from .wgsl import compute_source, shader_source
 
 _BINDING = {"rgba8unorm": 1, "rgba16float": 2, "rgba32float": 3}
 
@@ -96,26 +96,36 @@ def _linear_sampler(device, label: str, around: str = "clamp-to-edge"):
     )
 
 
-def _compute_pipeline(device, label: str, shader: str, texel_format: str):
-    """A compute pipeline of ``shaders/<shader>.wgsl`` (joined after sky and bake),
-    entry point ``cs_<shader>_<format>``."""
+def _compute_pipeline(device, label: str, shader: str, texel_format: str, srgb: bool = False):
+    """The compute pipeline of ``shaders/<shader>.wgsl`` writing ``texel_format``
+    (wgsl.compute_source), entry point ``cs_<shader>``; ``srgb``: stored encoded."""
     module = device.create_shader_module(
-        label=f"{label} shader", code=shader_source("sky", "bake", shader)
+        label=f"{label} shader", code=compute_source(shader, texel_format)
     )
     return device.create_compute_pipeline(
         label=f"{label} pipeline ({texel_format})",
         layout="auto",
-        compute={"module": module, "entry_point": f"cs_{shader}_{texel_format}"},
+        compute={
+            "module": module,
+            "entry_point": f"cs_{shader}",
+            "constants": {"store_srgb": int(srgb)},
+        },
     )
 
 
 class PanoramaConverter:
     """An equirectangular panorama to a cube map, by a compute pass: HxWx3 uint8 into
-    rgba8unorm, or float32 (HDR) into rgba16float."""
+    rgba8unorm, or float32 (HDR) into rgba16float or rgba32float.
 
-    def __init__(self, device, texel_format: str = "rgba8unorm"):
-        self.device, self.texel_format = device, texel_format
-        self.pipeline = _compute_pipeline(device, "panorama conversion", "equirect", texel_format)
+    ``srgb``: the 8-bit panorama holds display values, sampled through an sRGB view
+    (decoded to linear light before filtering) and stored encoded again.
+    """
+
+    def __init__(self, device, texel_format: str = "rgba8unorm", srgb: bool = False):
+        self.device, self.texel_format, self.srgb = device, texel_format, srgb
+        self.pipeline = _compute_pipeline(
+            device, "panorama conversion", "equirect", texel_format, srgb
+        )
         # Around the horizon the panorama's seam is not an edge: it repeats in u.
         self.sampler = _linear_sampler(device, "panorama sampler", around="repeat")
 
@@ -123,19 +133,14 @@ class PanoramaConverter:
         """A new cube texture of face ``size`` in the converter's format; returns
         (texture, view)."""
         height, width = panorama.shape[:2]
+        source_format = SRGB_FORMAT if self.srgb else self.texel_format
         source = self.device.create_texture(
             label="panorama texture",
             size=(width, height, 1),
-            format=self.texel_format,
+            format=source_format,
             usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST,
         )
-        hdr = self.texel_format == "rgba16float"
-        texels = (
-            np.ones((height, width, 4), np.float16)
-            if hdr
-            else np.full((height, width, 4), 255, np.uint8)
-        )
-        texels[..., :3] = panorama
+        texels = panorama_texels(panorama, self.texel_format)
         self.device.queue.write_texture(
             {"texture": source, "origin": (0, 0, 0), "mip_level": 0},
             texels,
@@ -155,7 +160,7 @@ class PanoramaConverter:
             entries=[
                 {"binding": 0, "resource": {"buffer": uniform}},
                 {
-                    "binding": _BINDING[self.texel_format],
+                    "binding": 9,
                     "resource": texture.create_view(dimension="2d-array", array_layer_count=6),
                 },
                 {"binding": 4, "resource": source.create_view()},
@@ -170,24 +175,51 @@ class PanoramaConverter:
         compute.dispatch_workgroups(groups, groups, 1)
         compute.end()
         self.device.queue.submit([encoder.finish()])
+        if self.srgb:  # stored encoded: sampled through the sRGB format from now on
+            return as_srgb(self.device, texture, label)
         return texture, cube_view(texture, f"{label} cube view")
+
+
+def panorama_texels(colours: np.ndarray, texel_format: str) -> np.ndarray:
+    """...x3 colours (a panorama, or the cube's layers) as ...x4 texels of the cube's
+    format (a float format for HDR, half floats clamped to their range first; opaque
+    alpha)."""
+    panorama = colours
+    shape = (*colours.shape[:-1], 4)
+    if texel_format == "rgba8unorm":
+        texels = np.full(shape, 255, np.uint8)
+        texels[..., :3] = panorama
+        return texels
+    dtype = np.float16 if texel_format == "rgba16float" else np.float32
+    texels = np.ones(shape, dtype)
+    texels[..., :3] = float16_texels(panorama) if dtype == np.float16 else panorama
+    return texels
 
 
 class Prefilter:
     """The GGX-prefiltered mip chain of a cube texture, level 0 its source, by compute
-    passes (one a level): level k holds roughness k / (levels - 1)."""
+    passes (one a level): level k holds roughness k / (levels - 1).
 
-    def __init__(self, device, texel_format: str = "rgba8unorm"):
-        self.device, self.texel_format = device, texel_format
-        self.pipeline = _compute_pipeline(device, "sky prefilter", "prefilter", texel_format)
+    ``srgb``: an 8-bit cube of display values, read through an sRGB view so each lobe
+    averages linear light, and stored encoded again.
+    """
+
+    def __init__(self, device, texel_format: str = "rgba8unorm", srgb: bool = False):
+        self.device, self.texel_format, self.srgb = device, texel_format, srgb
+        self.pipeline = _compute_pipeline(device, "sky prefilter", "prefilter", texel_format, srgb)
         self.sampler = _linear_sampler(device, "sky prefilter sampler")
 
-    def encode(self, encoder, texture, samples: int) -> None:
-        """Record the prefilter of every level above 0 of ``texture`` (6 layers)."""
+    def encode(self, encoder, texture, samples: int, source_texture=None) -> None:
+        """Record the prefilter of every level above 0 of ``texture`` (6 layers), from
+        level 0 of ``source_texture`` (``texture`` itself when None; with ``srgb``, the
+        same texels in the sRGB format, read as linear light)."""
         levels = texture.mip_level_count
         size = texture.size[0]
-        source = texture.create_view(
-            label="sky prefilter source", dimension="cube", base_mip_level=0, mip_level_count=1
+        source = (source_texture or texture).create_view(
+            label="sky prefilter source",
+            dimension="cube",
+            base_mip_level=0,
+            mip_level_count=1,
         )
         for level in range(1, levels):
             n = max(1, size >> level)
@@ -213,7 +245,7 @@ class Prefilter:
                 layout=self.pipeline.get_bind_group_layout(0),
                 entries=[
                     {"binding": 0, "resource": {"buffer": grid}},
-                    {"binding": _BINDING[self.texel_format], "resource": target},
+                    {"binding": 9, "resource": target},
                     {"binding": 6, "resource": {"buffer": lobe_buffer}},
                     {"binding": 7, "resource": source},
                     {"binding": 8, "resource": self.sampler},

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import wgpu
 
+from .colour import srgb_to_linear
 from .cube_texture import create_sky_sampler
 from .geometry import silhouette_polygon, unit_sphere
+from .irradiance import IRRADIANCE_BYTES
 from .meshes import Mesh
 from .render_stats import RenderStats
 from .uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE
@@ -78,15 +80,31 @@ class SharedResources:
         self.settings = settings
         self.stats = stats
         self._pipelines: dict[tuple, object] = {}
-        self.frame_layout = device.create_bind_group_layout(
-            label="frame bind group layout",
-            entries=[
+        frame_entries = [
+            {
+                "binding": 0,
+                "visibility": wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT,
+                "buffer": {"type": "uniform"},
+            }
+        ]
+        # The sky's irradiance (nine harmonics), only for a scene with diffuse surfaces.
+        self.irradiance_buffer = None
+        if plan.cubemap is not None and plan.cubemap.irradiance:
+            self.irradiance_buffer = device.create_buffer(
+                label="sky irradiance harmonics",
+                size=IRRADIANCE_BYTES,
+                # COPY_SRC: the tests read it back against a numpy integral
+                usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC,
+            )
+            frame_entries.append(
                 {
-                    "binding": 0,
-                    "visibility": wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT,
-                    "buffer": {"type": "uniform"},
+                    "binding": 1,
+                    "visibility": wgpu.ShaderStage.FRAGMENT,
+                    "buffer": {"type": "read-only-storage"},
                 }
-            ],
+            )
+        self.frame_layout = device.create_bind_group_layout(
+            label="frame bind group layout", entries=frame_entries
         )
         self.environment_layout = self.sampler = None
         if any(p.environment == "cube" for p in plan.passes):
@@ -114,10 +132,11 @@ class SharedResources:
             size=FRAME_DTYPE.itemsize,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
         )
+        entries = [{"binding": 0, "resource": {"buffer": buffer}}]
+        if self.irradiance_buffer is not None:
+            entries.append({"binding": 1, "resource": {"buffer": self.irradiance_buffer}})
         bind_group = self.device.create_bind_group(
-            label=f"{label} bind group",
-            layout=self.frame_layout,
-            entries=[{"binding": 0, "resource": {"buffer": buffer}}],
+            label=f"{label} bind group", layout=self.frame_layout, entries=entries
         )
         return buffer, bind_group
 
@@ -197,9 +216,12 @@ class SharedResources:
 
     def begin_pass(self, encoder, view, depth_view, msaa_view, label, timestamp_writes=None):
         """A render pass clearing to the scene's background and depth 1.0."""
+        background = self.scene.background
+        if self.plan.color == "srgb":  # the background is a display colour
+            background = tuple(srgb_to_linear(c) for c in background)
         colour = {
             "view": view,
-            "clear_value": (*self.scene.background, 1.0),
+            "clear_value": (*background, 1.0),
             "load_op": "clear",
             "store_op": "store",
         }

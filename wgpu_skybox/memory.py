@@ -63,10 +63,21 @@ def scene_allocations(plan) -> list[Allocation]:
     parts = []
     if plan.cubemap is not None:
         cube = plan.cubemap
-        parts.append(Allocation("sky cube map", 6 * cube.size**2 * TEXEL_BYTES[cube.format]))
+        level_zero = 6 * cube.size**2 * TEXEL_BYTES[cube.format]
+        parts.append(Allocation("sky cube map", cube.memory_bytes))  # mips included
+        if cube.mip_levels > 1:  # level 0 made alone first, then copied into the chain
+            parts.append(Allocation("sky cube level 0", level_zero))
+        if cube.srgb and (cube.bake == "gpu" or cube.layout == "equirect"):
+            # computed into a storage texture, then copied into the sRGB format
+            parts.append(Allocation("sky cube before its sRGB copy", cube.memory_bytes))
         if cube.layout == "equirect":  # the panorama, on the GPU while it is converted
             width, height = cube.source_size
-            parts.append(Allocation("sky panorama", width * height * COLOUR_BYTES))
+            parts.append(Allocation("sky panorama", width * height * TEXEL_BYTES[cube.format]))
+        if cube.irradiance:
+            from .irradiance import IRRADIANCE_BYTES, partial_sum_bytes
+
+            parts.append(Allocation("sky irradiance", IRRADIANCE_BYTES))
+            parts.append(Allocation("sky irradiance partial sums", partial_sum_bytes(cube.size)))
     for i, size in enumerate(plan.probe_sizes):
         parts.append(Allocation(f"probe {i} cube map", 6 * size * size * COLOUR_BYTES))
         parts += attachments(size, size, plan.msaa, f"probe {i}")
@@ -122,8 +133,12 @@ def budget_bytes(device) -> int:
     return GPU_DEFAULT_BUDGET
 
 
-def check_allocations(parts: list[Allocation], device) -> None:
-    """Raise MemoryBudgetError unless every part, and their sum, fits the device."""
+def check_allocations(parts: list[Allocation], device, host: list[Allocation] = ()) -> None:
+    """Raise MemoryBudgetError unless every part, and their sum, fits the device.
+
+    ``host``: arrays in the process's own memory (an export's read-back and resampling),
+    which count towards the budget but not against the device's largest buffer.
+    """
     largest = device.limits["max-buffer-size"]
     for part in parts:
         if part.bytes > largest:
@@ -132,6 +147,7 @@ def check_allocations(parts: list[Allocation], device) -> None:
                 f"{mib(largest)} this device allows in one texture or buffer: "
                 "use a smaller size, face size, probe size or multisample count"
             )
+    parts = [*parts, *host]
     total = sum(p.bytes for p in parts)
     budget = budget_bytes(device)
     if total > budget:
@@ -141,6 +157,21 @@ def check_allocations(parts: list[Allocation], device) -> None:
             f"this needs {mib(total)} of GPU memory ({detail}), over the budget of "
             f"{mib(budget)}: use smaller sizes, or raise the budget with "
             f"--memory-budget MIB or {BUDGET_ENV}"
+        )
+
+
+def check_sky_fits(plan, device) -> None:
+    """Raise ValueError when the plan's cube map (or the panorama it is converted from)
+    is larger than the device's textures may be: before anything is read or baked."""
+    limit = device.limits["max-texture-dimension-2d"]
+    cube = plan.cubemap
+    if cube is not None and cube.size > limit:
+        where = f" ({cube.sources[0]})" if cube.sources else ""
+        raise ValueError(f"the cube map face size{where} must be at most {limit} on this device")
+    if cube is not None and cube.layout == "equirect" and max(cube.source_size) > limit:
+        raise ValueError(
+            f"{cube.sources[0]}: a panorama of {cube.source_size[0]}x{cube.source_size[1]} "
+            f"is larger than this device's {limit} pixels a side"
         )
 
 

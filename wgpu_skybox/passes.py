@@ -15,6 +15,7 @@ from .geometry import floor_border, floor_quad, skybox_cube
 from .meshes import CORNER_LAYOUT, POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT, Mesh
 from .plan import PassKind, PassPlan
 from .probe import SceneProbe
+from .scene import TONE_MAPS
 from .settings import RenderSettings
 
 
@@ -42,6 +43,13 @@ _SPHERE_BUFFERS = (POSITION_LAYOUT, SPHERE_INSTANCE_LAYOUT)
 _EDGE_PASSES = {PassKind.FLOOR: PassKind.FLOOR_EDGES, PassKind.SPHERES: PassKind.SPHERE_EDGES}
 # The passes whose spheres reflect the sky's cube (and so its mips, when rough).
 _SKY_SPHERES = (PassKind.SPHERES, PassKind.PROBES, PassKind.SPHERE_EDGES)
+# The passes whose surfaces may be diffuse, lit by the irradiance.
+_LIT_PASSES = {
+    PassKind.SPHERES: "spheres",
+    PassKind.SPHERE_EDGES: "spheres",
+    PassKind.FLOOR: "floor",
+    PassKind.FLOOR_EDGES: "floor",
+}
 
 
 def pipeline_spec(pass_plan: PassPlan, settings: RenderSettings, plan=None) -> PipelineSpec:
@@ -54,6 +62,17 @@ def pipeline_spec(pass_plan: PassPlan, settings: RenderSettings, plan=None) -> P
     # A pass followed by its edge pass leaves the pixels its silhouette crosses.
     edged = plan is not None and kind in _EDGE_PASSES and plan.pass_named(_EDGE_PASSES[kind])
     constants += (("edge_coverage", int(bool(edged))),)
+    if plan is not None:  # the seed's display colours taken to linear light, or not
+        constants += (("linear_light", int(plan.color == "srgb")),)
+        cube = plan.cubemap
+        if pass_plan.environment == "cube" and cube is not None:
+            # Float texels of display values are decoded after sampling; a probe's own
+            # cube holds linear light already.
+            display = cube.srgb and cube.format != "rgba8unorm"
+            display = display and kind is not PassKind.PROBE_SPHERES
+            constants += (("environment_display", int(display)),)
+        if _LIT_PASSES.get(kind) in plan.lit:
+            constants += (("sky_lit", 1),)
     sky_mips = plan is not None and plan.cubemap is not None and plan.cubemap.mip_levels > 1
     if sky_mips and pass_plan.environment == "cube" and kind in _SKY_SPHERES:
         constants += (("sky_mip_levels", float(plan.cubemap.mip_levels)),)
@@ -230,8 +249,9 @@ class ProbeSpheresPass:
 
 
 class ToneMapPass:
-    """An HDR sky's frame: the scene's float colour, exposed and tone mapped into the
-    target in a pass of its own (the renderer draws it after the scene pass)."""
+    """The output of a frame drawn in float colour (an HDR sky, or linear light): the
+    scene's colour exposed, tone mapped and sRGB-encoded into the target in a pass of
+    its own (the renderer draws it after the scene pass)."""
 
     kind = PassKind.TONE_MAP
 
@@ -253,7 +273,11 @@ class ToneMapPass:
                 }
             ],
         )
-        constants = {"exposure": exposure, "tone_operator": ("aces", "reinhard").index(operator)}
+        constants = {
+            "exposure": exposure,
+            "tone_operator": TONE_MAPS.index(operator),
+            "encode_srgb": int(resources.plan.color == "srgb"),
+        }
         self.pipeline = device.create_render_pipeline(
             label=plan.pipeline,
             layout=device.create_pipeline_layout(bind_group_layouts=[self.layout]),

@@ -31,6 +31,12 @@ class CubemapPlan:
     source_size: tuple = ()  # a panorama's (width, height), converted on the GPU
     mip_levels: int = 1  # above 1: a GGX-prefiltered chain for rough metals
     prefilter_samples: int = 0
+    # True: the texels are display (sRGB-encoded) values, decoded to linear light when
+    # sampled (8-bit: through an sRGB view, before filtering; float: in the shader).
+    srgb: bool = False
+    clamped: int = 0  # negative values of HDR images clamped to 0 (lossy codecs)
+    # True: the sky's irradiance as order-2 spherical harmonics, for diffuse surfaces.
+    irradiance: bool = False
 
     @property
     def memory_bytes(self) -> int:
@@ -50,7 +56,8 @@ class PassKind(Enum):
     # Drawn after the sky: the pixels a silhouette crosses, blended by their share.
     FLOOR_EDGES = "floor edges"
     SPHERE_EDGES = "sphere edges"
-    # An HDR sky's frame is drawn in float colour, then mapped into the target.
+    # The frame drawn in float colour (an HDR sky, or linear light), then exposed, tone
+    # mapped and encoded into the target.
     TONE_MAP = "tone map"
 
 
@@ -85,7 +92,10 @@ class RenderPlan:
     triangles_per_frame: int = 0  # the probes' six faces included
     msaa: int = 1
     supersample: int = 1
-    tone_map: tuple | None = None  # (operator, exposure) of an HDR sky
+    tone_map: tuple | None = None  # (operator, exposure) of the output pass, if any
+    color: str = "seed"  # how colours reach the frame (scene.OUTPUT_COLORS)
+    # What is lit by the irradiance (of the sky, or of the background): "floor", "spheres"
+    lit: tuple = ()
 
     @property
     def scene_format(self) -> str | None:
@@ -130,6 +140,8 @@ class RenderPlan:
             "static": self.static,
             "triangles_per_frame": self.triangles_per_frame,
             "tone_map": list(self.tone_map) if self.tone_map else None,
+            "color": self.color,
+            "lit": list(self.lit),
         }
 
     def describe(self) -> str:
@@ -149,8 +161,14 @@ class RenderPlan:
                 made = "read from the face images " + ", ".join(c.sources)
             else:
                 made = f"cut from the {c.layout} {c.sources[0]}"
+            if c.clamped:
+                made += f", clamped {c.clamped:,} negative values"
+            if c.srgb:
+                made += ", sRGB texels decoded to linear light"
             if c.mip_levels > 1:
                 made += f", {c.mip_levels - 1} GGX-prefiltered mips ({c.prefilter_samples} samples)"
+            if c.irradiance:
+                made += ", irradiance as order-2 spherical harmonics (on the GPU)"
             lines.append(
                 f"cubemap: 6 x {c.size}x{c.size} {c.format}, {made}, "
                 f"{c.memory_bytes / 2**20:.2f} MiB"
@@ -165,6 +183,10 @@ class RenderPlan:
             "each frame writes: " + (", ".join(self.per_frame) or "nothing (drawn on demand)")
         )
         lines.append(f"triangles per frame: {self.triangles_per_frame:,}")
+        if self.color == "srgb":
+            lines.append("colour: lit in linear light, encoded to sRGB on output")
+        else:
+            lines.append("colour: the seed's (the formula's values written as they are)")
         return "\n".join(lines)
 
     def describe_memory(self, size=(640, 480)) -> str:
@@ -203,6 +225,16 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     if settings.sun_edge == "coverage":
         env_feature["analytic"] = "env-analytic-covered"
 
+    color = scene.output_color
+    # Diffuse surfaces take the sky's irradiance, computed from the cube only for them.
+    lit = ()
+    if scene.floor is not None and scene.floor.lit == "sky":
+        lit += ("floor",)
+    if any(s.diffuse for s in scene.spheres):
+        lit += ("spheres",)
+    if lit and environment == "analytic":
+        raise ValueError("diffuse light is the sky cube's irradiance: leave out --sky analytic")
+
     # Rough metals sample the sky's prefiltered mips; nothing is built without them.
     rough = any(s.roughness > 0.0 for s in scene.spheres)
     if rough and environment == "analytic":
@@ -220,7 +252,14 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     sky_spheres = [s for s in scene.spheres if s.reflects == "sky"]
     probe_spheres = [s for s in scene.spheres if s.reflects == "scene"]
     raycast = settings.sphere == "analytic"
-    sphere_files = ("sphere",) + (("sphere_raycast",) if raycast else ())
+    # Where a diffuse surface's light comes from: the sky cube's harmonics, the flat
+    # background, or nowhere (no surface is diffuse, and nothing is bound for it).
+    irradiance_file = "irradiance_none"
+    if lit:
+        irradiance_file = "irradiance_sh" if has_sky else "irradiance_flat"
+    sphere_irradiance = irradiance_file if "spheres" in lit else "irradiance_none"
+    floor_irradiance = irradiance_file if "floor" in lit else "irradiance_none"
+    sphere_files = (sphere_irradiance, "sphere") + (("sphere_raycast",) if raycast else ())
     sphere_pipeline = "sphere raycast" if raycast else "sphere mesh"
     shape = ("raycast", "frag-depth") if raycast else ("mesh",)
     sphere_per_frame = ("camera",) if camera_moves else ()
@@ -238,6 +277,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                     "instanced",
                     *shape,
                     *(("rough",) if mip_levels > 1 else ()),
+                    *(("diffuse",) if any(x.diffuse for x in sky_spheres) else ()),
                 ),
                 instances=len(sky_spheres),
                 per_frame=sphere_per_frame,
@@ -284,7 +324,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                 instances=len(probe_spheres),
                 per_frame=sphere_per_frame,
                 environment="cube",
-                shader=("common", "environment_cube", *sphere_files),
+                shader=("common", "environment_cube", "irradiance_none", *sphere_files[1:]),
             )
         )
 
@@ -296,6 +336,8 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             features += ("pixel-shaded",)
         if reflects:
             features += (env_feature[environment] if has_sky else "reflection",)
+        if scene.floor.lit == "sky":
+            features += ("lit-sky",)
         passes.append(
             PassPlan(
                 kind=PassKind.FLOOR,
@@ -304,7 +346,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                 instances=1,
                 per_frame=("camera",) if camera_moves else (),
                 environment=floor_env,
-                shader=("common", *env_files[floor_env], "floor"),
+                shader=("common", *env_files[floor_env], floor_irradiance, "floor"),
             )
         )
 
@@ -343,14 +385,26 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                 )
             )
 
+    # Only an HDR sky, or linear light, builds an output stage: the seed writes its
+    # formula's values straight into the target.
     tone_map = None
-    if has_sky and scene.sky.hdr:  # only an HDR sky builds a tone-map stage
+    hdr = has_sky and scene.sky.hdr
+    if hdr:
         tone_map = (scene.sky.tone_map, scene.sky.exposure)
+    elif color == "srgb":
+        tone_map = ("none", 1.0)
+    if tone_map is not None:
+        encoding = "srgb out" if color == "srgb" else "linear out"
         passes.append(
             PassPlan(
                 kind=PassKind.TONE_MAP,
-                pipeline=f"tone map ({tone_map[0]})",
-                features=(tone_map[0], f"exposure {tone_map[1]:g}", "rgba16float scene"),
+                pipeline=f"tone map ({tone_map[0]}, {encoding})",
+                features=(
+                    tone_map[0],
+                    f"exposure {tone_map[1]:g}",
+                    encoding,
+                    "rgba16float scene",
+                ),
                 instances=1,
                 per_frame=(),
                 environment="flat",
@@ -362,12 +416,20 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     if environment == "cube":  # a sky sampled from a cube: the skybox pass needs it
         sky = scene.sky
         images = not sky.procedural
+        if sky.hdr:  # float images: half floats, or full ones when the settings ask
+            texel_format = (
+                "rgba32float" if settings.texel_format == "rgba32float" else "rgba16float"
+            )
+        else:  # 8-bit images are read as they are
+            texel_format = "rgba8unorm" if images else settings.texel_format
+        clamped = 0
+        if sky.hdr:
+            from .sky_images import clamped_values
+
+            clamped = sum(clamped_values(path) for path in dict.fromkeys(sky.sources))
         cubemap = CubemapPlan(
             size=sky.face_size,
-            # Image skies are read as they are: 8-bit, or kept in float when HDR.
-            format=("rgba16float" if sky.hdr else "rgba8unorm")
-            if images
-            else settings.texel_format,
+            format=texel_format,
             bake=("gpu" if sky.layout == "equirect" else "cpu") if images else settings.bake,
             quantize="round" if images else settings.quantize,
             sun=sky.sun,
@@ -377,6 +439,9 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             source_size=sky.image_size,
             mip_levels=mip_levels,
             prefilter_samples=settings.prefilter_samples if mip_levels > 1 else 0,
+            srgb=color == "srgb" and not sky.hdr,
+            clamped=clamped,
+            irradiance=bool(lit),
         )
     per_frame = (("camera",) if camera_moves else ()) + (("materials",) if animated else ())
     if any("re-render" in p.per_frame for p in passes):
@@ -412,4 +477,6 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         msaa=settings.msaa,
         supersample=settings.supersample,
         tone_map=tone_map,
+        color=color,
+        lit=lit,
     )

@@ -16,7 +16,13 @@ from .cube_texture import texture_bytes
 from .frame_bindings import FrameBindings, draw_passes, outside_spheres
 from .gpu_resources import SharedResources
 from .materials import material_at
-from .memory import check_allocations, check_triangles, frame_allocations, scene_allocations
+from .memory import (
+    check_allocations,
+    check_sky_fits,
+    check_triangles,
+    frame_allocations,
+    scene_allocations,
+)
 from .passes import PASS_CLASSES, ProbesPass
 from .plan import PassKind, RenderPlan, make_plan
 from .render_stats import RenderStats
@@ -57,18 +63,7 @@ class SceneRenderer:
         self.stats = RenderStats()
         self.draw_skybox = True
         self.cull_spheres = True
-        limit = device.limits["max-texture-dimension-2d"]
-        cube = self.plan.cubemap
-        if cube is not None and cube.size > limit:
-            where = f" ({cube.sources[0]})" if cube.sources else ""
-            raise ValueError(
-                f"the cube map face size{where} must be at most {limit} on this device"
-            )
-        if cube is not None and cube.layout == "equirect" and max(cube.source_size) > limit:
-            raise ValueError(
-                f"{cube.sources[0]}: a panorama of {cube.source_size[0]}x{cube.source_size[1]} "
-                f"is larger than this device's {limit} pixels a side"
-            )
+        check_sky_fits(self.plan, device)
         if faces is not None:
             faces = self._check_faces(faces)
         # Refuse what cannot fit before anything is baked or allocated.
@@ -82,7 +77,7 @@ class SceneRenderer:
         self.cube_texture = self.environment_bind_group = None
         if self.plan.cubemap is not None:
             self.cube_texture, view, source, seconds = create_sky_cube(
-                device, self.plan.cubemap, faces, use_cache
+                device, self.plan.cubemap, faces, use_cache, self.resources.irradiance_buffer
             )
             self.stats.cube_source, self.stats.bake_seconds = source, seconds
             self.environment_bind_group = self.resources.environment_binding(
@@ -199,7 +194,12 @@ class SceneRenderer:
             self._write_materials(time, material)
 
     def _write_materials(self, time: float, material=None) -> None:
-        materials = [material_at(material or s.material, time) for s in self.sphere_order]
+        # A diffuse sphere's instance holds its albedo and a reflectivity of -1, which
+        # the shader reads as "diffuse" (shaders/sphere.wgsl); no metal overrides it.
+        materials = [
+            (*s.albedo, -1.0) if s.diffuse else material_at(material or s.material, time)
+            for s in self.sphere_order
+        ]
         data = sphere_instances(self.sphere_order, np.array(materials)).tobytes()
         if data != self._last_materials:
             self.device.queue.write_buffer(self.resources.instance_buffer, 0, data)

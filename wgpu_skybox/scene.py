@@ -34,7 +34,15 @@ from .materials import material_at
 from .sky import SUN_DIRECTION, normalize_sun
 
 MAX_FACE_SIZE = 65536  # the device may allow less: the renderer checks
-TONE_MAPS = ("aces", "reinhard")
+# three.js's tone mappings, by its names and with its curves (docs/formulas.md, section 10).
+TONE_MAPS = ("aces", "reinhard", "agx", "neutral", "linear", "none")
+# How colours reach the 8-bit frame (docs/formulas.md, section 8): "seed" writes the
+# formula's values as they are; "srgb" lights in linear light and encodes on output.
+OUTPUT_COLORS = ("seed", "srgb")
+# How an image sky's one file is laid out, when its aspect alone does not say.
+IMAGE_LAYOUTS = ("cross", "panorama", "faces")
+DIFFUSE = "diffuse"  # a sphere material lit by the sky's irradiance, not a metal
+FLOOR_LIGHTING = ("none", "sky")
 MAX_PROBE_SIZE = 2048
 MAX_SPHERES = 4096
 
@@ -53,9 +61,12 @@ class Sky:
     face_size: int | None = None
     faces: tuple | str | None = None
     image: str | None = None
-    # HDR skies only (.hdr, .exr): the frame's exposure and tone map, "aces" or "reinhard".
+    # HDR skies only (.hdr, .exr): the frame's exposure and tone map (TONE_MAPS).
     exposure: float = 1.0
     tone_map: str | None = None
+    # "cross", "panorama" or "faces": what the images are, overriding the guess by
+    # aspect (a 4:3 or 3:4 image is taken as a cross only when its empty cells are).
+    image_layout: str | None = None
     layout: str = field(default="procedural", init=False)  # how the cube map is made
     image_size: tuple = field(default=(), init=False)  # the panorama's (width, height)
 
@@ -68,6 +79,14 @@ class Sky:
             size = check_integer(size, "face_size", 1, MAX_FACE_SIZE)
         if self.faces is not None and self.image is not None:
             raise ValueError("a sky takes faces or an image, not both")
+        if self.image_layout is not None:
+            check_choice(self.image_layout, "layout", IMAGE_LAYOUTS)
+            wanted = "faces" if self.image_layout == "faces" else "image"
+            if (self.faces if wanted == "faces" else self.image) is None:
+                raise ValueError(
+                    f"layout {self.image_layout!r} names how {wanted} are laid out: give "
+                    + ("faces" if wanted == "faces" else "an image")
+                )
         if self.faces is not None:
             faces = self.faces
             if isinstance(faces, (str, os.PathLike)):
@@ -89,7 +108,7 @@ class Sky:
             image = str(self.image)
             width, height = sky_images.image_size(image)
             try:
-                layout = sky_images.layout_of(width, height)
+                layout = sky_images.layout_of(width, height, self.image_layout, image)
             except ValueError as exc:
                 raise sky_images.SkyImageError(f"{sky_images.shown(image)}: {exc}") from None
             if layout == "equirect":
@@ -107,6 +126,7 @@ class Sky:
         object.__setattr__(self, "exposure", exposure)
         if self.hdr:
             tone_map = "aces" if self.tone_map is None else self.tone_map
+            check_instance(tone_map, "tone_map", str)
             object.__setattr__(self, "tone_map", check_choice(tone_map, "tone_map", TONE_MAPS))
         elif self.tone_map is not None or exposure != 1.0:
             raise ValueError(
@@ -142,12 +162,20 @@ class Sphere:
     reflects: str = "sky"
     probe_size: int = 128  # face size of the cube map a "scene" sphere renders
     roughness: float = 0.0  # 0: the seed's mirror; above 0 the sky's prefiltered mips
+    albedo: tuple = (0.8, 0.8, 0.8)  # a "diffuse" sphere's colour (a display value)
 
     def __post_init__(self):
         center = check_vector(self.center, "a sphere's center", limit=MAX_COORDINATE)
         object.__setattr__(self, "center", center)
         object.__setattr__(self, "radius", check_number(self.radius, "radius", 1e-4, 1e4))
-        material_at(self.material, 0.0)  # validates
+        albedo = check_vector(self.albedo, "albedo")
+        if any(not 0.0 <= c <= 1.0 for c in albedo):
+            raise ValueError("albedo must have components in [0, 1]")
+        object.__setattr__(self, "albedo", albedo)
+        if self.material != DIFFUSE:
+            material_at(self.material, 0.0)  # validates
+        elif self.reflects != "sky":
+            raise ValueError('a diffuse sphere reflects nothing: leave out reflects = "scene"')
         if not isinstance(self.material, str):
             object.__setattr__(self, "material", tuple(float(x) for x in self.material))
         check_choice(self.reflects, "reflects", ("sky", "scene"))
@@ -161,6 +189,11 @@ class Sphere:
         """True when the material changes with time."""
         return self.material == "cycle"
 
+    @property
+    def diffuse(self) -> bool:
+        """True for a diffuse sphere, lit by the sky's irradiance."""
+        return self.material == DIFFUSE
+
 
 @dataclass(frozen=True)
 class Floor:
@@ -172,8 +205,10 @@ class Floor:
     light: float = 0.85
     dark: float = 0.28
     tint: tuple = (0.72, 0.74, 0.80)
+    lit: str = "none"  # "sky": the checker lit by the sky's irradiance
 
     def __post_init__(self):
+        check_choice(self.lit, "lit", FLOOR_LIGHTING)
         for name, low, high in (
             ("half_size", 1e-3, 1e5),
             ("reflection", 0.0, 1.0),
@@ -244,6 +279,8 @@ class Scene:
     camera: CameraRig = field(default_factory=CameraRig)
     spheres: tuple = (Sphere(),)
     floor: Floor | None = field(default_factory=Floor)
+    # OUTPUT_COLORS; None: "srgb" for a sky from images, else "seed" (the seed's bytes).
+    color: str | None = None
 
     def __post_init__(self):
         background = check_vector(self.background, "the background")
@@ -263,6 +300,22 @@ class Scene:
         for sphere in spheres:
             check_instance(sphere, "each of spheres", Sphere)
         object.__setattr__(self, "spheres", spheres)
+        if self.color is not None:
+            check_choice(self.color, "color", OUTPUT_COLORS)
+
+    @property
+    def output_color(self) -> str:
+        """How colours reach the frame: the scene's ``color``, or by default "srgb" for a
+        sky from images and "seed" otherwise."""
+        if self.color is not None:
+            return self.color
+        return "srgb" if self.sky is not None and not self.sky.procedural else "seed"
+
+    @property
+    def lit_by_sky(self) -> bool:
+        """True when some surface takes diffuse light from the sky (its irradiance)."""
+        floor = self.floor is not None and self.floor.lit == "sky"
+        return floor or any(s.diffuse for s in self.spheres)
 
     @property
     def sun(self) -> tuple:
@@ -270,8 +323,9 @@ class Scene:
         return self.sky.sun if self.sky is not None else tuple(SUN_DIRECTION)
 
     def with_material(self, material) -> Scene:
-        """The same scene with every sphere made of ``material``."""
-        return replace(self, spheres=tuple(replace(s, material=material) for s in self.spheres))
+        """The same scene with every metal sphere made of ``material``."""
+        spheres = tuple(s if s.diffuse else replace(s, material=material) for s in self.spheres)
+        return replace(self, spheres=spheres)
 
     def with_sky(self, **changes) -> Scene:
         """The same scene with sky fields replaced (no effect without a sky)."""

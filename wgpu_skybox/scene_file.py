@@ -6,7 +6,9 @@ sun = [0.45, 0.55, 0.85]      # normalised by the program
 face_size = 256
 faces = "folder"              # or six images [+X, -X, +Y, -Y, +Z, -Z], or instead
 image = "sky.png"             # a cross (4:3, 3:4) or a panorama (2:1); paths from the file
-exposure = 1.0                # HDR skies (.hdr, .exr) only, and tone_map = "aces" | "reinhard"
+layout = "cross"              # or "panorama" | "faces": overrides the guess by aspect
+exposure = 1.0                # HDR skies (.hdr, .exr) only, and tone_map = "aces" |
+                              # "reinhard" | "agx" | "neutral" | "linear" | "none"
 [camera]                      # no eye: the seed's orbit (radius, height, bob, speed)
 eye = [x, y, z]
 target = [0, 0.9, 0]
@@ -15,11 +17,15 @@ fov = 70                      # and near, far
 center = [0, 1.05, 0]
 radius = 1.0
 material = "cycle"            # chrome | gold | copper | steel | cycle | [r, g, b, refl]
+                              # or "diffuse": lit by the sky, of albedo = [r, g, b]
 reflects = "sky"              # or "scene": its own cube map of the scene around it
 roughness = 0                 # 0: a mirror; up to 1: the sky's GGX-prefiltered mips
 [floor]                       # absent: no floor
 half_size = 9
 reflection = 0.4              # and cell_size, light, dark, tint = [r, g, b]
+lit = "sky"                   # the checker lit by the sky's irradiance (default "none")
+[output]
+color = "srgb"                # or "seed"; default "srgb" for image skies, else "seed"
 """
 
 from __future__ import annotations
@@ -32,7 +38,18 @@ from pathlib import Path
 
 from .arguments import check_integer, check_number, check_vector, excerpt
 from .materials import MATERIAL_CHOICES
-from .scene import CameraRig, Floor, Scene, Sky, Sphere
+from .scene import (
+    DIFFUSE,
+    FLOOR_LIGHTING,
+    IMAGE_LAYOUTS,
+    OUTPUT_COLORS,
+    TONE_MAPS,
+    CameraRig,
+    Floor,
+    Scene,
+    Sky,
+    Sphere,
+)
 
 MAX_SCENE_BYTES = 1 << 20  # 1 MiB: a scene is a few lines; anything larger is a mistake
 # Python refuses to convert integers of more digits than this (sys.int_info).
@@ -69,8 +86,19 @@ def _check_vector(length):
 
 
 def _check_material(value):
-    valid = value in MATERIAL_CHOICES if isinstance(value, str) else not _check_vector(4)(value)
-    return None if valid else f"one of {', '.join(MATERIAL_CHOICES)} or [r, g, b, reflectivity]"
+    if isinstance(value, str):
+        valid = value in (*MATERIAL_CHOICES, DIFFUSE)
+    else:
+        valid = not _check_vector(4)(value)
+    choices = ", ".join((*MATERIAL_CHOICES, DIFFUSE))
+    return None if valid else f"one of {choices} or [r, g, b, reflectivity]"
+
+
+def _one_of(choices):
+    def check(value):
+        return None if value in choices else " or ".join(f'"{c}"' for c in choices)
+
+    return check
 
 
 def _check_faces(value):
@@ -93,10 +121,8 @@ _SCHEMA = {
         "faces": (lambda v: _check_faces(v), "faces"),
         "image": (lambda v: None if isinstance(v, str) and v else "a file path", "image"),
         "exposure": (_check_number, "exposure"),
-        "tone_map": (
-            lambda v: None if v in ("aces", "reinhard") else '"aces" or "reinhard"',
-            "tone_map",
-        ),
+        "tone_map": (_one_of(TONE_MAPS), "tone_map"),
+        "layout": (_one_of(IMAGE_LAYOUTS), "image_layout"),
     },
     "camera": {
         "eye": (_check_vector(3), "eye"),
@@ -116,6 +142,7 @@ _SCHEMA = {
         "reflects": (_check_reflects, "reflects"),
         "probe_size": (_check_integer, "probe_size"),
         "roughness": (_check_number, "roughness"),
+        "albedo": (_check_vector(3), "albedo"),
     },
     "floor": {
         "half_size": (_check_number, "half_size"),
@@ -124,10 +151,12 @@ _SCHEMA = {
         "light": (_check_number, "light"),
         "dark": (_check_number, "dark"),
         "tint": (_check_vector(3), "tint"),
+        "lit": (_one_of(FLOOR_LIGHTING), "lit"),
     },
+    "output": {"color": (_one_of(OUTPUT_COLORS), "color")},
 }
 _CLASSES = {"sky": Sky, "camera": CameraRig, "sphere": Sphere, "floor": Floor}
-_TOP_LEVEL = ("background", "sky", "camera", "sphere", "floor")
+_TOP_LEVEL = ("background", "sky", "camera", "sphere", "floor", "output")
 
 
 def _sky_paths(table, folder):
@@ -174,6 +203,21 @@ def _section(path, name: str, table, where: str):
         raise SceneFileError(f"{path}: {where}: {exc}") from None
 
 
+def _output(path, table):
+    """The [output] table's colour rule (None: the default for the sky)."""
+    if not isinstance(table, dict):
+        raise SceneFileError(f"{path}: [output] must be a table ([output])")
+    for key, value in table.items():
+        if key not in _SCHEMA["output"]:
+            raise SceneFileError(f"{path}: [output]: unknown key {excerpt(key)}; expected color")
+        expected = _SCHEMA["output"][key][0](value)
+        if expected:
+            raise SceneFileError(
+                f"{path}: [output] {key}: expected {expected}, got {excerpt(value)}"
+            )
+    return table.get("color")
+
+
 def parse_scene(text: str, path: str = "<scene>", folder=None) -> Scene:
     """A Scene from TOML text; raises SceneFileError naming ``path`` and the key.
 
@@ -218,6 +262,7 @@ def parse_scene(text: str, path: str = "<scene>", folder=None) -> Scene:
                 _section(path, "sphere", s, f"[[sphere]] #{i + 1}") for i, s in enumerate(spheres)
             ),
             floor=_section(path, "floor", data["floor"], "[floor]") if "floor" in data else None,
+            color=_output(path, data.get("output", {})),
         )
     except SceneFileError:
         raise

@@ -4,23 +4,39 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from .bake import bake_faces
-from .cube_texture import upload_cube
+from .cube_texture import as_srgb, upload_cube
 from .gpu_bake import GPUBaker
 from .sky_cache import load_faces, store_faces
 
 
-def create_sky_cube(device, cube, faces=None, use_cache: bool = True):
+def create_sky_cube(device, cube, faces=None, use_cache: bool = True, harmonics=None):
     """The cube map a CubemapPlan describes, its prefiltered mips included; returns
-    (texture, view, source, seconds)."""
+    (texture, view, source, seconds). ``harmonics``: a buffer that gets the sky's
+    irradiance (irradiance.py), for a plan whose cube asks for it."""
     texture, view, source, seconds = _level_zero(device, cube, faces, use_cache)
+    start = time.perf_counter()
     if cube.mip_levels > 1:
-        start = time.perf_counter()
         texture, view = _with_mips(device, cube, texture)
-        seconds += time.perf_counter() - start
-    return texture, view, source, seconds
+    if harmonics is not None:
+        from .irradiance import IrradianceProjection
+
+        faces_view = texture.create_view(
+            label="sky irradiance source",
+            dimension="2d-array",
+            base_mip_level=0,
+            mip_level_count=1,
+            array_layer_count=6,
+        )
+        encoder = device.create_command_encoder(label="sky irradiance encoder")
+        IrradianceProjection(device).encode(encoder, faces_view, cube.size, harmonics)
+        device.queue.submit([encoder.finish()])
+    return texture, view, source, seconds + time.perf_counter() - start
+
+
+def _srgb_view(cube) -> bool:
+    """True when the cube's 8-bit texels are display values, kept in the sRGB format."""
+    return cube.srgb and cube.format == "rgba8unorm"
 
 
 def _with_mips(device, cube, level_zero):
@@ -36,8 +52,15 @@ def _with_mips(device, cube, level_zero):
         {"texture": texture, "mip_level": 0, "origin": (0, 0, 0)},
         (size, size, 6),
     )
-    Prefilter(device, cube.format).encode(encoder, texture, cube.prefilter_samples)
+    srgb = _srgb_view(cube)
+    # Under linear light the lobes read the sRGB copy of level 0 (decoded) and store
+    # encoded texels, which the chain's own sRGB copy then decodes when sampled.
+    Prefilter(device, cube.format, srgb).encode(
+        encoder, texture, cube.prefilter_samples, level_zero if srgb else None
+    )
     device.queue.submit([encoder.finish()])
+    if srgb:
+        return as_srgb(device, texture)
     return texture, cube_view(texture, "sky cube texture cube view")
 
 
@@ -57,14 +80,16 @@ def _level_zero(device, cube, faces=None, use_cache: bool = True):
         faces = load_faces(cube)
         source = "cache"
     if faces is not None:
-        texture, view = upload_cube(device, faces)
+        texture, view = upload_cube(device, faces, srgb=_srgb_view(cube))
     elif cube.bake == "gpu":
         baker = GPUBaker(device, cube.format, cube.quantize, cube.sun_edge)
         texture, view = baker.bake(cube.size, cube.sun)
+        if _srgb_view(cube):  # storage cannot write the sRGB format: copied into it
+            texture, view = as_srgb(device, texture)
         source = "gpu"
     else:
         texels = bake_faces(cube.size, cube.sun, cube.quantize, cube.format, cube.sun_edge)
-        texture, view = upload_cube(device, texels)
+        texture, view = upload_cube(device, texels, srgb=_srgb_view(cube))
         if use_cache:  # only once the GPU has taken it: never cache what cannot load
             store_faces(cube, texels)
         source = "cpu"
@@ -75,11 +100,11 @@ def load_image_sky(device, cube):
     """The cube map of an image sky: faces and crosses read here, panoramas converted
     on the GPU; 8-bit, or float16 for HDR images; returns (texture, view)."""
     from . import sky_images
-    from .gpu_bake import PanoramaConverter
+    from .gpu_bake import PanoramaConverter, panorama_texels
 
     if cube.layout == "equirect":
         panorama = sky_images.read_image(cube.sources[0])
-        return PanoramaConverter(device, cube.format).convert(panorama, cube.size)
+        return PanoramaConverter(device, cube.format, _srgb_view(cube)).convert(panorama, cube.size)
     if cube.layout == "faces":  # their sizes were checked from their headers (scene.Sky)
         faces = [sky_images.read_image(path) for path in cube.sources]
     else:
@@ -91,9 +116,4 @@ def load_image_sky(device, cube):
                 f"{sky_images.shown(path)}: its size changed since the scene was read"
             )
     layers = sky_images.faces_to_layers(faces)
-    if cube.format == "rgba16float":
-        texels = np.ones((*layers.shape[:3], 4), np.float16)
-    else:
-        texels = np.full((*layers.shape[:3], 4), 255, np.uint8)
-    texels[..., :3] = layers
-    return upload_cube(device, texels)
+    return upload_cube(device, panorama_texels(layers, cube.format), srgb=_srgb_view(cube))

@@ -80,7 +80,21 @@ def is_hdr(path) -> bool:
     return Path(path).suffix.lower() in HDR_SUFFIXES
 
 
-def _read_hdr(path: Path) -> np.ndarray:
+# Decoded HDR images wait here between the plan (which counts their clamped texels)
+# and the upload (which takes them), so a file is decoded once; keyed by path, size
+# and modification time, so a changed file is read again.
+_DECODED: dict = {}
+_CLAMPED: dict = {}
+
+
+def _file_key(path: Path) -> tuple:
+    info = os.stat(path)
+    return (str(path), info.st_size, info.st_mtime_ns)
+
+
+def _decode_hdr(path: Path) -> tuple[np.ndarray, int]:
+    """A float image, its negative texels (lossy codecs leave a few) clamped to 0;
+    returns (image, how many values were clamped). Non-finite texels are an error."""
     from .hdr_image import HDRImageError, read_exr, read_radiance
 
     try:
@@ -92,8 +106,36 @@ def _read_hdr(path: Path) -> np.ndarray:
         raise SkyImageError(f"{shown(path)}: {exc}") from None
     except OSError as exc:
         raise SkyImageError(f"{shown(path)}: cannot be read ({exc.strerror})") from None
-    if not np.all(np.isfinite(image)) or image.min() < 0:
-        raise SkyImageError(f"{shown(path)}: holds negative or non-finite colours")
+    finite = np.isfinite(image)
+    if not finite.all():
+        bad = ~finite.all(axis=-1)
+        row, column = (int(i[0]) for i in np.nonzero(bad))
+        raise SkyImageError(
+            f"{shown(path)}: {int(bad.sum())} texel(s) are not finite (NaN or infinity), "
+            f"the first at row {row}, column {column}: repair or re-export the image"
+        )
+    negative = image < 0
+    clamped = int(np.count_nonzero(negative))
+    if clamped:
+        np.maximum(image, 0.0, out=image)
+    return image, clamped
+
+
+def clamped_values(path) -> int:
+    """How many negative values of an HDR image are clamped to 0 when it is used."""
+    path = _check_file(path)
+    key = _file_key(path)
+    if key not in _CLAMPED:
+        image, clamped = _decode_hdr(path)
+        _DECODED[key], _CLAMPED[key] = image, clamped
+    return _CLAMPED[key]
+
+
+def _read_hdr(path: Path) -> np.ndarray:
+    key = _file_key(path)
+    image = _DECODED.pop(key, None)
+    if image is None:
+        image, _CLAMPED[key] = _decode_hdr(path)
     return image
 
 
@@ -117,6 +159,9 @@ def image_size(path) -> tuple[int, int]:
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
             with Image.open(path) as image:
                 width, height = image.size
+                # EXIF orientations 5 to 8 turn the image a quarter: it is used upright.
+                if _orientation(image) in (5, 6, 7, 8):
+                    width, height = height, width
     except Image.DecompressionBombError:
         raise SkyImageError(f"{shown(path)}: more pixels than a sky needs") from None
     except UnidentifiedImageError:
@@ -128,10 +173,21 @@ def image_size(path) -> tuple[int, int]:
     return width, height
 
 
+def _orientation(image) -> int:
+    """The EXIF orientation tag (1: upright); a damaged file's is left to the full read,
+    which names what is wrong."""
+    try:
+        return int(image.getexif().get(0x0112, 1))
+    except Exception:  # Pillow raises many kinds on damaged metadata
+        return 1
+
+
 def read_image(path) -> np.ndarray:
-    """An image file as HxWx3: uint8 (alpha dropped, palettes and grey expanded), or
-    float32 linear colours for .hdr and .exr."""
-    from PIL import Image, UnidentifiedImageError
+    """An image file as HxWx3: uint8 for PNG and JPEG, turned upright by its EXIF
+    orientation as image viewers do, grey, palettes, 1-bit and 16-bit images at their
+    true values, alpha dropped; or float32 linear colours for .hdr and .exr (negative
+    values clamped to 0)."""
+    from PIL import Image, ImageOps, UnidentifiedImageError
 
     path = _check_file(path)
     if is_hdr(path):
@@ -142,39 +198,112 @@ def read_image(path) -> np.ndarray:
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
             with Image.open(path) as image:
                 image.load()  # a truncated file fails here, not later
-                return np.asarray(image.convert("RGB")).copy()
+                return _rgb8(ImageOps.exif_transpose(image))
     except Image.DecompressionBombError:
         raise SkyImageError(f"{shown(path)}: more pixels than a sky needs") from None
     except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
         raise SkyImageError(f"{shown(path)}: cannot be read ({_reason(exc, path)})") from None
 
 
+def _rgb8(image) -> np.ndarray:
+    """8-bit RGB of any Pillow mode: 16-bit and 32-bit grey scaled to 0..255 (Pillow's
+    own conversion clips them, so that a 16-bit grey turns white)."""
+    if image.mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
+        grey = np.asarray(image).astype(np.float64)
+        top = 65535.0 if image.mode.startswith("I;16") or grey.max(initial=0) > 255 else 255.0
+        levels = np.clip(np.rint(grey * (255.0 / top)), 0, 255).astype(np.uint8)
+        return np.repeat(levels[..., None], 3, axis=-1)
+    if image.mode == "F":
+        grey = np.clip(np.rint(np.asarray(image, np.float64) * 255.0), 0, 255).astype(np.uint8)
+        return np.repeat(grey[..., None], 3, axis=-1)
+    return np.asarray(image.convert("RGB")).copy()
+
+
 def find_faces(folder) -> tuple[Path, ...]:
-    """The six face files of ``folder`` by one of the usual namings, in FACE_NAMES order."""
+    """The six face files of ``folder`` by one of the usual namings, in FACE_NAMES order.
+
+    Two complete namings (px.png and posx.png ...), or two files for one face (px.png
+    and px.jpg), are an error naming both: which set is meant cannot be guessed.
+    """
     folder = Path(folder)
     if not folder.is_dir():
         raise SkyImageError(f"{shown(folder)}: not a folder of six face images")
-    files = {p.stem.lower(): p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES}
-    for naming in FACE_NAMINGS:
-        if all(name in files for name in naming):
-            return tuple(files[name] for name in naming)
+    files: dict = {}
+    for p in sorted(folder.iterdir()):
+        if p.suffix.lower() in IMAGE_SUFFIXES:
+            files.setdefault(p.stem.lower(), []).append(p)
+    complete = [naming for naming in FACE_NAMINGS if all(name in files for name in naming)]
+    if len(complete) > 1:
+        first, second = (files[naming[0]][0].name for naming in complete[:2])
+        raise SkyImageError(
+            f"{shown(folder)}: holds two sets of faces ({first} ... and {second} ...): "
+            "keep one set in the folder"
+        )
+    if complete:
+        naming = complete[0]
+        for name in naming:
+            if len(files[name]) > 1:
+                a, b = files[name][:2]
+                raise SkyImageError(
+                    f"{shown(folder)}: two files for one face ({a.name} and {b.name}): "
+                    "keep one of them"
+                )
+        return tuple(files[name][0] for name in naming)
     expected = "; ".join("/".join(naming) for naming in FACE_NAMINGS)
     raise SkyImageError(
         f"{shown(folder)}: no six face images by a usual naming ({expected}; .png or .jpg)"
     )
 
 
-def layout_of(width: int, height: int) -> str:
-    """ "cross" (4:3), "vertical cross" (3:4) or "equirect" (2:1), told apart by aspect."""
+def layout_of(width: int, height: int, named: str | None = None, path=None) -> str:
+    """ "cross" (4:3), "vertical cross" (3:4) or "equirect" (2:1).
+
+    ``named`` ("cross" or "panorama", the scene's ``layout``) says which; without it a
+    2:1 image is a panorama and a 4:3 or 3:4 one a cross only when the cells outside
+    the cross are empty (one flat colour, or transparent), read from ``path``.
+    """
+    cross = None
     if width * 3 == height * 4 and width % 4 == 0:
-        return "cross"
-    if width * 4 == height * 3 and width % 3 == 0:
-        return "vertical cross"
+        cross = "cross"
+    elif width * 4 == height * 3 and width % 3 == 0:
+        cross = "vertical cross"
+    if named == "panorama":
+        if width != 2 * height:
+            raise ValueError(f"{width}x{height} is not a panorama's 2:1")
+        return "equirect"
+    if named == "cross":
+        if cross is None:
+            raise ValueError(f"{width}x{height} is not a cross (4:3 or 3:4, whole faces)")
+        return cross
+    if named == "faces":
+        raise ValueError('layout "faces" takes six face images ([sky] faces), not one image')
+    if cross is not None:
+        if path is not None and not _empty_outside_cross(read_image(path), cross):
+            raise ValueError(
+                f"a {width}x{height} image whose cells outside a cross are not empty: if it "
+                'is a cross or a panorama, say so with [sky] layout = "cross" or "panorama"'
+            )
+        return cross
     if width == 2 * height:
         return "equirect"
     raise ValueError(
         f"{width}x{height} is neither a cross (4:3 or 3:4, whole faces) nor a panorama (2:1)"
     )
+
+
+def _empty_outside_cross(image: np.ndarray, layout: str) -> bool:
+    """True when the cells a cross leaves empty hold one flat colour (or none at all)."""
+    columns, rows = (4, 3) if layout == "cross" else (3, 4)
+    n = image.shape[1] // columns
+    used = set(_cells(layout).values())
+    empty = [
+        image[row * n : (row + 1) * n, column * n : (column + 1) * n]
+        for row in range(rows)
+        for column in range(columns)
+        if (column, row) not in used
+    ]
+    pixels = np.concatenate([cell.reshape(-1, cell.shape[-1]) for cell in empty])
+    return bool(np.all(pixels == pixels[0]))
 
 
 def check_faces(paths) -> int:
@@ -245,7 +374,8 @@ def panorama_directions(width: int, height: int) -> np.ndarray:
 
 
 def layers_to_panorama(layers: np.ndarray, width: int) -> np.ndarray:
-    """A 2:1 panorama sampled from the cube's layers (bilinear, within each face)."""
+    """A 2:1 panorama sampled from the cube's layers (bilinear, within each face):
+    uint8 for 8-bit layers, float32 for float ones."""
     from .cube_faces import face_coordinates
 
     height = width // 2
@@ -260,5 +390,7 @@ def layers_to_panorama(layers: np.ndarray, width: int) -> np.ndarray:
     data = layers.astype(np.float64)
     top = data[face, y0, x0] * (1 - fx) + data[face, y0, x1] * fx
     bottom = data[face, y1, x0] * (1 - fx) + data[face, y1, x1] * fx
-    pixels = top * (1 - fy) + bottom * fy
-    return np.clip(np.rint(pixels), 0, 255).astype(np.uint8).reshape(height, width, -1)
+    pixels = (top * (1 - fy) + bottom * fy).reshape(height, width, -1)
+    if layers.dtype.kind == "f":  # float layers stay float: the sky's own values
+        return pixels.astype(np.float32)
+    return np.clip(np.rint(pixels), 0, 255).astype(np.uint8)

@@ -1,0 +1,79 @@
+"""The sky's irradiance for diffuse surfaces: order-2 spherical harmonics of the cube,
+projected on the GPU (shaders/irradiance.wgsl) into a storage buffer the floor and
+sphere shaders read (shaders/irradiance_sh.wgsl). Built only when a surface is diffuse.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import wgpu
+
+from .wgsl import shader_source
+
+HARMONICS = 9  # bands 0, 1 and 2
+IRRADIANCE_BYTES = HARMONICS * 16  # nine vec4f (rgb and a pad)
+_GROUP = 8  # texels a side a workgroup projects
+
+
+class IrradianceProjection:
+    """Compiled once; ``encode`` records the projection of a cube into a buffer."""
+
+    def __init__(self, device):
+        self.device = device
+        module = device.create_shader_module(
+            label="sky irradiance shader", code=shader_source("sky", "bake", "irradiance")
+        )
+        self.partials_pipeline, self.total_pipeline = (
+            device.create_compute_pipeline(
+                label=f"sky irradiance {name} pipeline",
+                layout="auto",
+                compute={"module": module, "entry_point": f"cs_irradiance_{name}"},
+            )
+            for name in ("partials", "total")
+        )
+
+    def encode(self, encoder, faces_view, size: int, harmonics_buffer) -> None:
+        """Record the projection of ``faces_view`` (a 2d-array view of the six layers'
+        level 0, sampled as linear light) into ``harmonics_buffer``."""
+        groups = -(-size // _GROUP)
+        params = np.zeros(8, np.float32)
+        params[4:5] = np.array([size], np.uint32).view(np.float32)
+        grid = self.device.create_buffer_with_data(
+            label="sky irradiance grid", data=params, usage=wgpu.BufferUsage.UNIFORM
+        )
+        partials = self.device.create_buffer(
+            label="sky irradiance partial sums",
+            size=groups * groups * IRRADIANCE_BYTES,
+            usage=wgpu.BufferUsage.STORAGE,
+        )
+        first = self.device.create_bind_group(
+            label="sky irradiance partials bind group",
+            layout=self.partials_pipeline.get_bind_group_layout(0),
+            entries=[
+                {"binding": 0, "resource": {"buffer": grid}},
+                {"binding": 4, "resource": faces_view},
+                {"binding": 5, "resource": {"buffer": partials}},
+            ],
+        )
+        second = self.device.create_bind_group(
+            label="sky irradiance total bind group",
+            layout=self.total_pipeline.get_bind_group_layout(0),
+            entries=[
+                {"binding": 5, "resource": {"buffer": partials}},
+                {"binding": 6, "resource": {"buffer": harmonics_buffer}},
+            ],
+        )
+        compute = encoder.begin_compute_pass(label="sky irradiance pass")
+        compute.set_pipeline(self.partials_pipeline)
+        compute.set_bind_group(0, first)
+        compute.dispatch_workgroups(groups, groups, 1)
+        compute.set_pipeline(self.total_pipeline)
+        compute.set_bind_group(0, second)
+        compute.dispatch_workgroups(1, 1, 1)
+        compute.end()
+
+
+def partial_sum_bytes(size: int) -> int:
+    """The scratch buffer a projection of faces of ``size`` texels uses."""
+    groups = -(-size // _GROUP)
+    return groups * groups * IRRADIANCE_BYTES
