@@ -31,9 +31,10 @@ def look_at(eye: Vector3, target: Vector3, up: Vector3 = WORLD_UP) -> np.ndarray
 
     Straight along ``up`` (or against it) the usual cross product vanishes; the roll
     is then found as three.js's ``lookAt`` finds it (from the view nudged by 1e-4),
-    so it is the one a three.js user sees, and the basis stays finite. No fixed rule can be continuous on every
-    direction (the hairy ball theorem), so a camera that moves through the poles
-    should carry its own up from frame to frame: see ``Camera.moved_to``.
+    so it is the one a three.js user sees, and the basis stays finite. No fixed rule
+    can be continuous on every direction (the hairy ball theorem), so a camera that
+    moves through the poles should carry its own up from frame to frame: see
+    ``Camera.moved_to``.
     """
     eye = check_vector(eye, "eye", limit=MAX_COORDINATE)
     target = check_vector(target, "target", limit=MAX_COORDINATE)

@@ -93,8 +93,10 @@ class SharedResources:
             self.irradiance_buffer = device.create_buffer(
                 label="sky irradiance harmonics",
                 size=IRRADIANCE_BYTES,
-                # COPY_SRC: the tests read it back against a numpy integral
-                usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC,
+                # read back by the tests, written by the accuracy study's reference
+                usage=wgpu.BufferUsage.STORAGE
+                | wgpu.BufferUsage.COPY_SRC
+                | wgpu.BufferUsage.COPY_DST,
             )
             frame_entries.append(
                 {

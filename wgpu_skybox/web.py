@@ -87,6 +87,11 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             "the web page does not prefilter the sky for rough metals yet: "
             "give the spheres roughness 0"
         )
+    if plan.color != "seed" or plan.lit:
+        raise ValueError(
+            "the web page draws the seed's colour rule, without diffuse light, for now: "
+            'leave out [output] color = "srgb", [floor] lit and diffuse spheres'
+        )
     plan_json = plan.to_json()
     for entry, planned in zip(plan_json["passes"], plan.passes):
         spec = pipeline_spec(planned, settings, plan)

@@ -29,7 +29,13 @@ from ..settings import (
     TEXEL_FORMATS,
     RenderSettings,
 )
-from .timers import bake_seconds, gpu_frame_ms, interleaved_gpu_ms, prefilter_seconds
+from .timers import (
+    bake_seconds,
+    gpu_frame_ms,
+    interleaved_gpu_ms,
+    irradiance_seconds,
+    prefilter_seconds,
+)
 
 STUDY_TIME = 1.0
 # 8x8 samples a pixel: 4x4 alone differs from it by p99 3 and max 15 levels, as much as
@@ -48,6 +54,7 @@ KNOBS = (
     "msaa_shading",
     "quality",
     "prefilter",
+    "irradiance",
 )
 # The prefilter rows: the seed's frame with a rough chrome sphere, against the same
 # frame prefiltered with many samples (a Monte Carlo reference).
@@ -55,6 +62,9 @@ ROUGH_SCENE = replace(
     SEED_SCENE, spheres=(replace(SEED_SCENE.spheres[0], material="chrome", roughness=0.5),)
 )
 PREFILTER_REFERENCE = 4096
+# The irradiance row: the seed's floor lit by the sky (in linear light), against the
+# same frame lit by the exact integral of the cube.
+LIT_SCENE = replace(SEED_SCENE, floor=replace(SEED_SCENE.floor, lit="sky"), color="srgb")
 
 
 @dataclass
@@ -217,7 +227,52 @@ def run_study(quick: bool = False, size=(320, 240), frames: int | None = None, p
         rows.append(Row(knob=knob, value=value, default=is_default, bake_ms=bake_ms, **measured))
         if bar:
             bar.step(f"{knob}={value}")
-    return rows + prefilter_rows(device, quick, size, frames)
+    return (
+        rows + prefilter_rows(device, quick, size, frames) + irradiance_rows(device, size, frames)
+    )
+
+
+def exact_irradiance_up(layers: np.ndarray) -> np.ndarray:
+    """E(+Y), the sum of every texel's radiance times cos(theta) d(omega), in float64."""
+    from ..cube_faces import face_directions
+
+    n = layers.shape[1]
+    s = (np.arange(n) + 0.5) / n * 2 - 1
+    ss, tt = np.meshgrid(s, s)
+    solid = (2.0 / n) ** 2 / (1 + ss**2 + tt**2) ** 1.5
+    total = np.zeros(3)
+    for face in range(6):
+        cosine = np.maximum(face_directions(face, n)[..., 1], 0.0) * solid
+        total += np.tensordot(cosine, layers[face], axes=([0, 1], [0, 1]))
+    return total
+
+
+def irradiance_rows(device, size, frames: int) -> list:
+    """The row of the diffuse light's order-2 harmonics: the lit floor's frame against
+    the same frame lit by the exact integral of the cube (the harmonics' own error:
+    order 2 smooths the sun's glow); "bake ms" is the projection's time."""
+    from ..colour import srgb_to_linear
+    from ..cube_texture import read_cube
+
+    reference = OffscreenRenderer(device, LIT_SCENE)
+    cube = reference.scene_renderer.cube_texture
+    exact = exact_irradiance_up(srgb_to_linear(read_cube(device, cube)[..., :3] / 255.0))
+    # Harmonics that evaluate to the exact E(+Y) on the floor: the constant term alone.
+    coefficients = np.zeros((9, 4), np.float32)
+    coefficients[0, :3] = exact / 0.282095
+    buffer = reference.scene_renderer.resources.irradiance_buffer
+    device.queue.write_buffer(buffer, 0, coefficients)
+    truth = reference.render(STUDY_TIME, size)
+    measured = measure(device, LIT_SCENE, SEED_SETTINGS, size, truth, frames)
+    measured |= {"interior_mean": measured["mean"], "interior_max": measured["max"]}
+    row = Row(
+        knob="irradiance",
+        value="order-2 harmonics",
+        default=False,
+        bake_ms=1000 * irradiance_seconds(device, cube),
+        **measured,
+    )
+    return [row]
 
 
 def prefilter_rows(device, quick: bool, size, frames: int) -> list:
@@ -321,8 +376,9 @@ def plot_rows(rows, path) -> None:
         ):
             ax = axes[row][column]
             if key == "frame_ms":  # the cheapest setting for each error level
-                # The prefilter rows have a reference of their own: not on the frontier.
-                same_truth = [r for r in rows if r.knob != "prefilter"]
+                # The prefilter and irradiance rows have references of their own: not
+                # on the frontier.
+                same_truth = [r for r in rows if r.knob not in ("prefilter", "irradiance")]
                 frontier = pareto_frontier(same_truth, key, metric)
                 ax.step(
                     [r.frame_ms for r in frontier],

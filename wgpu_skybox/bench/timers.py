@@ -154,3 +154,30 @@ def prefilter_seconds(device, size: int, samples: int, repeats: int = 3) -> floa
         wait_for_texture(device, texture)
 
     return median_seconds(run, repeats)
+
+
+def irradiance_seconds(device, cube_texture, repeats: int = 5) -> float:
+    """Median wall seconds of the projection of a cube's level 0 onto the nine
+    harmonics of its irradiance (irradiance.py), up to the wait for the result."""
+    import wgpu
+
+    from ..irradiance import IRRADIANCE_BYTES, IrradianceProjection
+
+    projection = IrradianceProjection(device)
+    harmonics = device.create_buffer(
+        label="bench irradiance",
+        size=IRRADIANCE_BYTES,
+        usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC,
+    )
+    view = cube_texture.create_view(
+        dimension="2d-array", base_mip_level=0, mip_level_count=1, array_layer_count=6
+    )
+
+    def run():
+        encoder = device.create_command_encoder(label="bench irradiance encoder")
+        projection.encode(encoder, view, cube_texture.size[0], harmonics)
+        device.queue.submit([encoder.finish()])
+        device.queue.read_buffer(harmonics)  # waits for the work
+
+    run()  # warm up
+    return median_seconds(run, repeats)
