@@ -193,6 +193,7 @@ def test_the_quick_study_writes_json_and_a_plot(device, tmp_path):
         "msaa_shading",
         "quality",
         "prefilter",
+        "irradiance",
     }
     (fine,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "fine"]
     (seed,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "seed"]

@@ -386,6 +386,7 @@ def test_web_writes_a_site_and_replaces_only_its_own(tmp_path):
     result = run_cli("web", out, "--msaa", "4")
     assert result.returncode == 0, result.stderr
     assert sorted(p.name for p in out.iterdir()) == [
+        ".wgpu-skybox-site",  # the marker: what wgpu-skybox wrote there
         "index.html",
         "scene.json",
         "shaders",

@@ -14,6 +14,8 @@ import stat
 import threading
 from pathlib import Path
 
+from .messages import quoted_path
+
 TEMPORARY_SUFFIX = ".tmp"
 
 
@@ -28,8 +30,9 @@ def name_limit(folder) -> int:
 def temporary_name(path: Path) -> str:
     """A hidden, unique name beside ``path`` that fits the file system's name limit."""
     tail = f".{secrets.token_hex(4)}{TEMPORARY_SUFFIX}"
-    room = name_limit(path.parent) - len(tail.encode()) - 1
-    stem = path.name.encode()[: max(room, 1)].decode(errors="ignore")
+    room = name_limit(path.parent) - len(tail) - 1
+    # Names are bytes on POSIX (os.fsencode): a name that is not UTF-8 stays as it is.
+    stem = os.fsdecode(os.fsencode(path.name)[: max(room, 1)])
     return f".{stem}{tail}"
 
 
@@ -42,19 +45,19 @@ def check_output_path(path, suffix: str = ".png") -> Path:
     if not isinstance(path, (str, os.PathLike)) or str(path) == "":
         raise ValueError(f"the output file needs a name ending in {suffix}")
     path = Path(path)
-    shown = repr(str(path)) if len(str(path)) <= 80 else repr(str(path)[:77] + "...")
+    shown = quoted_path(path)
     if path.suffix.lower() != suffix:
         raise ValueError(f"the output file must end in {suffix}: {shown}")
     limit = name_limit(path.parent if path.parent.is_dir() else ".")
-    if len(path.name.encode()) > limit:
+    if len(os.fsencode(path.name)) > limit:
         raise ValueError(f"the output file name is longer than {limit} bytes: {shown}")
     if path.is_dir():
         raise ValueError(f"the output path is a folder, not a file: {shown}")
     folder = path.parent
     if not folder.is_dir():
-        raise ValueError(f"the output folder does not exist: {str(folder)[:80]!r}")
+        raise ValueError(f"the output folder does not exist: {quoted_path(folder)}")
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise ValueError(f"the output folder is not writable: {str(folder)[:80]!r}")
+        raise ValueError(f"the output folder is not writable: {quoted_path(folder)}")
     if path.exists() and not os.access(path, os.W_OK):
         raise ValueError(f"the output file is not writable: {shown}")
     return path
@@ -98,6 +101,6 @@ def write_atomically(path, write) -> None:
     except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(temporary)
-        if isinstance(exc, OSError) and exc.filename is None:
+        if isinstance(exc, OSError):  # named by the user's path, never the temporary's
             raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
         raise

@@ -16,6 +16,7 @@ import re
 import sys
 
 from .interrupts import Interrupted, ignore_late_signals, install_signal_handlers, settle
+from .messages import shown_path
 
 EXIT_USAGE = 2
 EXIT_BROKEN_PIPE = 128 + 13  # what a shell reports for a tool killed by SIGPIPE
@@ -352,9 +353,10 @@ WINDOW_CONTROLS = """\
 keys and mouse in the window:
   1 2 3 4     chrome, gold, copper, steel
   C           back to the metal cycle
-  Space       pause or resume (the title says "paused")
+  Space       pause or resume (the title says "paused"; a still scene's says "still")
   R           reset the camera to the scene's
   F12         save the current frame as wgpu-skybox-frame-NNNNNN.png in the working folder
+              (the same frame saved again: -2, -3, ... before .png)
   Esc         quit (as does closing the window)
   left-drag   orbit the camera around its target
   wheel       zoom: up (away from you) zooms in, down zooms out
@@ -659,7 +661,7 @@ def _export_sky(args) -> None:
         tone_map=args.tone_map,
         exposure=1.0 if args.exposure is None else args.exposure,
     )
-    print(f"wrote {', '.join(map(str, written))}")
+    print(f"wrote {', '.join(map(shown_path, written))}")
 
 
 def _snapshot(args) -> None:
@@ -762,7 +764,7 @@ def _web(args) -> None:
     from .web import write_site
 
     folder = write_site(args.outdir, *scene_and_settings(args))
-    print(f"wrote the site to {folder}: serve that folder and open index.html")
+    print(f"wrote the site to {shown_path(folder)}: serve that folder and open index.html")
 
 
 def _serve(args) -> None:
@@ -857,8 +859,12 @@ def _gpu_failure(exc: Exception) -> str | None:
 
 
 def _report(prog: str, command: str | None, message: str) -> int:
+    from .messages import printable
+
     where = f"{prog} {command}" if command else prog
-    print(f"{where}: error: {message}", file=sys.stderr)
+    # One line, whatever the message quotes (a path holding a newline, bytes that are
+    # not UTF-8): escaped here, as a last guard behind the messages' own quoting.
+    print(f"{where}: error: {printable(message)}", file=sys.stderr)
     return EXIT_USAGE
 
 
@@ -927,7 +933,7 @@ def _run(parser, args) -> int:
     except OSError as exc:
         if isinstance(exc, BrokenPipeError):
             raise
-        name = f": {exc.filename}" if exc.filename else ""
+        name = f": {shown_path(exc.filename)}" if exc.filename else ""
         return _report(
             parser.prog,
             args.command,

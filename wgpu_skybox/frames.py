@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import collections
 import contextlib
+import os
 import re
 import sys
 from collections.abc import Callable, Iterator
@@ -48,6 +49,11 @@ def frame_paths(pattern: str, frames: range) -> Callable[[int], str]:
     Raises ValueError unless the pattern has exactly one such field and the first and
     the last names can be written (checked before anything renders).
     """
+    if not isinstance(pattern, (str, os.PathLike)):
+        raise TypeError(
+            f"pattern must be a file name with one %d field (str), not {type(pattern).__name__}"
+        )
+    _check_frames(frames)
     if len(_PATTERN.findall(str(pattern))) != 1 or str(pattern).count("%") != 1:
         raise ValueError(
             f"with --frames the output name needs one frame-number field such as %04d "
@@ -60,6 +66,15 @@ def frame_paths(pattern: str, frames: range) -> Callable[[int], str]:
     for frame in (frames[0], frames[-1]):
         check_output_path(name(frame))
     return name
+
+
+def _check_frames(frames) -> range:
+    check_instance(frames, "frames", range)
+    if len(frames) == 0:
+        raise ValueError(f"frames must hold at least one frame, not the empty {frames}")
+    if frames.start < 0 or frames[-1] > MAX_FRAME:
+        raise ValueError(f"frames must lie in 0 .. {MAX_FRAME}, not {frames}")
+    return frames
 
 
 def render_frames(
@@ -76,8 +91,12 @@ def render_frames(
     ``camera`` is a Camera for every frame, a function of the time giving each
     frame's, or None for the scene's own (the seed's orbit).
     """
-    check_instance(frames, "frames", range)
+    _check_frames(frames)  # now, not when the first frame is asked for
     renderer = OffscreenRenderer(scene=scene, settings=settings)
+    return _frames(renderer, frames, size, camera, material)
+
+
+def _frames(renderer, frames, size, camera, material) -> Iterator[tuple[int, np.ndarray]]:
     for frame in frames:
         time = frame_time(frame)
         view = camera(time) if callable(camera) else camera

@@ -9,10 +9,17 @@ inside a callback is held, and raised a few milliseconds later, once the callbac
 returned. Python swallows an exception in the same way wherever it cannot propagate
 one (a weakref callback, such as the import system's, or a ``__del__``): when that
 happens to a signal's exception, it is held and raised again in the same way.
+
+Nor is the import of a C extension: an exception raised while numpy initialises its
+core turns into an ImportError of its own ("PyCapsule_Import could not import module
+datetime") with a traceback. So the heavy packages are imported with the three signals
+blocked (``pthread_sigmask``); one that arrives meanwhile waits, and is delivered the
+moment the import is done.
 """
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import sys
 
@@ -77,14 +84,75 @@ def _on_retry(signum, frame):
     _raise(_held.pop(0))
 
 
+_SIGNALS = tuple(
+    getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name)
+)
+# Packages with C extensions that an exception must not interrupt while they load.
+HEAVY_PACKAGES = frozenset(
+    ("numpy", "wgpu", "cffi", "PIL", "OpenEXR", "glfw", "rendercanvas", "isal", "matplotlib")
+)
+
+
+@contextlib.contextmanager
+def signals_blocked():
+    """SIGINT, SIGTERM and SIGHUP wait (blocked for this thread) until the block ends."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+class _BlockedLoader:
+    """A package's own loader, its module executed with the signals blocked."""
+
+    def __init__(self, loader):
+        self._loader = loader
+
+    def __getattr__(self, name):
+        return getattr(self._loader, name)
+
+    def create_module(self, spec):
+        return self._loader.create_module(spec)
+
+    def exec_module(self, module):
+        with signals_blocked():
+            self._loader.exec_module(module)
+
+
+class _HeavyImports:
+    """A meta path finder that only wraps the loaders of HEAVY_PACKAGES."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name not in HEAVY_PACKAGES:
+            return None
+        for finder in sys.meta_path:
+            if finder is self or not hasattr(finder, "find_spec"):
+                continue
+            spec = finder.find_spec(name, path, target)
+            if spec is not None:
+                if spec.loader is not None and hasattr(spec.loader, "exec_module"):
+                    spec.loader = _BlockedLoader(spec.loader)
+                return spec
+        return None
+
+
 def install_signal_handlers() -> None:
-    """Make SIGINT, SIGTERM and SIGHUP exceptions of the main thread, never of a callback."""
-    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
-        number = getattr(signal, name, None)
-        if number is not None:
-            signal.signal(number, _on_signal)
+    """Make SIGINT, SIGTERM and SIGHUP exceptions of the main thread, never of a callback
+    or of a C extension's import."""
+    for number in _SIGNALS:
+        signal.signal(number, _on_signal)
     signal.signal(signal.SIGALRM, _on_retry)
+    if hasattr(signal, "SIGXFSZ"):
+        # A file-size limit (ulimit -f, prlimit --fsize) then fails the write with
+        # EFBIG, which cleans up and says so, instead of killing the process mid-write.
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     sys.unraisablehook = _on_unraisable
+    if not any(isinstance(finder, _HeavyImports) for finder in sys.meta_path):
+        sys.meta_path.insert(0, _HeavyImports())
 
 
 def settle() -> int | None:

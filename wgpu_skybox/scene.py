@@ -47,6 +47,16 @@ MAX_PROBE_SIZE = 2048
 MAX_SPHERES = 4096
 
 
+def _check_path(value, name: str):
+    """A file or folder path given to a sky: a str or path-like, not empty."""
+    if not isinstance(value, (str, os.PathLike)):
+        kind = type(value).__name__
+        raise TypeError(f"{name} must be a file path (str or os.PathLike), not {kind}")
+    if str(value) == "":
+        raise ValueError(f"{name} must not be an empty path")
+    return value
+
+
 @dataclass(frozen=True)
 class Sky:
     """The sky: the procedural one (where the sun is), or one from images.
@@ -87,15 +97,22 @@ class Sky:
                     f"layout {self.image_layout!r} names how {wanted} are laid out: give "
                     + ("faces" if wanted == "faces" else "an image")
                 )
+        if self.image is not None:
+            _check_path(self.image, "image")
         if self.faces is not None:
             faces = self.faces
             if isinstance(faces, (str, os.PathLike)):
-                faces = sky_images.find_faces(faces)
-            elif isinstance(faces, (list, tuple)) and len(faces) == 6:
-                faces = tuple(faces)
+                faces = sky_images.find_faces(_check_path(faces, "faces"))
+            elif isinstance(faces, (list, tuple)):
+                if len(faces) != 6:
+                    raise ValueError(
+                        f"faces must be six image paths (+X, -X, +Y, -Y, +Z, -Z), not {len(faces)}"
+                    )
+                faces = tuple(_check_path(f, "each of faces") for f in faces)
             else:
-                raise ValueError(
-                    "faces must be six image paths (+X, -X, +Y, -Y, +Z, -Z) or a folder"
+                raise TypeError(
+                    "faces must be six image paths (+X, -X, +Y, -Y, +Z, -Z) or a folder, "
+                    f"not {type(faces).__name__}"
                 )
             faces = tuple(str(f) for f in faces)
             image_size = sky_images.check_faces(faces)

@@ -225,6 +225,10 @@ def parse_scene(text: str, path: str = "<scene>", folder=None) -> Scene:
     """
     if not isinstance(text, str):
         raise TypeError(f"text must be a str of TOML, not {excerpt(text)}")
+    if not isinstance(path, str):
+        raise TypeError(f"path must be a str naming the scene in messages, not {excerpt(path)}")
+    if folder is not None and not isinstance(folder, (str, os.PathLike)):
+        raise TypeError(f"folder must be a folder path or None, not {excerpt(folder)}")
     if len(text) > MAX_SCENE_BYTES:
         raise SceneFileError(f"{path}: larger than {MAX_SCENE_BYTES // 1024} KiB; not a scene")
     try:

@@ -30,13 +30,26 @@ def normalize_sun(sun) -> np.ndarray:
 
 
 def sky(directions: ArrayLike, sun: Vector3 = SUN_DIRECTION) -> np.ndarray:
-    """Evaluate the sky colour for unit directions of shape (..., 3).
+    """Evaluate the sky colour for directions of shape (..., 3), each normalised first
+    (a zero direction is a ValueError: it looks nowhere).
 
     Returns colours in [0, 1] with the same leading shape. The arithmetic runs in
     the dtype of ``directions`` (float32 input stays float32, as in the bake).
     """
-    d = check_directions(directions)
+    d = _unit_directions(check_directions(directions))
     return sky_from(d[..., 1], d @ normalize_sun(sun).astype(d.dtype))
+
+
+def _unit_directions(d: np.ndarray) -> np.ndarray:
+    """``d`` normalised, scaled by its largest component first so that huge ones
+    (1e308) neither overflow nor lose their direction."""
+    wide = d.astype(np.float64)
+    scale = np.max(np.abs(wide), axis=-1, keepdims=True)
+    if np.any(scale == 0.0):
+        raise ValueError("directions must be non-zero vectors (a zero one looks nowhere)")
+    scaled = wide / scale
+    unit = scaled / np.sqrt(np.sum(scaled * scaled, axis=-1, keepdims=True))
+    return unit.astype(d.dtype)
 
 
 def sky_from(height, cos_sun, disc_coverage=None) -> np.ndarray:

@@ -33,8 +33,13 @@ def _float_sky(plan) -> bool:
 
 def export_plan(scene, settings):
     """The render plan whose cube map an export reads back (refused when there is none)."""
+    from .arguments import check_instance
     from .plan import make_plan
+    from .scene import Scene
+    from .settings import resolve_settings
 
+    check_instance(scene, "scene", Scene)
+    settings = resolve_settings(settings)
     if scene.sky is None:
         raise ValueError("this scene has no sky to export")
     plan = make_plan(scene, settings)
@@ -127,6 +132,8 @@ def export_sky(
     from .scene import TONE_MAPS
 
     check_choice(layout, "layout", EXPORT_LAYOUTS)
+    if not isinstance(out, (str, os.PathLike)) or str(out) == "":
+        raise TypeError(f"out must be a file or folder path, not {type(out).__name__}")
     plan = export_plan(scene, settings)
     float_sky = _float_sky(plan)
     image_format = image_format_of(out, layout, image_format, float_sky)

@@ -2,19 +2,27 @@
 
 Frames come from ``render_frames``, so frame N of the video is ``snapshot --frame N``;
 ffmpeg (the one imageio-ffmpeg's wheel carries: ``pip install 'wgpu-skybox[video]'``)
-encodes them in its own process while the next frame renders. H.264 in yuv420p by
-default (plays everywhere); ``lossless`` keeps every RGB value (libx264rgb, crf 0).
-The file is written under a temporary name in the same folder and renamed when done.
+encodes them in its own process, fed through a pipe, while the next frame renders.
+H.264 in yuv420p by default (plays everywhere); ``lossless`` keeps every RGB value
+(libx264rgb, crf 0).
+The file is written under a temporary name in the same folder and renamed only when
+ffmpeg has finished it (exit status 0).
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
+import re
+import shutil
+import subprocess
+import tempfile
 from pathlib import Path
 
 from .atomic_file import check_output_path, temporary_name
 from .frames import render_frames
+from .messages import printable, quoted_path
 from .timeline import FRAMES_PER_SECOND, MAX_TIME
 
 MAX_SECONDS = 24 * 3600.0
@@ -25,6 +33,7 @@ class VideoUnavailableError(ValueError):
 
 
 def _ffmpeg():
+    """imageio-ffmpeg, once the ffmpeg it would run is known to be a program."""
     try:
         import imageio_ffmpeg
     except ImportError:
@@ -32,7 +41,31 @@ def _ffmpeg():
             "video needs imageio-ffmpeg, whose wheel carries ffmpeg: "
             "pip install 'wgpu-skybox[video]'"
         ) from None
+    given = os.environ.get("IMAGEIO_FFMPEG_EXE")
+    try:
+        exe = imageio_ffmpeg.get_ffmpeg_exe()
+    except RuntimeError:
+        raise VideoUnavailableError(
+            "no ffmpeg found: pip install 'wgpu-skybox[video]' (its wheel carries one)"
+        ) from None
+    if not (shutil.which(exe) or (os.path.isfile(exe) and os.access(exe, os.X_OK))):
+        where = f"IMAGEIO_FFMPEG_EXE names {quoted_path(given)}" if given else quoted_path(exe)
+        raise VideoUnavailableError(
+            f"ffmpeg cannot be run: {where}, which is not a program; unset it or point it at ffmpeg"
+        )
     return imageio_ffmpeg
+
+
+def _last_word(diagnostics) -> str:
+    """ffmpeg's last line of diagnostics, printable and short."""
+    diagnostics.seek(0)
+    lines = [
+        line.strip() for line in diagnostics.read(1 << 16).decode(errors="replace").splitlines()
+    ]
+    lines = [line for line in lines if line]
+    # "[out#0/mp4 @ 0x55e4818afa80] Error closing file: ...": the words, not the tag
+    last = re.sub(r"^\[[^\]]*\]\s*", "", lines[-1]) if lines else ""
+    return printable(last)[:160]
 
 
 def frame_count(seconds: float) -> int:
@@ -52,7 +85,7 @@ def write_video(path, seconds: float, size=(640, 480), lossless: bool = False, *
     count = frame_count(seconds)
     if not lossless and (size[0] % 2 or size[1] % 2):
         raise ValueError("H.264 in yuv420p needs an even width and height (or use --lossless)")
-    ffmpeg = _ffmpeg()
+    exe = _ffmpeg().get_ffmpeg_exe()
     if lossless:
         codec, pixels = "libx264rgb", "rgb24"
         quality = ["-crf", "0", "-preset", "ultrafast"]
@@ -60,32 +93,43 @@ def write_video(path, seconds: float, size=(640, 480), lossless: bool = False, *
         codec, pixels = "libx264", "yuv420p"
         quality = ["-crf", "18", "-preset", "veryfast"]
     temporary = path.parent / temporary_name(path)
-    writer = ffmpeg.write_frames(
-        str(temporary),
-        tuple(size),
-        fps=FRAMES_PER_SECOND,
-        codec=codec,
-        pix_fmt_in="rgb24",
-        pix_fmt_out=pixels,
-        macro_block_size=1,  # keep the size as asked (no rounding up to 16)
-        quality=None,  # the crf below says it
-        output_params=[*quality, "-f", "mp4"],
-        ffmpeg_log_level="error",
-    )
-    try:
+    # The frames go in as rendered (RGBA: ffmpeg drops the alpha), so no copy is made
+    # of each; ffmpeg's diagnostics go to a file (our one line quotes its last), and
+    # its exit status says whether the file is whole.
+    command = [
+        exe, "-y", "-hide_banner", "-loglevel", "error", "-nostdin",
+        "-f", "rawvideo", "-pix_fmt", "rgba", "-s", f"{size[0]}x{size[1]}",
+        "-r", str(FRAMES_PER_SECOND), "-i", "-",
+        "-an", "-vcodec", codec, "-pix_fmt", pixels, *quality, "-f", "mp4",
+        os.fsdecode(temporary),
+    ]  # fmt: skip
+    with tempfile.TemporaryFile() as diagnostics:
+        process = subprocess.Popen(
+            command,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.DEVNULL,
+            stderr=diagnostics,
+            start_new_session=True,  # a Ctrl-C is ours to handle, not ffmpeg's
+        )
         try:
-            writer.send(None)  # starts ffmpeg
-            for _, image in render_frames(range(count), size, **options):
-                writer.send(image[..., :3].tobytes())
-            writer.close()
-        except OSError as exc:  # ffmpeg stopped: its own message is a page long
-            raise OSError(
-                exc.errno, "ffmpeg could not write the video (is the disk full?)", str(path)
-            ) from None
-        os.replace(temporary, path)
-    except BaseException:
-        writer.close()
-        with contextlib.suppress(OSError):
-            Path(temporary).unlink()
-        raise
+            try:
+                for _, image in render_frames(range(count), size, **options):
+                    process.stdin.write(memoryview(image).cast("B"))
+                process.stdin.close()
+            except BrokenPipeError:  # ffmpeg stopped early: its exit status says why
+                pass
+            status = process.wait()
+            if status != 0:
+                word = _last_word(diagnostics)
+                raise OSError(
+                    errno.EIO, f"ffmpeg stopped: {word}" if word else "ffmpeg stopped", str(path)
+                )
+            os.replace(temporary, path)
+        except BaseException:
+            if process.poll() is None:
+                process.kill()
+            process.wait()
+            with contextlib.suppress(OSError):
+                Path(temporary).unlink()
+            raise
     return count

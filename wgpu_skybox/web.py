@@ -27,6 +27,7 @@ from .cube_faces import FACE_AXES
 from .geometry import floor_border, floor_quad, silhouette_polygon, skybox_cube, unit_sphere
 from .gpu_resources import BLEND_BY_SHARE, depth_stencil_state
 from .materials import CYCLE_ORDER, PRESETS, SECONDS_PER_METAL
+from .messages import quoted_path
 from .passes import pipeline_spec
 from .plan import PassKind, make_plan
 from .probe import face_uniforms, probe_sphere_cull
@@ -198,36 +199,65 @@ def _controls() -> dict:
     }
 
 
-def is_site(folder: Path) -> bool:
-    """True when ``folder`` holds a site that ``write_site`` wrote."""
+SITE_MARKER = ".wgpu-skybox-site"  # written into every site: what wgpu-skybox wrote there
+
+
+def _site_files(folder: Path) -> list[str]:
+    """Every file and folder under ``folder``, as relative POSIX paths, sorted."""
+    return sorted(p.relative_to(folder).as_posix() for p in folder.rglob("*"))
+
+
+def _known_files(folder: Path) -> set | None:
+    """What ``write_site`` wrote into ``folder`` (its marker's list), or None when the
+    folder is no site of ours."""
     try:
-        with open(folder / "scene.json", "rb") as file:
-            head = file.read(200)
-    except OSError:
-        return False
-    return f'"generator": "{_GENERATOR}"'.encode() in head
+        with open(folder / SITE_MARKER, "rb") as file:
+            marker = json.loads(file.read(1 << 20))
+        if marker.get("generator") == _GENERATOR and isinstance(marker.get("files"), list):
+            return {str(name) for name in marker["files"]} | {SITE_MARKER}
+    except (OSError, ValueError, AttributeError):
+        pass
+    return None
+
+
+def is_site(folder: Path) -> bool:
+    """True when ``folder`` holds a site that ``write_site`` wrote, and nothing else."""
+    known = _known_files(folder)
+    return known is not None and set(_site_files(folder)) <= known
 
 
 def check_site_folder(folder) -> Path:
-    """Raise ValueError unless ``folder`` may take a site: new, empty, or a site of ours."""
+    """Raise ValueError unless ``folder`` may take a site: new, empty, or a site of ours
+    holding nothing but what wgpu-skybox wrote (its marker file lists it). A folder
+    given as a link is the folder it points to (written there, the link kept)."""
     if not isinstance(folder, (str, os.PathLike)) or str(folder) == "":
         raise ValueError("the site needs a folder name")
-    folder = Path(folder)
-    shown = repr(str(folder)[:80])
-    if folder.exists() or folder.is_symlink():
+    given = Path(folder)
+    folder = given.resolve() if given.is_symlink() else given
+    shown = quoted_path(given)
+    if given.is_symlink() and not folder.exists():
+        raise ValueError(f"the output path {shown} is a link to nothing: give a folder")
+    if folder.exists():
         if not folder.is_dir():
             raise ValueError(f"the output path exists and is not a folder: {shown}")
-        if any(folder.iterdir()) and not is_site(folder):
-            raise ValueError(
-                f"the folder {shown} holds other files: give a new or empty folder "
-                "(an existing site is replaced only where wgpu-skybox wrote it)"
-            )
+        present = _site_files(folder)
+        if present:
+            known = _known_files(folder)
+            unknown = [name for name in present if known is None or name not in known]
+            if unknown:
+                raise ValueError(
+                    f"the folder {shown} holds {quoted_path(unknown[0])}, which wgpu-skybox "
+                    "did not write: give a new or empty folder, or move that file out "
+                    "(a site is replaced only when it holds just what wgpu-skybox wrote)"
+                )
     parent = folder.parent
     if not parent.is_dir():
-        raise ValueError(f"the folder that would hold the site does not exist: {str(parent)!r}")
+        raise ValueError(
+            f"the folder that would hold the site does not exist: {quoted_path(parent)}"
+        )
     if not os.access(parent, os.W_OK | os.X_OK):
-        raise ValueError(f"the folder {str(parent)!r} is not writable")
-    if len(folder.name.encode()) + 16 > name_limit(parent):
+        raise ValueError(f"the folder {quoted_path(parent)} is not writable")
+    if len(os.fsencode(folder.name)) + 16 > name_limit(parent):
         raise ValueError(f"the folder name is too long for its file system: {shown}")
     return folder
 
@@ -237,8 +267,10 @@ def write_site(folder, scene: Scene = SEED_SCENE, settings: RenderSettings = SEE
 
     The site is built beside the folder and moved into place at once: an
     interrupted or failed write leaves what was there. ``folder`` must be new,
-    empty, or a site this function wrote before (which it replaces).
+    empty, or a site this function wrote before (which it replaces); a link to a
+    folder is written through, the link left as it was.
     """
+    given = folder
     folder = check_site_folder(folder)
     data = json.dumps(site_data(scene, settings), indent=1)
     staging = folder.parent / f".{folder.name}.{secrets.token_hex(4)}.tmp"
@@ -247,13 +279,16 @@ def write_site(folder, scene: Scene = SEED_SCENE, settings: RenderSettings = SEE
     for shader in sorted(shader_folder().glob("*.wgsl")):
         files[f"shaders/{shader.name}"] = shader.read_bytes()
     files["scene.json"] = (data + "\n").encode()
+    listed = sorted({*files, "shaders"})
+    marker = {"generator": _GENERATOR, "files": listed}
+    files[SITE_MARKER] = (json.dumps(marker, indent=1) + "\n").encode()
     try:
         (staging / "shaders").mkdir(parents=True)
         for name, content in files.items():
             try:
                 (staging / name).write_bytes(content)
             except OSError as exc:  # named as the site will have it
-                raise OSError(exc.errno, exc.strerror, str(folder / name)) from None
+                raise OSError(exc.errno, exc.strerror, str(Path(given) / name)) from None
         _sync_folder(staging)
         if folder.exists():
             old = folder.parent / f".{folder.name}.{secrets.token_hex(4)}.old"
@@ -268,7 +303,7 @@ def write_site(folder, scene: Scene = SEED_SCENE, settings: RenderSettings = SEE
     finally:
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
-    return folder
+    return Path(given)
 
 
 def _sync_folder(folder: Path) -> None:

@@ -25,6 +25,7 @@ from .timeline import FrameClock, check_time
 
 TITLE = "wgpu-skybox  $fps fps"
 PAUSED_TITLE = "wgpu-skybox  paused"
+STILL_TITLE = "wgpu-skybox  still"  # nothing moves: drawn on demand, no rate to show
 DRAG_RADIANS_PER_PIXEL = 0.01
 WHEEL_ZOOM_PER_NOTCH = 1.1  # one wheel notch is reported as dy = 100
 # Short of the poles, as three.js's OrbitControls: the view never turns upside down.
@@ -206,6 +207,10 @@ class SkyboxWindow:
         if str(texture.format).startswith("bgra"):
             image = image[..., [2, 1, 0, 3]]
         name = SCREENSHOT_NAME.format(frame=self.clock.frames)
+        copy = 2
+        while os.path.lexists(name):  # the same frame saved again (paused): numbered
+            name = SCREENSHOT_NAME.format(frame=self.clock.frames).replace(".png", f"-{copy}.png")
+            copy += 1
         try:
             write_png(name, image)
         except (OSError, ValueError) as exc:  # a full disk must not end the session
@@ -230,6 +235,10 @@ class SkyboxWindow:
         # on input, never continuously.
         self.update_mode = "continuous" if self.animated() else "ondemand"
         self.canvas.set_update_mode(self.update_mode, max_fps=60)
+        if self.clock.paused:
+            self.canvas.set_title(PAUSED_TITLE)
+        else:  # a still scene's rate would only count the redraws input asked for
+            self.canvas.set_title(TITLE if self.update_mode == "continuous" else STILL_TITLE)
 
     def _finish(self) -> None:
         if self.screenshot is not None:
@@ -271,7 +280,6 @@ class SkyboxWindow:
             self.material = "cycle"
         elif key == " ":
             self.clock.toggle_pause()
-            self.canvas.set_title(PAUSED_TITLE if self.clock.paused else TITLE)
         elif key == "F12":
             self._save_requested = True
         elif key.lower() == "r":

@@ -24,6 +24,30 @@ function fail(error) {
   readyReject(new Error(text));
 }
 
+// requestAnimationFrame, but a browser that never runs it (seen in headed Chromium
+// without a usable GPU compositor) gets a message instead of "starting…" for ever.
+// A hidden tab runs no frames either, rightly: the wait starts again while it is hidden.
+const FRAME_WAIT_MS = 10000;
+function nextFrame(callback) {
+  let timer = null;
+  const arm = () => {
+    timer = setTimeout(() => {
+      if (document.visibilityState !== "visible") return arm();
+      fail(
+        new PageError(
+          `the browser drew no frame in ${FRAME_WAIT_MS / 1000} s (requestAnimationFrame never ran): ` +
+            "enable hardware acceleration (chrome://gpu says whether it is on), or try another browser",
+        ),
+      );
+    }, FRAME_WAIT_MS);
+  };
+  arm();
+  requestAnimationFrame((time) => {
+    clearTimeout(timer);
+    callback(time);
+  });
+}
+
 // -- maths (float64), as camera.py ------------------------------------------------------
 
 const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
@@ -710,7 +734,7 @@ async function canvasPresents() {
   encoder.beginRenderPass({ colorAttachments: [{ view, loadOp: "clear", storeOp: "store", clearValue: [0, 0, 0, 1] }] }).end();
   const buffer = device.createBuffer({ size: 4, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
   device.queue.submit([encoder.finish()]);
-  await new Promise((resolve) => requestAnimationFrame(resolve)); // let the frame be presented
+  await new Promise((resolve) => nextFrame(resolve)); // let the frame be presented
   try {
     await buffer.mapAsync(GPUMapMode.READ);
     return true;
@@ -761,7 +785,7 @@ class Page {
     }
     this.pending = true;
     this.again = false;
-    requestAnimationFrame(async () => {
+    nextFrame(async () => {
       try {
         await this.draw();
       } catch (error) {
@@ -843,6 +867,7 @@ class Page {
       else if (key.toLowerCase() === "c") this.material = "cycle";
       else if (key === " ") this.paused = !this.paused;
       else if (key.toLowerCase() === "r") this.control.reset();
+      else if (key.toLowerCase() === "h") document.body.classList.toggle("quiet");
       else return;
       event.preventDefault();
       this.showStatus();
