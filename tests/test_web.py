@@ -528,3 +528,33 @@ def test_the_wheel_carries_the_page(tmp_path):
         assert (web._PAGE_SOURCE / name).is_file()
     data = site_data(SEED_SCENE, replace(SEED_SETTINGS, bake="cpu"))
     assert data["plan"]["cubemap"]["bake"] == "gpu"  # the page always bakes on its GPU
+
+
+def test_a_browser_that_never_draws_a_frame_is_told_so(browser, site):
+    """Headed Chromium without a usable compositor never ran requestAnimationFrame and
+    the page sat at "starting..." for ever: after 10 s it says what is wrong."""
+    server = site()
+    page = browser.new_page()
+    page.add_init_script("window.requestAnimationFrame = () => 0")  # frames never come
+    page.goto(server.url)
+    started = time.monotonic()
+    shown = _failure(page)
+    assert "drew no frame in 10 s" in shown and "requestAnimationFrame" in shown
+    assert time.monotonic() - started >= 9.5
+
+
+def test_the_status_is_one_line_in_a_narrow_view_and_h_hides_it(browser, site):
+    """At 320 pixels wide the status covered a quarter of the view."""
+    server = site()
+    page, _ = open_page(browser, server.url, width=320, height=240)
+    ready(page)
+    page.wait_for_function("document.getElementById('status').textContent.includes('fps')")
+    box = page.locator("#status").bounding_box()
+    line = page.evaluate("parseFloat(getComputedStyle(document.getElementById('status')).lineHeight)")
+    assert box["height"] <= line + 10 and box["x"] + box["width"] <= 320
+    for element in ("#status", "#help"):
+        assert page.locator(element).bounding_box()["height"] <= line + 10
+    page.keyboard.press("h")
+    assert not page.is_visible("#status") and not page.is_visible("#help")
+    page.keyboard.press("h")
+    assert page.is_visible("#status")

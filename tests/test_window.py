@@ -166,7 +166,7 @@ def test_dragging_takes_over_the_orbit_without_a_jump():
     np.testing.assert_allclose(control.camera(7.3).eye, scripted.eye)
 
 
-def _play(display, tmp_path, steps):
+def _play(display, tmp_path, steps, scene=None):
     import json
     import subprocess
     import sys
@@ -175,8 +175,9 @@ def _play(display, tmp_path, steps):
 
     actions = tmp_path / "actions.json"
     actions.write_text(json.dumps(steps))
+    extra = [str(scene)] if scene is not None else []
     result = subprocess.run(
-        [sys.executable, str(REPO / "tests" / "window_events_driver.py"), str(actions)],
+        [sys.executable, str(REPO / "tests" / "window_events_driver.py"), str(actions), *extra],
         capture_output=True,
         text=True,
         timeout=120,
@@ -227,3 +228,23 @@ def test_real_keys_pause_with_a_title_and_f12_saves_the_frame(device, display, t
     result = run_cli("snapshot", snap, "--frame", frame, "--material", "gold", "--size", "400x300")
     assert result.returncode == 0, result.stderr
     assert np.abs(image.astype(int) - read_png(snap).astype(int)).max() <= 2
+
+
+def test_f12_twice_on_a_paused_frame_keeps_both_files(device, display, tmp_path):
+    """The second save of one frame overwrote the first without a word: now numbered."""
+    report = _play(display, tmp_path, [["key", "space"], ["key", "F12"], ["key", "F12"]])
+    first, second = report[1]["saved"], report[2]["saved"]
+    assert len(first) == 1 and len(second) == 2
+    assert second[1] == second[0].replace(".png", "-2.png")
+    assert all(__import__("os").path.isfile(p) for p in second)
+
+
+def test_a_still_scene_says_still_in_its_title(device, display, tmp_path):
+    """A fixed camera and metal: drawn on demand, titled "still", not "0.1 fps"."""
+    scene = tmp_path / "still.toml"
+    scene.write_text('[sky]\n[camera]\neye = [4, 2, 3]\n[[sphere]]\nmaterial = "gold"\n[floor]\n')
+    report = _play(display, tmp_path, [["key", "r"], ["key", "space"], ["key", "space"]], scene)
+    drawn, paused, resumed = report
+    assert drawn["titled_still"] and not drawn["titled_paused"]
+    assert paused["titled_paused"] and not paused["titled_still"]
+    assert resumed["titled_still"]

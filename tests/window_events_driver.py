@@ -1,6 +1,6 @@
 """Drives a real SkyboxWindow with real X input events (xdotool); run by test_window.py.
 
-Usage: python window_events_driver.py ACTIONS.json -> prints JSON of what the window
+Usage: python window_events_driver.py ACTIONS.json [SCENE.toml] -> prints JSON of what the window
 saw after each step. The main thread runs the window's own event loop; a second
 thread plays the steps through xdotool, as a person's mouse and keyboard would,
 and finally presses Esc, which closes the window.
@@ -37,6 +37,7 @@ def state(app) -> dict:
         "saved": list(app.saved_frames),
         "frames": app.frames_drawn,
         "titled_paused": bool(xdotool("search", "--name", "wgpu-skybox  paused")),
+        "titled_still": bool(xdotool("search", "--name", "wgpu-skybox  still")),
     }
 
 
@@ -73,11 +74,16 @@ def play(app, steps, centre, report):
     xdotool("key", "Escape")
 
 
-def main(actions_path):
+def main(actions_path, scene_path=None):
     check_display()
     with open(actions_path) as file:
         steps = json.load(file)
-    app = SkyboxWindow(size=(400, 300), material="gold")
+    options = {}
+    if scene_path is not None:
+        from wgpu_skybox import load_scene
+
+        options["scene"] = load_scene(scene_path)
+    app = SkyboxWindow(size=(400, 300), material="gold", **options)
     x, y = glfw.get_window_pos(app.canvas._window)  # rendercanvas exposes no glfw handle
     report = []
     player = threading.Thread(target=play, args=(app, steps, (x + 200, y + 150), report))
@@ -90,4 +96,4 @@ def main(actions_path):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(*sys.argv[1:3])

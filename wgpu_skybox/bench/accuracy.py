@@ -268,7 +268,7 @@ def irradiance_rows(device, size, frames: int) -> list:
     row = Row(
         knob="irradiance",
         value="order-2 harmonics",
-        default=False,
+        default=True,  # how the diffuse light is always made, when a scene asks for it
         bake_ms=1000 * irradiance_seconds(device, cube),
         **measured,
     )
