@@ -117,3 +117,24 @@ def main(argv=None) -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+# Headed Chromium on an X display presents through the real WebGPU canvas (headless
+# loses the device once a canvas texture is taken): SwiftShader's Vulkan, on X11.
+HEADED_FLAGS = [
+    "--enable-unsafe-webgpu",
+    "--ozone-platform=x11",
+    "--enable-features=Vulkan",
+    "--use-vulkan=swiftshader",
+    "--enable-unsafe-swiftshader",
+]
+
+
+def launch_headed(playwright, display: str):
+    """Chromium in a window on ``display``, drawing through its WebGPU canvas."""
+    return playwright.chromium.launch(
+        executable_path=CHROMIUM,
+        args=QUIET_FLAGS + HEADED_FLAGS,
+        headless=False,
+        env={**__import__("os").environ, "DISPLAY": display},
+    )

@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 from browser import CHROMIUM, launch, open_page, ready, serving, snapshot
 from conftest import IN_CI, REPO, disk_full_after, run_cli
+from PIL import Image
 
 from wgpu_skybox import PRESETS, QUALITY_PRESETS, RenderSettings, load_scene, render
 from wgpu_skybox.camera import perspective
@@ -33,11 +34,7 @@ from wgpu_skybox.web import site_data, write_site
 from wgpu_skybox.window import OrbitControl
 
 # The example scenes the page draws: those with the procedural sky (or none).
-SCENES = [
-    path
-    for path in sorted((REPO / "docs" / "scenes").glob("*.toml"))
-    if "image =" not in path.read_text() and "faces =" not in path.read_text()
-]
+SCENES = [path for path in sorted((REPO / "docs" / "scenes").glob("*.toml"))]
 # The page against the desktop, in 8-bit levels over every channel of every pixel.
 MEAN_LEVELS, P99_LEVELS = 0.5, 2.0
 
@@ -111,7 +108,7 @@ def _compare(page_image, desktop_image, name):
 
 
 @pytest.mark.parametrize("frame", [0, 60, 634])
-def test_seed_frames_match_the_desktop(browser, site, offscreen, frame):
+def test_seed_frames_match_the_desktop(browser, site, frame):
     server = site()
     page, log = _page(browser, server)
     image = snapshot(page, frame, 640, 480)
@@ -122,7 +119,7 @@ def test_seed_frames_match_the_desktop(browser, site, offscreen, frame):
 
 
 @pytest.mark.parametrize("path", SCENES, ids=lambda p: p.stem)
-def test_example_scenes_match_the_desktop(browser, site, offscreen, path):
+def test_example_scenes_match_the_desktop(browser, site, path):
     scene = load_scene(path)
     server = site(scene)
     page, log = _page(browser, server)
@@ -151,7 +148,7 @@ def test_example_scenes_match_the_desktop(browser, site, offscreen, path):
     ],
     ids=["msaa4-raycast", "analytic-sky", "half-float-cube", "fine", "analytic-everything"],
 )
-def test_quality_settings_match_the_desktop(browser, site, offscreen, settings):
+def test_quality_settings_match_the_desktop(browser, site, settings):
     server = site(settings=settings)
     page, log = _page(browser, server)
     image = snapshot(page, 200, 320, 240)
@@ -160,7 +157,7 @@ def test_quality_settings_match_the_desktop(browser, site, offscreen, settings):
     _check_clean(log, server)
 
 
-def test_the_baked_sky_matches_the_numpy_bake(browser, site, offscreen):
+def test_the_baked_sky_matches_the_numpy_bake(browser, site):
     from wgpu_skybox import bake_faces
 
     server = site()
@@ -514,10 +511,85 @@ def test_serve_on_a_port_in_use_is_exit_2():
     assert f"port {port} is in use" in result.stderr and "Traceback" not in result.stderr
 
 
-def test_an_image_sky_is_refused_with_a_reason(tmp_path):
-    result = run_cli("web", tmp_path / "site", "--scene", REPO / "docs" / "scenes" / "compass.toml")
-    assert result.returncode == 2 and "procedural sky" in result.stderr, result.stderr
-    assert not (tmp_path / "site").exists()
+@pytest.fixture(scope="module")
+def sky_images(tmp_path_factory):
+    """An 8-bit set of faces, an 8-bit cross and panorama, and an HDR panorama."""
+    import OpenEXR
+
+    from wgpu_skybox.sky_images import faces_to_cross, panorama_directions
+
+    folder = tmp_path_factory.mktemp("web-skies")
+    d = panorama_directions(256, 128)
+    up = 0.5 + 0.5 * d[..., 1]
+    hdr = np.stack([0.05 + 5 * up**3, 0.1 + 2 * (0.5 + 0.5 * d[..., 0]) ** 2, 0.2 + up], -1)
+    with OpenEXR.File(
+        {"compression": OpenEXR.ZIP_COMPRESSION}, {"RGB": hdr.astype(np.float32)}
+    ) as f:
+        f.write(str(folder / "sky.exr"))
+    ldr = np.clip(np.rint(255 * hdr / 5.3), 0, 255).astype(np.uint8)
+    Image.fromarray(ldr).save(folder / "pano.png")
+    (folder / "faces").mkdir()
+    y, x = np.mgrid[0:64, 0:64]
+    faces = [
+        np.stack([x * 4, y * 4, np.full_like(x, 40 * k)], -1).astype(np.uint8) for k in range(6)
+    ]
+    for name, face in zip(("px", "nx", "py", "ny", "pz", "nz"), faces):
+        Image.fromarray(face).save(folder / "faces" / f"{name}.png")
+    Image.fromarray(faces_to_cross(faces)).save(folder / "cross.png")
+    return folder
+
+
+@pytest.mark.parametrize(
+    "sky, extra",
+    [
+        ("faces", {}),
+        ("cross.png", {}),
+        ("pano.png", {}),
+        ("pano.png", {"rough": True}),
+        ("sky.exr", {"tone_map": "aces"}),
+        ("sky.exr", {"tone_map": "agx", "exposure": 0.6, "rough": True, "lit": True}),
+        ("sky.exr", {"tone_map": "neutral", "color": "seed"}),
+        (None, {"lit": True, "color": "srgb"}),
+    ],
+    ids=[
+        "faces",
+        "cross",
+        "panorama",
+        "panorama-rough",
+        "hdr",
+        "hdr-agx-rough-lit",
+        "hdr-seed",
+        "seed-lit",
+    ],
+)
+def test_every_kind_of_sky_matches_the_desktop(browser, site, sky_images, sky, extra):
+    """Image skies (converted on the GPU by the same WGSL), HDR with each colour rule,
+    rough metals and diffuse light: the page draws every scene the desktop draws."""
+    from wgpu_skybox import Floor, Scene, Sky, Sphere
+
+    spheres = [
+        Sphere(
+            center=(-1.2, 1.0, 0.0), material="gold", roughness=0.4 if extra.get("rough") else 0.0
+        )
+    ]
+    floor = Floor(lit="sky") if extra.get("lit") else Floor()
+    if extra.get("lit"):
+        spheres.append(
+            Sphere(center=(1.4, 0.9, 0.3), radius=0.9, material="diffuse", albedo=(0.7, 0.7, 0.7))
+        )
+    if sky is None:
+        made = Sky()
+    else:
+        hdr = {k: extra[k] for k in ("tone_map", "exposure") if k in extra}
+        path = sky_images / sky
+        made = Sky(faces=str(path), **hdr) if sky == "faces" else Sky(image=str(path), **hdr)
+    scene = Scene(sky=made, spheres=tuple(spheres), floor=floor, color=extra.get("color"))
+    server = site(scene)
+    page, log = _page(browser, server)
+    image = snapshot(page, 90, 320, 240)
+    desktop = render(time=1.5, size=(320, 240), scene=scene)
+    _compare(image, desktop, f"{sky} {extra}")
+    _check_clean(log, server)
 
 
 def test_the_wheel_carries_the_page(tmp_path):
@@ -550,7 +622,9 @@ def test_the_status_is_one_line_in_a_narrow_view_and_h_hides_it(browser, site):
     ready(page)
     page.wait_for_function("document.getElementById('status').textContent.includes('fps')")
     box = page.locator("#status").bounding_box()
-    line = page.evaluate("parseFloat(getComputedStyle(document.getElementById('status')).lineHeight)")
+    line = page.evaluate(
+        "parseFloat(getComputedStyle(document.getElementById('status')).lineHeight)"
+    )
     assert box["height"] <= line + 10 and box["x"] + box["width"] <= 320
     for element in ("#status", "#help"):
         assert page.locator(element).bounding_box()["height"] <= line + 10
@@ -558,3 +632,32 @@ def test_the_status_is_one_line_in_a_narrow_view_and_h_hides_it(browser, site):
     assert not page.is_visible("#status") and not page.is_visible("#help")
     page.keyboard.press("h")
     assert page.is_visible("#status")
+
+
+@pytest.mark.window
+def test_the_webgpu_canvas_in_a_headed_browser_shows_the_desktops_frame(
+    playwright, site, display, tmp_path
+):
+    """The path a real browser takes: the frame presented through the WebGPU canvas
+    (headed Chromium on Xvfb), read as the screen shows it, against the CLI's frame."""
+    from browser import launch_headed
+
+    from wgpu_skybox import CameraRig, Scene
+
+    scene = Scene(camera=CameraRig(eye=(4.0, 2.2, 3.0)))  # still: the canvas holds one frame
+    scene = scene.with_material("gold")
+    server = site(scene)
+    chromium = launch_headed(playwright, display)
+    try:
+        page, log = open_page(chromium, server.url, width=320, height=240)
+        info = ready(page)
+        assert info["presentation"] == "webgpu canvas", info
+        page.wait_for_function("document.getElementById('status').textContent.includes('still')")
+        page.keyboard.press("h")  # the status and help off the picture
+        time.sleep(0.5)
+        shot = np.asarray(Image.open(__import__("io").BytesIO(page.screenshot())).convert("RGB"))
+    finally:
+        chromium.close()
+    desktop = render(time=0.0, size=(320, 240), scene=scene)
+    _compare(shot, desktop, "the headed WebGPU canvas")
+    _check_clean(log, server)

@@ -55,13 +55,6 @@ def as_srgb(device, texture, label: str = "sky cube texture"):
     return srgb, cube_view(srgb, f"{label} cube view")
 
 
-def float16_texels(colours: np.ndarray) -> np.ndarray:
-    """Float colours as float16, values beyond its largest (65504) clamped first, so a
-    bright sun stays the brightest a half float holds, never infinity."""
-    limit = float(np.finfo(np.float16).max)
-    return np.minimum(colours, limit).astype(np.float16)
-
-
 def upload_cube(device, faces: np.ndarray, label: str = "sky cube texture", srgb: bool = False):
     """Upload faces of shape (6, N, N, 4) into a new cube texture; returns (texture, view).
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from .cube_texture import SRGB_FORMAT, as_srgb, create_cube_texture, cube_view, float16_texels
+from .cube_texture import SRGB_FORMAT, as_srgb, create_cube_texture, cube_view
 from .sky import normalize_sun
+from .sky_images import texels_of
 from .wgsl import compute_source, shader_source
 
 _BINDING = {"rgba8unorm": 1, "rgba16float": 2, "rgba32float": 3}
@@ -140,7 +141,7 @@ class PanoramaConverter:
             format=source_format,
             usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST,
         )
-        texels = panorama_texels(panorama, self.texel_format)
+        texels = texels_of(panorama, self.texel_format)
         self.device.queue.write_texture(
             {"texture": source, "origin": (0, 0, 0), "mip_level": 0},
             texels,
@@ -178,22 +179,6 @@ class PanoramaConverter:
         if self.srgb:  # stored encoded: sampled through the sRGB format from now on
             return as_srgb(self.device, texture, label)
         return texture, cube_view(texture, f"{label} cube view")
-
-
-def panorama_texels(colours: np.ndarray, texel_format: str) -> np.ndarray:
-    """...x3 colours (a panorama, or the cube's layers) as ...x4 texels of the cube's
-    format (a float format for HDR, half floats clamped to their range first; opaque
-    alpha)."""
-    panorama = colours
-    shape = (*colours.shape[:-1], 4)
-    if texel_format == "rgba8unorm":
-        texels = np.full(shape, 255, np.uint8)
-        texels[..., :3] = panorama
-        return texels
-    dtype = np.float16 if texel_format == "rgba16float" else np.float32
-    texels = np.ones(shape, dtype)
-    texels[..., :3] = float16_texels(panorama) if dtype == np.float16 else panorama
-    return texels
 
 
 class Prefilter:

@@ -100,7 +100,7 @@ def load_image_sky(device, cube):
     """The cube map of an image sky: faces and crosses read here, panoramas converted
     on the GPU; 8-bit, or float16 for HDR images; returns (texture, view)."""
     from . import sky_images
-    from .gpu_bake import PanoramaConverter, panorama_texels
+    from .gpu_bake import PanoramaConverter
 
     if cube.layout == "equirect":
         panorama = sky_images.read_image(cube.sources[0])
@@ -116,4 +116,4 @@ def load_image_sky(device, cube):
                 f"{sky_images.shown(path)}: its size changed since the scene was read"
             )
     layers = sky_images.faces_to_layers(faces)
-    return upload_cube(device, panorama_texels(layers, cube.format), srgb=_srgb_view(cube))
+    return upload_cube(device, sky_images.texels_of(layers, cube.format), srgb=_srgb_view(cube))

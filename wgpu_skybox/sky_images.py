@@ -394,3 +394,26 @@ def layers_to_panorama(layers: np.ndarray, width: int) -> np.ndarray:
     if layers.dtype.kind == "f":  # float layers stay float: the sky's own values
         return pixels.astype(np.float32)
     return np.clip(np.rint(pixels), 0, 255).astype(np.uint8)
+
+
+def float16_texels(colours: np.ndarray) -> np.ndarray:
+    """Float colours as float16, values beyond its largest (65504) clamped first, so a
+    bright sun stays the brightest a half float holds, never infinity."""
+    limit = float(np.finfo(np.float16).max)
+    return np.minimum(colours, limit).astype(np.float16)
+
+
+def texels_of(colours: np.ndarray, texel_format: str) -> np.ndarray:
+    """...x3 colours (a panorama, or the cube's layers) as ...x4 texels of the cube's
+    format (a float format for HDR, half floats clamped to their range first; opaque
+    alpha)."""
+    panorama = colours
+    shape = (*colours.shape[:-1], 4)
+    if texel_format == "rgba8unorm":
+        texels = np.full(shape, 255, np.uint8)
+        texels[..., :3] = panorama
+        return texels
+    dtype = np.float16 if texel_format == "rgba16float" else np.float32
+    texels = np.ones(shape, dtype)
+    texels[..., :3] = float16_texels(panorama) if dtype == np.float16 else panorama
+    return texels

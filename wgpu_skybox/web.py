@@ -23,6 +23,7 @@ import numpy as np
 
 from . import __version__
 from .atomic_file import name_limit
+from .colour import srgb_to_linear
 from .cube_faces import FACE_AXES
 from .geometry import floor_border, floor_quad, silhouette_polygon, skybox_cube, unit_sphere
 from .gpu_resources import BLEND_BY_SHARE, depth_stencil_state
@@ -31,7 +32,7 @@ from .messages import quoted_path
 from .passes import pipeline_spec
 from .plan import PassKind, make_plan
 from .probe import face_uniforms, probe_sphere_cull
-from .scene import SEED_SCENE, Scene
+from .scene import SEED_SCENE, TONE_MAPS, Scene
 from .settings import SEED_SETTINGS, TEXEL_BYTES, RenderSettings
 from .timeline import FRAMES_PER_SECOND
 from .uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE
@@ -77,24 +78,22 @@ def web_settings(settings: RenderSettings) -> RenderSettings:
 def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> dict:
     """The contents of scene.json: everything the page builds and animates from."""
     settings = web_settings(settings)
-    if scene.sky is not None and not scene.sky.procedural:
-        raise ValueError(
-            "the web page bakes the procedural sky and reads no sky images yet: "
-            "give a scene with a procedural [sky]"
-        )
     plan = make_plan(scene, settings)
-    if plan.cubemap is not None and plan.cubemap.mip_levels > 1:
-        raise ValueError(
-            "the web page does not prefilter the sky for rough metals yet: "
-            "give the spheres roughness 0"
-        )
-    if plan.color != "seed" or plan.lit:
-        raise ValueError(
-            "the web page draws the seed's colour rule, without diffuse light, for now: "
-            'leave out [output] color = "srgb", [floor] lit and diffuse spheres'
-        )
     plan_json = plan.to_json()
     for entry, planned in zip(plan_json["passes"], plan.passes):
+        if planned.kind is PassKind.TONE_MAP:  # drawn after the scene pass, into the target
+            operator, exposure = plan.tone_map
+            entry["kind"] = "tone_map"
+            entry["pipeline_state"] = {
+                "vertex": "vs_tone_map",
+                "fragment": "fs_tone_map",
+                "constants": {
+                    "exposure": exposure,
+                    "tone_operator": TONE_MAPS.index(operator),
+                    "encode_srgb": int(plan.color == "srgb"),
+                },
+            }
+            continue
         spec = pipeline_spec(planned, settings, plan)
         entry["kind"] = planned.kind.name.lower()
         entry["pipeline_state"] = {
@@ -135,6 +134,9 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         )
         meshes["sphere"] = _mesh(*sphere_mesh)
     rig = scene.camera
+    background = scene.background
+    if plan.color == "srgb":  # the clear colour is the background in linear light
+        background = tuple(srgb_to_linear(c) for c in background)
     return {
         "generator": _GENERATOR,
         "version": __version__,
@@ -165,12 +167,16 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                     "material": s.material if isinstance(s.material, str) else list(s.material),
                     "reflects": s.reflects,
                     "roughness": s.roughness,
+                    "albedo": list(s.albedo) if s.diffuse else None,
                 }
                 for s in order
             ],
         },
         "settings": asdict(settings),
         "plan": plan_json,
+        "scene_format": plan.scene_format,
+        "clear_colour": list(background),
+        "sky_texels": sky_texels_entry(plan),
         "texel_bytes": TEXEL_BYTES,
         "frame_layout": _layout(FRAME_DTYPE),
         "instance_layout": _layout(SPHERE_INSTANCE_DTYPE),
@@ -185,6 +191,43 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         "clock": {"frames_per_second": FRAMES_PER_SECOND},
         "controls": _controls(),
     }
+
+
+SKY_TEXELS = "sky/texels.bin"  # an image sky's texels, as the page uploads them
+
+
+def sky_texels_entry(plan) -> dict | None:
+    """How the page gets an image sky: the texels read here (PNG, JPEG, EXR, Radiance,
+    every rule of sky_images.py applied) in the cube's texel format, as the cube's six
+    layers, or as the panorama that the page converts with equirect.wgsl as the desktop
+    does; None for the procedural sky, which the page bakes."""
+    cube = plan.cubemap
+    if cube is None or cube.layout == "procedural":
+        return None
+    panorama = cube.layout == "equirect"
+    width, height = cube.source_size if panorama else (cube.size, cube.size)
+    return {
+        "file": SKY_TEXELS,
+        "kind": "panorama" if panorama else "layers",
+        "format": cube.format,
+        "width": width,
+        "height": height,
+        "layers": 1 if panorama else 6,
+    }
+
+
+def sky_texels(plan) -> bytes:
+    """The bytes of SKY_TEXELS: RGBA texels, rows top first, in the cube's format."""
+    from .sky_images import cross_to_faces, faces_to_layers, read_image, texels_of
+
+    cube = plan.cubemap
+    if cube.layout == "equirect":
+        return texels_of(read_image(cube.sources[0]), cube.format).tobytes()
+    if cube.layout == "faces":
+        faces = [read_image(path) for path in cube.sources]
+    else:
+        faces = cross_to_faces(read_image(cube.sources[0]), cube.layout)
+    return texels_of(faces_to_layers(faces), cube.format).tobytes()
 
 
 def _controls() -> dict:
@@ -272,18 +315,26 @@ def write_site(folder, scene: Scene = SEED_SCENE, settings: RenderSettings = SEE
     """
     given = folder
     folder = check_site_folder(folder)
-    data = json.dumps(site_data(scene, settings), indent=1)
+    data = site_data(scene, settings)
+    texels = None
+    if data["sky_texels"] is not None:
+        texels = sky_texels(make_plan(scene, web_settings(settings)))
+    data = json.dumps(data, indent=1)
     staging = folder.parent / f".{folder.name}.{secrets.token_hex(4)}.tmp"
     old = None
     files = {name: (_PAGE_SOURCE / name).read_bytes() for name in PAGE_FILES}
     for shader in sorted(shader_folder().glob("*.wgsl")):
         files[f"shaders/{shader.name}"] = shader.read_bytes()
     files["scene.json"] = (data + "\n").encode()
-    listed = sorted({*files, "shaders"})
+    if texels is not None:
+        files[SKY_TEXELS] = texels
+    listed = sorted({*files, "shaders", *({"sky"} if texels is not None else ())})
     marker = {"generator": _GENERATOR, "files": listed}
     files[SITE_MARKER] = (json.dumps(marker, indent=1) + "\n").encode()
     try:
         (staging / "shaders").mkdir(parents=True)
+        if texels is not None:
+            (staging / "sky").mkdir()
         for name, content in files.items():
             try:
                 (staging / name).write_bytes(content)

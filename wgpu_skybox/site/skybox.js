@@ -145,13 +145,16 @@ class SceneMaths {
 
   materialAt(material, time) {
     if (material === "cycle") return this.cycleMaterial(time);
+    if (material === "diffuse") throw new Error("a diffuse sphere has no metal");
     if (typeof material === "string") return this.materials.presets[material].slice();
     return material.slice();
   }
 
   // Every sphere's metal in instance order; `override` (a name or "cycle") for all.
+  // A diffuse sphere's instance holds its albedo and a reflectivity of -1 (sphere.wgsl),
+  // and no metal overrides it.
   sphereMaterials(time, override = null) {
-    return this.data.scene.spheres.map((s) => this.materialAt(override ?? s.material, time));
+    return this.data.scene.spheres.map((s) => (s.albedo ? [...s.albedo, -1] : this.materialAt(override ?? s.material, time)));
   }
 
   animated(override, paused) {
@@ -331,10 +334,15 @@ class Shared {
       const key = pass.shader.join("+");
       if (!this.modules.has(key)) this.modules.set(key, await checkedModule(device, `${pass.pipeline} shader`, source(pass.shader)));
     }
-    this.frameLayout = device.createBindGroupLayout({
-      label: "frame bind group layout",
-      entries: [{ binding: 0, visibility: GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT, buffer: { type: "uniform" } }],
-    });
+    this.sources = sources;
+    const frameEntries = [{ binding: 0, visibility: GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT, buffer: { type: "uniform" } }];
+    // The sky's irradiance (nine harmonics), only for a scene with diffuse surfaces.
+    this.irradianceBuffer = null;
+    if (data.plan.cubemap?.irradiance) {
+      this.irradianceBuffer = device.createBuffer({ label: "sky irradiance harmonics", size: 9 * 16, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
+      frameEntries.push({ binding: 1, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "read-only-storage" } });
+    }
+    this.frameLayout = device.createBindGroupLayout({ label: "frame bind group layout", entries: frameEntries });
     this.environmentLayout = null;
     if (data.plan.passes.some((p) => p.environment === "cube")) {
       const format = data.plan.cubemap?.format ?? "rgba8unorm";
@@ -352,7 +360,7 @@ class Shared {
         label: "sky sampler",
         magFilter: filter,
         minFilter: filter,
-        mipmapFilter: "nearest",
+        mipmapFilter: filter, // a rough metal's level is fractional
         addressModeU: "clamp-to-edge",
         addressModeV: "clamp-to-edge",
         addressModeW: "clamp-to-edge",
@@ -360,9 +368,201 @@ class Shared {
     }
     this.cube = null;
     if (data.plan.cubemap) {
-      this.cube = await this.bake(data.plan.cubemap, source(["sky", "bake"]));
+      device.pushErrorScope("validation");
+      this.cube = await this.makeCube(data.plan.cubemap, source(["sky", "bake"]));
+      const error = await device.popErrorScope();
+      if (error) throw new PageError(`the sky could not be made on this browser's GPU: ${error.message}`);
       this.skyEnvironment = this.environmentBindGroup(this.cube.createView({ dimension: "cube", arrayLayerCount: 6 }), "sky environment");
     }
+  }
+
+  // The sky's cube as sky_cube.py makes it: baked, uploaded from the site's texels, or
+  // converted from its panorama; its GGX mips and its irradiance when the plan asks.
+  async makeCube(cubemap, bakeCode) {
+    const srgb = cubemap.srgb && cubemap.format === "rgba8unorm";
+    const images = this.data.sky_texels;
+    let texture;
+    if (!images) texture = await this.bake(cubemap, bakeCode);
+    else if (images.kind === "layers") texture = await this.uploadLayers(cubemap, images, srgb);
+    else texture = await this.convertPanorama(cubemap, images, srgb);
+    if (srgb && texture.format !== "rgba8unorm-srgb") texture = this.asSrgb(texture);
+    if (cubemap.mip_levels > 1) texture = await this.withMips(cubemap, texture, srgb);
+    if (cubemap.irradiance) await this.projectIrradiance(texture, cubemap.size);
+    return texture;
+  }
+
+  // WGSL names a storage texture's format in its type: the loader puts it in place of
+  // TEXEL_FORMAT in storage_out.wgsl, as wgsl.compute_source does.
+  async computeModule(shader, format) {
+    const { sources } = this;
+    const code = [sources.sky, sources.bake, sources.storage_out.replaceAll("TEXEL_FORMAT", format), sources[shader]].join("\n");
+    return checkedModule(this.device, `${shader} shader (${format})`, code);
+  }
+
+  gridBuffer(size, label) {
+    const values = new ArrayBuffer(32);
+    new Uint32Array(values, 16, 1)[0] = size;
+    return this.buffer(values, GPUBufferUsage.UNIFORM, label);
+  }
+
+  buffer(values, usage, label) {
+    const buffer = this.device.createBuffer({ label, size: Math.max(16, values.byteLength), usage: usage | GPUBufferUsage.COPY_DST });
+    this.device.queue.writeBuffer(buffer, 0, values);
+    return buffer;
+  }
+
+  async fetchTexels(images) {
+    const response = await fetch(images.file, { cache: "no-store" });
+    if (!response.ok) throw new PageError(`${images.file} could not be loaded (HTTP ${response.status}): serve the whole folder that 'wgpu-skybox web' wrote`);
+    const bytes = new Uint8Array(await response.arrayBuffer());
+    const expected = images.width * images.height * images.layers * this.data.texel_bytes[images.format];
+    if (bytes.length !== expected) throw new PageError(`${images.file} holds ${bytes.length} bytes, not ${expected}: write the site again with 'wgpu-skybox web'`);
+    return bytes;
+  }
+
+  cubeTexture(size, format, levels = 1) {
+    const storage = format.endsWith("-srgb") ? 0 : GPUTextureUsage.STORAGE_BINDING;
+    return this.device.createTexture({
+      label: "sky cube texture",
+      size: [size, size, 6],
+      format,
+      mipLevelCount: levels,
+      usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST | GPUTextureUsage.COPY_SRC | storage,
+    });
+  }
+
+  // An image sky's faces or cross, cut and turned by Python into the cube's six layers.
+  async uploadLayers(cubemap, images, srgb) {
+    const bytes = await this.fetchTexels(images);
+    const texture = this.cubeTexture(cubemap.size, srgb ? "rgba8unorm-srgb" : cubemap.format);
+    const row = cubemap.size * this.data.texel_bytes[cubemap.format];
+    this.device.queue.writeTexture({ texture }, bytes, { bytesPerRow: row, rowsPerImage: cubemap.size }, [cubemap.size, cubemap.size, 6]);
+    return texture;
+  }
+
+  // A panorama converted by equirect.wgsl, as gpu_bake.PanoramaConverter does.
+  async convertPanorama(cubemap, images, srgb) {
+    const device = this.device;
+    const bytes = await this.fetchTexels(images);
+    const source = device.createTexture({
+      label: "panorama texture",
+      size: [images.width, images.height],
+      format: srgb ? "rgba8unorm-srgb" : cubemap.format,
+      usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
+    });
+    device.queue.writeTexture({ texture: source }, bytes, { bytesPerRow: images.width * this.data.texel_bytes[cubemap.format] }, [images.width, images.height]);
+    const texture = this.cubeTexture(cubemap.size, cubemap.format);
+    const module = await this.computeModule("equirect", cubemap.format);
+    const pipeline = device.createComputePipeline({
+      label: `panorama conversion pipeline (${cubemap.format})`,
+      layout: "auto",
+      compute: { module, entryPoint: "cs_equirect", constants: { store_srgb: srgb ? 1 : 0 } },
+    });
+    const sampler = device.createSampler({ label: "panorama sampler", magFilter: "linear", minFilter: "linear", addressModeU: "repeat" });
+    const bindGroup = device.createBindGroup({
+      label: "panorama conversion bind group",
+      layout: pipeline.getBindGroupLayout(0),
+      entries: [
+        { binding: 0, resource: { buffer: this.gridBuffer(cubemap.size, "panorama conversion parameters") } },
+        { binding: 9, resource: texture.createView({ dimension: "2d-array", arrayLayerCount: 6 }) },
+        { binding: 4, resource: source.createView() },
+        { binding: 5, resource: sampler },
+      ],
+    });
+    this.dispatch("panorama conversion", pipeline, bindGroup, Math.ceil(cubemap.size / 8));
+    return texture;
+  }
+
+  dispatch(label, pipeline, bindGroup, groups, encoder = null) {
+    const own = encoder === null;
+    encoder ??= this.device.createCommandEncoder({ label: `${label} encoder` });
+    const compute = encoder.beginComputePass({ label: `${label} pass` });
+    compute.setPipeline(pipeline);
+    compute.setBindGroup(0, bindGroup);
+    compute.dispatchWorkgroups(groups, groups, 1);
+    compute.end();
+    if (own) this.device.queue.submit([encoder.finish()]);
+  }
+
+  // The same texels in rgba8unorm-srgb, every level: decoded before filtering when
+  // sampled (storage cannot write the sRGB format; a copy may change only sRGB-ness).
+  asSrgb(texture) {
+    const srgb = this.cubeTexture(texture.width, "rgba8unorm-srgb", texture.mipLevelCount);
+    const encoder = this.device.createCommandEncoder({ label: "sky sRGB copy encoder" });
+    for (let level = 0; level < texture.mipLevelCount; level++) {
+      const n = Math.max(1, texture.width >> level);
+      encoder.copyTextureToTexture({ texture, mipLevel: level }, { texture: srgb, mipLevel: level }, [n, n, 6]);
+    }
+    this.device.queue.submit([encoder.finish()]);
+    return srgb;
+  }
+
+  // The GGX-prefiltered mip chain of prefilter.wgsl, as gpu_bake.Prefilter makes it.
+  async withMips(cubemap, levelZero, srgb) {
+    const device = this.device;
+    const levels = cubemap.mip_levels;
+    const chain = this.cubeTexture(cubemap.size, cubemap.format, levels);
+    const module = await this.computeModule("prefilter", cubemap.format);
+    const pipeline = device.createComputePipeline({
+      label: `sky prefilter pipeline (${cubemap.format})`,
+      layout: "auto",
+      compute: { module, entryPoint: "cs_prefilter", constants: { store_srgb: srgb ? 1 : 0 } },
+    });
+    const sampler = device.createSampler({ label: "sky prefilter sampler", magFilter: "linear", minFilter: "linear" });
+    const encoder = device.createCommandEncoder({ label: "sky mip chain encoder" });
+    encoder.copyTextureToTexture({ texture: levelZero }, { texture: chain }, [cubemap.size, cubemap.size, 6]);
+    const source = levelZero.createView({ dimension: "cube", baseMipLevel: 0, mipLevelCount: 1 });
+    for (let level = 1; level < levels; level++) {
+      const n = Math.max(1, cubemap.size >> level);
+      const lobe = new ArrayBuffer(16);
+      new Float32Array(lobe, 0, 1)[0] = level / (levels - 1);
+      new Uint32Array(lobe, 4, 1)[0] = cubemap.prefilter_samples;
+      const bindGroup = device.createBindGroup({
+        label: `sky prefilter level ${level} bind group`,
+        layout: pipeline.getBindGroupLayout(0),
+        entries: [
+          { binding: 0, resource: { buffer: this.gridBuffer(n, "sky prefilter grid") } },
+          { binding: 9, resource: chain.createView({ dimension: "2d-array", baseMipLevel: level, mipLevelCount: 1, arrayLayerCount: 6 }) },
+          { binding: 6, resource: { buffer: this.buffer(lobe, GPUBufferUsage.UNIFORM, "sky prefilter lobe") } },
+          { binding: 7, resource: source },
+          { binding: 8, resource: sampler },
+        ],
+      });
+      this.dispatch(`sky prefilter level ${level}`, pipeline, bindGroup, Math.ceil(n / 8), encoder);
+    }
+    device.queue.submit([encoder.finish()]);
+    return srgb ? this.asSrgb(chain) : chain;
+  }
+
+  // The sky's irradiance as nine harmonics (irradiance.wgsl), as irradiance.py does.
+  async projectIrradiance(texture, size) {
+    const device = this.device;
+    const module = await checkedModule(device, "sky irradiance shader", [this.sources.sky, this.sources.bake, this.sources.irradiance].join("\n"));
+    const [partialsPipeline, totalPipeline] = ["partials", "total"].map((name) =>
+      device.createComputePipeline({ label: `sky irradiance ${name} pipeline`, layout: "auto", compute: { module, entryPoint: `cs_irradiance_${name}` } }),
+    );
+    const groups = Math.ceil(size / 8);
+    const partials = device.createBuffer({ label: "sky irradiance partial sums", size: groups * groups * 9 * 16, usage: GPUBufferUsage.STORAGE });
+    const faces = texture.createView({ dimension: "2d-array", baseMipLevel: 0, mipLevelCount: 1, arrayLayerCount: 6 });
+    const first = device.createBindGroup({
+      layout: partialsPipeline.getBindGroupLayout(0),
+      entries: [
+        { binding: 0, resource: { buffer: this.gridBuffer(size, "sky irradiance grid") } },
+        { binding: 4, resource: faces },
+        { binding: 5, resource: { buffer: partials } },
+      ],
+    });
+    const second = device.createBindGroup({
+      layout: totalPipeline.getBindGroupLayout(0),
+      entries: [
+        { binding: 5, resource: { buffer: partials } },
+        { binding: 6, resource: { buffer: this.irradianceBuffer } },
+      ],
+    });
+    const encoder = device.createCommandEncoder({ label: "sky irradiance encoder" });
+    this.dispatch("sky irradiance partials", partialsPipeline, first, groups, encoder);
+    this.dispatch("sky irradiance total", totalPipeline, second, 1, encoder);
+    device.queue.submit([encoder.finish()]);
   }
 
   // The sky baked by the compute shader of `--bake gpu` (gpu_bake.py).
@@ -425,7 +625,9 @@ class Shared {
 
   frameBinding(label) {
     const buffer = this.device.createBuffer({ label: `${label} uniform buffer`, size: this.data.frame_layout.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
-    const bindGroup = this.device.createBindGroup({ label: `${label} bind group`, layout: this.frameLayout, entries: [{ binding: 0, resource: { buffer } }] });
+    const entries = [{ binding: 0, resource: { buffer } }];
+    if (this.irradianceBuffer) entries.push({ binding: 1, resource: { buffer: this.irradianceBuffer } });
+    const bindGroup = this.device.createBindGroup({ label: `${label} bind group`, layout: this.frameLayout, entries });
     return { buffer, bindGroup };
   }
 }
@@ -435,12 +637,16 @@ class Shared {
 class SceneRenderer {
   constructor(shared, format) {
     this.shared = shared;
-    this.format = format;
+    this.targetFormat = format; // what the frame is finally drawn into
+    // What the scene's passes draw in: the target's format, or float for the output pass.
+    this.format = shared.data.scene_format ?? format;
+    this.toneMap = shared.data.plan.passes.find((p) => p.kind === "tone_map") ?? null;
     this.device = shared.device;
     this.data = shared.data;
     this.samples = this.data.settings.msaa;
     this.pipelines = new Map();
-    this.passes = this.data.plan.passes;
+    this.passes = this.data.plan.passes.filter((p) => p.kind !== "tone_map");
+    if (this.toneMap) this.buildToneMap(this.toneMap);
     const frame = shared.frameBinding("frame");
     this.uniformBuffer = frame.buffer;
     this.frameBindGroup = frame.bindGroup;
@@ -491,6 +697,24 @@ class SceneRenderer {
     return pipeline;
   }
 
+  // The output pass (tonemap.wgsl): the float scene exposed, tone mapped and encoded.
+  buildToneMap(pass) {
+    const device = this.device;
+    const module = this.shared.modules.get(pass.shader.join("+"));
+    this.toneLayout = device.createBindGroupLayout({
+      label: "tone map bind group layout",
+      entries: [{ binding: 0, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: "unfilterable-float" } }],
+    });
+    const state = pass.pipeline_state;
+    this.tonePipeline = device.createRenderPipeline({
+      label: pass.pipeline,
+      layout: device.createPipelineLayout({ bindGroupLayouts: [this.toneLayout] }),
+      vertex: { module, entryPoint: state.vertex, buffers: [] },
+      primitive: { topology: "triangle-list" },
+      fragment: { module, entryPoint: state.fragment, constants: state.constants, targets: [{ format: this.targetFormat }] },
+    });
+  }
+
   attachments(width, height, label) {
     const depth = this.device.createTexture({
       label: `${label} depth texture`,
@@ -536,6 +760,16 @@ class SceneRenderer {
     if (width === this.size[0] && height === this.size[1]) return;
     this.target?.textures.forEach((t) => t.destroy());
     this.target = this.attachments(width, height, "frame");
+    if (this.toneMap) {
+      this.sceneColour?.destroy();
+      this.sceneColour = this.device.createTexture({
+        label: "frame scene colour texture (float, before the tone map)",
+        size: [width, height],
+        format: this.format,
+        usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING,
+      });
+      this.toneBindGroup = this.device.createBindGroup({ layout: this.toneLayout, entries: [{ binding: 0, resource: this.sceneColour.createView() }] });
+    }
     this.size = [width, height];
   }
 
@@ -561,7 +795,7 @@ class SceneRenderer {
   }
 
   beginPass(encoder, view, attachments, label) {
-    const colour = { view, clearValue: [...this.data.scene.background, 1], loadOp: "clear", storeOp: "store" };
+    const colour = { view, clearValue: [...this.data.clear_colour, 1], loadOp: "clear", storeOp: "store" };
     if (attachments.msaa) Object.assign(colour, { view: attachments.msaa, resolveTarget: view, storeOp: "discard" });
     return encoder.beginRenderPass({
       label,
@@ -629,10 +863,18 @@ class SceneRenderer {
       }
       this.probesStale = false;
     }
-    const pass = this.beginPass(encoder, view, this.target, "scene pass");
+    const sceneView = this.toneMap ? this.sceneColour.createView() : view;
+    const pass = this.beginPass(encoder, sceneView, this.target, "scene pass");
     const cull = this.eyeOutside ? "front" : "none";
     this.drawPasses(pass, { frame: this.frameBindGroup, environment: this.shared.skyEnvironment, insideProbe: null, cull });
     pass.end();
+    if (this.toneMap) {
+      const tone = encoder.beginRenderPass({ label: "tone map pass", colorAttachments: [{ view, loadOp: "clear", storeOp: "store", clearValue: [0, 0, 0, 1] }] });
+      tone.setPipeline(this.tonePipeline);
+      tone.setBindGroup(0, this.toneBindGroup);
+      tone.draw(3);
+      tone.end();
+    }
   }
 }
 
@@ -1003,7 +1245,8 @@ async function start() {
   });
   device.addEventListener("uncapturederror", (event) => fail(new PageError(`WebGPU reported an error: ${event.error.message}`)));
 
-  const names = new Set(["sky", "bake", ...data.plan.passes.flatMap((p) => p.shader)]);
+  const compute = ["sky", "bake", "storage_out", "equirect", "prefilter", "irradiance"];
+  const names = new Set([...compute, ...data.plan.passes.flatMap((p) => p.shader)]);
   const sources = {};
   await Promise.all([...names].map(async (name) => (sources[name] = await fetchText(`shaders/${name}.wgsl`))));
 
