@@ -449,5 +449,5 @@ def test_the_page_keeps_its_status_to_one_line_and_h_hides_it():
     assert "white-space: nowrap" in page and "text-overflow: ellipsis" in page
     assert "body.quiet #status" in page and "H hide" in page
     script = (REPO / "wgpu_skybox" / "site" / "skybox.js").read_text()
-    assert 'key.toLowerCase() === "h"' in script
+    assert "hide status" in script
     assert "requestAnimationFrame never ran" in script

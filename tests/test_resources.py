@@ -50,3 +50,18 @@ def test_probe_re_renders_create_nothing_either(device):
     assert live_counts() == before
     # Frame 0 repeats t = 0, so nothing it sees changed; every later frame it did.
     assert renderer.stats.probe_renders == 100
+
+
+def test_writing_a_site_and_making_a_plan_import_no_wgpu():
+    """web.py and plan.py are data: a static site is written without a GPU library."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, wgpu_skybox.web, wgpu_skybox.plan\n"
+        "wgpu_skybox.plan.make_plan(); wgpu_skybox.web.site_data()\n"
+        "print(sorted(m for m in sys.modules if m == 'wgpu' or m.startswith('wgpu.')))"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "[]"

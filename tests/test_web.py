@@ -27,11 +27,11 @@ from PIL import Image
 
 from wgpu_skybox import PRESETS, QUALITY_PRESETS, RenderSettings, load_scene, render
 from wgpu_skybox.camera import perspective
+from wgpu_skybox.controls import OrbitControl
 from wgpu_skybox.materials import material_at
 from wgpu_skybox.scene import SEED_SCENE
 from wgpu_skybox.settings import SEED_SETTINGS
 from wgpu_skybox.web import site_data, write_site
-from wgpu_skybox.window import OrbitControl
 
 # The example scenes the page draws: those with the procedural sky (or none).
 SCENES = [path for path in sorted((REPO / "docs" / "scenes").glob("*.toml"))]

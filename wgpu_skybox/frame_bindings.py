@@ -1,6 +1,7 @@
-"""What one drawing of the scene binds, and drawing a list of passes with it.
+"""What one drawing of the scene binds.
 
-The frame's own pass and each probe face use the same passes with other bindings.
+The frame's own pass and each probe face draw the same passes with other bindings
+(executor.draw_scene).
 """
 
 from __future__ import annotations
@@ -34,12 +35,3 @@ def outside_spheres(eye, spheres, skip=None) -> bool:
     radii = np.array([s.radius for s in others])
     # A margin of 1e-6 of the radius: on the surface counts as inside.
     return bool(np.all(np.linalg.norm(centres - eye, axis=1) > radii * (1 + 1e-6)))
-
-
-def draw_passes(render_pass, passes, bindings: FrameBindings) -> None:
-    """Draw ``passes`` in order into an open render pass."""
-    render_pass.set_bind_group(0, bindings.frame)
-    if bindings.environment is not None:
-        render_pass.set_bind_group(1, bindings.environment)
-    for scene_pass in passes:
-        scene_pass.draw(render_pass, bindings)

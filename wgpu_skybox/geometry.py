@@ -87,3 +87,13 @@ def floor_border(inner: float = BORDER_INNER, outer: float = BORDER_OUTER):
         a, b = k, (k + 1) % 4
         indices += [a, a + 4, b + 4, a, b + 4, b]
     return corners, np.array(indices, np.uint32)
+
+
+def mesh_data(name: str, plan) -> tuple:
+    """(vertices, indices) of a mesh a render plan's draws name: "skybox", "floor",
+    "floor border", or "sphere" (the plan's sphere_shape: the ray-cast sphere's proxy
+    polygon, or a UV sphere of that tessellation)."""
+    if name == "sphere":
+        shape = plan.sphere_shape
+        return silhouette_polygon() if shape[0] == "silhouette" else unit_sphere(*shape[1:])
+    return {"skybox": skybox_cube, "floor": floor_quad, "floor border": floor_border}[name]()

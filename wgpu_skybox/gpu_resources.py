@@ -1,6 +1,7 @@
-"""What every pass draws with: the device, the formats, bind group layouts and pipelines.
+"""What every pass draws with: the device, the formats, bind group layouts, meshes and
+pipelines, all made from the render plan's data (never from the scene or the settings).
 
-One ``SharedResources`` belongs to one SceneRenderer. The passes and the probes get it
+One ``SharedResources`` belongs to one SceneRenderer. The executor and the probes get it
 (not the renderer), so drawing code never calls back into the renderer.
 """
 
@@ -8,9 +9,8 @@ from __future__ import annotations
 
 import wgpu
 
-from .colour import srgb_to_linear
 from .cube_texture import create_sky_sampler
-from .geometry import silhouette_polygon, unit_sphere
+from .geometry import mesh_data
 from .irradiance import IRRADIANCE_BYTES
 from .meshes import Mesh
 from .render_stats import RenderStats
@@ -40,44 +40,15 @@ def create_environment_layout(device, filterable: bool = True):
     )
 
 
-def depth_stencil_state(depth_format: str, overlay: str | None = None) -> dict:
-    """The depth test of a pass: opaque passes write depth and draw what is nearer.
-
-    ``overlay="sky"``: drawn after them at depth 1.0 without writing depth, with
-    less-equal, so it fills exactly the pixels still at the cleared 1.0.
-    ``overlay="edges"``: drawn after the sky without writing depth, with less, so a
-    pixel its opaque pass already drew (at the same depth) is not shaded again.
-    """
-    return {
-        "format": depth_format,
-        "depth_write_enabled": overlay is None,
-        "depth_compare": {"sky": "less-equal", "edges": "less", None: "less"}[overlay],
-    }
-
-
-# Over what is there, by the fragment's alpha (an edge's share of the pixel); the
-# target's alpha stays 1.
-BLEND_BY_SHARE = {
-    "color": {
-        "operation": "add",
-        "src_factor": "src-alpha",
-        "dst_factor": "one-minus-src-alpha",
-    },
-    "alpha": {"operation": "add", "src_factor": "one", "dst_factor": "one-minus-src-alpha"},
-}
-
-
 class SharedResources:
     """The device-side objects all passes share, each created once."""
 
-    def __init__(self, device, color_format: str, scene, settings, plan, stats: RenderStats):
+    def __init__(self, device, color_format: str, plan, stats: RenderStats):
         self.device = device
         self.plan = plan
         self.target_format = color_format  # what the frame is finally drawn into
         # What the scene's passes draw in: the target's format, or float for a tone map.
         self.color_format = plan.scene_format or color_format
-        self.scene = scene
-        self.settings = settings
         self.stats = stats
         self._pipelines: dict[tuple, object] = {}
         frame_entries = [
@@ -114,18 +85,16 @@ class SharedResources:
             filterable = fmt != "rgba32float" or "float32-filterable" in device.features
             self.environment_layout = create_environment_layout(device, filterable)
             self.sampler = create_sky_sampler(device, linear=filterable)
-        self.instance_buffer = self.sphere_mesh = None
-        if scene.spheres:
+        self.instance_buffer = None
+        if plan.spheres:
             self.instance_buffer = device.create_buffer(
                 label="sphere instance buffer",
-                size=SPHERE_INSTANCE_DTYPE.itemsize * len(scene.spheres),
+                size=SPHERE_INSTANCE_DTYPE.itemsize * len(plan.spheres),
                 usage=wgpu.BufferUsage.VERTEX | wgpu.BufferUsage.COPY_DST,
             )
-            if settings.sphere == "analytic":  # ray cast inside a polygon facing the eye
-                self.sphere_mesh = Mesh(device, "sphere proxy", *silhouette_polygon())
-            else:
-                mesh = unit_sphere(settings.sphere_bands, settings.sphere_segments)
-                self.sphere_mesh = Mesh(device, "sphere", *mesh)
+        # The meshes the plan's draws name, each made once.
+        named = {draw.mesh for p in plan.passes for draw in p.draws} - {"fullscreen"}
+        self.meshes = {name: Mesh(device, name, *mesh_data(name, plan)) for name in sorted(named)}
 
     def frame_binding(self, label: str):
         """A uniform buffer for FRAME_DTYPE and its group-0 bind group."""
@@ -153,13 +122,16 @@ class SharedResources:
             ],
         )
 
-    def pipeline(self, plan, spec, cull: str = "none"):
-        """The render pipeline of a pass (``spec``: passes.PipelineSpec); identical
-        shaders share one pipeline.
+    def pipeline(self, plan, cull: str | None = None):
+        """The render pipeline of a planned pass, as its state says; identical shaders
+        and states share one pipeline.
 
-        ``cull="front"`` drops the sphere mesh's far side (it is wound so that its
-        outside faces are the back faces of the "ccw" convention).
+        ``cull`` (for a pass whose state may cull; None: its usual one): "front" drops
+        the sphere mesh's far side (it is wound so that its outside faces are the back
+        faces of the "ccw" convention).
         """
+        spec = plan.state
+        cull = (spec.cull if cull is None else cull) if spec.can_cull else "none"
         key = (plan.shader, spec.vertex, spec.fragment, spec.overlay, cull, spec.constants)
         if key in self._pipelines:
             return self._pipelines[key]
@@ -177,8 +149,8 @@ class SharedResources:
             ),
             vertex={"module": module, "entry_point": spec.vertex, "buffers": list(spec.buffers)},
             primitive={"topology": "triangle-list", "cull_mode": cull},
-            depth_stencil=depth_stencil_state(self.settings.depth_format, spec.overlay),
-            multisample={"count": self.settings.msaa},
+            depth_stencil=spec.depth_stencil,
+            multisample={"count": self.plan.msaa},
             fragment={
                 "module": module,
                 "entry_point": spec.fragment,
@@ -186,7 +158,7 @@ class SharedResources:
                 "targets": [
                     {
                         "format": self.color_format,
-                        **({"blend": BLEND_BY_SHARE} if spec.blend else {}),
+                        **({"blend": spec.blend_state} if spec.blend else {}),
                     }
                 ],
             },
@@ -196,11 +168,11 @@ class SharedResources:
 
     def attachments(self, width: int, height: int, label: str):
         """(depth view, multisample colour view or None) of one size."""
-        samples = self.settings.msaa
+        samples = self.plan.msaa
         depth = self.device.create_texture(
             label=f"{label} depth texture",
             size=(width, height, 1),
-            format=self.settings.depth_format,
+            format=self.plan.depth_format,
             usage=wgpu.TextureUsage.RENDER_ATTACHMENT,
             sample_count=samples,
         )
@@ -218,12 +190,9 @@ class SharedResources:
 
     def begin_pass(self, encoder, view, depth_view, msaa_view, label, timestamp_writes=None):
         """A render pass clearing to the scene's background and depth 1.0."""
-        background = self.scene.background
-        if self.plan.color == "srgb":  # the background is a display colour
-            background = tuple(srgb_to_linear(c) for c in background)
         colour = {
             "view": view,
-            "clear_value": (*background, 1.0),
+            "clear_value": (*self.plan.clear_colour, 1.0),
             "load_op": "clear",
             "store_op": "store",
         }

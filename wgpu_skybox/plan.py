@@ -11,7 +11,9 @@ from dataclasses import asdict, dataclass, field, replace
 from enum import Enum
 
 from .arguments import check_instance
+from .colour import srgb_to_linear
 from .geometry import SILHOUETTE_SIDES
+from .pipeline_state import CORNER_LAYOUT, POSITION_LAYOUT, SPHERE_BUFFERS, PipelineSpec
 from .scene import SEED_SCENE, Scene
 from .settings import SEED_SETTINGS, TEXEL_BYTES, RenderSettings, resolve_settings
 
@@ -62,6 +64,21 @@ class PassKind(Enum):
 
 
 @dataclass(frozen=True)
+class DrawPlan:
+    """One draw of a pass: a mesh, a range of instances, the environment bound (group 1:
+    "sky", "probe K", or None when the shader samples no cube), and where it is drawn:
+    "everywhere" (the frame and every probe face), "outside probes" (the frame only),
+    "inside probes" (the probe faces of every other sphere's probe), or "output" (the
+    output pass, after the scene)."""
+
+    mesh: str  # "skybox", "floor", "floor border", "sphere" or "fullscreen"
+    first: int = 0
+    count: int = 1
+    environment: str | None = None
+    where: str = "everywhere"
+
+
+@dataclass(frozen=True)
 class PassPlan:
     """One pass of the frame: what it draws, with which pipeline and features."""
 
@@ -72,11 +89,37 @@ class PassPlan:
     per_frame: tuple
     environment: str  # which environment source its shader is built with
     shader: tuple = field(default=())  # the WGSL files joined for its module
+    state: PipelineSpec | None = None  # its render pipeline, as data
+    draws: tuple = ()  # its DrawPlans, in order
 
     @property
     def name(self) -> str:
         """The pass's name, as ``plan`` prints it."""
         return self.kind.value
+
+
+@dataclass(frozen=True)
+class FrameConstants:
+    """The part of the frame uniforms (uniforms.FRAME_DTYPE) the scene fixes: the sun,
+    the background (as the shaders take it: a display colour) and the floor."""
+
+    sun: tuple
+    background: tuple
+    floor: object | None
+
+
+@dataclass(frozen=True)
+class ProbePlan:
+    """A sphere that reflects the scene: its instance, its cube's face size, where it sits,
+    and how the other spheres may be culled in its (mirrored) face views."""
+
+    instance: int
+    size: int
+    center: tuple
+    radius: float
+    near: float
+    far: float
+    cull: str
 
 
 @dataclass(frozen=True)
@@ -96,6 +139,13 @@ class RenderPlan:
     color: str = "seed"  # how colours reach the frame (scene.OUTPUT_COLORS)
     # What is lit by the irradiance (of the sky, or of the background): "floor", "spheres"
     lit: tuple = ()
+    # What the executors need beyond the passes, decided here once:
+    spheres: tuple = ()  # the scene's spheres in instance order (the sky's mirrors first)
+    probes: tuple = ()  # a ProbePlan for each sphere with its own cube
+    sphere_shape: tuple = ()  # ("silhouette", sides) or ("uv", bands, segments)
+    depth_format: str = "depth24plus"
+    clear_colour: tuple = (0.0, 0.0, 0.0)  # the background, in the light it is drawn in
+    frame_constants: FrameConstants | None = None  # the frame uniforms the scene fixes
 
     @property
     def scene_format(self) -> str | None:
@@ -466,7 +516,47 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             triangles += 1
         elif p.kind is PassKind.SPHERE_EDGES:
             triangles += p.instances * per_sphere
+    # Everything after the plan reads these fields only: the pipeline of each pass,
+    # what it draws, the spheres in instance order, the probes.
+    first_probe = len(sky_spheres)
+    kinds = {p.kind for p in passes}
+    passes = [
+        replace(
+            p,
+            state=_pipeline_state(p, settings, kinds, cubemap, color, lit, tone_map),
+            draws=_draws(p, len(sky_spheres), first_probe, len(probe_spheres)),
+        )
+        for p in passes
+    ]
+    probes = tuple(
+        ProbePlan(
+            instance=first_probe + k,
+            size=sphere.probe_size,
+            center=sphere.center,
+            radius=sphere.radius,
+            # Just outside the sphere itself, out to the scene camera's far plane.
+            near=max(1e-4, 0.01 * sphere.radius),
+            far=max(scene.camera.far, 10.0 * sphere.radius),
+            cull=_probe_cull(scene, sphere),
+        )
+        for k, sphere in enumerate(probe_spheres)
+    )
+    shape = ()
+    if scene.spheres:
+        shape = (
+            ("silhouette", SILHOUETTE_SIDES)
+            if raycast
+            else ("uv", settings.sphere_bands, settings.sphere_segments)
+        )
+    background = scene.background
+    clear = tuple(srgb_to_linear(c) for c in background) if color == "srgb" else background
     return RenderPlan(
+        spheres=tuple(sky_spheres + probe_spheres),
+        probes=probes,
+        sphere_shape=shape,
+        depth_format=settings.depth_format,
+        clear_colour=clear,
+        frame_constants=FrameConstants(scene.sun, background, scene.floor),
         cubemap=cubemap,
         passes=tuple(passes),
         per_frame=per_frame,
@@ -480,3 +570,140 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         color=color,
         lit=lit,
     )
+
+
+def _probe_cull(scene, sphere) -> str:
+    """How the other spheres may be culled in this probe's faces: "back" or "none"."""
+    import math
+
+    # The probe's eye is its sphere's centre, which it leaves out of its faces; the
+    # face views are mirrored (cube_faces.face_basis), which flips the winding.
+    others = [s for s in scene.spheres if s is not sphere]
+    outside = all(math.dist(s.center, sphere.center) > s.radius * (1 + 1e-6) for s in others)
+    return "back" if outside else "none"
+
+
+# The passes whose spheres reflect the sky's cube (and so its mips, when rough).
+_SKY_SPHERES = (PassKind.SPHERES, PassKind.PROBES, PassKind.SPHERE_EDGES)
+_EDGE_PASSES = {PassKind.FLOOR: PassKind.FLOOR_EDGES, PassKind.SPHERES: PassKind.SPHERE_EDGES}
+
+
+def _pipeline_state(pass_plan, settings, kinds, cubemap, color, lit, tone_map):
+    """The render pipeline of one planned pass: every choice of its state made here."""
+    kind = pass_plan.kind
+    floor_lit, spheres_lit = "floor" in lit, "spheres" in lit
+    if kind is PassKind.TONE_MAP:
+        from .scene import TONE_MAPS
+
+        operator, exposure = tone_map
+        constants = (
+            ("exposure", exposure),
+            ("tone_operator", TONE_MAPS.index(operator)),
+            ("encode_srgb", int(color == "srgb")),
+        )
+        return PipelineSpec("vs_tone_map", "fs_tone_map", constants=constants)
+    depth = settings.depth_format
+    constants = ()
+    if pass_plan.environment == "analytic":  # the modules that hold sky.wgsl
+        constants += (("sun_coverage", int(settings.sun_edge == "coverage")),)
+    # A pass followed by its edge pass leaves the pixels its silhouette crosses.
+    edged = kind in _EDGE_PASSES and _EDGE_PASSES[kind] in kinds
+    constants += (("edge_coverage", int(edged)),)
+    # The seed's display colours taken to linear light, or not.
+    constants += (("linear_light", int(color == "srgb")),)
+    if pass_plan.environment == "cube" and cubemap is not None:
+        # Float texels of display values are decoded after sampling; a probe's own
+        # cube holds linear light already.
+        display = cubemap.srgb and cubemap.format != "rgba8unorm"
+        display = display and kind is not PassKind.PROBE_SPHERES
+        constants += (("environment_display", int(display)),)
+    lit = floor_lit if kind in (PassKind.FLOOR, PassKind.FLOOR_EDGES) else None
+    if kind in (PassKind.SPHERES, PassKind.SPHERE_EDGES):
+        lit = spheres_lit
+    if lit:
+        constants += (("sky_lit", 1),)
+    sky_mips = cubemap is not None and cubemap.mip_levels > 1
+    if sky_mips and pass_plan.environment == "cube" and kind in _SKY_SPHERES:
+        constants += (("sky_mip_levels", float(cubemap.mip_levels)),)
+    checker = (("checker_filtered", int(settings.checker == "filtered")),)
+    if kind is PassKind.SKYBOX:
+        return PipelineSpec(
+            "vs_skybox",
+            "fs_skybox",
+            (POSITION_LAYOUT,),
+            overlay="sky",
+            constants=constants,
+            depth_format=depth,
+        )
+    if kind is PassKind.FLOOR_EDGES:
+        return PipelineSpec(
+            "vs_floor_edge",
+            "fs_floor_edge",
+            (CORNER_LAYOUT,),
+            overlay="edges",
+            blend=True,
+            constants=constants + checker,
+            depth_format=depth,
+        )
+    if kind is PassKind.FLOOR:
+        # Shaded once a pixel when MSAA is asked to resolve coverage only.
+        pixel = settings.msaa > 1 and settings.msaa_shading == "pixel"
+        entries = ("vs_floor_pixel", "fs_floor_pixel") if pixel else ("vs_floor", "fs_floor")
+        return PipelineSpec(
+            *entries, (CORNER_LAYOUT,), constants=constants + checker, depth_format=depth
+        )
+    if kind is PassKind.SPHERE_EDGES:  # blending sees each pixel once: one proxy polygon
+        return PipelineSpec(
+            "vs_sphere_raycast",
+            "fs_sphere_raycast_edge",
+            SPHERE_BUFFERS,
+            overlay="edges",
+            blend=True,
+            constants=constants,
+            depth_format=depth,
+        )
+    if settings.sphere == "analytic":  # one polygon facing the eye: nothing to cull
+        return PipelineSpec(
+            "vs_sphere_raycast",
+            "fs_sphere_raycast",
+            SPHERE_BUFFERS,
+            constants=constants,
+            depth_format=depth,
+        )
+    # From outside a sphere the mesh's far side is exactly the hidden half; a
+    # probe's face views are mirrored, which flips which side that is.
+    usual = "back" if kind is PassKind.PROBES else "front"
+    return PipelineSpec(
+        "vs_sphere",
+        "fs_sphere",
+        SPHERE_BUFFERS,
+        cull=usual,
+        can_cull=True,
+        constants=constants,
+        depth_format=depth,
+    )
+
+
+def _draws(pass_plan, sky_spheres: int, first_probe: int, probes: int) -> tuple:
+    """What one pass draws, in order."""
+    kind = pass_plan.kind
+    sky = "sky" if pass_plan.environment == "cube" else None
+    if kind in (PassKind.SPHERES, PassKind.SPHERE_EDGES):  # one instanced draw
+        return (DrawPlan("sphere", 0, sky_spheres, sky),)
+    if kind is PassKind.PROBES:  # inside a probe: the other probe spheres, as mirrors
+        return tuple(
+            DrawPlan("sphere", first_probe + k, 1, sky, "inside probes") for k in range(probes)
+        )
+    if kind is PassKind.PROBE_SPHERES:  # each with its own probe's cube bound
+        return tuple(
+            DrawPlan("sphere", first_probe + k, 1, f"probe {k}", "outside probes")
+            for k in range(probes)
+        )
+    mesh = {
+        PassKind.FLOOR: "floor",
+        PassKind.FLOOR_EDGES: "floor border",
+        PassKind.SKYBOX: "skybox",
+        PassKind.TONE_MAP: "fullscreen",
+    }[kind]
+    where = "output" if kind is PassKind.TONE_MAP else "everywhere"
+    return (DrawPlan(mesh, 0, 1, sky, where),)

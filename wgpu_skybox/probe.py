@@ -8,66 +8,22 @@ the sphere's centre.
 
 from __future__ import annotations
 
-import numpy as np
 import wgpu
 
-from .camera import perspective
-from .cube_faces import face_basis
 from .cube_texture import texture_bytes
-from .frame_bindings import FrameBindings, draw_passes, outside_spheres
-from .uniforms import frame_bytes
-
-
-class _FaceCamera:
-    """The minimum of Camera that frame uniforms need, for one cube face."""
-
-    def __init__(self, eye, face: int, near: float, far: float):
-        forward, right, up = face_basis(face)
-        self.eye = tuple(eye)
-        rotation = np.eye(4)
-        rotation[0, :3], rotation[1, :3], rotation[2, :3] = right, up, -forward
-        self._rotation = rotation
-        self._view = rotation.copy()
-        self._view[:3, 3] = -rotation[:3, :3] @ np.asarray(eye, float)
-        self.near, self.far = near, far
-
-    def view(self):
-        return self._view
-
-    def sky_view(self):
-        return self._rotation
-
-    def projection(self, aspect):
-        return perspective(90.0, 1.0, self.near, self.far)
-
-
-def face_uniforms(scene, sphere) -> list[bytes]:
-    """The frame uniforms of the six face renders of ``sphere``'s probe."""
-    # Just outside the sphere itself, out to the scene camera's far plane.
-    near = max(1e-4, 0.01 * sphere.radius)
-    far = max(scene.camera.far, 10.0 * sphere.radius)
-    size = sphere.probe_size
-    return [
-        frame_bytes(_FaceCamera(sphere.center, f, near, far), 1.0, scene, size) for f in range(6)
-    ]
-
-
-def probe_sphere_cull(scene, sphere) -> str:
-    """How the other spheres may be culled in this probe's faces: "back" or "none"."""
-    # The probe's eye is its sphere's centre, which it leaves out of its faces.
-    others = [s for s in scene.spheres if s is not sphere]
-    # The face views are mirrored (see face_basis), which flips the winding.
-    return "back" if outside_spheres(np.array(sphere.center), others) else "none"
+from .executor import draw_scene
+from .frame_bindings import FrameBindings
+from .probe_faces import face_uniforms
 
 
 class SceneProbe:
     """The cube map of one sphere, with everything needed to render its six faces."""
 
-    def __init__(self, resources, instance: int, sphere):
+    def __init__(self, resources, probe):
         self.resources = resources
-        self.instance = instance  # the sphere's index in the instance buffer
+        self.instance = instance = probe.instance  # the sphere's index in the instances
         device = resources.device
-        size = sphere.probe_size
+        size = probe.size
         self.texture = device.create_texture(
             label=f"sphere {instance} probe cube texture",
             size=(size, size, 6),
@@ -106,9 +62,9 @@ class SceneProbe:
             self.resolve_view = self.resolve_texture.create_view(
                 label=f"sphere {instance} probe resolve view"
             )
-        self.sphere_cull = probe_sphere_cull(resources.scene, sphere)
+        self.sphere_cull = probe.cull
         self.bindings = []
-        for face, data in enumerate(face_uniforms(resources.scene, sphere)):
+        for face, data in enumerate(face_uniforms(resources.plan.frame_constants, probe)):
             buffer, bind_group = resources.frame_binding(f"sphere {instance} face {face}")
             device.queue.write_buffer(buffer, 0, data)
             self.bindings.append(bind_group)
@@ -122,7 +78,8 @@ class SceneProbe:
         return total
 
     def encode(self, encoder, passes, environment) -> None:
-        """Record the six face renders of ``passes`` (the scene's own), this sphere left out."""
+        """Record the six face renders of ``passes`` (the scene's own), this sphere left out
+        (the executor's draws "inside probes" leave it out)."""
         size = self.texture.size[0]
         for face, view in enumerate(self.face_views):
             target = view if self.resolve_texture is None else self.resolve_view
@@ -135,7 +92,7 @@ class SceneProbe:
                 inside_probe=self.instance,
                 sphere_cull=self.sphere_cull,
             )
-            draw_passes(render_pass, passes, bindings)
+            draw_scene(render_pass, self.resources, passes, bindings)
             render_pass.end()
             if self.resolve_texture is not None:
                 encoder.copy_texture_to_texture(

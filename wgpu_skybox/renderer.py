@@ -1,9 +1,9 @@
 """The scene renderer: GPU objects created once, a frame writes uniforms and encodes passes.
 
 ``SceneRenderer.render(view)`` is the single render path: the window, the snapshot
-command and the tests all call it, only the target view differs. What it builds
-comes from the render plan (``plan.py``): one pass object (``passes.py``) per pass
-the plan names, and nothing the plan leaves out.
+command and the tests all call it, only the target view differs. What it builds and
+draws comes from the render plan (``plan.py``) alone: the executor (``executor.py``)
+runs the plan's passes and draws, and nothing the plan leaves out exists.
 """
 
 from __future__ import annotations
@@ -13,7 +13,8 @@ import numpy as np
 from .arguments import check_choice, check_instance, check_integer
 from .camera import Camera
 from .cube_texture import texture_bytes
-from .frame_bindings import FrameBindings, draw_passes, outside_spheres
+from .executor import OutputPass, draw_scene, scene_passes
+from .frame_bindings import FrameBindings, outside_spheres
 from .gpu_resources import SharedResources
 from .materials import material_at
 from .memory import (
@@ -23,8 +24,8 @@ from .memory import (
     frame_allocations,
     scene_allocations,
 )
-from .passes import PASS_CLASSES, ProbesPass
 from .plan import PassKind, RenderPlan, make_plan
+from .probe import SceneProbe
 from .render_stats import RenderStats
 from .scene import SEED_SCENE, Scene
 from .settings import SEED_SETTINGS, TEXEL_DTYPES, RenderSettings, resolve_settings
@@ -70,9 +71,7 @@ class SceneRenderer:
         check_allocations(scene_allocations(self.plan), device)
         check_triangles(self.plan)
 
-        self.resources = SharedResources(
-            device, self.color_format, scene, settings, self.plan, self.stats
-        )
+        self.resources = SharedResources(device, self.color_format, self.plan, self.stats)
         self.uniform_buffer, self.frame_bind_group = self.resources.frame_binding("frame")
         self.cube_texture = self.environment_bind_group = None
         if self.plan.cubemap is not None:
@@ -83,14 +82,13 @@ class SceneRenderer:
             self.environment_bind_group = self.resources.environment_binding(
                 view, "sky environment"
             )
-        # Spheres in instance order: those reflecting the sky first (one instanced
-        # draw), then those with their own probe (one draw each, own cube bound).
-        self.sphere_order = [s for s in scene.spheres if s.reflects == "sky"]
-        self.sphere_order += [s for s in scene.spheres if s.reflects == "scene"]
-        self.passes = [PASS_CLASSES[p.kind](self.resources, p) for p in self.plan.passes]
-        self._probes = next((p for p in self.passes if isinstance(p, ProbesPass)), None)
-        # An HDR sky: the scene is drawn into a float texture, then tone mapped.
-        self._tone_map = next((p for p in self.passes if p.kind is PassKind.TONE_MAP), None)
+        self.passes = self.plan.passes
+        for planned in scene_passes(self.passes):  # the usual pipelines, now
+            self.resources.pipeline(planned)
+        self._probe_list = [SceneProbe(self.resources, probe) for probe in self.plan.probes]
+        # An output pass: the scene is drawn into a float texture, then mapped.
+        output = self.plan.pass_named(PassKind.TONE_MAP)
+        self._tone_map = OutputPass(self.resources, output) if output is not None else None
         self._scene_view = None
         self._depth_view = self._msaa_view = None
         self._size = (0, 0)
@@ -98,7 +96,7 @@ class SceneRenderer:
         self._probes_stale = True
         self._eye_outside = False
         self._bundles: dict[tuple, object] = {}
-        if scene.spheres:
+        if self.plan.spheres:
             self._write_materials(0.0)
 
     def _check_faces(self, faces) -> np.ndarray:
@@ -120,7 +118,7 @@ class SceneRenderer:
     @property
     def probes(self) -> list:
         """The SceneProbe of every sphere that reflects the scene."""
-        return self._probes.probes if self._probes is not None else []
+        return self._probe_list
 
     @property
     def size(self) -> tuple[int, int]:
@@ -139,7 +137,7 @@ class SceneRenderer:
         for view in (self._depth_view, self._msaa_view):
             if view is not None:
                 total += texture_bytes(view.texture)
-        return total + (self._probes.memory_bytes if self._probes is not None else 0)
+        return total + sum(p.memory_bytes for p in self._probe_list)
 
     # -- per frame --------------------------------------------------------------------
 
@@ -183,14 +181,15 @@ class SceneRenderer:
         width, height = self._size
         # Only a mesh sphere culls (the ray-cast proxy is one polygon): the test, and a
         # second bundle, are the mesh's alone.
-        mesh = self.settings.sphere == "mesh"
-        self._eye_outside = mesh and outside_spheres(camera.eye, self.scene.spheres)
-        frame = frame_bytes(camera, width / max(height, 1), self.scene, height)
+        plan = self.plan
+        mesh = plan.sphere_shape[:1] == ("uv",)
+        self._eye_outside = mesh and outside_spheres(camera.eye, plan.spheres)
+        frame = frame_bytes(camera, width / max(height, 1), plan.frame_constants, height)
         if frame != self._last_frame:  # a still scene writes its uniforms once
             self.device.queue.write_buffer(self.uniform_buffer, 0, frame)
             self._last_frame = frame
             self.stats.uniform_writes += 1
-        if self.scene.spheres and (material is not None or "materials" in self.plan.per_frame):
+        if plan.spheres and (material is not None or "materials" in plan.per_frame):
             self._write_materials(time, material)
 
     def _write_materials(self, time: float, material=None) -> None:
@@ -198,9 +197,9 @@ class SceneRenderer:
         # the shader reads as "diffuse" (shaders/sphere.wgsl); no metal overrides it.
         materials = [
             (*s.albedo, -1.0) if s.diffuse else material_at(material or s.material, time)
-            for s in self.sphere_order
+            for s in self.plan.spheres
         ]
-        data = sphere_instances(self.sphere_order, np.array(materials)).tobytes()
+        data = sphere_instances(self.plan.spheres, np.array(materials)).tobytes()
         if data != self._last_materials:
             self.device.queue.write_buffer(self.resources.instance_buffer, 0, data)
             self._last_materials = data
@@ -214,10 +213,10 @@ class SceneRenderer:
         """
         if self._depth_view is None:
             raise RuntimeError("call resize(width, height) before rendering")
-        left_out = {PassKind.TONE_MAP} | (set() if self.draw_skybox else {PassKind.SKYBOX})
-        passes = [p for p in self.passes if p.kind not in left_out]
-        if self._probes is not None and self._probes_stale:
-            self._probes.encode(encoder, passes, self.environment_bind_group)
+        passes = scene_passes(self.passes, () if self.draw_skybox else (PassKind.SKYBOX,))
+        if self._probe_list and self._probes_stale:
+            for probe in self._probe_list:
+                probe.encode(encoder, passes, self.environment_bind_group)
             self._probes_stale = False
             self.stats.probe_renders += 1
         scene_view = target_view if self._tone_map is None else self._scene_view
@@ -243,17 +242,16 @@ class SceneRenderer:
         """
         key = (cull, self.draw_skybox)
         if key not in self._bundles:
-            settings = self.settings
             encoder = self.device.create_render_bundle_encoder(
                 label="scene bundle encoder",
                 color_formats=[self.resources.color_format],
-                depth_stencil_format=settings.depth_format,
-                sample_count=settings.msaa,
+                depth_stencil_format=self.plan.depth_format,
+                sample_count=self.plan.msaa,
             )
             bindings = FrameBindings(
                 self.frame_bind_group, self.environment_bind_group, self.probes, sphere_cull=cull
             )
-            draw_passes(encoder, passes, bindings)
+            draw_scene(encoder, self.resources, passes, bindings)
             self._bundles[key] = encoder.finish(label=f"scene bundle ({cull} culling)")
         return self._bundles[key]
 

@@ -21,18 +21,16 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from . import __version__, controls
 from .atomic_file import name_limit
 from .colour import srgb_to_linear
 from .cube_faces import FACE_AXES
-from .geometry import floor_border, floor_quad, silhouette_polygon, skybox_cube, unit_sphere
-from .gpu_resources import BLEND_BY_SHARE, depth_stencil_state
+from .geometry import mesh_data
 from .materials import CYCLE_ORDER, PRESETS, SECONDS_PER_METAL
 from .messages import quoted_path
-from .passes import pipeline_spec
-from .plan import PassKind, make_plan
-from .probe import face_uniforms, probe_sphere_cull
-from .scene import SEED_SCENE, TONE_MAPS, Scene
+from .plan import make_plan
+from .probe_faces import face_uniforms
+from .scene import SEED_SCENE, Scene
 from .settings import SEED_SETTINGS, TEXEL_BYTES, RenderSettings
 from .timeline import FRAMES_PER_SECOND
 from .uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE
@@ -81,58 +79,34 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     plan = make_plan(scene, settings)
     plan_json = plan.to_json()
     for entry, planned in zip(plan_json["passes"], plan.passes):
-        if planned.kind is PassKind.TONE_MAP:  # drawn after the scene pass, into the target
-            operator, exposure = plan.tone_map
-            entry["kind"] = "tone_map"
-            entry["pipeline_state"] = {
-                "vertex": "vs_tone_map",
-                "fragment": "fs_tone_map",
-                "constants": {
-                    "exposure": exposure,
-                    "tone_operator": TONE_MAPS.index(operator),
-                    "encode_srgb": int(plan.color == "srgb"),
-                },
-            }
-            continue
-        spec = pipeline_spec(planned, settings, plan)
+        state = planned.state
         entry["kind"] = planned.kind.name.lower()
         entry["pipeline_state"] = {
-            "vertex": spec.vertex,
-            "fragment": spec.fragment,
-            "buffers": _js_names(spec.buffers),
-            "depthStencil": _js_names(depth_stencil_state(settings.depth_format, spec.overlay)),
-            "blend": _js_names(BLEND_BY_SHARE) if spec.blend else None,
-            "cull": spec.cull,
-            "canCull": spec.can_cull,
-            "constants": dict(spec.constants),
+            "vertex": state.vertex,
+            "fragment": state.fragment,
+            "buffers": _js_names(state.buffers),
+            "depthStencil": _js_names(state.depth_stencil),
+            "blend": _js_names(state.blend_state),
+            "cull": state.cull,
+            "canCull": state.can_cull,
+            "constants": dict(state.constants),
             "bindsEnvironment": planned.environment == "cube",
         }
-    order = [s for s in scene.spheres if s.reflects == "sky"]
-    order += [s for s in scene.spheres if s.reflects == "scene"]
-    first_probe = sum(s.reflects == "sky" for s in scene.spheres)
+        entry["draws"] = [asdict(draw) for draw in planned.draws]
     probes = [
         {
-            "instance": first_probe + k,
-            "size": sphere.probe_size,
-            "cull": probe_sphere_cull(scene, sphere),
-            "faces": [base64.b64encode(f).decode("ascii") for f in face_uniforms(scene, sphere)],
+            "instance": probe.instance,
+            "size": probe.size,
+            "cull": probe.cull,
+            "faces": [
+                base64.b64encode(f).decode("ascii")
+                for f in face_uniforms(plan.frame_constants, probe)
+            ],
         }
-        for k, sphere in enumerate(s for s in scene.spheres if s.reflects == "scene")
+        for probe in plan.probes
     ]
-    meshes = {}
-    if plan.pass_named(PassKind.SKYBOX) is not None:
-        meshes["skybox"] = _mesh(*skybox_cube())
-    if scene.floor is not None:
-        meshes["floor"] = _mesh(*floor_quad())
-    if plan.pass_named(PassKind.FLOOR_EDGES) is not None:
-        meshes["floor_border"] = _mesh(*floor_border())
-    if scene.spheres:
-        sphere_mesh = (
-            silhouette_polygon()  # the ray-cast sphere's proxy
-            if settings.sphere == "analytic"
-            else unit_sphere(settings.sphere_bands, settings.sphere_segments)
-        )
-        meshes["sphere"] = _mesh(*sphere_mesh)
+    named = {draw.mesh for p in plan.passes for draw in p.draws} - {"fullscreen"}
+    meshes = {name.replace(" ", "_"): _mesh(*mesh_data(name, plan)) for name in sorted(named)}
     rig = scene.camera
     background = scene.background
     if plan.color == "srgb":  # the clear colour is the background in linear light
@@ -159,7 +133,7 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                 },
             },
             "floor": asdict(scene.floor) if scene.floor is not None else None,
-            # In instance order: the sky's mirrors first, then those with a probe.
+            # In instance order (the plan's): the sky's mirrors first, then those with a probe.
             "spheres": [
                 {
                     "center": list(s.center),
@@ -169,7 +143,7 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                     "roughness": s.roughness,
                     "albedo": list(s.albedo) if s.diffuse else None,
                 }
-                for s in order
+                for s in plan.spheres
             ],
         },
         "settings": asdict(settings),
@@ -189,7 +163,7 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             "seconds_per_metal": SECONDS_PER_METAL,
         },
         "clock": {"frames_per_second": FRAMES_PER_SECOND},
-        "controls": _controls(),
+        "controls": controls.constants(),
     }
 
 
@@ -228,18 +202,6 @@ def sky_texels(plan) -> bytes:
     else:
         faces = cross_to_faces(read_image(cube.sources[0]), cube.layout)
     return texels_of(faces_to_layers(faces), cube.format).tobytes()
-
-
-def _controls() -> dict:
-    from .window import DRAG_RADIANS_PER_PIXEL, MAX_ELEVATION, WHEEL_ZOOM_PER_NOTCH
-
-    return {
-        "drag_radians_per_pixel": DRAG_RADIANS_PER_PIXEL,
-        "wheel_zoom_per_notch": WHEEL_ZOOM_PER_NOTCH,
-        "wheel_units_per_notch": 100.0,
-        "max_elevation": MAX_ELEVATION,
-        "zoom_range": [0.2, 5.0],
-    }
 
 
 SITE_MARKER = ".wgpu-skybox-site"  # written into every site: what wgpu-skybox wrote there

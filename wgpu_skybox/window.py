@@ -7,29 +7,23 @@ wheel zooms (up zooms in, as in pygfx and three.js).
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 import time as wallclock
 
 import numpy as np
 
-from .camera import Camera
+from .controls import KEYS, OrbitControl
 from .gpu import get_device, quiet_runtime_dir
-from .materials import CYCLE_ORDER
 from .plan import make_plan
 from .renderer import SceneRenderer
-from .scene import SEED_SCENE, CameraRig
+from .scene import SEED_SCENE
 from .settings import SEED_SETTINGS
 from .timeline import FrameClock, check_time
 
 TITLE = "wgpu-skybox  $fps fps"
 PAUSED_TITLE = "wgpu-skybox  paused"
 STILL_TITLE = "wgpu-skybox  still"  # nothing moves: drawn on demand, no rate to show
-DRAG_RADIANS_PER_PIXEL = 0.01
-WHEEL_ZOOM_PER_NOTCH = 1.1  # one wheel notch is reported as dy = 100
-# Short of the poles, as three.js's OrbitControls: the view never turns upside down.
-MAX_ELEVATION = math.radians(89.0)
 X_MAX_WINDOW_SIDE = 32767  # X11 window sizes are signed 16-bit
 SCREENSHOT_NAME = "wgpu-skybox-frame-{frame:06d}.png"
 
@@ -72,65 +66,6 @@ def check_display() -> None:
 def surface_format(context, adapter) -> str:
     """The canvas's preferred format without sRGB encoding, as the seed's framebuffer."""
     return context.get_preferred_format(adapter).removesuffix("-srgb")
-
-
-class OrbitControl:
-    """The camera: the scene's (scripted) camera until the user drags, then a free orbit."""
-
-    def __init__(self, rig: CameraRig | None = None):
-        self.rig = rig or CameraRig()
-        self.reset()
-
-    def reset(self) -> None:
-        """Back to the scripted orbit at its normal distance."""
-        self.manual = False
-        self.azimuth = self.elevation = self.radius = 0.0
-        self.zoom = 1.0
-
-    def camera(self, time: float) -> Camera:
-        """The camera at ``time``, with the user's orbit and zoom applied."""
-        scripted = self.rig.at(time)
-        if not self.manual and self.zoom == 1.0:
-            return scripted  # the scene's own camera, as the snapshot has it
-        target = np.array(scripted.target)
-        if self.manual:
-            offset = self.radius * np.array(
-                [
-                    math.cos(self.elevation) * math.cos(self.azimuth),
-                    math.sin(self.elevation),
-                    math.cos(self.elevation) * math.sin(self.azimuth),
-                ]
-            )
-        else:
-            offset = np.subtract(scripted.eye, target)
-        return Camera(
-            eye=tuple(target + offset * self.zoom),
-            target=tuple(target),
-            fov=scripted.fov,
-            near=scripted.near,
-            far=scripted.far,
-        )
-
-    def drag(self, dx: float, dy: float, current: Camera) -> None:
-        """Orbit by a pointer movement of (dx, dy) pixels, taking over from the script."""
-        if not self.manual:
-            offset = np.subtract(current.eye, current.target)
-            distance = np.linalg.norm(offset)
-            self.azimuth = math.atan2(offset[2], offset[0])
-            self.elevation = math.asin(offset[1] / distance)
-            self.radius = distance / self.zoom  # take over where the script left off
-            self.manual = True
-        self.azimuth += dx * DRAG_RADIANS_PER_PIXEL
-        self.elevation = min(
-            MAX_ELEVATION, max(-MAX_ELEVATION, self.elevation + dy * DRAG_RADIANS_PER_PIXEL)
-        )
-
-    def wheel(self, dy: float) -> None:
-        """Zoom in (dy < 0, scrolling up) or out, within 0.2x .. 5x of the orbit distance.
-
-        rendercanvas reports dy > 0 for scrolling down, towards the user.
-        """
-        self.zoom = min(5.0, max(0.2, self.zoom * WHEEL_ZOOM_PER_NOTCH ** (dy / 100.0)))
 
 
 class SkyboxWindow:
@@ -272,17 +207,16 @@ class SkyboxWindow:
 
     def _on_key(self, event) -> None:
         key = str(event.get("key", ""))
+        action = KEYS.get(key.lower() if len(key) == 1 else key, "")
         if key == "Escape":
             self.canvas.close()
-        elif key in ("1", "2", "3", "4"):
-            self.material = CYCLE_ORDER[int(key) - 1]
-        elif key.lower() == "c":
-            self.material = "cycle"
-        elif key == " ":
-            self.clock.toggle_pause()
         elif key == "F12":
             self._save_requested = True
-        elif key.lower() == "r":
+        elif action.startswith("metal "):
+            self.material = action.removeprefix("metal ")
+        elif action == "pause":
+            self.clock.toggle_pause()
+        elif action == "reset camera":
             self.control.reset()
         self._update_mode()
         self.canvas.request_draw()

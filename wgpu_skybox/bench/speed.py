@@ -118,9 +118,9 @@ def _window_frame_cpu_ms(device, frames: int) -> float:
     """
     import time
 
+    from ..controls import OrbitControl
     from ..offscreen import OffscreenTarget
     from ..renderer import SceneRenderer
-    from ..window import OrbitControl
 
     renderer = SceneRenderer(device, "rgba8unorm")
     target = OffscreenTarget(device, 640, 480)

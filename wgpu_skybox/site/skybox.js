@@ -804,50 +804,23 @@ class SceneRenderer {
     });
   }
 
-  // The passes of the plan in order, as frame_bindings.draw_passes and passes.py.
+  // The plan's passes and draws, by the loop of executor.py: every choice (pipeline,
+  // mesh, instances, environment, where it is drawn) is scene.json's, none is made here.
   drawPasses(pass, bindings) {
     const meshes = this.shared.meshes;
     pass.setBindGroup(0, bindings.frame);
-    if (bindings.environment) pass.setBindGroup(1, bindings.environment);
+    let bound = null;
     for (const planned of this.passes) {
-      const pipeline = this.pipeline(planned, bindings.cull);
-      switch (planned.kind) {
-        case "skybox":
-          pass.setPipeline(pipeline);
-          meshes.skybox.draw(pass);
-          break;
-        case "floor":
-          pass.setPipeline(pipeline);
-          meshes.floor.draw(pass);
-          break;
-        case "floor_edges": // the ring along the floor's border, blended by its share
-          pass.setPipeline(pipeline);
-          meshes.floor_border.draw(pass);
-          break;
-        case "spheres": // every sphere reflecting the sky, in one instanced draw
-        case "sphere_edges": // and their silhouettes, blended by their share
-          pass.setPipeline(pipeline);
-          pass.setVertexBuffer(1, this.instanceBuffer);
-          meshes.sphere.draw(pass, planned.instances);
-          break;
-        case "probes": // inside a probe: the other probe spheres, as mirrors of the sky
-          if (bindings.insideProbe === null) break;
-          pass.setPipeline(pipeline);
-          pass.setVertexBuffer(1, this.instanceBuffer);
-          for (const probe of this.probes) if (probe.instance !== bindings.insideProbe) meshes.sphere.draw(pass, 1, probe.instance);
-          break;
-        case "probe_spheres": // each with its own probe's cube bound
-          if (bindings.insideProbe !== null) break;
-          pass.setPipeline(pipeline);
-          pass.setVertexBuffer(1, this.instanceBuffer);
-          for (const probe of this.probes) {
-            pass.setBindGroup(1, probe.bindGroup);
-            meshes.sphere.draw(pass, 1, probe.instance);
-          }
-          if (bindings.environment) pass.setBindGroup(1, bindings.environment);
-          break;
-        default:
-          throw new PageError(`scene.json names a pass this page cannot draw: ${planned.name}`);
+      for (const draw of planned.draws) {
+        if (!drawn(draw, bindings.insideProbe)) continue;
+        pass.setPipeline(this.pipeline(planned, bindings.cull));
+        if (draw.environment !== null && draw.environment !== bound) {
+          const environment = draw.environment === "sky" ? bindings.environment : this.probes[Number(draw.environment.split(" ")[1])].bindGroup;
+          pass.setBindGroup(1, environment);
+          bound = draw.environment;
+        }
+        if (draw.mesh === "sphere") pass.setVertexBuffer(1, this.instanceBuffer);
+        meshes[draw.mesh.replace(" ", "_")].draw(pass, draw.count, draw.first);
       }
     }
   }
@@ -876,6 +849,14 @@ class SceneRenderer {
       tone.end();
     }
   }
+}
+
+// Whether a draw belongs in the frame (insideProbe null) or in the faces of the probe of
+// sphere `insideProbe`, which leave that sphere out (executor.drawn).
+function drawn(draw, insideProbe) {
+  if (draw.where === "outside probes") return insideProbe === null;
+  if (draw.where === "inside probes") return insideProbe !== null && draw.first !== insideProbe;
+  return draw.where === "everywhere";
 }
 
 function sameValues(a, b) {
@@ -1103,13 +1084,12 @@ class Page {
     watchRatio();
 
     window.addEventListener("keydown", (event) => {
-      const key = event.key;
-      const metals = this.data.materials.cycle;
-      if (["1", "2", "3", "4"].includes(key)) this.material = metals[Number(key) - 1];
-      else if (key.toLowerCase() === "c") this.material = "cycle";
-      else if (key === " ") this.paused = !this.paused;
-      else if (key.toLowerCase() === "r") this.control.reset();
-      else if (key.toLowerCase() === "h") document.body.classList.toggle("quiet");
+      // The key map is controls.py's, from scene.json.
+      const action = this.data.controls.keys[event.key.length === 1 ? event.key.toLowerCase() : event.key] ?? "";
+      if (action.startsWith("metal ")) this.material = action.slice("metal ".length);
+      else if (action === "pause") this.paused = !this.paused;
+      else if (action === "reset camera") this.control.reset();
+      else if (action === "hide status") document.body.classList.toggle("quiet");
       else return;
       event.preventDefault();
       this.showStatus();
