@@ -12,12 +12,15 @@ SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 xvfb xdotool libx11-6 libxrand
 TEST_PACKAGES := chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup system test-system packages venv run test bench bench-accuracy lint format snapshot clean
+.PHONY: setup system test-system packages venv run test test-quick bench bench-accuracy lint format snapshot clean
 
 # three.js from the npm registry, for the test that shows the same sky images in
 # three.js and in wgpu-skybox (tests/test_sky_images.py); never committed.
 THREE_VERSION := 0.187.0
 THREE := tests/.three/node_modules/three/build/three.module.js
+# ESLint for the page's JavaScript (eslint.config.mjs), from the npm registry; never committed.
+ESLINT_VERSION := 10.17.0
+ESLINT := tests/.node/node_modules/.bin/eslint
 
 setup: system venv
 
@@ -29,6 +32,12 @@ $(THREE):
 
 # Install lavapipe (software Vulkan) and Xvfb only when they are missing, so a
 # second run needs no network.
+$(ESLINT):
+	@command -v npm >/dev/null || { $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends nodejs npm; }
+	npm install --silent --no-audit --no-fund --prefix tests/.node eslint@$(ESLINT_VERSION)
+	@touch $@
+
 system:
 	@$(MAKE) --no-print-directory packages PACKAGES="$(SYSTEM_PACKAGES)"
 
@@ -66,10 +75,16 @@ run: setup
 snapshot: setup
 	$(VENV)/bin/wgpu-skybox snapshot skybox.png --time 1
 
-test: setup test-system $(THREE)
+test: setup test-system $(THREE) $(ESLINT)
 	$(VENV)/bin/ruff check wgpu_skybox tests
 	$(VENV)/bin/ruff format --check wgpu_skybox tests
+	$(ESLINT) --config eslint.config.mjs wgpu_skybox/site
 	$(PY) -m pytest -n auto
+
+# A representative tenth of the suite (every layer: maths, pixels, files, the CLI, the
+# page), under a minute here; CI runs all of it (make test).
+test-quick: setup test-system $(THREE)
+	$(PY) -m pytest -n auto -m quick
 
 # Speed, the cost of each scene effect, and the quick accuracy study (about 45 s here).
 bench: setup
@@ -83,9 +98,10 @@ bench-accuracy: setup
 	mkdir -p bench-results
 	$(VENV)/bin/wgpu-skybox bench accuracy --json bench-results/accuracy.json --plot docs/accuracy.png
 
-lint: venv
+lint: venv $(ESLINT)
 	$(VENV)/bin/ruff check wgpu_skybox tests
 	$(VENV)/bin/ruff format --check wgpu_skybox tests
+	$(ESLINT) --config eslint.config.mjs wgpu_skybox/site
 
 format: venv
 	$(VENV)/bin/ruff format wgpu_skybox tests

@@ -1,5 +1,5 @@
 // An equirectangular panorama converted to the cube map, all six layers at once.
-// Joined after sky.wgsl, bake.wgsl (the face table and the texel grid) and
+// Joined after sky.wgsl, cube_grid.wgsl (the face table and the texel grid) and
 // storage_out.wgsl (the cube's storage view, in its format). An 8-bit panorama is
 // sampled through an sRGB view under linear light (decoded before filtering) and
 // stored encoded again. The panorama's convention is three.js's (wgpu_skybox/sky_images.py):

@@ -1,8 +1,8 @@
 // The sky's irradiance as order-2 spherical harmonics (Ramamoorthi and Hanrahan 2001),
 // projected from the cube's level 0 texel by texel: each texel's radiance L, weighted
 // by its solid angle (2 / N)^2 / (1 + s^2 + t^2)^(3/2), times the nine real basis
-// functions at its direction. Joined after sky.wgsl and bake.wgsl (the face table and
-// the texel grid of params.size). Two steps: each workgroup sums its 8 x 8 texels of
+// functions at its direction. Joined after cube_grid.wgsl (the face table and the
+// texel grid of params.size). Two steps: each workgroup sums its 8 x 8 texels of
 // all six faces into one partial; one workgroup then adds the partials and applies each
 // band's cosine-lobe factor (pi, 2 pi / 3, pi / 4), so a shader evaluates E(n) directly.
 

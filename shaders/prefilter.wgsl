@@ -1,7 +1,7 @@
 // The sky's GGX-prefiltered mip chain for rough metals (docs/formulas.md, section 11):
 // each texel of a level is the environment seen through a GGX lobe of that level's
 // roughness around its direction (N = V = R, the split-sum approximation), estimated
-// with `samples` Hammersley points. Joined after sky.wgsl, bake.wgsl (the face table and
+// with `samples` Hammersley points. Joined after sky.wgsl, cube_grid.wgsl (the face table and
 // the texel grid of `params.size`, here the level's) and storage_out.wgsl (the level's
 // storage view). Under linear light an 8-bit cube is read through an sRGB view, so the
 // lobe averages linear light, and stored encoded again.

@@ -68,9 +68,11 @@ def test_bench_scenes_reports_every_variant(device, tmp_path):
 
 
 def test_accuracy_options_on_other_benchmarks_are_errors():
+    """Each benchmark is a sub-command with its own options: --plot is accuracy's."""
     result = run_cli("bench", "scenes", "--plot", "out.png")
     assert result.returncode == 2
-    assert "--plot applies only to 'bench accuracy'" in result.stderr
+    assert "unrecognized arguments: --plot" in result.stderr and "Traceback" not in result.stderr
+    assert "--plot" in run_cli("bench", "accuracy", "--help").stdout
 
 
 def test_the_peer_draws_the_same_scene_shape_and_is_timed_beside_ours(device):

@@ -7,6 +7,9 @@ import pytest
 
 from wgpu_skybox import Camera, look_at, perspective
 
+# In `make test-quick` (the representative subset), as well as in `make test`.
+pytestmark = pytest.mark.quick
+
 
 @pytest.mark.parametrize("near,far", [(0.1, 50.0), (1e-4, 1e6), (2.0, 3.0)])
 def test_projection_maps_near_to_0_and_far_to_1(near, far):

@@ -16,6 +16,9 @@ from conftest import read_png, run_cli
 
 from wgpu_skybox import Camera, render
 
+# In `make test-quick` (the representative subset), as well as in `make test`.
+pytestmark = pytest.mark.quick
+
 NO_GPU = {
     "VK_ICD_FILENAMES": "/nonexistent/icd.json",
     "VK_DRIVER_FILES": "/nonexistent/icd.json",

@@ -7,6 +7,9 @@ import reference as ref
 from wgpu_skybox import direction_to_texel, face_directions
 from wgpu_skybox.cube_faces import texel_direction
 
+# In `make test-quick` (the representative subset), as well as in `make test`.
+pytestmark = pytest.mark.quick
+
 AXES = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
 
 

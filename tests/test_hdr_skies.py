@@ -12,6 +12,9 @@ from wgpu_skybox import Camera, Scene, Sky, make_plan, render
 from wgpu_skybox.hdr_image import HDRImageError, read_radiance
 from wgpu_skybox.sky_images import FACE_NAMES, SkyImageError
 
+# In `make test-quick` (the representative subset), as well as in `make test`.
+pytestmark = pytest.mark.quick
+
 
 def rgbe(image: np.ndarray) -> np.ndarray:
     """Float colours as Radiance RGBE bytes (Ward's encoding, written independently)."""

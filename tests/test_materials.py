@@ -6,6 +6,9 @@ import reference as ref
 
 from wgpu_skybox import PRESETS, cycle_material, material_at
 
+# In `make test-quick` (the representative subset), as well as in `make test`.
+pytestmark = pytest.mark.quick
+
 
 @pytest.mark.parametrize("t", [0.0, 1.5, 3.0, 6.0, 11.9, 12.0, 40.25])
 def test_cycle_matches_the_spec_formula(t):

@@ -12,6 +12,9 @@ from PIL import Image
 from wgpu_skybox import png
 from wgpu_skybox.png import SEQUENCE_LEVEL, SNAPSHOT_LEVEL, encode_png
 
+# In `make test-quick` (the representative subset), as well as in `make test`.
+pytestmark = pytest.mark.quick
+
 
 def decode(data: bytes) -> np.ndarray:
     with Image.open(io.BytesIO(data)) as image:

@@ -9,6 +9,9 @@ from conftest import assert_levels, away_from_edges, levels
 from wgpu_skybox import PRESETS, Camera, render
 from wgpu_skybox.sky import SUN_DIRECTION, sky
 
+# In `make test-quick` (the representative subset), as well as in `make test`.
+pytestmark = pytest.mark.quick
+
 
 def near_sun_disc_edge(rays, width=0.0006):
     """Rays close to the disc's discontinuity, where filtering may pick either side."""

@@ -9,6 +9,9 @@ import reference as ref
 from wgpu_skybox import SUN_DIRECTION, bake_faces, sky
 from wgpu_skybox.bake import quantize
 
+# In `make test-quick` (the representative subset), as well as in `make test`.
+pytestmark = pytest.mark.quick
+
 
 def test_straight_down_is_the_ground_colour():
     np.testing.assert_allclose(sky(np.array([0.0, -1.0, 0.0])), ref.GROUND, atol=1e-12)

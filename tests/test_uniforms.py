@@ -4,6 +4,7 @@ import math
 import re
 
 import numpy as np
+import pytest
 from conftest import REPO
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
@@ -12,6 +13,9 @@ from wgpu_skybox import Camera
 from wgpu_skybox.scene_file import load_scene
 from wgpu_skybox.uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE, frame_bytes, frame_uniforms
 from wgpu_skybox.wgsl import shader_folder
+
+# In `make test-quick` (the representative subset), as well as in `make test`.
+pytestmark = pytest.mark.quick
 
 # (align, size) from the WGSL specification's memory layout table.
 WGSL_LAYOUT = {

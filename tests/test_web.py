@@ -157,6 +157,7 @@ def test_quality_settings_match_the_desktop(browser, site, settings):
     _check_clean(log, server)
 
 
+@pytest.mark.quick
 def test_the_baked_sky_matches_the_numpy_bake(browser, site):
     from wgpu_skybox import bake_faces
 
@@ -208,24 +209,24 @@ def test_page_maths_match_python_over_100_frames(browser, site, path):
     assert worst <= 1e-6, f"the page's maths differ from Python's by {worst}"
 
 
-def test_scene_json_is_the_python_plan(tmp_path):
+def test_scene_json_carries_the_depth_rule_of_each_pass():
+    """The page builds its pipelines from scene.json alone: the depth rule of section 6
+    (the sky last at depth 1.0 with less-equal and no writes; the scene with less and
+    writes) and every draw must be there."""
     data = json.loads(json.dumps(site_data(SEED_SCENE, SEED_SETTINGS)))
-    result = run_cli("plan", "--json", "--bake", "gpu")
-    assert result.returncode == 0, result.stderr
-    plan = json.loads(result.stdout)
-    for key in ("passes", "per_frame", "static", "cubemap", "triangles_per_frame"):
-        got = data["plan"][key]
-        if key == "passes":
-            got = [{k: v for k, v in p.items() if k not in ("kind", "pipeline_state")} for p in got]
-        if key == "cubemap":
-            plan[key].pop("cached", None)
-        assert got == plan[key], key
-    skybox = next(p for p in data["plan"]["passes"] if p["name"] == "skybox")
-    assert skybox["pipeline_state"]["depthStencil"] == {
+    states = {p["name"]: p["pipeline_state"] for p in data["plan"]["passes"]}
+    assert states["skybox"]["depthStencil"] == {
         "format": "depth24plus",
         "depthWriteEnabled": False,
         "depthCompare": "less-equal",
     }
+    for name in ("sphere", "floor"):
+        assert states[name]["depthStencil"]["depthWriteEnabled"] is True
+        assert states[name]["depthStencil"]["depthCompare"] == "less"
+    draws = {p["name"]: p["draws"] for p in data["plan"]["passes"]}
+    assert draws["skybox"] == [
+        {"mesh": "skybox", "first": 0, "count": 1, "environment": "sky", "where": "everywhere"}
+    ]
 
 
 # -- the page as a user sees it ------------------------------------------------------

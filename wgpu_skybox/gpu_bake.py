@@ -8,9 +8,7 @@ import wgpu
 from .cube_texture import SRGB_FORMAT, as_srgb, create_cube_texture, cube_view
 from .sky import normalize_sun
 from .sky_images import texels_of
-from .wgsl import compute_source, shader_source
-
-_BINDING = {"rgba8unorm": 1, "rgba16float": 2, "rgba32float": 3}
+from .wgsl import STORAGE_FORMATS, compute_source
 
 
 class GPUBaker:
@@ -29,17 +27,18 @@ class GPUBaker:
         self.device = device
         self.texel_format = texel_format
         module = device.create_shader_module(
-            label="sky bake shader", code=shader_source("sky", "bake")
+            label="sky bake shader", code=compute_source("bake", texel_format)
         )
         self.pipeline = device.create_compute_pipeline(
             label=f"sky bake pipeline ({texel_format}, {quantize})",
             layout="auto",
             compute={
                 "module": module,
-                "entry_point": f"cs_bake_{texel_format}",
+                "entry_point": "cs_bake",
                 "constants": {
                     "truncate": int(quantize == "truncate"),
                     "sun_coverage": int(sun_edge == "coverage"),
+                    "texel_kind": STORAGE_FORMATS.index(texel_format),
                 },
             },
         )
@@ -64,7 +63,7 @@ class GPUBaker:
             layout=self.pipeline.get_bind_group_layout(0),
             entries=[
                 {"binding": 0, "resource": {"buffer": self.params}},
-                {"binding": _BINDING[self.texel_format], "resource": storage},
+                {"binding": 9, "resource": storage},
             ],
         )
         compute = encoder.begin_compute_pass(

@@ -21,7 +21,7 @@ class IrradianceProjection:
     def __init__(self, device):
         self.device = device
         module = device.create_shader_module(
-            label="sky irradiance shader", code=shader_source("sky", "bake", "irradiance")
+            label="sky irradiance shader", code=shader_source("cube_grid", "irradiance")
         )
         self.partials_pipeline, self.total_pipeline = (
             device.create_compute_pipeline(

@@ -12,6 +12,7 @@ from .arguments import check_size as check_pair
 from .camera import Camera
 from .gpu import device_lock, get_device
 from .materials import material_at
+from .plan import make_plan
 from .render_stats import RenderStats
 from .renderer import SceneRenderer
 from .scene import SEED_SCENE, Scene
@@ -122,11 +123,14 @@ class OffscreenRenderer:
         **scene_changes,
     ):
         self.device = device or get_device()
-        check_instance(scene, "scene", Scene)
-        settings = resolve_settings(settings)
         if scene_changes:  # sun=..., face_size=...: shorthands for the sky's fields
+            check_instance(scene, "scene", Scene)
             scene = scene.with_sky(**scene_changes)
-        self.scene_renderer = SceneRenderer(self.device, OFFSCREEN_FORMAT, scene, settings)
+        plan = make_plan(scene, settings)  # checks the scene and resolves the settings
+        self.plan = plan
+        self.scene_renderer = SceneRenderer(
+            self.device, OFFSCREEN_FORMAT, scene, settings, plan=plan
+        )
         self._targets: dict[tuple[int, int], OffscreenTarget] = {}
 
     @property
@@ -153,10 +157,10 @@ class OffscreenRenderer:
     ):
         """Write uniforms and record one frame; returns (encoder, target)."""
         time = check_time(time)
-        k = self.scene_renderer.settings.supersample
+        k = self.plan.supersample
         width, height = check_size(size, self.device, k)
         if camera is None:
-            camera = self.scene_renderer.scene.camera.at(time)
+            camera = self.plan.camera.at(time)
         check_instance(camera, "camera", Camera)
         if material is not None:
             material_at(material, time)  # validates: a preset name, "cycle" or 4 numbers
@@ -180,7 +184,7 @@ class OffscreenRenderer:
             target.encode_copy(encoder)
             self.device.queue.submit([encoder.finish()])
             image = target.read()
-        return downsample(image, self.scene_renderer.settings.supersample)
+        return downsample(image, self.plan.supersample)
 
 
 _renderers: dict[tuple, OffscreenRenderer] = {}

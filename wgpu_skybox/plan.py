@@ -146,6 +146,7 @@ class RenderPlan:
     depth_format: str = "depth24plus"
     clear_colour: tuple = (0.0, 0.0, 0.0)  # the background, in the light it is drawn in
     frame_constants: FrameConstants | None = None  # the frame uniforms the scene fixes
+    camera: object | None = None  # the scene's CameraRig: each frame's camera comes from it
 
     @property
     def scene_format(self) -> str | None:
@@ -194,8 +195,9 @@ class RenderPlan:
             "lit": list(self.lit),
         }
 
-    def describe(self) -> str:
-        """A human-readable summary, one line a pass."""
+    def describe(self, cached_at: str | None = None) -> str:
+        """A human-readable summary, one line a pass (``cached_at``: where the baked
+        cube map already is, said under its line)."""
         lines = []
         if self.cubemap is None:
             lines.append("cubemap: none")
@@ -223,6 +225,8 @@ class RenderPlan:
                 f"cubemap: 6 x {c.size}x{c.size} {c.format}, {made}, "
                 f"{c.memory_bytes / 2**20:.2f} MiB"
             )
+            if cached_at is not None:
+                lines.append(f"  (cached: {cached_at}, no bake needed)")
         for p in self.passes:
             per_frame = ", ".join(p.per_frame) or "nothing"
             lines.append(
@@ -271,9 +275,6 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         "analytic": ("sky", "environment_sky"),
         "flat": ("environment_flat",),
     }
-    env_feature = {"cube": "env", "analytic": "env-analytic", "flat": "background"}
-    if settings.sun_edge == "coverage":
-        env_feature["analytic"] = "env-analytic-covered"
 
     color = scene.output_color
     # Diffuse surfaces take the sky's irradiance, computed from the cube only for them.
@@ -311,7 +312,6 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     floor_irradiance = irradiance_file if "floor" in lit else "irradiance_none"
     sphere_files = (sphere_irradiance, "sphere") + (("sphere_raycast",) if raycast else ())
     sphere_pipeline = "sphere raycast" if raycast else "sphere mesh"
-    shape = ("raycast", "frag-depth") if raycast else ("mesh",)
     sphere_per_frame = ("camera",) if camera_moves else ()
     if animated:
         sphere_per_frame += ("materials",)
@@ -321,14 +321,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             PassPlan(
                 kind=PassKind.SPHERES,
                 pipeline=sphere_pipeline,
-                features=(
-                    "fresnel",
-                    env_feature[environment],
-                    "instanced",
-                    *shape,
-                    *(("rough",) if mip_levels > 1 else ()),
-                    *(("diffuse",) if any(x.diffuse for x in sky_spheres) else ()),
-                ),
+                features=(),
                 instances=len(sky_spheres),
                 per_frame=sphere_per_frame,
                 environment=environment,
@@ -351,13 +344,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                 # Six face renders of the scene's own passes; its pipeline draws the
                 # other probe spheres inside them, reflecting the sky (one bounce).
                 pipeline=sphere_pipeline,
-                features=(
-                    "cube-render",
-                    "6-faces",
-                    "floor",
-                    "spheres",
-                    "sky" if has_sky else "background",
-                ),
+                features=(),
                 instances=len(probe_spheres),
                 per_frame=("re-render",) if sees_motion else (),
                 environment=environment,
@@ -370,7 +357,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             PassPlan(
                 kind=PassKind.PROBE_SPHERES,
                 pipeline=f"{sphere_pipeline} (probe)",
-                features=("fresnel", "env-probe", *shape),
+                features=(),
                 instances=len(probe_spheres),
                 per_frame=sphere_per_frame,
                 environment="cube",
@@ -381,18 +368,11 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     if scene.floor is not None:
         reflects = scene.floor.reflection > 0.0
         floor_env = environment if reflects else "flat"
-        features = ("checker-filtered",) if settings.checker == "filtered" else ("checker",)
-        if settings.msaa > 1 and settings.msaa_shading == "pixel":
-            features += ("pixel-shaded",)
-        if reflects:
-            features += (env_feature[environment] if has_sky else "reflection",)
-        if scene.floor.lit == "sky":
-            features += ("lit-sky",)
         passes.append(
             PassPlan(
                 kind=PassKind.FLOOR,
                 pipeline="floor" if reflects else "floor matte",
-                features=features,
+                features=(),
                 instances=1,
                 per_frame=("camera",) if camera_moves else (),
                 environment=floor_env,
@@ -405,7 +385,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             PassPlan(
                 kind=PassKind.SKYBOX,
                 pipeline="skybox",
-                features=(env_feature[environment], "depth=1.0"),
+                features=(),
                 instances=1,
                 per_frame=("camera",) if camera_moves else (),
                 environment=environment,
@@ -421,7 +401,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                     floor_pass,
                     kind=PassKind.FLOOR_EDGES,
                     pipeline=f"{floor_pass.pipeline} edges",
-                    features=("coverage", "blend"),
+                    features=(),
                 )
             )
         sphere_pass = next((p for p in passes if p.kind is PassKind.SPHERES), None)
@@ -431,7 +411,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
                     sphere_pass,
                     kind=PassKind.SPHERE_EDGES,
                     pipeline="sphere raycast edges",
-                    features=("coverage", "blend"),
+                    features=(),
                 )
             )
 
@@ -449,12 +429,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             PassPlan(
                 kind=PassKind.TONE_MAP,
                 pipeline=f"tone map ({tone_map[0]}, {encoding})",
-                features=(
-                    tone_map[0],
-                    f"exposure {tone_map[1]:g}",
-                    encoding,
-                    "rgba16float scene",
-                ),
+                features=(),
                 instances=1,
                 per_frame=(),
                 environment="flat",
@@ -528,6 +503,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         )
         for p in passes
     ]
+    passes = [replace(p, features=_features(p)) for p in passes]  # the text, from the data
     probes = tuple(
         ProbePlan(
             instance=first_probe + k,
@@ -557,6 +533,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         depth_format=settings.depth_format,
         clear_colour=clear,
         frame_constants=FrameConstants(scene.sun, background, scene.floor),
+        camera=scene.camera,
         cubemap=cubemap,
         passes=tuple(passes),
         per_frame=per_frame,
@@ -707,3 +684,40 @@ def _draws(pass_plan, sky_spheres: int, first_probe: int, probes: int) -> tuple:
     }[kind]
     where = "output" if kind is PassKind.TONE_MAP else "everywhere"
     return (DrawPlan(mesh, 0, 1, sky, where),)
+
+
+def _features(p) -> tuple:
+    """What ``plan`` prints of a pass, read off its pipeline state and draws."""
+    state, kind = p.state, p.kind
+    constant = state.constant
+    if kind is PassKind.TONE_MAP:
+        from .scene import TONE_MAPS
+
+        encoding = "srgb out" if constant("encode_srgb") else "linear out"
+        operator = TONE_MAPS[constant("tone_operator")]
+        return (operator, f"exposure {constant('exposure'):g}", encoding, "rgba16float scene")
+    if state.blend:
+        return ("coverage", "blend")
+    environment = {"cube": "env", "flat": "background"}.get(p.environment)
+    if p.environment == "analytic":
+        covered = constant("sun_coverage")
+        environment = "env-analytic-covered" if covered else "env-analytic"
+    ray_cast = state.fragment.startswith("fs_sphere_raycast")
+    shape = ("raycast", "frag-depth") if ray_cast else ("mesh",)
+    if kind is PassKind.SKYBOX:
+        return (environment, "depth=1.0")
+    if kind is PassKind.PROBES:
+        seen = "background" if p.environment == "flat" else "sky"
+        return ("cube-render", "6-faces", "floor", "spheres", seen)
+    if kind is PassKind.PROBE_SPHERES:
+        return ("fresnel", "env-probe", *shape)
+    if kind is PassKind.FLOOR:
+        features = ("checker-filtered",) if constant("checker_filtered") else ("checker",)
+        if state.vertex == "vs_floor_pixel":
+            features += ("pixel-shaded",)
+        if p.pipeline == "floor":  # it reflects: the sky's environment, or the background
+            features += ("reflection",) if environment == "background" else (environment,)
+        return features + (("lit-sky",) if constant("sky_lit") else ())
+    rough = ("rough",) if constant("sky_mip_levels") else ()
+    diffuse = ("diffuse",) if constant("sky_lit") else ()
+    return ("fresnel", environment, "instanced", *shape, *rough, *diffuse)

@@ -55,12 +55,19 @@ class SceneRenderer:
         *,
         faces: np.ndarray | None = None,
         use_cache: bool = True,
+        plan: RenderPlan | None = None,
     ):
         self.device = device
         self.color_format = check_choice(color_format, "color_format", COLOR_FORMATS)
+        # The plan decides everything from here on; ``plan`` given: already made (the
+        # scene and settings it was made from are then taken as they are).
+        if plan is None:
+            plan = make_plan(scene, settings)
+        else:
+            check_instance(plan, "plan", RenderPlan)
         self.scene = scene
-        self.settings = settings = resolve_settings(settings)
-        self.plan: RenderPlan = make_plan(scene, settings)
+        self.settings = resolve_settings(settings)
+        self.plan = plan
         self.stats = RenderStats()
         self.draw_skybox = True
         self.cull_spheres = True

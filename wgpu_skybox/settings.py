@@ -6,7 +6,7 @@ what each one costs in time and gains in accuracy.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -31,25 +31,77 @@ DEPTH_FORMATS = ("depth24plus", "depth32float")
 MAX_SUPERSAMPLE = 8
 
 
+def knob(default, help: str, *, choices=None, metavar=None, only=None, without=None):
+    """A RenderSettings field that is a quality knob: its ``help`` (the default is
+    appended), its choices, and which commands offer it (``only``: just these;
+    ``without``: all but these). The command line's options and the accuracy study's
+    knobs are made from this metadata (commands/options.py), so a knob is declared here
+    once."""
+    meta = {"help": help, "choices": choices, "metavar": metavar, "only": only}
+    meta["without"] = without
+    return field(default=default, metadata=meta)
+
+
 @dataclass(frozen=True)
 class RenderSettings:
     """The renderer's quality knobs (the scene's sky sets the cube face size)."""
 
-    texel_format: str = "rgba8unorm"
-    quantize: str = "truncate"
-    bake: str = "cpu"
-    sphere_bands: int = SPHERE_BANDS
+    checker: str = knob(
+        "sharp",
+        "the floor's cells at the pixel centre, or averaged over the pixel",
+        choices=CHECKER_MODES,
+    )
+    sun_edge: str = knob(
+        "step",
+        "the sun disc's edge as a step, or its share of each texel or pixel",
+        choices=SUN_EDGE_MODES,
+    )
+    edges: str = knob(
+        "aliased",
+        "silhouettes (the floor's border, ray-cast spheres) as they fall on pixel "
+        "centres, or by their share of each pixel",
+        choices=EDGE_MODES,
+    )
+    prefilter_samples: int = knob(  # GGX samples a texel of a rough metal's mip chain
+        64, "GGX samples a texel of the sky's mips for rough metals", metavar="N"
+    )
+    msaa_shading: str = knob(
+        "sample",
+        "with --msaa 4: shade the floor per sample, or once a pixel",
+        choices=MSAA_SHADING_MODES,
+    )
+    sky: str = knob("cube", "cube map, or the sky formula per pixel", choices=SKY_MODES)
+    sphere: str = knob(
+        "analytic",
+        "a per-pixel ray cast of the exact sphere, or the seed's UV-sphere mesh",
+        choices=SPHERE_MODES,
+    )
+    texel_format: str = knob(
+        "rgba8unorm",
+        "cube map texel format (for HDR images, rgba32float keeps values beyond half floats)",
+        choices=TEXEL_FORMATS,
+    )
+    quantize: str = knob(
+        "truncate",
+        "how the bake rounds to the format: floor(255 c) as the seed does, or to nearest",
+        choices=QUANTIZE_MODES,
+    )
+    bake: str = knob(  # the page always bakes with the compute shader
+        "cpu",
+        "bake the cube map with numpy or a compute shader",
+        choices=BAKE_MODES,
+        without=("web", "serve"),
+    )
+    sphere_bands: int = SPHERE_BANDS  # the mesh's tessellation: --tessellation BxS
     sphere_segments: int = SPHERE_SEGMENTS
-    msaa: int = 1
-    sky: str = "cube"
-    sphere: str = "analytic"
-    supersample: int = 1
+    msaa: int = knob(1, "multisample count, 1 or 4", choices=MSAA_COUNTS, metavar="N")
+    supersample: int = knob(
+        1,
+        f"render K x K samples per pixel and average (1..{MAX_SUPERSAMPLE})",
+        metavar="K",
+        only=("snapshot",),
+    )
     depth_format: str = "depth24plus"
-    checker: str = "sharp"
-    sun_edge: str = "step"
-    msaa_shading: str = "sample"
-    edges: str = "aliased"
-    prefilter_samples: int = 64  # GGX samples a texel of a rough metal's mip chain
 
     def __post_init__(self):
         for name, choices in (

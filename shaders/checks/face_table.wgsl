@@ -1,4 +1,4 @@
-// Check: bake.wgsl's face_direction(face, s, t) for inputs (s, t, face) at binding 4.
+// Check: cube_grid.wgsl's face_direction(face, s, t) for inputs (s, t, face) at binding 4.
 
 @group(0) @binding(4) var<storage, read> check_inputs: array<vec4f>;
 @group(0) @binding(5) var<storage, read_write> check_results: array<vec4f>;

@@ -369,7 +369,7 @@ class Shared {
     this.cube = null;
     if (data.plan.cubemap) {
       device.pushErrorScope("validation");
-      this.cube = await this.makeCube(data.plan.cubemap, source(["sky", "bake"]));
+      this.cube = await this.makeCube(data.plan.cubemap);
       const error = await device.popErrorScope();
       if (error) throw new PageError(`the sky could not be made on this browser's GPU: ${error.message}`);
       this.skyEnvironment = this.environmentBindGroup(this.cube.createView({ dimension: "cube", arrayLayerCount: 6 }), "sky environment");
@@ -378,11 +378,11 @@ class Shared {
 
   // The sky's cube as sky_cube.py makes it: baked, uploaded from the site's texels, or
   // converted from its panorama; its GGX mips and its irradiance when the plan asks.
-  async makeCube(cubemap, bakeCode) {
+  async makeCube(cubemap) {
     const srgb = cubemap.srgb && cubemap.format === "rgba8unorm";
     const images = this.data.sky_texels;
     let texture;
-    if (!images) texture = await this.bake(cubemap, bakeCode);
+    if (!images) texture = await this.bake(cubemap);
     else if (images.kind === "layers") texture = await this.uploadLayers(cubemap, images, srgb);
     else texture = await this.convertPanorama(cubemap, images, srgb);
     if (srgb && texture.format !== "rgba8unorm-srgb") texture = this.asSrgb(texture);
@@ -395,7 +395,7 @@ class Shared {
   // TEXEL_FORMAT in storage_out.wgsl, as wgsl.compute_source does.
   async computeModule(shader, format) {
     const { sources } = this;
-    const code = [sources.sky, sources.bake, sources.storage_out.replaceAll("TEXEL_FORMAT", format), sources[shader]].join("\n");
+    const code = [sources.sky, sources.cube_grid, sources.storage_out.replaceAll("TEXEL_FORMAT", format), sources[shader]].join("\n");
     return checkedModule(this.device, `${shader} shader (${format})`, code);
   }
 
@@ -537,7 +537,7 @@ class Shared {
   // The sky's irradiance as nine harmonics (irradiance.wgsl), as irradiance.py does.
   async projectIrradiance(texture, size) {
     const device = this.device;
-    const module = await checkedModule(device, "sky irradiance shader", [this.sources.sky, this.sources.bake, this.sources.irradiance].join("\n"));
+    const module = await checkedModule(device, "sky irradiance shader", [this.sources.cube_grid, this.sources.irradiance].join("\n"));
     const [partialsPipeline, totalPipeline] = ["partials", "total"].map((name) =>
       device.createComputePipeline({ label: `sky irradiance ${name} pipeline`, layout: "auto", compute: { module, entryPoint: `cs_irradiance_${name}` } }),
     );
@@ -566,47 +566,37 @@ class Shared {
   }
 
   // The sky baked by the compute shader of `--bake gpu` (gpu_bake.py).
-  async bake(cubemap, code) {
+  async bake(cubemap) {
     const device = this.device;
-    const module = await checkedModule(device, "sky bake shader", code);
-    const texture = device.createTexture({
-      label: "sky cube texture",
-      size: [cubemap.size, cubemap.size, 6],
-      format: cubemap.format,
-      usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.STORAGE_BINDING | GPUTextureUsage.COPY_SRC,
-    });
+    const module = await this.computeModule("bake", cubemap.format);
+    const texture = this.cubeTexture(cubemap.size, cubemap.format);
     device.pushErrorScope("validation");
+    const formats = ["rgba8unorm", "rgba16float", "rgba32float"];
     const pipeline = device.createComputePipeline({
       label: `sky bake pipeline (${cubemap.format}, ${cubemap.quantize})`,
       layout: "auto",
       compute: {
         module,
-        entryPoint: `cs_bake_${cubemap.format}`,
-        constants: { truncate: cubemap.quantize === "truncate" ? 1 : 0, sun_coverage: cubemap.sun_edge === "coverage" ? 1 : 0 },
+        entryPoint: "cs_bake",
+        constants: {
+          truncate: cubemap.quantize === "truncate" ? 1 : 0,
+          sun_coverage: cubemap.sun_edge === "coverage" ? 1 : 0,
+          texel_kind: formats.indexOf(cubemap.format),
+        },
       },
     });
-    const params = device.createBuffer({ label: "sky bake parameters", size: 32, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     const values = new ArrayBuffer(32);
     new Float32Array(values, 0, 3).set(cubemap.sun);
     new Uint32Array(values, 16, 1)[0] = cubemap.size;
-    device.queue.writeBuffer(params, 0, values);
-    const binding = { rgba8unorm: 1, rgba16float: 2, rgba32float: 3 }[cubemap.format];
     const bindGroup = device.createBindGroup({
       label: "sky bake bind group",
       layout: pipeline.getBindGroupLayout(0),
       entries: [
-        { binding: 0, resource: { buffer: params } },
-        { binding, resource: texture.createView({ dimension: "2d-array", arrayLayerCount: 6 }) },
+        { binding: 0, resource: { buffer: this.buffer(values, GPUBufferUsage.UNIFORM, "sky bake parameters") } },
+        { binding: 9, resource: texture.createView({ dimension: "2d-array", arrayLayerCount: 6 }) },
       ],
     });
-    const encoder = device.createCommandEncoder({ label: "sky bake encoder" });
-    const compute = encoder.beginComputePass({ label: "sky bake pass" });
-    compute.setPipeline(pipeline);
-    compute.setBindGroup(0, bindGroup);
-    const groups = Math.ceil(cubemap.size / 8);
-    compute.dispatchWorkgroups(groups, groups, 1); // each invocation: six faces
-    compute.end();
-    device.queue.submit([encoder.finish()]);
+    this.dispatch("sky bake", pipeline, bindGroup, Math.ceil(cubemap.size / 8)); // each invocation: six faces
     const error = await device.popErrorScope();
     if (error) throw new PageError(`the sky could not be baked on this browser's GPU: ${error.message}`);
     return texture;
@@ -1225,7 +1215,7 @@ async function start() {
   });
   device.addEventListener("uncapturederror", (event) => fail(new PageError(`WebGPU reported an error: ${event.error.message}`)));
 
-  const compute = ["sky", "bake", "storage_out", "equirect", "prefilter", "irradiance"];
+  const compute = ["sky", "cube_grid", "bake", "storage_out", "equirect", "prefilter", "irradiance"];
   const names = new Set([...compute, ...data.plan.passes.flatMap((p) => p.shader)]);
   const sources = {};
   await Promise.all([...names].map(async (name) => (sources[name] = await fetchText(`shaders/${name}.wgsl`))));

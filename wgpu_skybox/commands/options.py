@@ -1,0 +1,320 @@
+"""What the commands share: option types, option groups and the scene and settings the
+options describe. The quality options are made from RenderSettings' field metadata
+(settings.knob), so a knob declared there appears here, in --help and in the study.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+from dataclasses import fields
+
+
+class UsageError(Exception):
+    """Bad input on the command line: reported as ``error: ...`` with exit status 2."""
+
+
+_MAX_PIXELS_PER_SIDE = 65536
+# Options whose value may begin with a minus sign (``--eye -3,1,2``).
+_SIGNED_OPTIONS = {"--eye", "--target", "--time", "--near", "--far", "--fov", "--frame"}
+_NUMBER_LIST = re.compile(r"^-[\d.]")
+
+
+def finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def vector(text: str) -> tuple[float, float, float]:
+    parts = text.split(",")
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z (three numbers), got {text!r}")
+    return tuple(finite(p.strip()) for p in parts)
+
+
+def _pair(text: str, example: str) -> tuple[int, int]:
+    match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
+    if not match:
+        raise argparse.ArgumentTypeError(f"expected two whole numbers like {example}, got {text!r}")
+    return int(match[1]), int(match[2])
+
+
+def size(text: str) -> tuple[int, int]:
+    width, height = _pair(text, "640x480")
+    if not (1 <= width <= _MAX_PIXELS_PER_SIDE and 1 <= height <= _MAX_PIXELS_PER_SIDE):
+        raise argparse.ArgumentTypeError(f"width and height must be at least 1, got {text!r}")
+    return width, height
+
+
+def tessellation(text: str) -> tuple[int, int]:
+    # The ranges are RenderSettings' to check, once.
+    return _pair(text, "48x64")
+
+
+def count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
+    return value
+
+
+def positive_count(text: str) -> int:
+    value = count(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {text!r}")
+    return value
+
+
+def choice_int(choices):
+    def parse(text: str) -> int:
+        value = count(text)
+        if value not in choices:
+            raise argparse.ArgumentTypeError(
+                f"expected one of {', '.join(map(str, choices))}, got {text!r}"
+            )
+        return value
+
+    return parse
+
+
+def join_signed_values(argv: list[str]) -> list[str]:
+    """Turn ``--eye -3,1,2`` into ``--eye=-3,1,2`` so argparse does not read an option."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        token = argv[i]
+        if token in _SIGNED_OPTIONS and i + 1 < len(argv) and _NUMBER_LIST.match(argv[i + 1]):
+            out.append(f"{token}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(token)
+            i += 1
+    return out
+
+
+def add_size(parser, what: str, default=(640, 480)) -> None:
+    default_text = f"{default[0]}x{default[1]}" if default else "none"
+    parser.add_argument(
+        "--size",
+        type=size,
+        default=default,
+        metavar="WxH",
+        help=f"{what} (default {default_text})",
+    )
+
+
+def add_material(parser, when: str = "") -> None:
+    from ..materials import MATERIAL_CHOICES
+
+    parser.add_argument(
+        "--material",
+        choices=MATERIAL_CHOICES,
+        default=None,
+        help=f"every sphere's metal{when} (default: the scene's; the seed cycles)",
+    )
+
+
+def add_device_options(parser) -> None:
+    parser.add_argument(
+        "--adapter",
+        metavar="TEXT",
+        help="the GPU adapter to use: part of its name, backend or type, any case "
+        "(default: $WGPU_SKYBOX_ADAPTER, else discrete, then integrated, then CPU)",
+    )
+    parser.add_argument(
+        "--memory-budget",
+        type=finite,
+        metavar="MIB",
+        help="GPU memory a run may use, in MiB (default: $WGPU_SKYBOX_MEMORY_BUDGET, "
+        "else half the system memory on a CPU adapter, else 4096)",
+    )
+
+
+def add_sky_image(parser) -> None:
+    parser.add_argument(
+        "--sky-image",
+        metavar="PATH",
+        help="a sky from images instead of the scene's: a folder of six faces "
+        "(px/nx/py/ny/pz/nz, posx/negx/..., right/left/top/bottom/front/back), a "
+        "cross (4:3 or 3:4) or a panorama (2:1); PNG or JPEG, or HDR as Radiance .hdr "
+        "or OpenEXR .exr (default: the scene's sky)",
+    )
+
+
+def add_colour_options(parser, what: str) -> None:
+    from ..scene import OUTPUT_COLORS, TONE_MAPS
+
+    colour = parser.add_argument_group("colour")
+    colour.add_argument(
+        "--tone-map",
+        choices=TONE_MAPS,
+        help=f"HDR skies (.hdr, .exr) only: how {what} maps their light into [0, 1], "
+        "by three.js's operators of these names (default: the scene's, else aces)",
+    )
+    colour.add_argument(
+        "--exposure",
+        type=finite,
+        metavar="X",
+        help="HDR skies only: the light is multiplied by X before the tone map "
+        "(default: the scene's, else 1)",
+    )
+    colour.add_argument(
+        "--color",
+        choices=OUTPUT_COLORS,
+        help="srgb: light computed in linear light, encoded to sRGB on output, as "
+        "three.js shows it; seed: the formula's values written as they are (default: "
+        "the scene's [output] color, else srgb for image skies and seed otherwise)",
+    )
+
+
+def knobs(command: str | None = None) -> list:
+    """RenderSettings' quality knobs (fields with help metadata) ``command`` offers."""
+    from ..settings import RenderSettings
+
+    offered = []
+    for knob in fields(RenderSettings):
+        meta = knob.metadata
+        if "help" not in meta:
+            continue
+        if command is not None and meta["only"] and command not in meta["only"]:
+            continue
+        if command is not None and meta["without"] and command in meta["without"]:
+            continue
+        offered.append(knob)
+    return offered
+
+
+def add_quality_options(parser, command: str) -> None:
+    """--quality, each knob of RenderSettings as an option, and --face-size and
+    --tessellation (which the knobs' fields do not say alone)."""
+    from ..scene import SEED_SCENE
+    from ..settings import QUALITY_PRESETS, SEED_SETTINGS
+
+    quality = parser.add_argument_group("quality (defaults are the seed's)")
+    quality.add_argument(
+        "--quality",
+        choices=tuple(QUALITY_PRESETS),
+        help="a preset the options below then change: seed (the default look) or fine "
+        "(antialiased by analysis: filtered checker, covered sun edge, analytic edges "
+        "on a ray-cast sphere, rounded texels; default seed)",
+    )
+    for knob in knobs(command):
+        meta = knob.metadata
+        option = "--" + knob.name.replace("_", "-")
+        default = getattr(SEED_SETTINGS, knob.name)
+        text = f"{meta['help']} (default {default})"
+        if knob.type in (int, "int") and meta["choices"]:
+            quality.add_argument(
+                option, type=choice_int(meta["choices"]), metavar=meta["metavar"], help=text
+            )
+        elif knob.type in (int, "int"):
+            quality.add_argument(option, type=positive_count, metavar=meta["metavar"], help=text)
+        else:
+            quality.add_argument(option, choices=meta["choices"], help=text)
+    quality.add_argument(
+        "--face-size",
+        type=positive_count,
+        metavar="N",
+        help=f"cube map face size (default the scene's, {SEED_SCENE.sky.face_size})",
+    )
+    quality.add_argument(
+        "--tessellation",
+        type=tessellation,
+        metavar="BxS",
+        help="the mesh sphere's latitude bands x longitude segments; implies --sphere mesh "
+        f"(default {SEED_SETTINGS.sphere_bands}x{SEED_SETTINGS.sphere_segments})",
+    )
+
+
+def add_scene_options(parser, command: str) -> None:
+    """The scene, its sky and colour, and the quality options of a command that draws."""
+    if command not in ("web", "serve"):  # the page runs on the browser's own adapter
+        add_device_options(parser)
+    parser.add_argument(
+        "--scene", metavar="FILE", help="a TOML scene file (default: the seed's scene)"
+    )
+    add_sky_image(parser)
+    add_colour_options(parser, "the frame shows")
+    add_quality_options(parser, command)
+
+
+def scene_and_settings(args):
+    """The Scene and RenderSettings that the parsed options describe."""
+    from dataclasses import replace
+
+    from ..scene import SEED_SCENE
+    from ..scene_file import load_scene
+    from ..settings import QUALITY_PRESETS
+
+    scene = load_scene(args.scene) if args.scene is not None else SEED_SCENE
+    if getattr(args, "sky_image", None) is not None:
+        scene = with_sky_image(scene, args.sky_image)
+    if getattr(args, "color", None) is not None:
+        scene = replace(scene, color=args.color)
+    if getattr(args, "command", None) != "export-sky":  # there it makes the 8-bit file
+        sky_changes = {
+            key: getattr(args, key)
+            for key in ("tone_map", "exposure")
+            if getattr(args, key, None) is not None
+        }
+        if sky_changes:
+            if scene.sky is None or not scene.sky.hdr:
+                raise UsageError("--tone-map and --exposure apply to HDR skies (.hdr, .exr)")
+            scene = scene.with_sky(**sky_changes)
+    if getattr(args, "face_size", None) is not None:
+        if scene.sky is None:
+            raise UsageError("--face-size needs a scene with a [sky]")
+        scene = scene.with_sky(face_size=args.face_size)
+    # An option not given keeps the preset's value (the seed's by default).
+    changes = {
+        knob.name: getattr(args, knob.name)
+        for knob in knobs()
+        if getattr(args, knob.name, None) is not None
+    }
+    if getattr(args, "tessellation", None) is not None:  # a tessellation is the mesh's
+        if changes.get("sphere", "mesh") != "mesh":
+            raise UsageError("--tessellation is the mesh sphere's: leave out --sphere analytic")
+        changes["sphere"] = "mesh"
+        changes["sphere_bands"], changes["sphere_segments"] = args.tessellation
+    base = QUALITY_PRESETS[getattr(args, "quality", None) or "seed"]
+    return scene, replace(base, **changes)
+
+
+def with_sky_image(scene, path: str):
+    """The scene with its sky made from the images at ``path`` (a folder or a file)."""
+    from dataclasses import replace
+    from pathlib import Path
+
+    from ..scene import Sky
+
+    if path == "":
+        raise UsageError("--sky-image needs a path: a folder of six faces, a cross or a panorama")
+    sky = Sky(faces=path) if Path(path).is_dir() else Sky(image=path)
+    return replace(scene, sky=sky)
+
+
+def camera_of(args, scene):
+    """The camera at a time: the scene's, with the options' eye, target and projection."""
+    from ..camera import Camera
+
+    def at(time: float) -> Camera:
+        base = scene.camera.at(time)
+        return Camera(
+            eye=args.eye if args.eye is not None else base.eye,
+            target=args.target if args.target is not None else base.target,
+            fov=args.fov if args.fov is not None else base.fov,
+            near=args.near if args.near is not None else base.near,
+            far=args.far if args.far is not None else base.far,
+        )
+
+    at(0.0)  # a bad combination fails before any frame renders
+    return at
