@@ -14,9 +14,9 @@ from wgpu_skybox.bench.accuracy import GROUND_TRUTH, STUDY_TIME, ground_truth, i
 from wgpu_skybox.checks.sky_eval import evaluate_sky
 from wgpu_skybox.cube_texture import read_cube
 from wgpu_skybox.gpu_bake import GPUBaker
+from wgpu_skybox.procedural_sky import SUN_DIRECTION, SUN_DISC_COS
 from wgpu_skybox.scene import SEED_SCENE
 from wgpu_skybox.settings import SEED_SETTINGS, RenderSettings
-from wgpu_skybox.sky import SUN_DIRECTION, SUN_DISC_COS
 
 
 def test_the_wgsl_sky_equals_the_numpy_sky_at_10000_directions(device):

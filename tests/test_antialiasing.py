@@ -15,7 +15,7 @@ from wgpu_skybox.bake import bake_faces, sun_coverage
 from wgpu_skybox.bench.accuracy import GROUND_TRUTH, image_error
 from wgpu_skybox.checks.checker_filter import light_shares
 from wgpu_skybox.cube_faces import FACE_MATRICES, texel_coordinates
-from wgpu_skybox.sky import SUN_DIRECTION, SUN_DISC_COLOUR, SUN_DISC_COS, sky_from
+from wgpu_skybox.procedural_sky import SUN_DIRECTION, SUN_DISC_COLOUR, SUN_DISC_COS, sky_from
 
 # -- the filtered checker ------------------------------------------------------------------
 

@@ -5,6 +5,7 @@ what a process prints and exits with); the many bad-input cases run in-process
 through ``main([...])``, which is the same code without a process start each.
 """
 
+import json
 import os
 import shutil
 import sys
@@ -222,3 +223,33 @@ def test_help_lists_the_commands():
     assert result.returncode == 0
     for word in ("snapshot", "window", "bench"):
         assert word in result.stdout
+
+
+def test_every_knob_is_an_option_and_a_scene_key(tmp_path):
+    """A quality knob is declared once (settings.knob): the command line's option, its
+    --help and the scene file's [settings] key all come from that declaration."""
+    from wgpu_skybox.settings import quality_knobs
+
+    knobs = quality_knobs()
+    assert len(knobs) >= 12
+    help_text = run_cli("snapshot", "--help").stdout
+    for knob in knobs:
+        if knob.metadata["only"] and "snapshot" not in knob.metadata["only"]:
+            continue
+        option = "--" + knob.name.replace("_", "-")
+        assert option in help_text, option
+    scene = tmp_path / "scene.toml"
+    scene.write_text('[sky]\n[settings]\nquality = "fine"\nmsaa = 4\ncheckers = "x"\n')
+    result = run_cli("plan", "--scene", scene)
+    assert result.returncode == 2 and "unknown key 'checkers'" in result.stderr
+    scene.write_text('[sky]\n[[sphere]]\n[floor]\n[settings]\nquality = "fine"\nmsaa = 4\n')
+    from_file = json.loads(run_cli("plan", "--scene", scene, "--json").stdout)
+    floor = next(p for p in from_file["passes"] if p["name"] == "floor")
+    assert "checker-filtered" in floor["features"]  # the file's preset
+    edges = [p["name"] for p in from_file["passes"] if "edges" in p["name"]]
+    assert edges  # the fine preset's analytic edges
+    overridden = json.loads(
+        run_cli("plan", "--scene", scene, "--json", "--checker", "sharp").stdout
+    )
+    floor = next(p for p in overridden["passes"] if p["name"] == "floor")
+    assert "checker" in floor["features"] and "checker-filtered" not in floor["features"]

@@ -22,8 +22,8 @@ from wgpu_skybox.checks.cube_lookup import sample_cube
 from wgpu_skybox.cube_faces import cube_directions
 from wgpu_skybox.cube_texture import upload_cube
 from wgpu_skybox.materials import cycle_material
+from wgpu_skybox.procedural_sky import SUN_DISC_COS, normalize_sun, sky
 from wgpu_skybox.settings import RenderSettings
-from wgpu_skybox.sky import SUN_DISC_COS, normalize_sun, sky
 from wgpu_skybox.timeline import FrameClock
 
 SEED_MATERIAL = "chrome"

@@ -12,9 +12,9 @@ from conftest import run_cli
 
 from wgpu_skybox import RenderSettings, Scene, Sky, Sphere, make_plan, render
 from wgpu_skybox.cube_faces import FACE_MATRICES, texel_coordinates
+from wgpu_skybox.procedural_sky import sky
 from wgpu_skybox.scene import SEED_SCENE
 from wgpu_skybox.settings import SEED_SETTINGS
-from wgpu_skybox.sky import sky
 
 ROUGH = replace(SEED_SCENE, spheres=(replace(SEED_SCENE.spheres[0], roughness=0.5),))
 

@@ -662,3 +662,20 @@ def test_the_webgpu_canvas_in_a_headed_browser_shows_the_desktops_frame(
     desktop = render(time=0.0, size=(320, 240), scene=scene)
     _compare(shot, desktop, "the headed WebGPU canvas")
     _check_clean(log, server)
+
+
+def test_the_page_passes_eslint():
+    """The page's JavaScript under ESLint (eslint.config.mjs), as make lint runs it."""
+    eslint = REPO / "tests" / ".node" / "node_modules" / ".bin" / "eslint"
+    if not eslint.exists():
+        if IN_CI:
+            pytest.fail("CI=true and ESLint is missing (make test installs it with npm)")
+        pytest.skip("ESLint is not installed: make test installs it (npm install eslint)")
+    result = subprocess.run(
+        [str(eslint), "--config", "eslint.config.mjs", "wgpu_skybox/site"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr

@@ -11,8 +11,6 @@ start-up) does not load numpy or wgpu before they are needed.
 from __future__ import annotations
 
 import importlib
-import sys
-import types
 
 __version__ = "0.2.0"
 
@@ -48,8 +46,8 @@ _EXPORTS = {
     "SEED_SETTINGS": "settings",
     "RenderSettings": "settings",
     "QUALITY_PRESETS": "settings",
-    "SUN_DIRECTION": "sky",
-    "sky": "sky",
+    "SUN_DIRECTION": "procedural_sky",
+    "sky": "procedural_sky",
     "frame_time": "timeline",
 }
 
@@ -67,19 +65,3 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted(set(globals()) | set(_EXPORTS))
-
-
-class _Package(types.ModuleType):
-    """Keeps ``wgpu_skybox.sky`` the sky function when its module is first imported.
-
-    Importing a submodule binds it on the package; the module ``sky`` would then
-    hide the function ``sky`` of the same name that the package exports.
-    """
-
-    def __setattr__(self, name, value):
-        if name in _EXPORTS and isinstance(value, types.ModuleType):
-            value = getattr(value, name)
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package

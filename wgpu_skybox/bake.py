@@ -11,8 +11,8 @@ import numpy as np
 
 from .arguments import check_choice, check_integer
 from .cube_faces import FACE_MATRICES, texel_coordinates
+from .procedural_sky import SUN_DIRECTION, SUN_DISC_COS, normalize_sun, sky_from
 from .settings import QUANTIZE_MODES, SUN_EDGE_MODES, TEXEL_DTYPES, TEXEL_FORMATS
-from .sky import SUN_DIRECTION, SUN_DISC_COS, normalize_sun, sky_from
 
 DEFAULT_FACE_SIZE = 256
 MAX_BAKE_SIZE = 16384  # 6 x 16384^2 texels: 6 GiB of rgba8 already

@@ -6,7 +6,7 @@ import numpy as np
 import wgpu
 
 from .cube_texture import SRGB_FORMAT, as_srgb, create_cube_texture, cube_view
-from .sky import normalize_sun
+from .procedural_sky import normalize_sun
 from .sky_images import texels_of
 from .wgsl import STORAGE_FORMATS, compute_source
 

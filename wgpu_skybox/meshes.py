@@ -1,32 +1,10 @@
-"""Meshes on the GPU: vertex and index buffers, and the vertex layouts the passes use."""
+"""Meshes on the GPU: a vertex and an index buffer each (their layouts are data:
+pipeline_state.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import wgpu
-
-from .uniforms import SPHERE_INSTANCE_DTYPE
-
-_ATTRIBUTE_BYTES = {"float32": 4, "float32x2": 8, "float32x3": 12, "float32x4": 16}
-
-
-def vertex_layout(stride: int, formats, step_mode="vertex", first_location=0) -> dict:
-    """A vertex buffer layout of tightly packed attributes at consecutive locations."""
-    attributes, offset = [], 0
-    for i, fmt in enumerate(formats):
-        attributes.append({"format": fmt, "offset": offset, "shader_location": first_location + i})
-        offset += _ATTRIBUTE_BYTES[fmt]
-    return {"array_stride": stride, "step_mode": step_mode, "attributes": attributes}
-
-
-POSITION_LAYOUT = vertex_layout(12, ("float32x3",))
-CORNER_LAYOUT = vertex_layout(8, ("float32x2",))
-SPHERE_INSTANCE_LAYOUT = vertex_layout(
-    SPHERE_INSTANCE_DTYPE.itemsize,
-    ("float32x4", "float32x4", "float32"),
-    "instance",
-    first_location=1,
-)
 
 
 class Mesh:

@@ -31,7 +31,7 @@ from .camera import (
 )
 from .geometry import FLOOR_HALF_SIZE, SPHERE_CENTER, SPHERE_RADIUS
 from .materials import material_at
-from .sky import SUN_DIRECTION, normalize_sun
+from .procedural_sky import SUN_DIRECTION, normalize_sun
 
 MAX_FACE_SIZE = 65536  # the device may allow less: the renderer checks
 # three.js's tone mappings, by its names and with its curves (docs/formulas.md, section 10).

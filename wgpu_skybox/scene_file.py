@@ -26,6 +26,8 @@ reflection = 0.4              # and cell_size, light, dark, tint = [r, g, b]
 lit = "sky"                   # the checker lit by the sky's irradiance (default "none")
 [output]
 color = "srgb"                # or "seed"; default "srgb" for image skies, else "seed"
+[settings]                    # RenderSettings' quality knobs by field name, and quality
+quality = "fine"              # = "seed" | "fine" (a preset they change); load_settings
 """
 
 from __future__ import annotations
@@ -156,7 +158,7 @@ _SCHEMA = {
     "output": {"color": (_one_of(OUTPUT_COLORS), "color")},
 }
 _CLASSES = {"sky": Sky, "camera": CameraRig, "sphere": Sphere, "floor": Floor}
-_TOP_LEVEL = ("background", "sky", "camera", "sphere", "floor", "output")
+_TOP_LEVEL = ("background", "sky", "camera", "sphere", "floor", "output", "settings")
 
 
 def _sky_paths(table, folder):
@@ -274,12 +276,57 @@ def parse_scene(text: str, path: str = "<scene>", folder=None) -> Scene:
         raise SceneFileError(f"{path}: {exc}") from None
 
 
+def parse_settings(text: str, path: str = "<scene>") -> dict:
+    """The [settings] table of a scene's TOML text: RenderSettings' quality knobs by their
+    field names (and ``quality``, a preset), checked; {} without the table."""
+    from dataclasses import replace
+
+    from .settings import QUALITY_PRESETS, quality_knobs
+
+    try:
+        table = tomllib.loads(text).get("settings", {})
+    except (tomllib.TOMLDecodeError, RecursionError, ValueError):
+        return {}  # parse_scene names what is wrong with the text itself
+    if not isinstance(table, dict):
+        raise SceneFileError(f"{path}: [settings] must be a table ([settings])")
+    names = [k.name for k in quality_knobs()]
+    for key in table:
+        if key != "quality" and key not in names:
+            raise SceneFileError(
+                f"{path}: [settings]: unknown key {excerpt(key)}; expected quality or one "
+                f"of {', '.join(names)}"
+            )
+    quality = table.get("quality", "seed")
+    if quality not in QUALITY_PRESETS:
+        raise SceneFileError(
+            f"{path}: [settings] quality: expected one of {', '.join(QUALITY_PRESETS)}, "
+            f"got {excerpt(quality)}"
+        )
+    changes = {k: v for k, v in table.items() if k != "quality"}
+    try:
+        replace(QUALITY_PRESETS[quality], **changes)  # checks every value
+    except (TypeError, ValueError) as exc:
+        raise SceneFileError(f"{path}: [settings]: {exc}") from None
+    return dict(table)
+
+
+def load_settings(path) -> dict:
+    """The [settings] of a scene file (see parse_settings), read as load_scene reads it."""
+    return parse_settings(_read_scene_text(path), str(path))
+
+
 def load_scene(path) -> Scene:
     """Read a scene file; raises SceneFileError (a ValueError) with a clear message.
 
     Only a regular file of at most MAX_SCENE_BYTES is read: a FIFO, a device such
     as /dev/zero or a huge file is refused before any of it is read.
     """
+    text = _read_scene_text(path)
+    return parse_scene(text, str(path), Path(path).parent)
+
+
+def _read_scene_text(path) -> str:
+    """A scene file's text: a regular file of at most MAX_SCENE_BYTES, UTF-8."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a file path, not {excerpt(path)}")
     if str(path) == "":
@@ -311,4 +358,4 @@ def load_scene(path) -> Scene:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
         raise SceneFileError(f"{path}: not UTF-8 text (scene files are TOML)") from None
-    return parse_scene(text, str(path), path.parent)
+    return text

@@ -160,3 +160,22 @@ def resolve_settings(settings) -> RenderSettings:
             f"({', '.join(QUALITY_PRESETS)}), not {type(settings).__name__}"
         )
     return settings
+
+
+def quality_knobs(command: str | None = None) -> list:
+    """RenderSettings' quality knobs (the fields declared with ``knob``), those
+    ``command`` offers when it is given: the command line's options and a scene file's
+    [settings] keys are made from them."""
+    from dataclasses import fields
+
+    offered = []
+    for knob_field in fields(RenderSettings):
+        meta = knob_field.metadata
+        if "help" not in meta:
+            continue
+        if command is not None and meta["only"] and command not in meta["only"]:
+            continue
+        if command is not None and meta["without"] and command in meta["without"]:
+            continue
+        offered.append(knob_field)
+    return offered

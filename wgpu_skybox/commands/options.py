@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import math
 import re
-from dataclasses import fields
 
 
 class UsageError(Exception):
@@ -177,20 +176,10 @@ def add_colour_options(parser, what: str) -> None:
 
 
 def knobs(command: str | None = None) -> list:
-    """RenderSettings' quality knobs (fields with help metadata) ``command`` offers."""
-    from ..settings import RenderSettings
+    """RenderSettings' quality knobs ``command`` offers (settings.quality_knobs)."""
+    from ..settings import quality_knobs
 
-    offered = []
-    for knob in fields(RenderSettings):
-        meta = knob.metadata
-        if "help" not in meta:
-            continue
-        if command is not None and meta["only"] and command not in meta["only"]:
-            continue
-        if command is not None and meta["without"] and command in meta["without"]:
-            continue
-        offered.append(knob)
-    return offered
+    return quality_knobs(command)
 
 
 def add_quality_options(parser, command: str) -> None:
@@ -252,10 +241,11 @@ def scene_and_settings(args):
     from dataclasses import replace
 
     from ..scene import SEED_SCENE
-    from ..scene_file import load_scene
+    from ..scene_file import load_scene, load_settings
     from ..settings import QUALITY_PRESETS
 
     scene = load_scene(args.scene) if args.scene is not None else SEED_SCENE
+    file_settings = load_settings(args.scene) if args.scene is not None else {}
     if getattr(args, "sky_image", None) is not None:
         scene = with_sky_image(scene, args.sky_image)
     if getattr(args, "color", None) is not None:
@@ -285,7 +275,10 @@ def scene_and_settings(args):
             raise UsageError("--tessellation is the mesh sphere's: leave out --sphere analytic")
         changes["sphere"] = "mesh"
         changes["sphere_bands"], changes["sphere_segments"] = args.tessellation
-    base = QUALITY_PRESETS[getattr(args, "quality", None) or "seed"]
+    # The preset (the option's, else the file's), then the file's knobs, then the options.
+    preset = getattr(args, "quality", None) or file_settings.pop("quality", None) or "seed"
+    file_settings.pop("quality", None)
+    base = replace(QUALITY_PRESETS[preset], **file_settings)
     return scene, replace(base, **changes)
 
 
