@@ -194,6 +194,7 @@ def test_the_quick_study_writes_json_and_a_plot(device, tmp_path):
         "quality",
         "prefilter",
         "irradiance",
+        "edges",  # made from the knob's declaration (settings.knob), not by hand
     }
     (fine,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "fine"]
     (seed,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "seed"]

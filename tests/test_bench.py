@@ -99,4 +99,6 @@ def test_peer_without_pygfx_says_how_to_install_it(capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "pygfx", None)  # import now fails
     assert main(["bench", "speed", "--peer"]) == 2
     assert "pip install 'wgpu-skybox[peer]'" in capsys.readouterr().err
-    assert main(["bench", "scenes", "--peer"]) == 2
+    with pytest.raises(SystemExit) as stop:  # not an option of scenes: argparse's usage error
+        main(["bench", "scenes", "--peer"])
+    assert stop.value.code == 2

@@ -187,7 +187,10 @@ def _python_state(scene, frame, aspect):
         "eye": np.array(camera.eye),
         "viewProj": projection @ camera.view(),
         "skyViewProj": projection @ camera.sky_view(),
-        "materials": np.array([material_at(s.material, time_) for s in order]),
+        # A diffuse sphere's instance: its albedo and a reflectivity of -1 (sphere.wgsl).
+        "materials": np.array(
+            [(*s.albedo, -1.0) if s.diffuse else material_at(s.material, time_) for s in order]
+        ),
     }
 
 

@@ -28,6 +28,7 @@ from ..settings import (
     SKY_MODES,
     TEXEL_FORMATS,
     RenderSettings,
+    quality_knobs,
 )
 from .timers import (
     bake_seconds,
@@ -55,6 +56,7 @@ KNOBS = (
     "quality",
     "prefilter",
     "irradiance",
+    "edges",
 )
 # The prefilter rows: the seed's frame with a rough chrome sphere, against the same
 # frame prefiltered with many samples (a Monte Carlo reference).
@@ -133,7 +135,29 @@ def _settings_sweep(quick: bool):
         rows.append(("msaa_shading", f"{shading} (msaa 4, filtered)", filtered, seed_size))
     rows.append(("quality", "seed", QUALITY_PRESETS["seed"], seed_size))
     rows.append(("quality", "fine", QUALITY_PRESETS["fine"], seed_size))
+    # Every other knob with choices (declared with settings.knob) gets a row a choice, so
+    # a knob added there is in the study too.
+    for knob in quality_knobs():
+        if knob.name not in SWEPT_FIELDS and knob.metadata["choices"]:
+            for value in knob.metadata["choices"]:
+                rows.append((knob.name, str(value), replace(seed, **{knob.name: value}), seed_size))
     return [(*row, row[2] == seed and row[3] == seed_size) for row in rows]
+
+
+# The fields the sweep above studies by hand, with values of its own choosing.
+SWEPT_FIELDS = {
+    "texel_format",
+    "quantize",
+    "bake",
+    "sphere",
+    "msaa",
+    "sky",
+    "checker",
+    "sun_edge",
+    "msaa_shading",
+    "prefilter_samples",
+    "supersample",  # the study's truth is 8x8 supersampled: no row of its own
+}
 
 
 def image_error(image: np.ndarray, truth: np.ndarray, interior=None) -> dict:
