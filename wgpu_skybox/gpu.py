@@ -107,11 +107,14 @@ def adapter_rank(info) -> tuple[int, int]:
 def list_adapters() -> list:
     """Every adapter wgpu can see (NoGPUError when the backend itself fails)."""
     quiet_runtime_dir()
+    from . import cffi_cache
+
+    cffi_cache.install()  # wgpu's header from the cache, not parsed again at each start
     import wgpu
 
     from .fast_cffi import install
 
-    install()  # start-up: most of it is cffi re-parsing C type strings
+    install()  # and then the C type strings cffi would re-parse one by one
     try:
         return list(wgpu.gpu.enumerate_adapters_sync())
     except Exception as exc:  # noqa: BLE001 - any backend failure means "no GPU"

@@ -1,11 +1,12 @@
 """PNG output: encoding an image, and writing it atomically where it was checked to go.
 
-The encoder writes 8-bit RGB or RGBA with no row filter. Single snapshots ask for size:
-opaque images become RGB, deflated by zlib at level 6. Frame sequences ask for speed:
-RGBA as rendered (no conversion), deflated by ISA-L (the ``isal`` package, about five
-times faster than zlib's fastest level for the same size) when it is installed, else by
-zlib at level 1. Both compressors release the GIL, so frames encode in parallel with
-the rendering.
+The encoder writes 8-bit RGB or RGBA with no row filter, deflated by ISA-L (the ``isal``
+package) when it is installed, else by zlib at the same level. Chosen by measurement (a
+1080p seed frame here: zlib 6 took 60 ms, more than rendering and reading the frame back,
+56 ms; ISA-L level 2 takes 2.1 ms for a file 1.55 times as large, and zlib level 1 26 ms):
+single snapshots are RGB at level 2, frame sequences RGBA as rendered (no conversion) at
+level 1. Both compressors release the GIL, so frames encode in parallel with the
+rendering.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ except ImportError:  # pragma: no cover - depends on the platform
 
 __all__ = ["check_output_path", "encode_png", "write_png"]
 
-SNAPSHOT_LEVEL = 6  # a single snapshot: smaller files
+SNAPSHOT_LEVEL = 2  # a single snapshot: well under the frame's own time
 SEQUENCE_LEVEL = 1  # frame sequences: speed first
 
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"

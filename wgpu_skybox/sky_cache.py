@@ -24,27 +24,14 @@ from pathlib import Path
 import numpy as np
 
 from .atomic_file import write_atomically
+from .cache_folder import cache_folder
 from .settings import TEXEL_BYTES, TEXEL_DTYPES
 
 CACHE_VERSION = 2  # bump when the sky formula, the bake or the file layout changes
 MAGIC = b"WGPUSKY\0"
 HEADER_BYTES = len(MAGIC) + 4 + 32
-OFF_VALUES = ("0", "false", "no", "off")
 DEFAULT_MAX_MB = 1024
 STALE_TEMPORARY_SECONDS = 3600  # older temporaries belong to runs that were killed
-
-
-def cache_folder() -> Path | None:
-    """Where baked skies are kept, or None when caching is off or has no home."""
-    if os.environ.get("WGPU_SKYBOX_CACHE", "").strip().lower() in OFF_VALUES:
-        return None
-    base = os.environ.get("XDG_CACHE_HOME", "")
-    if os.path.isabs(base):
-        return Path(base) / "wgpu-skybox"
-    home = os.path.expanduser("~")
-    if not os.path.isabs(home) or not os.path.isdir(home):
-        return None
-    return Path(home) / ".cache" / "wgpu-skybox"
 
 
 def max_cache_bytes() -> int:

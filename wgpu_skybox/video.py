@@ -14,10 +14,12 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import queue
 import re
 import shutil
 import subprocess
 import tempfile
+import threading
 from pathlib import Path
 
 from .atomic_file import check_output_path, temporary_name
@@ -68,6 +70,50 @@ def _last_word(diagnostics) -> str:
     return printable(last)[:160]
 
 
+class _PipeWriter:
+    """Frames written to ffmpeg's standard input by a thread of their own, so that the
+    next frame renders while ffmpeg takes this one (at most two wait in between)."""
+
+    def __init__(self, pipe):
+        self.pipe, self.stopped = pipe, False
+        self.queue: queue.Queue = queue.Queue(maxsize=2)
+        self.thread = threading.Thread(target=self._run, name="ffmpeg writer", daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        while (image := self.queue.get()) is not None:
+            if self.stopped:
+                continue  # drain what is left; nothing more reaches the pipe
+            try:
+                self.pipe.write(memoryview(image).cast("B"))
+            except (BrokenPipeError, ValueError):  # ffmpeg has gone, or the pipe closed
+                self.stopped = True
+        with contextlib.suppress(OSError, ValueError):
+            self.pipe.close()
+
+    def put(self, image) -> bool:
+        """Queue a frame (waiting while two are queued); False once ffmpeg has stopped."""
+        if self.stopped:
+            return False
+        self.queue.put(image)
+        return not self.stopped
+
+    def close(self) -> None:
+        """Wait until every queued frame is written, then close the pipe."""
+        self.queue.put(None)
+        self.thread.join()
+
+    def abandon(self) -> None:
+        """Stop writing (an interruption or a failure): the thread ends at once."""
+        self.stopped = True
+        with contextlib.suppress(queue.Empty):
+            while True:  # the frames still queued are dropped, so the end marker fits
+                self.queue.get_nowait()
+        with contextlib.suppress(queue.Full):
+            self.queue.put_nowait(None)
+        self.thread.join(timeout=5)
+
+
 def frame_count(seconds: float) -> int:
     """The frames of ``seconds`` of the seed's 60 fps clock (at least one)."""
     from .arguments import check_number
@@ -111,13 +157,12 @@ def write_video(path, seconds: float, size=(640, 480), lossless: bool = False, *
             stderr=diagnostics,
             start_new_session=True,  # a Ctrl-C is ours to handle, not ffmpeg's
         )
+        writer = _PipeWriter(process.stdin)
         try:
-            try:
-                for _, image in render_frames(range(count), size, **options):
-                    process.stdin.write(memoryview(image).cast("B"))
-                process.stdin.close()
-            except BrokenPipeError:  # ffmpeg stopped early: its exit status says why
-                pass
+            for _, image in render_frames(range(count), size, **options):
+                if not writer.put(image):  # ffmpeg stopped early: its exit status says why
+                    break
+            writer.close()
             status = process.wait()
             if status != 0:
                 word = _last_word(diagnostics)
@@ -128,6 +173,7 @@ def write_video(path, seconds: float, size=(640, 480), lossless: bool = False, *
         except BaseException:
             if process.poll() is None:
                 process.kill()
+            writer.abandon()
             process.wait()
             with contextlib.suppress(OSError):
                 Path(temporary).unlink()
