@@ -34,6 +34,13 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
         assert {"name", "size", "gpu_ms", "frame_ms", "ratio"} <= set(row)
     seed = next(r for r in rows if r["name"] == "seed frame")
     assert seed["gpu_ms"] > 0 and seed["frame_ms"] > 0 and seed["render_only_ms"] > 0
+    # Medians with their spread over the repeats, and the load they were taken under.
+    low, high = seed["spread"]
+    assert low <= seed["gpu_ms"] <= high
+    low, high = seed["frame_spread"]
+    assert low <= seed["frame_ms"] <= high
+    assert len(json.loads(out.read_text())["load_average"]) == 3
+    assert "load average" in result.stdout
     snapshot = next(r for r in rows if r["name"] == "wgpu-skybox snapshot (process)")
     assert snapshot["ratio"] > 0 and snapshot["rss_ratio"] > 0 and snapshot["peak_rss_mb"] > 10
 
@@ -47,6 +54,8 @@ def test_bench_scenes_reports_every_variant(device, tmp_path):
     for name in ("clear only (nothing drawn)", "floor + sky (no sphere)"):
         assert rows[name]["size"] == "640x480" and rows[name]["gpu_ms"] > 0
     assert rows["clear only (nothing drawn)"]["pipelines"] == 0
+    for row in rows.values():
+        assert row["frame_spread"][0] <= row["frame_ms"] <= row["frame_spread"][1]
     lines = {line.split("  ")[1].strip(): line for line in result.stdout.splitlines()[2:]}
     expected_pipelines = {
         "full (the seed)": 3,

@@ -8,7 +8,7 @@ from dataclasses import replace
 from ..gpu import adapter_summary, get_device
 from ..offscreen import OffscreenRenderer
 from ..scene import SEED_SCENE, CameraRig, Floor, Scene, Sphere
-from .speed import write_json
+from .speed import load_average, write_json
 from .timers import frame_seconds, gpu_frame_ms
 
 
@@ -68,6 +68,7 @@ def run_scene_bench(frames: int = 100, size=(640, 480), json_path=None) -> list[
         )
         for name, renderer in renderers.items()
     }
+    spreads = {name: [min(walls[name]), max(walls[name])] for name in renderers}
     base_wall, base_gpu = rows["full (the seed)"][:2]
     records = [
         {
@@ -79,17 +80,27 @@ def run_scene_bench(frames: int = 100, size=(640, 480), json_path=None) -> list[
             "gpu_ratio": gpu / base_gpu,
             "pipelines": pipelines,
             "passes": passes,
+            "frame_spread": spreads[name],
+            "gpu_spread": [min(gpus[name]), max(gpus[name])],
         }
         for name, (wall, gpu, pipelines, passes) in rows.items()
     ]
-    print(f"wgpu-skybox scene variants at {size[0]}x{size[1]} on {adapter_summary()} (medians)")
+    load = ", ".join(map(str, load_average())) or "unknown"
+    print(
+        f"wgpu-skybox scene variants at {size[0]}x{size[1]} on {adapter_summary()} (medians of "
+        f"5 rounds taken in turn, min-max in parentheses; load average {load})"
+    )
     width = max(map(len, rows))
-    print(f"  {'scene':<{width}}  frame ms  main pass ms  pipelines  passes  frame / seed")
+    print(
+        f"  {'scene':<{width}}  frame ms  (min-max)      main pass ms  pipelines  passes"
+        "  frame / seed"
+    )
     base = rows["full (the seed)"][0]
     for name, (wall, gpu, pipelines, passes) in rows.items():
+        low, high = spreads[name]
         print(
-            f"  {name:<{width}}  {wall:8.2f}  {gpu:12.2f}  {pipelines:9d}  {passes:6d}"
-            f"  {wall / base:11.2f}x"
+            f"  {name:<{width}}  {wall:8.2f}  ({low:.2f}-{high:.2f})  {gpu:12.2f}  {pipelines:9d}"
+            f"  {passes:6d}  {wall / base:11.2f}x"
         )
     if json_path is not None:
         write_json(json_path, records)

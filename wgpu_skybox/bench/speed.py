@@ -53,27 +53,43 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
     rows = []
     for size in SIZES:
         count = max(frames // (4 if size[0] > 1000 else 1), 5)
-        gpu = {name: [] for name in renderers}
+        samples = {name: [] for name in renderers}
         for _ in range(5):  # rounds interleave the variants, so load drifts hit all alike
             for name, renderer in renderers.items():
-                gpu[name].append(gpu_frame_ms(renderer, max(count // 10, 3), size))
-        gpu = {name: statistics.median(times) for name, times in gpu.items()}
+                samples[name].append(gpu_frame_ms(renderer, max(count // 10, 3), size))
+        gpu = {name: statistics.median(times) for name, times in samples.items()}
+        spread = {name: [min(times), max(times)] for name, times in samples.items()}
         seed = renderers["seed"]
-        with_readback = 1000 * frame_seconds(seed, count, size)
-        without = 1000 * frame_seconds(seed, count, size, readback=False)
-        rows.append(_row("seed frame", size, gpu["seed"], with_readback, render_only_ms=without))
-        sequence = 1000 * _sequence_seconds(count, size)
+        # The render-and-readback frame, the render alone and the sequence, in turns.
+        taken = {"readback": [], "render": [], "sequence": []}
+        for _ in range(3):
+            taken["readback"].append(1000 * frame_seconds(seed, count, size))
+            taken["render"].append(1000 * frame_seconds(seed, count, size, readback=False))
+            taken["sequence"].append(1000 * _sequence_seconds(count, size, repeats=1))
+        with_readback, without, sequence = (statistics.median(taken[k]) for k in taken)
+        rows.append(
+            _row(
+                "seed frame",
+                size,
+                gpu["seed"],
+                with_readback,
+                render_only_ms=without,
+                spread=spread["seed"],
+                frame_spread=[min(taken["readback"]), max(taken["readback"])],
+            )
+        )
         rows.append(
             _row(
                 "frame sequence to PNG files",
                 size,
                 frame_ms=sequence,
                 ratio=with_readback / sequence,
+                frame_spread=[min(taken["sequence"]), max(taken["sequence"])],
             )
         )
         for name in ("sky only", "no sphere (floor + sky)"):
             ratio = gpu["seed"] / gpu[name]
-            rows.append(_row(f"{name} frame", size, gpu[name], ratio=ratio))
+            rows.append(_row(f"{name} frame", size, gpu[name], ratio=ratio, spread=spread[name]))
         # Printed as mesh / ray-cast: how much the default saves.
         mesh = gpu["mesh sphere"]
         rows.append(
@@ -82,6 +98,7 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
                 size,
                 mesh,
                 ratio=mesh / gpu["seed"],
+                spread=spread["mesh sphere"],
                 note="(the ratio: mesh / ray-cast)",
             )
         )
@@ -140,11 +157,11 @@ def _window_frame_cpu_ms(device, frames: int) -> float:
     return 1000 * statistics.median(samples[5:])
 
 
-def _sequence_seconds(frames: int, size) -> float:
+def _sequence_seconds(frames: int, size, repeats: int = 3) -> float:
     """Seconds a frame of ``snapshot OUT_%04d.png --frames A:B`` once it runs, files
     included: the difference between a long and a short range over the frames between,
     so the renderer's set-up (paid once a run) is left out, as it is from the
-    render-and-readback figure it is compared with. The median of three."""
+    render-and-readback figure it is compared with. The median of ``repeats``."""
     import time
 
     from ..frames import write_frames
@@ -154,7 +171,7 @@ def _sequence_seconds(frames: int, size) -> float:
     with tempfile.TemporaryDirectory() as folder:
         pattern = str(Path(folder) / "frame_%05d.png")
         write_frames(pattern, range(2), size=size)  # warm up: the pipelines, the pool
-        for _ in range(3):
+        for _ in range(repeats):
             start = time.perf_counter()
             write_frames(pattern, range(short), size=size)
             middle = time.perf_counter()
@@ -191,8 +208,28 @@ def _start_up_rows() -> list[dict]:
     ]
 
 
+def load_average() -> list:
+    """The machine's 1, 5 and 15 minute load averages (empty where unknown)."""
+    import os
+
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (OSError, AttributeError):
+        return []
+
+
+def spread_text(row) -> str:
+    """ " (min-max)" of a row's repeats, its GPU time's, else its wall time's."""
+    spread = row.get("spread") or row.get("frame_spread")
+    return f" ({spread[0]:.2f}-{spread[1]:.2f})" if spread else ""
+
+
 def _print(rows) -> None:
-    print(f"wgpu-skybox speed on {adapter_summary()} (medians; ratios side by side)")
+    load = ", ".join(map(str, load_average())) or "unknown"
+    print(
+        f"wgpu-skybox speed on {adapter_summary()} (medians, min-max over the repeats in "
+        f"parentheses; ratios side by side; load average {load})"
+    )
     width = max(len(r["name"]) for r in rows)
     print(f"  {'':<{width}}  {'size':>9}  {'GPU ms':>7}  {'wall ms':>8}  ratio")
     for r in rows:
@@ -209,7 +246,7 @@ def _print(rows) -> None:
                 extra += f" ({r['rss_ratio']:.2f}x)"
         print(
             f"  {r['name']:<{width}}  {r['size'] or '-':>9}  {show(r['gpu_ms'], '7.2f')}"
-            f"  {show(r['frame_ms'], '8.2f')}  {show(r['ratio'], '5.2f')}{extra}"
+            f"  {show(r['frame_ms'], '8.2f')}  {show(r['ratio'], '5.2f')}{extra}{spread_text(r)}"
         )
 
 
@@ -219,5 +256,6 @@ def write_json(path, rows) -> None:
 
     from ..atomic_file import write_atomically
 
-    data = json.dumps({"adapter": adapter_summary(), "rows": rows}, indent=2).encode()
+    record = {"adapter": adapter_summary(), "load_average": load_average(), "rows": rows}
+    data = json.dumps(record, indent=2).encode()
     write_atomically(path, lambda file: file.write(data))
