@@ -253,3 +253,19 @@ def test_every_knob_is_an_option_and_a_scene_key(tmp_path):
     )
     floor = next(p for p in overridden["passes"] if p["name"] == "floor")
     assert "checker" in floor["features"] and "checker-filtered" not in floor["features"]
+
+
+def test_without_an_adapter_named_the_primary_backends_are_asked_first(device):
+    """A command that names no adapter asks Vulkan, Metal and D3D12 first; naming one
+    that only the full listing has (OpenGL) still finds it."""
+    from wgpu_skybox.gpu import list_adapters
+
+    env = {"WGPU_SKYBOX_ADAPTER": ""}
+    first = run_cli("--version", env=env)
+    assert first.returncode == 0 and "Vulkan" in first.stdout, first.stderr
+    has_gl = any(a.info.get("backend_type") == "OpenGL" for a in list_adapters())
+    gl = run_cli("--version", "--adapter", "opengl", env=env)
+    if has_gl:
+        assert gl.returncode == 0 and "OpenGL" in gl.stdout, gl.stderr
+    else:  # no OpenGL driver on this machine: the error lists what there is
+        assert gl.returncode == 2 and "the adapters here are" in gl.stderr

@@ -117,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(parser, args) -> int:
-    from .gpu import NoGPUError, prefer_adapter
+    from .gpu import NoGPUError, prefer_adapter, primary_backends_first
     from .memory import set_budget
 
     if args.version:
@@ -131,6 +131,8 @@ def _run(parser, args) -> int:
         return 0
     if args.adapter is not None:
         prefer_adapter(args.adapter)
+    elif not os.environ.get("WGPU_SKYBOX_ADAPTER", "").strip():
+        primary_backends_first()  # no adapter named: Vulkan, Metal, D3D12 first
     if getattr(args, "memory_budget", None) is not None:
         set_budget(args.memory_budget)
     try:

@@ -104,6 +104,38 @@ def adapter_rank(info) -> tuple[int, int]:
     )
 
 
+_primary_first = False
+
+
+def primary_backends_first() -> None:
+    """Let the first listing of adapters ask Vulkan, Metal and D3D12 only (3-5 ms here,
+    against 43-59 ms for every backend, OpenGL's set-up being most of it), and every
+    backend only when those find none. For a one-shot process that names no adapter
+    (the command line): wgpu's instance is made once, for the whole process."""
+    global _primary_first
+    _primary_first = True
+
+
+def _enumerate(wgpu) -> list:
+    global _primary_first
+    if _primary_first:
+        _primary_first = False
+        try:
+            from wgpu.backends.wgpu_native import _helpers, extras
+
+            if _helpers._the_instance is None:
+                extras.set_instance_extras(backends=["Primary"])
+                found = list(wgpu.gpu.enumerate_adapters_sync())
+                if found:
+                    return found
+                # None there: a fresh instance over every backend (nothing uses this one).
+                _helpers._the_instance = None
+                extras.set_instance_extras(backends=["All"])
+        except (ImportError, AttributeError, KeyError, TypeError):
+            pass  # another wgpu-py: its own default instance, every backend
+    return list(wgpu.gpu.enumerate_adapters_sync())
+
+
 def list_adapters() -> list:
     """Every adapter wgpu can see (NoGPUError when the backend itself fails)."""
     quiet_runtime_dir()
@@ -116,7 +148,7 @@ def list_adapters() -> list:
 
     install()  # and then the C type strings cffi would re-parse one by one
     try:
-        return list(wgpu.gpu.enumerate_adapters_sync())
+        return _enumerate(wgpu)
     except Exception as exc:  # noqa: BLE001 - any backend failure means "no GPU"
         raise NoGPUError(f"no WebGPU adapter could be listed ({exc}): {_INSTALL_HINT}") from exc
 
