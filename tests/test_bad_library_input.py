@@ -150,7 +150,30 @@ ENTRY_POINTS = {
     "make_plan": lambda a, b: ws.make_plan(a, b),
     "direction_to_texel": lambda a, b: ws.direction_to_texel(a, b),
     "face_directions": lambda a, b: ws.face_directions(a, b),
+    # Added since: image skies, frame ranges, exports, the colour rule, scene settings.
+    "Sky(image)": lambda a, b: ws.Sky(image=a, image_layout=b),
+    "Sky(faces)": lambda a, b: ws.Sky(faces=a, tone_map=b),
+    "render_frames": lambda a, b: ws.render_frames(a, size=b),
+    "write_frames": lambda a, b: ws.write_frames(a, b),
+    "export_sky": lambda a, b: _export_sky(a, b),
+    "Scene(color)": lambda a, b: Scene(color=a),
+    "Floor(lit)": lambda a, b: ws.Floor(lit=a),
+    "Sphere(diffuse)": lambda a, b: Sphere(material="diffuse", albedo=a),
+    "parse_scene(folder)": lambda a, b: parse_scene("", folder=a),
+    "parse_settings": lambda a, b: _parse_settings(a),
 }
+
+
+def _export_sky(a, b):
+    from wgpu_skybox.sky_export import export_sky
+
+    return export_sky(a, b, scene=Scene(), settings="seed")
+
+
+def _parse_settings(a):
+    from wgpu_skybox.scene_file import parse_settings
+
+    return parse_settings(a if not isinstance(a, str) else f"[settings]\nmsaa = {a!r}\n")
 
 
 @pytest.mark.parametrize("name", ENTRY_POINTS)

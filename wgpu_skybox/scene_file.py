@@ -283,6 +283,8 @@ def parse_settings(text: str, path: str = "<scene>") -> dict:
 
     from .settings import QUALITY_PRESETS, quality_knobs
 
+    if not isinstance(text, str):
+        raise TypeError(f"text must be a str of TOML, not {excerpt(text)}")
     try:
         table = tomllib.loads(text).get("settings", {})
     except (tomllib.TOMLDecodeError, RecursionError, ValueError):
