@@ -48,7 +48,8 @@ class CubemapPlan:
 
 
 class PassKind(Enum):
-    """The kinds of pass a plan can name; ``passes.PASS_CLASSES`` builds each."""
+    """The kinds of pass a plan can name; each is drawn by the executor from its state and
+    draws (executor.py, and the page's drawPasses)."""
 
     SPHERES = "sphere"  # spheres reflecting the sky: one instanced draw
     PROBES = "sphere probe"  # the cube maps of spheres reflecting the scene
