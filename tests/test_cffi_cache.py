@@ -69,3 +69,13 @@ def test_a_damaged_cache_is_parsed_and_written_again(device, tmp_path):
     cache.write_bytes(b"not a cache at all")
     assert _probe(tmp_path)[1:] == fresh[1:]
     assert _probe(tmp_path, WGPU_SKYBOX_CACHE="off")[0] == "off"
+
+
+def test_other_cffi_versions_parse_as_usual(monkeypatch):
+    import cffi
+
+    from wgpu_skybox import cffi_cache
+
+    monkeypatch.setattr(cffi, "__version__", "0.0.1")
+    monkeypatch.setattr(cffi_cache, "_original_parse", None)
+    assert cffi_cache.install() is False

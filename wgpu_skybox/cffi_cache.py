@@ -10,8 +10,8 @@ Only that one header is served from the cache (a declaration set naming
 ``wgpuCreateInstance``); any other ``cdef`` parses as usual. A file that is damaged (its
 checksum does not match), of another format, or unreadable is ignored and written again;
 ``WGPU_SKYBOX_FAST_CFFI=0`` (the switch of the other start-up fast path, fast_cffi.py) or
-``WGPU_SKYBOX_CACHE=0`` turns it off. ``tests/test_cffi_cache.py`` holds the restored
-declarations to a fresh parse.
+``WGPU_SKYBOX_CACHE=0`` turns it off, and only the cffi versions it was tested with are
+served. ``tests/test_cffi_cache.py`` holds the restored declarations to a fresh parse.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ import pickle
 import sys
 
 from .fast_cffi import ENV as FAST_CFFI_ENV
+from .fast_cffi import TESTED_CFFI_VERSIONS
 
 _MAGIC = b"wgpu-skybox cffi declarations 1\n"
 _OFF = ("0", "false", "no", "off")
@@ -100,8 +101,11 @@ def install() -> bool:
     if not enabled():
         return False
     try:
+        import cffi
         from cffi import cparser
     except ImportError:
+        return False
+    if cffi.__version__ not in TESTED_CFFI_VERSIONS:  # its parser's state may differ
         return False
     if _original_parse is not None:
         return True
