@@ -27,6 +27,7 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
         "numpy bake, six 256x256 faces",
         "GPU bake, six 2048x2048 faces",
         "bare import wgpu + adapter + device (process)",
+        "bare, with the same start-up fast paths (process)",
         "wgpu-skybox snapshot (process)",
     ):
         assert (name, None) in names and name in result.stdout
@@ -43,6 +44,7 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
     assert "load average" in result.stdout
     snapshot = next(r for r in rows if r["name"] == "wgpu-skybox snapshot (process)")
     assert snapshot["ratio"] > 0 and snapshot["rss_ratio"] > 0 and snapshot["peak_rss_mb"] > 10
+    assert snapshot["fast_ratio"] > 0
 
 
 def test_bench_scenes_reports_every_variant(device, tmp_path):

@@ -20,6 +20,15 @@ _BARE_DEVICE = (
     "wgpu.gpu.request_adapter_sync(power_preference='high-performance')"
     ".request_device_sync()"
 )
+# The same bare process with the program's two start-up fast paths (the cached C
+# declarations, the fast C type strings): the floor a snapshot's start-up is held to.
+_BARE_FAST_DEVICE = (
+    "from wgpu_skybox import cffi_cache; cffi_cache.install(); "
+    "from wgpu_skybox.gpu import quiet_runtime_dir; quiet_runtime_dir(); import wgpu; "
+    "from wgpu_skybox.fast_cffi import install; install(); "
+    "wgpu.gpu.request_adapter_sync(power_preference='high-performance')"
+    ".request_device_sync()"
+)
 BAKE_SIZES = (256, 1024, 2048)
 
 
@@ -186,9 +195,11 @@ def _start_up_rows() -> list[dict]:
         out = Path(folder) / "bench.png"
         snapshot = [sys.executable, "-m", "wgpu_skybox", "snapshot", str(out)]
         bare = [sys.executable, "-c", _BARE_DEVICE]
-        costs = {"bare": [], "snapshot": []}
-        for _ in range(5):  # interleaved, so machine load hits both alike
+        fast = [sys.executable, "-c", _BARE_FAST_DEVICE]
+        costs = {"bare": [], "fast": [], "snapshot": []}
+        for _ in range(5):  # interleaved, so machine load hits all alike
             costs["bare"].append(process_cost(bare))
+            costs["fast"].append(process_cost(fast))
             costs["snapshot"].append(process_cost(snapshot))
     wall = {k: statistics.median(c[0] for c in v) for k, v in costs.items()}
     rss = {k: statistics.median(c[1] for c in v) for k, v in costs.items()}
@@ -199,11 +210,19 @@ def _start_up_rows() -> list[dict]:
             peak_rss_mb=rss["bare"] / 2**20,
         ),
         _row(
+            "bare, with the same start-up fast paths (process)",
+            frame_ms=1000 * wall["fast"],
+            peak_rss_mb=rss["fast"] / 2**20,
+            ratio=wall["fast"] / wall["bare"],
+        ),
+        _row(
             "wgpu-skybox snapshot (process)",
             frame_ms=1000 * wall["snapshot"],
             peak_rss_mb=rss["snapshot"] / 2**20,
             ratio=wall["snapshot"] / wall["bare"],
             rss_ratio=rss["snapshot"] / rss["bare"],
+            fast_ratio=wall["snapshot"] / wall["fast"],
+            note=f"({wall['snapshot'] / wall['fast']:.2f}x the bare process with fast paths)",
         ),
     ]
 
@@ -241,7 +260,7 @@ def _print(rows) -> None:
         if "render_only_ms" in r:
             extra = f"  (without the readback {r['render_only_ms']:.2f} ms)"
         if "peak_rss_mb" in r:
-            extra = f"  peak RSS {r['peak_rss_mb']:.0f} MB"
+            extra += f"  peak RSS {r['peak_rss_mb']:.0f} MB"
             if "rss_ratio" in r:
                 extra += f" ({r['rss_ratio']:.2f}x)"
         print(
