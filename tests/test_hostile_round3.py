@@ -403,9 +403,13 @@ _START_CHAIN = ("__init__.py", "__main__.py", "entry.py", "interrupts.py")
 
 def _before_the_handlers(text: str) -> bool:
     """A KeyboardInterrupt traceback from the start-up chain alone (before the handlers
-    were installed), or none at all."""
+    were installed), or the interpreter's own fatal report of a signal during its start."""
     if "Traceback" not in text:
         return False
+    if text.startswith("Fatal Python error: init_") and "wgpu_skybox" not in text:
+        # The signal came while the interpreter itself was still starting (its own
+        # streams, not yet any line of ours): CPython reports that as fatal itself.
+        return True
     frames = [line for line in text.splitlines() if line.strip().startswith("File ")]
     ours = [line for line in frames if "wgpu_skybox" in line]
     early = all(any(name in line for name in _START_CHAIN) for line in ours)
