@@ -39,6 +39,8 @@ class CubemapPlan:
     clamped: int = 0  # negative values of HDR images clamped to 0 (lossy codecs)
     # True: the sky's irradiance as order-2 spherical harmonics, for diffuse surfaces.
     irradiance: bool = False
+    # The physical sky's compute passes (atmosphere.AtmospherePlan), or None.
+    atmosphere: object = None
 
     @property
     def memory_bytes(self) -> int:
@@ -212,6 +214,12 @@ class RenderPlan:
                 made = f"converted on the GPU from the {width}x{height} panorama {c.sources[0]}"
             elif c.layout == "faces":
                 made = "read from the face images " + ", ".join(c.sources)
+            elif c.layout == "atmosphere":
+                model = c.atmosphere.model
+                made = (
+                    f"the atmosphere baked on the GPU (sun at {model.sun_elevation:g} deg, "
+                    f"azimuth {model.sun_azimuth:g}; effects: {', '.join(model.effects)})"
+                )
             else:
                 made = f"cut from the {c.layout} {c.sources[0]}"
             if c.clamped:
@@ -228,6 +236,15 @@ class RenderPlan:
             )
             if cached_at is not None:
                 lines.append(f"  (cached: {cached_at}, no bake needed)")
+            if c.atmosphere is not None:
+                for p in c.atmosphere.passes:
+                    width, height = p.size
+                    where = "6 x " if p.target == "cube" else ""
+                    again = "re-run when the sun moves" if p.sun else "once"
+                    lines.append(
+                        f"  atmosphere pass {p.name}: {where}{width}x{height}, {p.steps}, "
+                        f"{p.memory_bytes / 2**20:.2f} MiB, {again}"
+                    )
         for p in self.passes:
             per_frame = ", ".join(p.per_frame) or "nothing"
             lines.append(
@@ -264,6 +281,11 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         environment = "flat"
     elif settings.sky == "analytic":
         if not scene.sky.procedural:
+            if scene.sky.layout == "atmosphere":
+                raise ValueError(
+                    "the analytic sky is the procedural sky's formula; the atmosphere is "
+                    "baked into a cube: leave out --sky analytic"
+                )
             raise ValueError(
                 "the analytic sky is the procedural sky's formula; this sky comes from "
                 "images: leave out --sky analytic"
@@ -453,13 +475,23 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             from .sky_images import clamped_values
 
             clamped = sum(clamped_values(path) for path in dict.fromkeys(sky.sources))
+        atmosphere = None
+        if sky.layout == "atmosphere":
+            from .atmosphere import atmosphere_plan
+
+            texels = sum(max(1, sky.face_size >> k) ** 2 for k in range(mip_levels))
+            cube_bytes = 6 * texels * TEXEL_BYTES[texel_format]
+            atmosphere = atmosphere_plan(sky.atmosphere, settings, sky.face_size, cube_bytes)
+            images = False
         cubemap = CubemapPlan(
             size=sky.face_size,
             format=texel_format,
-            bake=("gpu" if sky.layout == "equirect" else "cpu") if images else settings.bake,
-            quantize="round" if images else settings.quantize,
+            bake="gpu"
+            if sky.layout in ("equirect", "atmosphere")
+            else ("cpu" if images else settings.bake),
+            quantize="round" if images or atmosphere else settings.quantize,
             sun=sky.sun,
-            sun_edge="step" if images else settings.sun_edge,
+            sun_edge="step" if images or atmosphere else settings.sun_edge,
             layout=sky.layout,
             sources=sky.sources,
             source_size=sky.image_size,
@@ -468,6 +500,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
             srgb=color == "srgb" and not sky.hdr,
             clamped=clamped,
             irradiance=bool(lit),
+            atmosphere=atmosphere,
         )
     per_frame = (("camera",) if camera_moves else ()) + (("materials",) if animated else ())
     if any("re-render" in p.per_frame for p in passes):

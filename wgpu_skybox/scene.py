@@ -16,6 +16,7 @@ from .arguments import (
     check_number,
     check_vector,
 )
+from .atmosphere import Atmosphere
 from .camera import (
     DEFAULT_FAR,
     DEFAULT_FOV,
@@ -41,6 +42,11 @@ TONE_MAPS = ("aces", "reinhard", "agx", "neutral", "linear", "none")
 OUTPUT_COLORS = ("seed", "srgb")
 # How an image sky's one file is laid out, when its aspect alone does not say.
 IMAGE_LAYOUTS = ("cross", "panorama", "faces")
+# What makes the sky when no images are given: the seed's formula, or the physical one.
+SKY_MODELS = ("procedural", "atmosphere")
+# The atmosphere's radiance is in units of the sun's irradiance (a clear sky's is about
+# 0.02-0.1 of it): its default exposure brings a day sky to the middle of the range.
+ATMOSPHERE_EXPOSURE = 10.0
 DIFFUSE = "diffuse"  # a sphere material lit by the sky's irradiance, not a metal
 FLOOR_LIGHTING = ("none", "sky")
 MAX_PROBE_SIZE = 2048
@@ -72,11 +78,15 @@ class Sky:
     faces: tuple | str | None = None
     image: str | None = None
     # HDR skies only (.hdr, .exr): the frame's exposure and tone map (TONE_MAPS).
-    exposure: float = 1.0
+    exposure: float | None = None  # None: 1, or 10 for the atmosphere (ATMOSPHERE_EXPOSURE)
     tone_map: str | None = None
     # "cross", "panorama" or "faces": what the images are, overriding the guess by
     # aspect (a 4:3 or 3:4 image is taken as a cross only when its empty cells are).
     image_layout: str | None = None
+    # "atmosphere": the physical sky of ``atmosphere`` (atmosphere.Atmosphere; its
+    # defaults when None), HDR, baked on the GPU; it brings its own sun.
+    model: str = "procedural"
+    atmosphere: Atmosphere | None = None
     layout: str = field(default="procedural", init=False)  # how the cube map is made
     image_size: tuple = field(default=(), init=False)  # the panorama's (width, height)
 
@@ -84,6 +94,7 @@ class Sky:
         from . import sky_images
 
         object.__setattr__(self, "sun", tuple(normalize_sun(self.sun)))
+        self._check_model()
         size = self.face_size
         if size is not None:
             size = check_integer(size, "face_size", 1, MAX_FACE_SIZE)
@@ -139,7 +150,10 @@ class Sky:
             object.__setattr__(self, "image", image)
             object.__setattr__(self, "layout", layout)
         object.__setattr__(self, "face_size", 256 if size is None else size)
-        exposure = check_number(self.exposure, "exposure", 1e-6, 1e6)
+        exposure = self.exposure
+        if exposure is None:
+            exposure = ATMOSPHERE_EXPOSURE if self.layout == "atmosphere" else 1.0
+        exposure = check_number(exposure, "exposure", 1e-6, 1e6)
         object.__setattr__(self, "exposure", exposure)
         if self.hdr:
             tone_map = "aces" if self.tone_map is None else self.tone_map
@@ -151,12 +165,29 @@ class Sky:
                 "is shown as it is"
             )
 
+    def _check_model(self) -> None:
+        """The model and its atmosphere agree; an atmosphere's sky is its own."""
+        check_instance(self.model, "model", str)
+        check_choice(self.model, "model", SKY_MODELS)
+        if self.atmosphere is not None:
+            check_instance(self.atmosphere, "atmosphere", Atmosphere)
+            object.__setattr__(self, "model", "atmosphere")
+        if self.model != "atmosphere":
+            return
+        if self.faces is not None or self.image is not None:
+            raise ValueError('model "atmosphere" makes its own sky: leave out faces and image')
+        atmosphere = self.atmosphere if self.atmosphere is not None else Atmosphere()
+        object.__setattr__(self, "atmosphere", atmosphere)
+        object.__setattr__(self, "sun", tuple(atmosphere.sun))
+        object.__setattr__(self, "layout", "atmosphere")
+
     @property
     def hdr(self) -> bool:
-        """True for a sky from float images: kept in a float cube, then tone mapped."""
+        """True for a sky kept in a float cube, then tone mapped: from float images, or
+        the atmosphere's radiance."""
         from .sky_images import is_hdr
 
-        return any(is_hdr(path) for path in self.sources)
+        return self.layout == "atmosphere" or any(is_hdr(path) for path in self.sources)
 
     @property
     def procedural(self) -> bool:

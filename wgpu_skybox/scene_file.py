@@ -7,8 +7,12 @@ face_size = 256
 faces = "folder"              # or six images [+X, -X, +Y, -Y, +Z, -Z], or instead
 image = "sky.png"             # a cross (4:3, 3:4) or a panorama (2:1); paths from the file
 layout = "cross"              # or "panorama" | "faces": overrides the guess by aspect
-exposure = 1.0                # HDR skies (.hdr, .exr) only, and tone_map = "aces" |
-                              # "reinhard" | "agx" | "neutral" | "linear" | "none"
+exposure = 1.0                # HDR skies (.hdr, .exr, the atmosphere: 10) only, and
+                              # tone_map = "aces" | "reinhard" | "agx" | "neutral" |
+                              # "linear" | "none"
+model = "atmosphere"          # the physical sky (default "procedural", the seed's), with
+sun_elevation = 30.0          # its keys (docs/skies.md): sun_azimuth, altitude, effects =
+                              # ["rayleigh", "mie", "ozone", "multiple", "sun_disc"], ...
 [camera]                      # no eye: the seed's orbit (radius, height, bob, speed)
 eye = [x, y, z]
 target = [0, 0.9, 0]
@@ -39,12 +43,14 @@ import tomllib
 from pathlib import Path
 
 from .arguments import check_integer, check_number, check_vector, excerpt
+from .atmosphere import EFFECTS, Atmosphere
 from .materials import MATERIAL_CHOICES
 from .scene import (
     DIFFUSE,
     FLOOR_LIGHTING,
     IMAGE_LAYOUTS,
     OUTPUT_COLORS,
+    SKY_MODELS,
     TONE_MAPS,
     CameraRig,
     Floor,
@@ -111,6 +117,12 @@ def _check_faces(value):
     return "a folder, or six image paths (+X, -X, +Y, -Y, +Z, -Z)"
 
 
+def _check_effects(value):
+    if isinstance(value, list) and all(isinstance(v, str) for v in value):
+        return None
+    return f"a list of effect names ({', '.join(EFFECTS)})"
+
+
 def _check_reflects(value):
     return None if value in ("sky", "scene") else '"sky" or "scene"'
 
@@ -125,6 +137,31 @@ _SCHEMA = {
         "exposure": (_check_number, "exposure"),
         "tone_map": (_one_of(TONE_MAPS), "tone_map"),
         "layout": (_one_of(IMAGE_LAYOUTS), "image_layout"),
+        "model": (_one_of(SKY_MODELS), "model"),
+    },
+    # model = "atmosphere"'s keys, in [sky] beside it (atmosphere.Atmosphere's fields).
+    "atmosphere": {
+        **{
+            name: (_check_number, name)
+            for name in (
+                "sun_elevation",
+                "sun_azimuth",
+                "altitude",
+                "planet_radius",
+                "atmosphere_height",
+                "rayleigh_scale_height",
+                "mie_scattering",
+                "mie_extinction",
+                "mie_scale_height",
+                "mie_g",
+                "ground_albedo",
+                "sun_irradiance",
+                "sun_angular_radius",
+            )
+        },
+        "rayleigh_scattering": (_check_vector(3), "rayleigh_scattering"),
+        "ozone_absorption": (_check_vector(3), "ozone_absorption"),
+        "effects": (_check_effects, "effects"),
     },
     "camera": {
         "eye": (_check_vector(3), "eye"),
@@ -157,7 +194,13 @@ _SCHEMA = {
     },
     "output": {"color": (_one_of(OUTPUT_COLORS), "color")},
 }
-_CLASSES = {"sky": Sky, "camera": CameraRig, "sphere": Sphere, "floor": Floor}
+_CLASSES = {
+    "sky": Sky,
+    "camera": CameraRig,
+    "sphere": Sphere,
+    "floor": Floor,
+    "atmosphere": Atmosphere,
+}
 _TOP_LEVEL = ("background", "sky", "camera", "sphere", "floor", "output", "settings")
 
 
@@ -182,11 +225,34 @@ class SceneFileError(ValueError):
     """A scene file that cannot be read or does not describe a valid scene."""
 
 
-def _section(path, name: str, table, where: str):
+def _sky(path, table):
+    """The [sky] table as a Sky, its atmosphere's keys read into an Atmosphere."""
+    if not isinstance(table, dict):
+        raise SceneFileError(f"{path}: [sky] must be a table ([sky])")
+    keys = _SCHEMA["atmosphere"]
+    physical = {k: v for k, v in table.items() if k in keys}
+    rest = {k: v for k, v in table.items() if k not in keys}
+    if rest.get("model") != "atmosphere":
+        if physical:
+            first = next(iter(physical))
+            raise SceneFileError(
+                f'{path}: [sky] {first}: a key of model = "atmosphere"; add that line to [sky]'
+            )
+        return _section(path, "sky", rest, "[sky]")
+    if "sun" in rest:
+        raise SceneFileError(
+            f"{path}: [sky] sun: the atmosphere's sun is sun_elevation and sun_azimuth "
+            "(degrees); leave out sun"
+        )
+    atmosphere = _section(path, "atmosphere", physical, "[sky]")
+    return _section(path, "sky", rest, "[sky]", atmosphere=atmosphere)
+
+
+def _section(path, name: str, table, where: str, **given):
     if not isinstance(table, dict):
         raise SceneFileError(f"{path}: {where} must be a table ([{name}])")
     schema = _SCHEMA[name]
-    fields = {}
+    fields = dict(given)
     for key, value in table.items():
         if key not in schema:
             raise SceneFileError(
@@ -260,9 +326,7 @@ def parse_scene(text: str, path: str = "<scene>", folder=None) -> Scene:
     try:
         return Scene(
             background=tuple(background),
-            sky=_section(path, "sky", _sky_paths(data["sky"], folder), "[sky]")
-            if "sky" in data
-            else None,
+            sky=_sky(path, _sky_paths(data["sky"], folder)) if "sky" in data else None,
             camera=_section(path, "camera", data.get("camera", {}), "[camera]"),
             spheres=tuple(
                 _section(path, "sphere", s, f"[[sphere]] #{i + 1}") for i, s in enumerate(spheres)

@@ -102,6 +102,22 @@ class RenderSettings:
         only=("snapshot",),
     )
     depth_format: str = "depth24plus"
+    # The atmosphere's integration (a [sky] model = "atmosphere" only; docs/accuracy.md).
+    atmosphere_steps: int = knob(
+        32, "the atmosphere's steps along each view ray of the cube's bake", metavar="N"
+    )
+    transmittance_size: int = knob(
+        256, "the atmosphere's transmittance LUT width (its height a quarter)", metavar="W"
+    )
+    transmittance_steps: int = knob(
+        40, "steps to the top of the atmosphere a transmittance LUT texel", metavar="N"
+    )
+    multiscatter_size: int = knob(
+        32, "the atmosphere's multiple-scattering LUT size (N x N)", metavar="N"
+    )
+    multiscatter_steps: int = knob(
+        20, "steps along each of the multiple-scattering LUT's 64 directions", metavar="N"
+    )
 
     def __post_init__(self):
         for name, choices in (
@@ -123,6 +139,11 @@ class RenderSettings:
             ("sphere_segments", 3, 4096),
             ("supersample", 1, MAX_SUPERSAMPLE),
             ("prefilter_samples", 1, 1 << 16),
+            ("atmosphere_steps", 1, 4096),
+            ("transmittance_size", 4, 4096),
+            ("transmittance_steps", 1, 4096),
+            ("multiscatter_size", 2, 1024),
+            ("multiscatter_steps", 1, 4096),
         ):
             object.__setattr__(self, name, check_integer(getattr(self, name), name, low, high))
         tessellated = (self.sphere_bands, self.sphere_segments) != (SPHERE_BANDS, SPHERE_SEGMENTS)

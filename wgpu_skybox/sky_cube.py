@@ -72,6 +72,9 @@ def _level_zero(device, cube, faces=None, use_cache: bool = True):
     GPU has taken it; ``source`` is "given", "cache", "gpu" or "cpu".
     """
     start = time.perf_counter()
+    if faces is None and cube.layout == "atmosphere":
+        texture, view = bake_atmosphere(device, cube)
+        return texture, view, "atmosphere", time.perf_counter() - start
     if faces is None and cube.layout != "procedural":
         texture, view = load_image_sky(device, cube)
         return texture, view, "images", time.perf_counter() - start
@@ -94,6 +97,19 @@ def _level_zero(device, cube, faces=None, use_cache: bool = True):
             store_faces(cube, texels)
         source = "cpu"
     return texture, view, source, time.perf_counter() - start
+
+
+def bake_atmosphere(device, cube):
+    """The cube map of the atmosphere's sky, its LUTs built and its faces baked on the
+    GPU by the plan's passes (atmosphere_bake.py); returns (texture, view)."""
+    from .atmosphere_bake import AtmosphereBaker
+    from .cube_texture import create_cube_texture, cube_view
+
+    texture = create_cube_texture(device, cube.size, cube.format, "sky cube texture")
+    encoder = device.create_command_encoder(label="atmosphere encoder")
+    AtmosphereBaker(device, cube).encode(encoder, texture)
+    device.queue.submit([encoder.finish()])
+    return texture, cube_view(texture, "sky cube texture cube view")
 
 
 def load_image_sky(device, cube):

@@ -40,3 +40,17 @@ def compute_source(shader: str, texel_format: str) -> str:
         raise ValueError(f"no storage texture format {texel_format!r}")
     storage = shader_source("storage_out").replace("TEXEL_FORMAT", texel_format)
     return "\n".join((shader_source("sky", "cube_grid"), storage, shader_source(shader)))
+
+
+@cache
+def joined_source(names: tuple, texel_format: str = "rgba16float") -> str:
+    """The WGSL files ``names`` joined in order (a plan's ComputePassPlan.shader), the
+    cube's storage format put into storage_out's TEXEL_FORMAT where it is joined."""
+    if texel_format not in STORAGE_FORMATS:
+        raise ValueError(f"no storage texture format {texel_format!r}")
+    return "\n".join(
+        shader_source(name).replace("TEXEL_FORMAT", texel_format)
+        if name == "storage_out"
+        else shader_source(name)
+        for name in names
+    )

@@ -147,6 +147,23 @@ def add_sky_image(parser) -> None:
         "cross (4:3 or 3:4) or a panorama (2:1); PNG or JPEG, or HDR as Radiance .hdr "
         "or OpenEXR .exr (default: the scene's sky)",
     )
+    atmosphere = parser.add_argument_group("the atmosphere (a physical sky)")
+    atmosphere.add_argument(
+        "--sky-model",
+        choices=("procedural", "atmosphere"),
+        help="procedural: the seed's sky; atmosphere: the physical sky, with its own sun "
+        "and its defaults (docs/skies.md; default: the scene's)",
+    )
+    for name, what, default in (
+        ("elevation", "degrees above the horizon, -90..90", 30.0),
+        ("azimuth", "degrees from -Z towards +X", 0.0),
+    ):
+        atmosphere.add_argument(
+            f"--sun-{name}",
+            type=finite,
+            metavar="DEG",
+            help=f"the atmosphere's sun: {what} (default: the scene's, else {default:g})",
+        )
 
 
 def add_colour_options(parser, what: str) -> None:
@@ -248,6 +265,7 @@ def scene_and_settings(args):
     file_settings = load_settings(args.scene) if args.scene is not None else {}
     if getattr(args, "sky_image", None) is not None:
         scene = with_sky_image(scene, args.sky_image)
+    scene = with_atmosphere_options(scene, args)
     if getattr(args, "color", None) is not None:
         scene = replace(scene, color=args.color)
     if getattr(args, "command", None) != "export-sky":  # there it makes the 8-bit file
@@ -258,7 +276,9 @@ def scene_and_settings(args):
         }
         if sky_changes:
             if scene.sky is None or not scene.sky.hdr:
-                raise UsageError("--tone-map and --exposure apply to HDR skies (.hdr, .exr)")
+                raise UsageError(
+                    "--tone-map and --exposure apply to HDR skies (.hdr, .exr, the atmosphere)"
+                )
             scene = scene.with_sky(**sky_changes)
     if getattr(args, "face_size", None) is not None:
         if scene.sky is None:
@@ -280,6 +300,34 @@ def scene_and_settings(args):
     file_settings.pop("quality", None)
     base = replace(QUALITY_PRESETS[preset], **file_settings)
     return scene, replace(base, **changes)
+
+
+def with_atmosphere_options(scene, args):
+    """The scene with --sky-model, --sun-elevation and --sun-azimuth applied."""
+    from dataclasses import replace
+
+    from ..scene import Sky
+
+    model = getattr(args, "sky_model", None)
+    if model is not None and (scene.sky is None or scene.sky.model != model):
+        if getattr(args, "sky_image", None) is not None:
+            raise UsageError("--sky-model makes the sky: leave out --sky-image")
+        face_size = scene.sky.face_size if scene.sky is not None else None
+        scene = replace(scene, sky=Sky(model=model, face_size=face_size))
+    sun = {
+        f"sun_{name}": getattr(args, f"sun_{name}")
+        for name in ("elevation", "azimuth")
+        if getattr(args, f"sun_{name}", None) is not None
+    }
+    if sun:
+        if scene.sky is None or scene.sky.model != "atmosphere":
+            option = "--" + next(iter(sun)).replace("_", "-")
+            raise UsageError(
+                f"{option} moves the atmosphere's sun: add --sky-model atmosphere, or use a "
+                'scene whose [sky] has model = "atmosphere"'
+            )
+        scene = scene.with_sky(atmosphere=replace(scene.sky.atmosphere, **sun))
+    return scene
 
 
 def with_sky_image(scene, path: str):

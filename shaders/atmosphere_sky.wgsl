@@ -1,0 +1,120 @@
+// The atmosphere's sky baked into the cube's faces: each texel's view ray marched in
+// view_steps quadratically spaced segments (Hillaire 2020's integration), lit by the sun
+// through the transmittance LUT, plus the multiple-scattering term where it is built,
+// the ground where the ray meets it, and the sun's disc. Joined after cube_grid,
+// storage_out, atmosphere and atmosphere_multiple or atmosphere_single.
+
+override view_steps: u32 = 32u;
+override sun_disc: bool = true;
+override largest: f32 = 65504.0;  // what the cube's format holds (half floats: 65504)
+const DISC_SUBSAMPLES: u32 = 16u;
+
+struct ViewRay {
+    light: vec3f,    // radiance towards the eye, per unit sun irradiance
+    through: vec3f,  // the transmittance from the eye to the ray's end
+    ground: bool,    // true: the ray ends on the ground
+};
+
+fn view_ray(d: vec3f) -> ViewRay {
+    let a = atmosphere;
+    let sun = a.sun_direction;
+    var h = a.altitude;
+    var mu = d.y;
+    var start = vec3f(0.0, a.planet_radius + h, 0.0);
+    if h > a.atmosphere_height {
+        // From space: the ray enters the top of the atmosphere, or passes it by.
+        let r = a.planet_radius + h;
+        let c = -below_top(h);  // r^2 - top^2, from the difference
+        let disc = (r * mu) * (r * mu) - c;
+        if mu >= 0.0 || disc < 0.0 {
+            return ViewRay(vec3f(0.0), vec3f(1.0), false);
+        }
+        let t_in = c / (-r * mu + sqrt(disc));
+        let top = a.planet_radius + a.atmosphere_height;
+        mu = clamp((r * mu + t_in) / top, -1.0, 1.0);
+        start = start + t_in * d;
+        h = a.atmosphere_height;
+    }
+    let ground = hits_ground(h, mu);
+    var t_max = distance_to_top(h, mu);
+    if ground {
+        t_max = distance_to_ground(h, mu);
+    }
+    let nu = dot(d, sun);
+    let rayleigh = rayleigh_phase(nu);
+    let mie = mie_phase(nu);
+    var light = vec3f(0.0);
+    var through = vec3f(1.0);
+    for (var i = 0u; i < view_steps; i++) {
+        let t0 = march_edge(i, view_steps, t_max);
+        let t1 = march_edge(i + 1u, view_steps, t_max);
+        let t = 0.5 * (t0 + t1);
+        let dt = t1 - t0;
+        let h_t = altitude_along(h, mu, t);
+        let mu_s = clamp(dot(start + t * d, sun) / (a.planet_radius + h_t), -1.0, 1.0);
+        let m = medium_at(h_t);
+        let single = (m.rayleigh * rayleigh + m.mie * mie) * transmittance_to_top(h_t, mu_s);
+        let s = single + (m.rayleigh + m.mie) * multiple_light(h_t, mu_s);
+        light += through * segment_light(s, m.extinction, dt);
+        through *= exp(-m.extinction * dt);
+    }
+    if ground && a.ground_albedo > 0.0 {
+        let mu_ground = dot(normalize(start + t_max * d), sun);
+        let lit = transmittance_to_top(0.0, mu_ground) * max(mu_ground, 0.0);
+        light += through * lit * a.ground_albedo / PI;
+    }
+    return ViewRay(light, through, ground);
+}
+
+// The sine of the angle between two unit vectors, from their cross product: near the
+// sun the cosine is within float32's rounding of 1 (0.99998907 at its rim).
+fn sine_between(a: vec3f, b: vec3f) -> f32 {
+    return length(cross(a, b));
+}
+
+// The sun disc's share of the texel, counted on DISC_SUBSAMPLES^2 points of its square.
+fn disc_share(grid: TexelGrid, face: u32) -> f32 {
+    let sun = atmosphere.sun_direction;
+    let rim = sin(atmosphere.sun_angular_radius);
+    let step = 2.0 / f32(params.size);
+    var inside = 0u;
+    for (var i = 0u; i < DISC_SUBSAMPLES; i++) {
+        for (var j = 0u; j < DISC_SUBSAMPLES; j++) {
+            let k = (vec2f(f32(i), f32(j)) + 0.5) / f32(DISC_SUBSAMPLES) - 0.5;
+            let p = normalize(face_direction(face, grid.s + k.x * step, grid.t + k.y * step));
+            let near = dot(p, sun) > 0.0 && sine_between(p, sun) < rim;
+            inside += select(0u, 1u, near);
+        }
+    }
+    return f32(inside) / f32(DISC_SUBSAMPLES * DISC_SUBSAMPLES);
+}
+
+fn texel_radiance(grid: TexelGrid, face: u32) -> vec3f {
+    let a = atmosphere;
+    let d = normalize(face_direction(face, grid.s, grid.t));
+    let ray = view_ray(d);
+    var light = ray.light * a.sun_irradiance;
+    if sun_disc && !ray.ground {
+        // The texel's points lie within sqrt(2) / N (its half-diagonal) of its centre.
+        let reach = a.sun_angular_radius + 1.01 * sqrt(2.0) / f32(params.size);
+        let sun = a.sun_direction;
+        if dot(d, sun) > 0.0 && sine_between(d, sun) < sin(min(reach, 1.5)) {
+            // The disc's radiance: its irradiance over its solid angle 4 pi sin^2(alpha / 2).
+            let half = sin(0.5 * a.sun_angular_radius);
+            let radiance = a.sun_irradiance / (4.0 * PI * half * half);
+            light += ray.through * radiance * disc_share(grid, face);
+        }
+    }
+    return min(light, vec3f(largest));
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn cs_atmosphere(@builtin(global_invocation_id) id: vec3u) {
+    if !in_face(id) {
+        return;
+    }
+    let grid = texel_grid(id);
+    for (var face = 0u; face < 6u; face++) {
+        textureStore(faces_out, id.xy, face, vec4f(stored(texel_radiance(grid, face)), 1.0));
+    }
+}
