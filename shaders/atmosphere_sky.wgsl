@@ -7,7 +7,10 @@
 override view_steps: u32 = 32u;
 override sun_disc: bool = true;
 override largest: f32 = 65504.0;  // what the cube's format holds (half floats: 65504)
-const DISC_SUBSAMPLES: u32 = 16u;
+// Subsamples a texel side when counting the disc's share: enough that the disc's radius
+// spans 16 of them, so its energy is right to about 1 % at any face size.
+const DISC_SAMPLES_PER_RADIUS: f32 = 16.0;
+const MAX_DISC_SUBSAMPLES: u32 = 256u;
 
 struct ViewRay {
     light: vec3f,    // radiance towards the eye, per unit sun irradiance
@@ -72,21 +75,23 @@ fn sine_between(a: vec3f, b: vec3f) -> f32 {
     return length(cross(a, b));
 }
 
-// The sun disc's share of the texel, counted on DISC_SUBSAMPLES^2 points of its square.
+// The sun disc's share of the texel, counted on n^2 points of its square.
 fn disc_share(grid: TexelGrid, face: u32) -> f32 {
     let sun = atmosphere.sun_direction;
     let rim = sin(atmosphere.sun_angular_radius);
     let step = 2.0 / f32(params.size);
+    let wanted = ceil(DISC_SAMPLES_PER_RADIUS * step / atmosphere.sun_angular_radius);
+    let n = clamp(u32(wanted), 16u, MAX_DISC_SUBSAMPLES);
     var inside = 0u;
-    for (var i = 0u; i < DISC_SUBSAMPLES; i++) {
-        for (var j = 0u; j < DISC_SUBSAMPLES; j++) {
-            let k = (vec2f(f32(i), f32(j)) + 0.5) / f32(DISC_SUBSAMPLES) - 0.5;
+    for (var i = 0u; i < n; i++) {
+        for (var j = 0u; j < n; j++) {
+            let k = (vec2f(f32(i), f32(j)) + 0.5) / f32(n) - 0.5;
             let p = normalize(face_direction(face, grid.s + k.x * step, grid.t + k.y * step));
             let near = dot(p, sun) > 0.0 && sine_between(p, sun) < rim;
             inside += select(0u, 1u, near);
         }
     }
-    return f32(inside) / f32(DISC_SUBSAMPLES * DISC_SUBSAMPLES);
+    return f32(inside) / f32(n * n);
 }
 
 fn texel_radiance(grid: TexelGrid, face: u32) -> vec3f {

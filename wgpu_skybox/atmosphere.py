@@ -131,6 +131,10 @@ class ComputePassPlan:
     size: tuple  # (width, height) of the target (a cube: its face, each of 6 layers)
     steps: str  # what it integrates with, for the plan's text
     memory_bytes: int
+    # ((binding, resource), ...) of group 0: "parameters" (the model's uniform block),
+    # "grid" (cube_grid's), "faces" (the cube's layers), "lut out", "transmittance",
+    # "sampler" (linear, for the LUTs), "multiscatter".
+    bindings: tuple = ()
     sun: bool = False
 
 
@@ -147,7 +151,12 @@ class AtmospherePlan:
         return tuple(p for p in self.passes if p.target != "cube")
 
 
-def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_bytes: int):
+# The largest value each cube format holds: radiance beyond it is clamped, not infinite.
+LARGEST = {"rgba16float": 65504.0, "rgba32float": 3.4e38}
+_READS_TRANSMITTANCE = ((3, "transmittance"), (4, "sampler"))
+
+
+def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: str, cube_bytes: int):
     """The compute passes that build ``model``'s sky into a cube of ``face_size``."""
     flags = (
         ("use_rayleigh", int(model.has("rayleigh"))),
@@ -166,6 +175,7 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_bytes: int
             size=(width, height),
             steps=f"{settings.transmittance_steps} steps a texel",
             memory_bytes=width * height * LUT_TEXEL_BYTES,
+            bindings=((1, "parameters"), (2, "lut out")),
         )
     ]
     multiple = model.has("multiple")
@@ -183,6 +193,7 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_bytes: int
                     f"{MULTISCATTER_DIRECTIONS} directions x {settings.multiscatter_steps} steps"
                 ),
                 memory_bytes=n * n * LUT_TEXEL_BYTES,
+                bindings=((1, "parameters"), (2, "lut out"), *_READS_TRANSMITTANCE),
             )
         )
     scattering = "atmosphere_multiple" if multiple else "atmosphere_single"
@@ -195,11 +206,19 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_bytes: int
                 *flags,
                 ("sun_disc", int(model.has("sun_disc"))),
                 ("view_steps", settings.atmosphere_steps),
+                ("largest", LARGEST[cube_format]),
             ),
             target="cube",
             size=(face_size, face_size),
             steps=f"{settings.atmosphere_steps} steps a texel",
             memory_bytes=cube_bytes,
+            bindings=(
+                (0, "grid"),
+                (1, "parameters"),
+                *_READS_TRANSMITTANCE,
+                *(((5, "multiscatter"),) if multiple else ()),
+                (9, "faces"),
+            ),
             sun=True,
         )
     )

@@ -13,11 +13,6 @@ import wgpu
 from .atmosphere import LUT_FORMAT, parameter_block, sun_direction
 from .wgsl import joined_source
 
-# The largest value each cube format holds: radiance beyond it is clamped, not infinite.
-LARGEST = {"rgba16float": 65504.0, "rgba32float": 3.4e38}
-PARAMETER_BINDING, LUT_OUT, TRANSMITTANCE, SAMPLER, MULTISCATTER = 1, 2, 3, 4, 5
-CUBE_GRID, FACES_OUT = 0, 9
-
 
 class AtmosphereBaker:
     """The atmosphere's passes for one plan (``cube.atmosphere``) and cube format."""
@@ -53,17 +48,18 @@ class AtmosphereBaker:
         self.write_grid(cube.size)
 
     def _pipeline(self, planned):
-        constants = dict(planned.constants)
-        fmt = self.cube.format
-        if planned.target == "cube":
-            constants["largest"] = LARGEST[fmt]
         module = self.device.create_shader_module(
-            label=f"atmosphere {planned.name} shader", code=joined_source(planned.shader, fmt)
+            label=f"atmosphere {planned.name} shader",
+            code=joined_source(planned.shader, self.cube.format),
         )
         return self.device.create_compute_pipeline(
             label=f"atmosphere {planned.name} pipeline",
             layout="auto",
-            compute={"module": module, "entry_point": planned.entry, "constants": constants},
+            compute={
+                "module": module,
+                "entry_point": planned.entry,
+                "constants": dict(planned.constants),
+            },
         )
 
     def write_sun(self, sun) -> None:
@@ -77,31 +73,23 @@ class AtmosphereBaker:
         self.write_sun(sun_direction(elevation, azimuth))
 
     def _entries(self, planned, texture):
-        entries = [{"binding": PARAMETER_BINDING, "resource": {"buffer": self.parameters}}]
-        if planned.target == "cube":
-            storage = texture.create_view(
+        """The bind group the plan names for ``planned``, writing ``texture``'s level 0."""
+        resources = {
+            "parameters": lambda: {"buffer": self.parameters},
+            "grid": lambda: {"buffer": self.grid},
+            "sampler": lambda: self.sampler,
+            "lut out": lambda: self.luts[planned.target].create_view(),
+            "transmittance": lambda: self.luts["transmittance"].create_view(),
+            "multiscatter": lambda: self.luts["multiscatter"].create_view(),
+            "faces": lambda: texture.create_view(
                 label="atmosphere cube storage view",
                 dimension="2d-array",
                 base_mip_level=0,
                 mip_level_count=1,
                 array_layer_count=6,
-            )
-            entries += [
-                {"binding": CUBE_GRID, "resource": {"buffer": self.grid}},
-                {"binding": FACES_OUT, "resource": storage},
-            ]
-        else:
-            target = self.luts[planned.target].create_view()
-            entries.append({"binding": LUT_OUT, "resource": target})
-        if planned.target != "transmittance":
-            entries += [
-                {"binding": TRANSMITTANCE, "resource": self.luts["transmittance"].create_view()},
-                {"binding": SAMPLER, "resource": self.sampler},
-            ]
-        if planned.target == "cube" and "multiscatter" in self.luts:
-            view = self.luts["multiscatter"].create_view()
-            entries.append({"binding": MULTISCATTER, "resource": view})
-        return entries
+            ),
+        }
+        return [{"binding": b, "resource": resources[name]()} for b, name in planned.bindings]
 
     def _encode_pass(self, encoder, index: int, texture, timestamp_writes=None) -> None:
         planned, pipeline = self.plan.passes[index], self.pipelines[index]

@@ -481,7 +481,9 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
 
             texels = sum(max(1, sky.face_size >> k) ** 2 for k in range(mip_levels))
             cube_bytes = 6 * texels * TEXEL_BYTES[texel_format]
-            atmosphere = atmosphere_plan(sky.atmosphere, settings, sky.face_size, cube_bytes)
+            atmosphere = atmosphere_plan(
+                sky.atmosphere, settings, sky.face_size, texel_format, cube_bytes
+            )
             images = False
         cubemap = CubemapPlan(
             size=sky.face_size,

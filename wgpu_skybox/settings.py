@@ -104,7 +104,7 @@ class RenderSettings:
     depth_format: str = "depth24plus"
     # The atmosphere's integration (a [sky] model = "atmosphere" only; docs/accuracy.md).
     atmosphere_steps: int = knob(
-        32, "the atmosphere's steps along each view ray of the cube's bake", metavar="N"
+        48, "the atmosphere's steps along each view ray of the cube's bake", metavar="N"
     )
     transmittance_size: int = knob(
         256, "the atmosphere's transmittance LUT width (its height a quarter)", metavar="W"

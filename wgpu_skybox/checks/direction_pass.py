@@ -17,13 +17,21 @@ _MAX_BATCH = 65535 * WORKGROUP  # one dispatch dimension holds 65535 workgroups
 
 
 def map_directions(
-    device, label: str, shaders, entry: str, resources, directions, first_binding=None
+    device,
+    label: str,
+    shaders,
+    entry: str,
+    resources,
+    directions,
+    first_binding=None,
+    constants=None,
 ):
     """Run ``entry`` over directions (..., 3) (or any 4 numbers); returns float32 (..., 4).
 
     ``shaders`` names the WGSL files to join; ``resources`` are the resources of the
-    shader's first bindings (0, 1, ...), in order; the inputs and results take the
-    two bindings from ``first_binding`` (default: right after the resources).
+    shader's first bindings (0, 1, ...), in order, or a dict of them by binding; the
+    inputs and results take the two bindings from ``first_binding`` (default: right
+    after the resources); ``constants``: the pipeline's override constants.
     """
     first = len(resources) if first_binding is None else first_binding
     d = np.asarray(directions, np.float32)
@@ -33,7 +41,7 @@ def map_directions(
     pipeline = device.create_compute_pipeline(
         label=f"{label} pipeline",
         layout="auto",
-        compute={"module": module, "entry_point": entry},
+        compute={"module": module, "entry_point": entry, "constants": constants or {}},
     )
     out = np.empty((flat.shape[0], 4), np.float32)
     for start in range(0, flat.shape[0], _MAX_BATCH):
@@ -47,7 +55,8 @@ def map_directions(
             size=batch.nbytes,
             usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC,
         )
-        entries = [{"binding": i, "resource": r} for i, r in enumerate(resources)]
+        given = resources.items() if isinstance(resources, dict) else enumerate(resources)
+        entries = [{"binding": i, "resource": r} for i, r in given]
         entries += [
             {"binding": first, "resource": {"buffer": source}},
             {"binding": first + 1, "resource": {"buffer": result}},

@@ -1,0 +1,289 @@
+"""The atmosphere: its WGSL functions held to closed forms, its sky to an independent float64
+integral (wgpu_skybox/checks/atmosphere_reference.py), its hard cases, and what it builds.
+
+The formulas are in docs/formulas.md, section 13.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from wgpu_skybox.atmosphere import EFFECTS, Atmosphere, sun_direction
+from wgpu_skybox.checks.atmosphere_functions import atmosphere_function
+from wgpu_skybox.checks.atmosphere_reference import AtmosphereReference
+from wgpu_skybox.cube_faces import cube_directions
+from wgpu_skybox.plan import make_plan
+from wgpu_skybox.scene import Scene, Sky
+from wgpu_skybox.settings import RenderSettings
+from wgpu_skybox.sky_export import sky_layers
+
+EARTH = Atmosphere()
+R, H = EARTH.planet_radius, EARTH.atmosphere_height
+FACE = 64
+FLOAT_CUBE = RenderSettings(texel_format="rgba32float")
+
+
+def sky_scene(**keys) -> Scene:
+    return Scene(sky=Sky(atmosphere=Atmosphere(**keys), face_size=FACE), spheres=(), floor=None)
+
+
+def baked(device, settings=FLOAT_CUBE, **keys) -> np.ndarray:
+    """The GPU's cube (6, FACE, FACE, 3) of the atmosphere with ``keys``."""
+    return sky_layers(sky_scene(**keys), settings, device)
+
+
+def float64_distance_to_top(h, mu):
+    r, top = R + h, R + H
+    return -r * mu + np.sqrt(r * r * (mu * mu - 1) + top * top)
+
+
+def float64_distance_to_ground(h, mu):
+    r = R + h
+    return -r * mu - np.sqrt(r * r * (mu * mu - 1) + R * R)
+
+
+# -- 1. the functions against closed forms, within 1e-3 ---------------------------------------
+
+
+@pytest.mark.quick
+def test_the_distances_to_the_top_and_the_ground_are_the_closed_forms(device):
+    h = np.array([0.0, 1.0, 10.0, 200.0, 1e3, 1e4, 5e4, 99e3])
+    mu = np.linspace(-1, 1, 41)
+    hh, mm = np.meshgrid(h, mu, indexing="ij")
+    out = atmosphere_function(device, EARTH, "distances", np.stack([hh, mm, hh * 0], -1))
+    top = float64_distance_to_top(hh, mm)
+    assert np.allclose(out[..., 0], top, rtol=1e-3, atol=1e-3 * (H - hh))
+    horizon = -np.sqrt(hh * (2 * R + hh)) / (R + hh)
+    assert np.allclose(out[..., 3], horizon, atol=1e-6)
+    ground = mm < horizon
+    assert np.array_equal(out[..., 2] == 1.0, ground)
+    expected = float64_distance_to_ground(hh[ground], mm[ground])
+    assert np.allclose(out[..., 1][ground], expected, rtol=1e-3)
+
+
+def test_a_metre_above_the_ground_the_horizon_falls_where_float64_puts_it(device):
+    """The naive float32 test r^2 (mu^2 - 1) + R^2 >= 0 carries 2.4e6 m^2 of rounding in
+    r^2, a fifth of 2Rh at h = 1 m: rays 1e-5 from the horizon go the wrong way."""
+    for h in (0.5, 1.0, 10.0):
+        horizon = -math.sqrt(h * (2 * R + h)) / (R + h)
+        mu = horizon + np.array([-3e-5, -1e-5, 1e-5, 3e-5])
+        out = atmosphere_function(
+            device, EARTH, "distances", np.stack([mu * 0 + h, mu, mu * 0], -1)
+        )
+        assert list(out[:, 2]) == [1.0, 1.0, 0.0, 0.0], h
+        # The ground's distance there: about sqrt(2 R h), to the float64 value within 1e-3.
+        expected = float64_distance_to_ground(h, mu[:2])
+        assert np.allclose(out[:2, 1], expected, rtol=1e-3), (h, out[:2, 1], expected)
+
+
+@pytest.mark.quick
+def test_the_altitude_along_a_ray_keeps_metres_near_the_ground(device):
+    h = np.array([0.0, 1.0, 10.0, 1e3])
+    for mu in (0.0, 1e-4, -1e-4, 0.5):
+        t = np.array([1.0, 10.0, 1e3, 1e4])
+        hh, tt = np.meshgrid(h, t, indexing="ij")
+        out = atmosphere_function(device, EARTH, "altitude", np.stack([hh, hh * 0 + mu, tt], -1))
+        r = R + hh
+        # float64 here (float32's r(t) - R would be off by up to 0.5 m); a point below
+        # the ground is taken at it.
+        exact = np.maximum(np.sqrt(r * r + tt * tt + 2 * r * mu * tt) - R, 0.0)
+        assert np.allclose(out[..., 0], exact, rtol=1e-4, atol=1e-3), (mu, out[..., 0], exact)
+
+
+@pytest.mark.quick
+def test_the_optical_depth_of_an_exponential_and_of_the_tent_are_their_integrals(device):
+    vertical = np.array([[0.0, 1.0, 400.0], [1e3, 1.0, 400.0], [2e4, 1.0, 400.0]])
+    rayleigh = Atmosphere(effects=["rayleigh"])
+    out = atmosphere_function(device, rayleigh, "optical depth", vertical)[:, :3]
+    hs = rayleigh.rayleigh_scale_height
+    h = vertical[:, :1]
+    exact = np.array(rayleigh.rayleigh_scattering) * hs * (np.exp(-h / hs) - np.exp(-H / hs))
+    assert np.allclose(out, exact, rtol=1e-3), (out, exact)
+    mie = Atmosphere(effects=["mie"])
+    out = atmosphere_function(device, mie, "optical depth", vertical)[:, 0]
+    hs = mie.mie_scale_height
+    exact = mie.mie_extinction * hs * (np.exp(-h[:, 0] / hs) - np.exp(-H / hs))
+    assert np.allclose(out, exact, rtol=1e-3), (out, exact)
+    # The ozone tent, 1 at 25 km and 0 at 10 and 40 km: its area is 15 km.
+    ozone = Atmosphere(effects=["ozone"])
+    out = atmosphere_function(device, ozone, "optical depth", vertical[:1])[0, :3]
+    assert np.allclose(out, np.array(ozone.ozone_absorption) * 15e3, rtol=1e-3), out
+    # Only the effects asked for are in it: the ozone-free depth of a Rayleigh sky.
+    assert atmosphere_function(device, rayleigh, "optical depth", vertical)[0, 3] == 0.0
+
+
+@pytest.mark.quick
+def test_the_phase_functions_integrate_to_one_over_the_sphere(device):
+    nu = np.linspace(-1.0, 1.0, 200_001)
+    for g in (0.0, 0.5, 0.8, 0.95):
+        model = Atmosphere(mie_g=g)
+        out = atmosphere_function(device, model, "phases", np.stack([nu, nu * 0, nu * 0], -1))
+        for k in (0, 1):
+            total = 2 * np.pi * np.trapezoid(out[:, k].astype(np.float64), nu)
+            assert abs(total - 1.0) < 1e-3, (g, k, total)
+
+
+@pytest.mark.quick
+def test_the_transmittance_lut_parametrisation_round_trips(device):
+    h = np.array([0.0, 1.0, 10.0, 200.0, 1e3, 1e4, 5e4, 99e3, 1e5])
+    mu = np.linspace(-1, 1, 81)
+    hh, mm = np.meshgrid(h, mu, indexing="ij")
+    keep = ~(mm < -np.sqrt(hh * (2 * R + hh)) / (R + hh))  # the LUT holds rays to the top
+    # At the top itself a ray going up has no length: every mu >= 0 is x_mu = 0 there.
+    keep &= ~((hh == H) & (mm >= 0.0))
+    out = atmosphere_function(device, EARTH, "lut", np.stack([hh, mm, hh * 0], -1))
+    uv, back = out[..., :2][keep], out[..., 2:][keep]
+    assert (uv >= -1e-6).all() and (uv <= 1 + 1e-6).all()
+    assert np.allclose(back[:, 0], hh[keep], atol=1.0, rtol=1e-3), "altitude"
+    assert np.allclose(back[:, 1], mm[keep], atol=1e-3), "cosine"
+
+
+# -- 2. the sky against the float64 integral ---------------------------------------------------
+
+ELEVATIONS = (60.0, 10.0, 2.0, 0.0, -2.0, -6.0)
+SUBSETS = (("rayleigh",), ("rayleigh", "mie"), ("rayleigh", "mie", "ozone", "sun_disc"))
+SAMPLES = 1000
+
+
+def _samples(layers, sun, eye_altitude=EARTH.altitude):
+    """SAMPLES texels above the horizon (and more than 2 degrees from the sun, whose disc
+    is checked by its energy): (directions, GPU radiance)."""
+    directions = cube_directions(FACE).reshape(-1, 3)
+    horizon = -math.sqrt(eye_altitude * (2 * R + eye_altitude)) / (R + eye_altitude)
+    away = directions @ np.asarray(sun) < math.cos(math.radians(2.0))
+    index = np.flatnonzero((directions[:, 1] > horizon) & away)
+    index = index[np.random.default_rng(7).choice(len(index), SAMPLES, replace=False)]
+    return directions[index], layers.reshape(-1, 3)[index].astype(np.float64)
+
+
+def relative_rms(gpu, reference) -> float:
+    return float(np.sqrt(((gpu - reference) ** 2).sum() / (reference**2).sum()))
+
+
+@pytest.mark.slow
+def test_single_scattering_matches_the_brute_force_integral_within_one_percent(device):
+    """500 steps along each view ray, 200 towards the sun at each: relative RMS over the
+    sphere above the horizon, at six sun elevations and three effect subsets."""
+    errors = {}
+    for elevation in ELEVATIONS:
+        for effects in SUBSETS:
+            model = Atmosphere(sun_elevation=elevation, effects=effects)
+            layers = baked(device, sun_elevation=elevation, effects=effects)
+            directions, gpu = _samples(layers, model.sun)
+            reference, _ = AtmosphereReference(model).sky(directions, model.sun)
+            errors[elevation, effects] = relative_rms(gpu, reference)
+    worst = max(errors.values())
+    assert worst <= 0.01, {k: round(v, 4) for k, v in errors.items()}
+
+
+@pytest.mark.slow
+def test_the_reference_itself_has_converged():
+    """Twice its steps change the float64 reference by far less than the tolerance."""
+    model = Atmosphere(sun_elevation=2.0, effects=("rayleigh", "mie", "ozone"))
+    directions = cube_directions(16).reshape(-1, 3)
+    directions = directions[directions[:, 1] > 0.0]
+    coarse, _ = AtmosphereReference(model).sky(directions, model.sun)
+    fine, _ = AtmosphereReference(model, view_steps=1000, sun_steps=400).sky(directions, model.sun)
+    assert relative_rms(coarse, fine) < 1e-3
+
+
+def test_the_sun_disc_carries_the_sun_s_irradiance_through_the_air(device):
+    """Summed over the texels it covers (radiance x solid angle), the disc gives back the
+    sun's irradiance times the transmittance towards it."""
+    elevation = 30.0
+    air = ["rayleigh", "mie", "ozone"]
+    disc = baked(device, sun_elevation=elevation, effects=["sun_disc"])  # nothing else
+    sky_only = baked(device, sun_elevation=elevation, effects=air)
+    with_disc = baked(device, sun_elevation=elevation, effects=[*air, "sun_disc"])
+    solid = _texel_solid_angles(FACE)
+    assert abs((disc[..., 0] * solid).sum() - 1.0) < 0.01  # no air: all of it
+    model = Atmosphere(sun_elevation=elevation, effects=air)
+    mu_s = math.sin(math.radians(elevation))
+    through = AtmosphereReference(model).sun_transmittance(model.altitude, mu_s)
+    energy = ((with_disc - sky_only) * solid[..., None]).sum(axis=(0, 1, 2))
+    assert np.allclose(energy, through, rtol=0.01), (energy, through)
+
+
+def _texel_solid_angles(size: int) -> np.ndarray:
+    """Each texel's solid angle (6, N, N): the closed form of a face rectangle's."""
+    c = np.linspace(-1, 1, size + 1)
+
+    def corner(x, y):
+        return np.arctan2(x * y, np.sqrt(x * x + y * y + 1))
+
+    x0, x1 = c[None, :-1], c[None, 1:]
+    y0, y1 = c[:-1, None], c[1:, None]
+    face = corner(x1, y1) - corner(x0, y1) - corner(x1, y0) + corner(x0, y0)
+    return np.broadcast_to(face, (6, size, size))
+
+
+# -- 3. hard cases -----------------------------------------------------------------------------
+
+ALTITUDES = (0.0, 1.0, 10.0, 1e3, 1e5, 4e5, 2e6)  # 1e5: the top itself; 2e6: beyond
+
+
+@pytest.mark.slow
+def test_every_texel_is_finite_and_non_negative_from_the_ground_to_beyond_the_top(device):
+    for altitude in ALTITUDES:
+        for elevation in (60.0, 0.0, -6.0, -18.0):
+            layers = baked(device, altitude=altitude, sun_elevation=elevation)
+            assert np.isfinite(layers).all() and (layers >= 0).all(), (altitude, elevation)
+
+
+def test_the_sky_darkens_steadily_as_the_sun_sets_below_six_degrees(device):
+    totals = []
+    for elevation in (-6.0, -8.0, -10.0, -12.0, -14.0, -16.0, -18.0):
+        layers = baked(device, sun_elevation=elevation)
+        totals.append(float(layers[..., 1].mean()))
+    assert all(a > b for a, b in zip(totals, totals[1:])), totals
+    assert totals[-1] < 1e-3 * totals[0]
+
+
+def test_plans_build_only_the_effects_asked_for():
+    def plan(effects):
+        scene = Scene(sky=Sky(atmosphere=Atmosphere(effects=effects)), spheres=(), floor=None)
+        return make_plan(scene).cubemap.atmosphere
+
+    everything = plan(EFFECTS)
+    assert [p.target for p in everything.passes] == ["transmittance", "multiscatter", "cube"]
+    single = plan(["rayleigh", "mie"])
+    assert [p.target for p in single.passes] == ["transmittance", "cube"]
+    sky = single.passes[-1]
+    assert "atmosphere_single" in sky.shader and "atmosphere_multiple" not in sky.shader
+    constants = dict(sky.constants)
+    assert constants["use_ozone"] == 0 and constants["sun_disc"] == 0
+    assert constants["use_rayleigh"] == 1 and constants["use_mie"] == 1
+    assert [p.sun for p in everything.passes] == [False, False, True]
+
+
+@pytest.mark.parametrize(
+    "keys, named",
+    [
+        ({"sun_elevation": 90.5}, "sun_elevation"),
+        ({"sun_elevation": float("nan")}, "sun_elevation"),
+        ({"altitude": -1.0}, "altitude"),
+        ({"altitude": float("inf")}, "altitude"),
+        ({"rayleigh_scattering": (1e-6, -1e-6, 0.0)}, "rayleigh_scattering"),
+        ({"mie_scattering": -1e-6}, "mie_scattering"),
+        ({"ozone_absorption": (0.0, 0.0, -1.0)}, "ozone_absorption"),
+        ({"mie_extinction": 1e-6}, "mie_extinction"),
+        ({"effects": []}, "effects"),
+        ({"effects": ["fog"]}, "effects"),
+        ({"effects": ["mie", "mie"]}, "effects"),
+        ({"mie_g": 1.0}, "mie_g"),
+    ],
+)
+def test_bad_values_name_their_key(keys, named):
+    with pytest.raises(ValueError, match=named):
+        Atmosphere(**keys)
+
+
+def test_the_sun_direction_follows_its_angles():
+    assert np.allclose(sun_direction(0, 0), (0, 0, -1))
+    assert np.allclose(sun_direction(0, 90), (1, 0, 0))
+    assert np.allclose(sun_direction(90, 0), (0, 1, 0), atol=1e-12)
+    e = math.radians(30)
+    assert np.allclose(Atmosphere().sun, (0, math.sin(e), -math.cos(e)))

@@ -1,0 +1,329 @@
+"""An independent float64 reference of the atmosphere's sky (docs/formulas.md, section 13).
+
+Written apart from the shaders and sharing none of their choices: no LUT parametrisation,
+no Hillaire approximation. Single scattering is integrated by brute force for every
+sample: ``view_steps`` midpoint steps along the view ray and, at each of them,
+``sun_steps`` steps towards the sun. Multiple scattering is solved by orders of
+scattering (``orders``, from the second up) on a float64 grid of the radiance field,
+which depends only on (altitude, sun cosine, view cosine, azimuth from the sun) for a
+spherical planet: each order's source is the phase-weighted integral of the previous
+order's radiance over the sphere (quadrature rows normalised, so each scattering keeps
+its energy), each order's radiance that source integrated along every grid ray. The
+ground is black for the orders above the first (the tests compare at albedo 0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+OZONE_PEAK, OZONE_HALF_WIDTH = 25e3, 15e3
+CHUNK = 1 << 15  # sample points a batch, so the sun march fits in memory
+_INTEGRALS = {}  # density integrals by geometry and rays: shared by models of one planet
+
+
+def rayleigh_phase(nu):
+    """Rayleigh's phase function, 3 / (16 pi) (1 + nu^2)."""
+    return 3.0 / (16.0 * np.pi) * (1.0 + nu * nu)
+
+
+def mie_phase(nu, g):
+    """Cornette-Shanks' phase function of asymmetry ``g``."""
+    k = 3.0 / (8.0 * np.pi) * (1.0 - g * g) / (2.0 + g * g)
+    return k * (1.0 + nu * nu) / (1.0 + g * g - 2.0 * g * nu) ** 1.5
+
+
+class AtmosphereReference:
+    """The sky of an atmosphere.Atmosphere, in float64."""
+
+    def __init__(self, model, view_steps: int = 500, sun_steps: int = 200):
+        self.model = model
+        self.view_steps, self.sun_steps = view_steps, sun_steps
+        self.R = float(model.planet_radius)
+        self.H = float(model.atmosphere_height)
+        on = {name: model.has(name) for name in ("rayleigh", "mie", "ozone")}
+        self.beta_r = np.asarray(model.rayleigh_scattering, float) * on["rayleigh"]
+        self.beta_m = float(model.mie_scattering) * on["mie"]
+        self.beta_me = float(model.mie_extinction) * on["mie"]
+        self.beta_o = np.asarray(model.ozone_absorption, float) * on["ozone"]
+        self.multiple = None  # the grid solution, once solve_multiple has run
+
+    # -- the medium ------------------------------------------------------------------------
+
+    def densities(self, h):
+        """Rayleigh, Mie and ozone densities (relative to their reference) at altitude h."""
+        h = np.maximum(h, 0.0)
+        m = self.model
+        rayleigh = np.exp(-h / m.rayleigh_scale_height)
+        mie = np.exp(-h / m.mie_scale_height)
+        ozone = np.maximum(0.0, 1.0 - np.abs(h - OZONE_PEAK) / OZONE_HALF_WIDTH)
+        return rayleigh, mie, ozone
+
+    def extinction(self, h):
+        """The extinction coefficient (..., 3) per metre at altitude h."""
+        rayleigh, mie, ozone = self.densities(h)
+        return (
+            rayleigh[..., None] * self.beta_r
+            + (mie * self.beta_me)[..., None]
+            + ozone[..., None] * self.beta_o
+        )
+
+    # -- geometry (float64: r = R + h is exact enough here) --------------------------------
+
+    def distance_to_top(self, h, mu):
+        """The distance from altitude h (inside) to the top along cosine mu."""
+        r = self.R + h
+        top = self.R + self.H
+        return -r * mu + np.sqrt(np.maximum(r * r * (mu * mu - 1.0) + top * top, 0.0))
+
+    def hits_ground(self, h, mu):
+        """True where the ray from altitude h along cosine mu meets the ground."""
+        r = self.R + h
+        return (mu < 0.0) & (r * r * (mu * mu - 1.0) + self.R * self.R >= 0.0)
+
+    def distance_to_ground(self, h, mu):
+        """The distance to the ground (where the ray meets it)."""
+        r = self.R + h
+        return -r * mu - np.sqrt(np.maximum(r * r * (mu * mu - 1.0) + self.R * self.R, 0.0))
+
+    def altitude(self, h, mu, t):
+        """The altitude at distance t along the ray from (h, mu)."""
+        r = self.R + h
+        return np.sqrt(r * r + t * t + 2.0 * r * mu * t) - self.R
+
+    # -- transmittance -----------------------------------------------------------------------
+
+    def density_integrals(self, h, mu, steps: int | None = None):
+        """The integrals (..., 3) of the Rayleigh, Mie and ozone densities from altitude
+        h to the top along cosine mu (metres), by ``sun_steps`` midpoint steps on
+        t = d u^2; infinite where the ground is in the way."""
+        steps = steps or self.sun_steps
+        h, mu = np.broadcast_arrays(np.asarray(h, float), np.asarray(mu, float))
+        m = self.model
+        key = (self.R, self.H, m.rayleigh_scale_height, m.mie_scale_height, steps)
+        key += (h.shape, hash(h.tobytes()), hash(mu.tobytes()))
+        if key in _INTEGRALS:
+            return _INTEGRALS[key]
+        flat_h, flat_mu = h.ravel(), mu.ravel()
+        out = np.empty((flat_h.size, 3))
+        u = (np.arange(steps) + 0.5) / steps
+        for start in range(0, flat_h.size, CHUNK):
+            hh, mm = flat_h[start : start + CHUNK], flat_mu[start : start + CHUNK]
+            d = self.distance_to_top(hh, mm)
+            alt = self.altitude(hh[:, None], mm[:, None], d[:, None] * u * u)
+            weight = 2.0 * u / steps
+            for k, density in enumerate(self.densities(alt)):
+                out[start : start + CHUNK, k] = d * (density @ weight)
+            out[start : start + CHUNK][self.hits_ground(hh, mm)] = np.inf
+        if len(_INTEGRALS) >= 8:
+            _INTEGRALS.pop(next(iter(_INTEGRALS)))
+        _INTEGRALS[key] = out.reshape(*h.shape, 3)
+        return _INTEGRALS[key]
+
+    def optical_depth(self, integrals):
+        """The optical depth (..., 3) of density integrals (density_integrals)."""
+        return (
+            integrals[..., :1] * self.beta_r
+            + integrals[..., 1:2] * self.beta_me
+            + integrals[..., 2:3] * self.beta_o
+        )
+
+    def sun_transmittance(self, h, mu_s):
+        """exp(-optical depth) towards the sun; 0 where the planet hides it."""
+        with np.errstate(invalid="ignore"):  # inf * 0 for an effect left out
+            depth = np.nan_to_num(self.optical_depth(self.density_integrals(h, mu_s)), nan=np.inf)
+        return np.exp(-depth)
+
+    # -- the sky -------------------------------------------------------------------------------
+
+    def _entry(self, directions):
+        """Where each view ray starts in the atmosphere: (start points, h, mu, inside)."""
+        m = self.model
+        d = np.asarray(directions, float)
+        h0 = float(m.altitude)
+        eye = np.array([0.0, self.R + h0, 0.0])
+        start = np.broadcast_to(eye, d.shape).copy()
+        mu = d[:, 1].copy()
+        h = np.full(len(d), h0)
+        inside = np.ones(len(d), bool)
+        if h0 > self.H:  # from space: move to where the ray enters, if it does
+            r, top = self.R + h0, self.R + self.H
+            disc = (r * mu) ** 2 - (r * r - top * top)
+            inside = (mu < 0.0) & (disc >= 0.0)
+            t_in = np.where(inside, -r * mu - np.sqrt(np.maximum(disc, 0.0)), 0.0)
+            start = eye + t_in[:, None] * d
+            h = np.where(inside, self.H, h0)
+            mu = np.where(inside, np.clip(np.einsum("pc,pc->p", start, d) / top, -1, 1), mu)
+        return start, h, mu, inside
+
+    def sky(self, directions, sun, with_multiple: bool = True):
+        """Radiance (N, 3) seen along each unit direction (N, 3), and the transmittance to
+        the ray's end (N, 3), per unit sun irradiance times ``sun_irradiance``; the sun's
+        disc is left out (the tests check its energy apart)."""
+        m = self.model
+        d = np.asarray(directions, float)
+        sun = np.asarray(sun, float)
+        start, h, mu, inside = self._entry(d)
+        ground = self.hits_ground(h, mu) & inside
+        t_max = np.where(ground, self.distance_to_ground(h, mu), self.distance_to_top(h, mu))
+        t_max = np.where(inside, t_max, 0.0)
+        steps = self.view_steps
+        u = (np.arange(steps) + 0.5) / steps
+        t = t_max[:, None] * u * u  # (N, V)
+        dt = t_max[:, None] * 2.0 * u / steps
+        h_t = self.altitude(h[:, None], mu[:, None], t)
+        points = start[:, None, :] + t[..., None] * d[:, None, :]
+        mu_s = np.clip(np.einsum("pvc,c->pv", points, sun) / (self.R + h_t), -1.0, 1.0)
+        sigma = self.extinction(h_t)  # (N, V, 3)
+        step_depth = sigma * dt[..., None]
+        before = np.cumsum(step_depth, axis=1) - 0.5 * step_depth
+        through = np.exp(-before)
+        rayleigh, mie, _ = self.densities(h_t)
+        nu = d @ sun
+        s_r = rayleigh[..., None] * self.beta_r  # scattering coefficients
+        s_m = (mie * self.beta_m)[..., None]
+        phase = (
+            s_r * rayleigh_phase(nu)[:, None, None] + s_m * mie_phase(nu, m.mie_g)[:, None, None]
+        )
+        source = phase * self.sun_transmittance(h_t, mu_s)
+        if with_multiple and m.has("multiple"):
+            directions_at = np.broadcast_to(d[:, None, :], points.shape)
+            source = source + self.multiple_source(points, directions_at, sun, h_t, s_r, s_m)
+        light = np.einsum("pvc,pvc,pv->pc", through, source, dt)
+        end = np.exp(-step_depth.sum(axis=1))
+        if m.ground_albedo > 0.0:
+            ground_point = start + t_max[:, None] * d
+            up = ground_point / np.linalg.norm(ground_point, axis=1, keepdims=True)
+            mu_g = up @ sun
+            lit = self.sun_transmittance(np.zeros(len(d)), mu_g) * np.maximum(mu_g, 0.0)[:, None]
+            light += np.where(ground[:, None], end * lit * m.ground_albedo / np.pi, 0.0)
+        return light * m.sun_irradiance, end
+
+    # -- multiple scattering by orders, on a grid ----------------------------------------------
+
+    def solve_multiple(self, orders: int = 4, grid=(12, 24, 24, 12), ray_steps: int = 48):
+        """Solve the orders 2 .. orders + 1 of the radiance field on a grid of (altitude,
+        sun cosine, view cosine, azimuth from the sun); kept for ``multiple_source``."""
+        n_h, n_s, n_mu, n_phi = grid
+        H = self.H
+        self.grid_h = H * (np.arange(n_h) / (n_h - 1)) ** 2
+        self.grid_s = np.linspace(-1.0, 1.0, n_s)
+        self.grid_mu = -1.0 + (np.arange(n_mu) + 0.5) * 2.0 / n_mu
+        self.grid_phi = (np.arange(n_phi) + 0.5) * np.pi / n_phi
+        hh, ss, mm, pp = np.meshgrid(
+            self.grid_h, self.grid_s, self.grid_mu, self.grid_phi, indexing="ij"
+        )
+        sin_m, sin_s = np.sqrt(1 - mm * mm), np.sqrt(1 - ss * ss)
+        w = np.stack([sin_m * np.cos(pp), mm, sin_m * np.sin(pp)], axis=-1)  # local frame
+        sun = np.stack([sin_s, ss, np.zeros_like(ss)], axis=-1)
+        origin = np.zeros_like(w)
+        origin[..., 1] = self.R + hh
+        # The rays of the grid, marched in ray_steps midpoint steps on t = d u^2.
+        ground = self.hits_ground(hh, mm)
+        t_max = np.where(ground, self.distance_to_ground(hh, mm), self.distance_to_top(hh, mm))
+        u = (np.arange(ray_steps) + 0.5) / ray_steps
+        t = t_max[..., None] * u * u
+        dt = t_max[..., None] * 2.0 * u / ray_steps
+        h_t = self.altitude(hh[..., None], mm[..., None], t)
+        points = origin[..., None, :] + t[..., None] * w[..., None, :]
+        sigma = self.extinction(h_t)
+        depth = sigma * dt[..., None]
+        through = np.exp(-(np.cumsum(depth, axis=-2) - 0.5 * depth))
+        rayleigh, mie, _ = self.densities(h_t)
+        s_r = rayleigh[..., None] * self.beta_r
+        s_m = (mie * self.beta_m)[..., None]
+        sun_b = np.broadcast_to(sun[..., None, :], points.shape)
+        w_b = np.broadcast_to(w[..., None, :], points.shape)
+        up = points / (self.R + h_t)[..., None]
+        mu_s_t = np.clip(np.einsum("...c,...c->...", up, sun_b), -1, 1)
+        nu = np.einsum("...c,...c->...", w, sun)[..., None]
+        first = (
+            s_r * rayleigh_phase(nu)[..., None] + s_m * mie_phase(nu, self.model.mie_g)[..., None]
+        ) * self.sun_transmittance(h_t, mu_s_t)
+        radiance = np.einsum("...vc,...vc,...v->...c", through, first, dt)  # order 1
+        phase_r, phase_m = self._phase_matrices()
+        scat_r = self.beta_r * np.exp(-self.grid_h / self.model.rayleigh_scale_height)[:, None]
+        scat_m = self.beta_m * np.exp(-self.grid_h / self.model.mie_scale_height)
+        total = np.zeros_like(radiance)
+        coords = self._grid_coordinates(points, w_b, sun_b, h_t)
+        for _ in range(orders):
+            flat = radiance.reshape(n_h, n_s, n_mu * n_phi, 3)
+            source = np.einsum("de,hsec->hsdc", phase_r, flat) * scat_r[:, None, None, :]
+            source += np.einsum("de,hsec->hsdc", phase_m, flat) * scat_m[:, None, None, None]
+            source = source.reshape(radiance.shape)
+            total += source
+            radiance = np.einsum(
+                "...vc,...vc,...v->...c", through, self._interpolate(source, coords), dt
+            )
+        self.multiple = total  # the source of orders 2 .. orders + 1, per metre
+
+    def _phase_matrices(self):
+        """The quadrature of the phase functions over the grid's directions: row d gives
+        each direction e's weight, folded over the azimuth's symmetry, normalised to 1."""
+        mu, phi = np.meshgrid(self.grid_mu, self.grid_phi, indexing="ij")
+        mu, phi = mu.ravel(), phi.ravel()
+        sin = np.sqrt(1 - mu * mu)
+        matrices = []
+        for phase in (rayleigh_phase, lambda c: mie_phase(c, self.model.mie_g)):
+            weights = 0.0
+            for sign in (1.0, -1.0):  # phi' and -phi': the field is symmetric in azimuth
+                cos = mu[:, None] * mu[None, :] + sin[:, None] * sin[None, :] * np.cos(
+                    phi[:, None] - sign * phi[None, :]
+                )
+                weights = weights + phase(np.clip(cos, -1, 1))
+            matrices.append(weights / weights.sum(axis=1, keepdims=True))
+        return matrices
+
+    def _grid_coordinates(self, points, w, sun, h):
+        """Fractional grid indices (..., 4) of points and directions in the field."""
+        up = points / (self.R + h)[..., None]
+        mu = np.clip(np.einsum("...c,...c->...", up, w), -1, 1)
+        mu_s = np.clip(np.einsum("...c,...c->...", up, sun), -1, 1)
+        cos_phi = (np.einsum("...c,...c->...", w, sun) - mu * mu_s) / np.maximum(
+            np.sqrt((1 - mu * mu) * (1 - mu_s * mu_s)), 1e-12
+        )
+        phi = np.arccos(np.clip(cos_phi, -1, 1))
+        n_h, n_s, n_mu, n_phi = (
+            len(self.grid_h),
+            len(self.grid_s),
+            len(self.grid_mu),
+            len(self.grid_phi),
+        )
+        return np.stack(
+            [
+                np.sqrt(np.clip(h / self.H, 0, 1)) * (n_h - 1),
+                (mu_s + 1) / 2 * (n_s - 1),
+                (mu + 1) / 2 * n_mu - 0.5,
+                phi / np.pi * n_phi - 0.5,
+            ],
+            axis=-1,
+        )
+
+    def _interpolate(self, field, coords):
+        """Multilinear interpolation of ``field`` (grid..., 3) at fractional indices."""
+        shape = field.shape[:4]
+        base, frac = [], []
+        for axis in range(4):
+            x = np.clip(coords[..., axis], 0, shape[axis] - 1)
+            i = np.minimum(np.floor(x).astype(np.int64), shape[axis] - 2)
+            base.append(i)
+            frac.append(x - i)
+        out = 0.0
+        for corner in range(16):
+            weight = 1.0
+            index = []
+            for axis in range(4):
+                bit = (corner >> axis) & 1
+                index.append(base[axis] + bit)
+                weight = weight * (frac[axis] if bit else 1 - frac[axis])
+            out = out + field[tuple(index)] * weight[..., None]
+        return out
+
+    def multiple_source(self, points, directions, sun, h, s_r=None, s_m=None):
+        """The light of orders 2 and up scattered towards the eye, per metre, at points."""
+        if self.multiple is None:
+            self.solve_multiple()
+        # The grid's frame puts the sun in the x-y plane of each point: only cosines and
+        # the azimuth between the view and the sun enter, so any frame serves.
+        sun_b = np.broadcast_to(sun, points.shape)
+        coords = self._grid_coordinates(points, directions, sun_b, h)
+        return self._interpolate(self.multiple, coords)
