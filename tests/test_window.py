@@ -248,3 +248,26 @@ def test_a_still_scene_says_still_in_its_title(device, display, tmp_path):
     assert drawn["titled_still"] and not drawn["titled_paused"]
     assert paused["titled_paused"] and not paused["titled_still"]
     assert resumed["titled_still"]
+
+
+def test_the_sun_keys_move_the_atmosphere_s_sun_and_the_frame_follows(device, display, tmp_path):
+    """"." three times and "," once: the sun 2 degrees higher, and the frame on screen is
+    the snapshot of that sun (the sky baked again, the LUTs kept)."""
+    from conftest import read_png
+
+    scene = tmp_path / "dawn.toml"
+    scene.write_text(
+        '[sky]\nmodel = "atmosphere"\nsun_elevation = 1.0\nface_size = 64\n'
+        '[camera]\neye = [0, 1.5, 5]\ntarget = [0, 1.5, 0]\n[[sphere]]\nmaterial = "gold"\n'
+    )
+    steps = [["key", "period"]] * 3 + [["key", "comma"], ["key", "F12"]]
+    report = _play(display, tmp_path, steps, scene)
+    assert [step["sun_elevation"] for step in report] == [2.0, 3.0, 4.0, 3.0, 3.0]
+    image = read_png(report[-1]["saved"][0])
+    snap = tmp_path / "snap.png"
+    result = run_cli("snapshot", snap, "--scene", scene, "--sun-elevation", 3, "--size", "400x300")
+    assert result.returncode == 0, result.stderr
+    assert np.abs(image.astype(int) - read_png(snap).astype(int)).max() <= 2
+    first = tmp_path / "first.png"
+    run_cli("snapshot", first, "--scene", scene, "--size", "400x300")
+    assert np.abs(image.astype(int) - read_png(first).astype(int)).mean() > 1  # it moved

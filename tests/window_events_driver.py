@@ -34,6 +34,7 @@ def state(app) -> dict:
         "distance": float(np.linalg.norm(np.subtract(camera.eye, camera.target))),
         "up_y": float(view[1, 1]),  # the screen's up, in world y: > 0 is upright
         "paused": app.clock.paused,
+        "sun_elevation": app.sun_elevation,
         "saved": list(app.saved_frames),
         "frames": app.frames_drawn,
         "titled_paused": bool(xdotool("search", "--name", "wgpu-skybox  paused")),

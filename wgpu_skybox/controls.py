@@ -32,7 +32,10 @@ KEYS = {
     " ": "pause",
     "r": "reset camera",
     "h": "hide status",
+    ",": "sun down",  # the atmosphere's sun, by SUN_STEP degrees
+    ".": "sun up",
 }
+SUN_STEP = 1.0  # degrees of elevation a key press
 
 
 def constants() -> dict:
@@ -44,7 +47,14 @@ def constants() -> dict:
         "max_elevation": MAX_ELEVATION,
         "zoom_range": list(ZOOM_RANGE),
         "keys": dict(KEYS),
+        "sun_step": SUN_STEP,
     }
+
+
+def stepped_elevation(elevation: float, action: str) -> float:
+    """The sun's elevation after a "sun up" or "sun down" key, within -90..90."""
+    step = SUN_STEP if action == "sun up" else -SUN_STEP
+    return min(90.0, max(-90.0, elevation + step))
 
 
 class OrbitControl:

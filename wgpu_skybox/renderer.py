@@ -8,6 +8,8 @@ runs the plan's passes and draws, and nothing the plan leaves out exists.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from .arguments import check_choice, check_instance, check_integer
@@ -29,7 +31,7 @@ from .probe import SceneProbe
 from .render_stats import RenderStats
 from .scene import SEED_SCENE, Scene
 from .settings import SEED_SETTINGS, TEXEL_DTYPES, RenderSettings, resolve_settings
-from .sky_cube import create_sky_cube
+from .sky_cube import AtmosphereSky, create_sky_cube
 from .uniforms import frame_bytes, sphere_instances
 
 # Colour formats a frame may be drawn into (offscreen, or a window's surface).
@@ -80,8 +82,18 @@ class SceneRenderer:
 
         self.resources = SharedResources(device, self.color_format, self.plan, self.stats)
         self.uniform_buffer, self.frame_bind_group = self.resources.frame_binding("frame")
-        self.cube_texture = self.environment_bind_group = None
-        if self.plan.cubemap is not None:
+        self.cube_texture = self.environment_bind_group = self.atmosphere = None
+        cube = self.plan.cubemap
+        if cube is not None and cube.layout == "atmosphere" and faces is None:
+            start = time.perf_counter()
+            self.atmosphere = AtmosphereSky(device, cube, self.resources.irradiance_buffer)
+            self.cube_texture, view = self.atmosphere.texture, self.atmosphere.view
+            self.stats.cube_source = "atmosphere"
+            self.stats.bake_seconds = time.perf_counter() - start
+            self.environment_bind_group = self.resources.environment_binding(
+                view, "sky environment"
+            )
+        elif cube is not None:
             self.cube_texture, view, source, seconds = create_sky_cube(
                 device, self.plan.cubemap, faces, use_cache, self.resources.irradiance_buffer
             )
@@ -121,6 +133,16 @@ class SceneRenderer:
         if dtype.kind == "f" and not np.all(np.isfinite(faces)):
             raise ValueError("faces must hold finite texels (no NaN or infinity)")
         return faces
+
+    def move_sun(self, elevation: float, azimuth: float) -> None:
+        """Move the atmosphere's sun (degrees): its sky is baked again, its LUTs kept."""
+        if self.atmosphere is None:
+            raise ValueError('only the atmosphere\'s sun moves: use a [sky] model = "atmosphere"')
+        from .atmosphere import Atmosphere
+
+        Atmosphere(sun_elevation=elevation, sun_azimuth=azimuth)  # checks the angles
+        self.atmosphere.move_sun(elevation, azimuth)
+        self._probes_stale = True
 
     @property
     def probes(self) -> list:

@@ -14,24 +14,72 @@ def create_sky_cube(device, cube, faces=None, use_cache: bool = True, harmonics=
     """The cube map a CubemapPlan describes, its prefiltered mips included; returns
     (texture, view, source, seconds). ``harmonics``: a buffer that gets the sky's
     irradiance (irradiance.py), for a plan whose cube asks for it."""
+    if faces is None and cube.layout == "atmosphere":
+        start = time.perf_counter()
+        sky = AtmosphereSky(device, cube, harmonics)
+        return sky.texture, sky.view, "atmosphere", time.perf_counter() - start
     texture, view, source, seconds = _level_zero(device, cube, faces, use_cache)
     start = time.perf_counter()
     if cube.mip_levels > 1:
         texture, view = _with_mips(device, cube, texture)
     if harmonics is not None:
-        from .irradiance import IrradianceProjection
-
-        faces_view = texture.create_view(
-            label="sky irradiance source",
-            dimension="2d-array",
-            base_mip_level=0,
-            mip_level_count=1,
-            array_layer_count=6,
-        )
-        encoder = device.create_command_encoder(label="sky irradiance encoder")
-        IrradianceProjection(device).encode(encoder, faces_view, cube.size, harmonics)
-        device.queue.submit([encoder.finish()])
+        _project_irradiance(device, cube, texture, harmonics)
     return texture, view, source, seconds + time.perf_counter() - start
+
+
+def _project_irradiance(device, cube, texture, harmonics) -> None:
+    """Write the irradiance harmonics of level 0 of ``texture`` into ``harmonics``."""
+    from .irradiance import IrradianceProjection
+
+    faces_view = texture.create_view(
+        label="sky irradiance source",
+        dimension="2d-array",
+        base_mip_level=0,
+        mip_level_count=1,
+        array_layer_count=6,
+    )
+    encoder = device.create_command_encoder(label="sky irradiance encoder")
+    IrradianceProjection(device).encode(encoder, faces_view, cube.size, harmonics)
+    device.queue.submit([encoder.finish()])
+
+
+class AtmosphereSky:
+    """The atmosphere's cube map, kept with what re-bakes it: ``move_sun`` re-runs only
+    the passes that depend on the sun (the faces' bake, then its mips and irradiance),
+    into the same textures, so every bind group of them stays valid."""
+
+    def __init__(self, device, cube, harmonics=None):
+        from .atmosphere_bake import AtmosphereBaker
+        from .cube_texture import create_cube_texture, cube_view
+
+        self.device, self.cube, self.harmonics = device, cube, harmonics
+        self.baker = AtmosphereBaker(device, cube)
+        self.level_zero = create_cube_texture(device, cube.size, cube.format, "sky cube texture")
+        encoder = device.create_command_encoder(label="atmosphere encoder")
+        self.baker.encode(encoder, self.level_zero)
+        device.queue.submit([encoder.finish()])
+        self.texture = self.level_zero
+        if cube.mip_levels > 1:
+            self.texture = create_cube_texture(
+                device, cube.size, cube.format, "sky cube texture", cube.mip_levels
+            )
+        self.view = cube_view(self.texture, "sky cube texture cube view")
+        self._derive()
+
+    def _derive(self) -> None:
+        """The mips and the irradiance of level 0, where the plan asks for them."""
+        if self.cube.mip_levels > 1:
+            _with_mips(self.device, self.cube, self.level_zero, self.texture)
+        if self.harmonics is not None:
+            _project_irradiance(self.device, self.cube, self.texture, self.harmonics)
+
+    def move_sun(self, elevation: float, azimuth: float) -> None:
+        """Bake the sky again with the sun at ``elevation`` and ``azimuth`` (degrees)."""
+        self.baker.write_sun_angles(elevation, azimuth)
+        encoder = self.device.create_command_encoder(label="atmosphere sun encoder")
+        self.baker.encode_sky(encoder, self.level_zero)
+        self.device.queue.submit([encoder.finish()])
+        self._derive()
 
 
 def _srgb_view(cube) -> bool:
@@ -39,13 +87,17 @@ def _srgb_view(cube) -> bool:
     return cube.srgb and cube.format == "rgba8unorm"
 
 
-def _with_mips(device, cube, level_zero):
-    """A texture with the plan's mip chain: level 0 copied, the rest prefiltered."""
+def _with_mips(device, cube, level_zero, texture=None):
+    """A texture with the plan's mip chain (``texture``, or a new one): level 0 copied,
+    the rest prefiltered."""
     from .cube_texture import create_cube_texture, cube_view
     from .gpu_bake import Prefilter
 
     size = cube.size
-    texture = create_cube_texture(device, size, cube.format, "sky cube texture", cube.mip_levels)
+    if texture is None:
+        texture = create_cube_texture(
+            device, size, cube.format, "sky cube texture", cube.mip_levels
+        )
     encoder = device.create_command_encoder(label="sky mip chain encoder")
     encoder.copy_texture_to_texture(
         {"texture": level_zero, "mip_level": 0, "origin": (0, 0, 0)},
@@ -72,9 +124,6 @@ def _level_zero(device, cube, faces=None, use_cache: bool = True):
     GPU has taken it; ``source`` is "given", "cache", "gpu" or "cpu".
     """
     start = time.perf_counter()
-    if faces is None and cube.layout == "atmosphere":
-        texture, view = bake_atmosphere(device, cube)
-        return texture, view, "atmosphere", time.perf_counter() - start
     if faces is None and cube.layout != "procedural":
         texture, view = load_image_sky(device, cube)
         return texture, view, "images", time.perf_counter() - start
@@ -97,19 +146,6 @@ def _level_zero(device, cube, faces=None, use_cache: bool = True):
             store_faces(cube, texels)
         source = "cpu"
     return texture, view, source, time.perf_counter() - start
-
-
-def bake_atmosphere(device, cube):
-    """The cube map of the atmosphere's sky, its LUTs built and its faces baked on the
-    GPU by the plan's passes (atmosphere_bake.py); returns (texture, view)."""
-    from .atmosphere_bake import AtmosphereBaker
-    from .cube_texture import create_cube_texture, cube_view
-
-    texture = create_cube_texture(device, cube.size, cube.format, "sky cube texture")
-    encoder = device.create_command_encoder(label="atmosphere encoder")
-    AtmosphereBaker(device, cube).encode(encoder, texture)
-    device.queue.submit([encoder.finish()])
-    return texture, cube_view(texture, "sky cube texture cube view")
 
 
 def load_image_sky(device, cube):

@@ -13,7 +13,7 @@ import time as wallclock
 
 import numpy as np
 
-from .controls import KEYS, OrbitControl
+from .controls import KEYS, OrbitControl, stepped_elevation
 from .gpu import get_device, quiet_runtime_dir
 from .plan import make_plan
 from .renderer import SceneRenderer
@@ -92,6 +92,11 @@ class SkyboxWindow:
         # COPY_SRC: F12 reads the frame on screen back into a PNG.
         self.context.configure(device=self.device, format=fmt, usage=_surface_usage())
         self.renderer = SceneRenderer(self.device, fmt, scene, settings)
+        cube = self.renderer.plan.cubemap
+        # The atmosphere's sun, which "," and "." move (controls.KEYS).
+        self.sun_elevation = (
+            cube.atmosphere.model.sun_elevation if cube and cube.atmosphere else 0.0
+        )
 
         self.material = material
         self.max_frames = max_frames
@@ -218,6 +223,12 @@ class SkyboxWindow:
             self.clock.toggle_pause()
         elif action == "reset camera":
             self.control.reset()
+        elif action.startswith("sun ") and self.renderer.atmosphere is not None:
+            model = self.renderer.plan.cubemap.atmosphere.model
+            elevation = stepped_elevation(self.sun_elevation, action)
+            if elevation != self.sun_elevation:
+                self.sun_elevation = elevation
+                self.renderer.move_sun(elevation, model.sun_azimuth)
         self._update_mode()
         self.canvas.request_draw()
 

@@ -256,6 +256,15 @@ class AtmosphereReference:
             )
         self.multiple = total  # the source of orders 2 .. orders + 1, per metre
 
+    def adopt_multiple(self, other: AtmosphereReference) -> None:
+        """Take ``other``'s solution of the orders (the same planet and air: the field
+        does not depend on where the sun is, which is its own axis)."""
+        if other.multiple is None:
+            other.solve_multiple()
+        self.multiple = other.multiple
+        self.grid_h, self.grid_s = other.grid_h, other.grid_s
+        self.grid_mu, self.grid_phi = other.grid_mu, other.grid_phi
+
     def _phase_matrices(self):
         """The quadrature of the phase functions over the grid's directions: row d gives
         each direction e's weight, folded over the azimuth's symmetry, normalised to 1."""

@@ -21,6 +21,7 @@ keys and mouse in the window:
   C           back to the metal cycle
   Space       pause or resume (the title says "paused"; a still scene's says "still")
   R           reset the camera to the scene's
+  , .         the atmosphere's sun down or up by 1 degree (a [sky] model = "atmosphere")
   F12         save the current frame as wgpu-skybox-frame-NNNNNN.png in the working folder
               (the same frame saved again: -2, -3, ... before .png)
   Esc         quit (as does closing the window)

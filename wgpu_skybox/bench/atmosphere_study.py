@@ -1,0 +1,196 @@
+"""What the atmosphere's accuracy costs: each pass's GPU time, and each knob's error
+against the float64 reference (checks/atmosphere_reference.py), with its frontier.
+
+A row changes one knob from the defaults; its error is the relative RMS of the baked
+cube's linear radiance against the reference, over SAMPLES texels above the horizon at
+each of ELEVATIONS (the worst of them is the row's error), its time the GPU time of the
+passes that build the sky (timestamp queries, median of repeats).
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..atmosphere import Atmosphere
+from ..scene import Scene, Sky
+from ..settings import SEED_SETTINGS
+from .gpu_timer import GPUTimer
+
+FACE = 64  # the cube the study bakes: the error is per direction, not per pixel
+SAMPLES = 1000
+ELEVATIONS = (60.0, 10.0, 2.0, -6.0)
+SINGLE = ("rayleigh", "mie", "ozone")  # the single-scattering sky the knobs are held to
+STUDY = replace(SEED_SETTINGS, texel_format="rgba32float")
+# The reference's grid for orders 2-5 of multiple scattering (altitude, sun cosine,
+# view cosine, azimuth); the finer one for a full study. Its own convergence is shown
+# by the study's "reference grid" line.
+GRIDS = {"quick": (12, 24, 24, 12), "full": (16, 48, 32, 16)}
+
+
+def atmosphere_scene(model: Atmosphere, face_size: int = FACE) -> Scene:
+    """The atmosphere alone: no sphere, no floor."""
+    return Scene(sky=Sky(atmosphere=model, face_size=face_size), spheres=(), floor=None)
+
+
+def pass_gpu_ms(device, scene, settings=SEED_SETTINGS, repeats: int = 5) -> dict:
+    """The median GPU time (ms) of each of the atmosphere's passes, by name."""
+    from ..atmosphere_bake import AtmosphereBaker
+    from ..cube_texture import create_cube_texture
+    from ..plan import make_plan
+
+    cube = make_plan(scene, settings).cubemap
+    baker = AtmosphereBaker(device, cube)
+    texture = create_cube_texture(device, cube.size, cube.format)
+    timers = [GPUTimer(device, p.name) for p in cube.atmosphere.passes]
+    if not timers[0].available:
+        return {}
+    times = {p.name: [] for p in cube.atmosphere.passes}
+    for _ in range(repeats + 1):  # the first round compiles and warms: left out
+        encoder = device.create_command_encoder(label="atmosphere timing encoder")
+        baker.encode(encoder, texture, [t.pass_writes() for t in timers])
+        for timer in timers:
+            timer.encode_resolve(encoder)
+        device.queue.submit([encoder.finish()])
+        for planned, timer in zip(cube.atmosphere.passes, timers):
+            times[planned.name].append(timer.read_ms())
+    return {name: statistics.median(values[1:]) for name, values in times.items()}
+
+
+@dataclass
+class AtmosphereRow:
+    """One measured setting of the atmosphere."""
+
+    knob: str
+    value: str
+    default: bool
+    gpu_ms: float  # every pass that builds the sky, the LUTs included
+    error: float  # the worst relative RMS over ELEVATIONS
+    errors: dict  # by elevation
+
+
+def _directions(altitude: float, radius: float):
+    from ..cube_faces import cube_directions
+
+    directions = cube_directions(FACE).reshape(-1, 3)
+    horizon = -math.sqrt(altitude * (2 * radius + altitude)) / (radius + altitude)
+    return directions, np.flatnonzero(directions[:, 1] > horizon)
+
+
+def _sample(elevation: float, index, directions):
+    """SAMPLES texels above the horizon, away from the sun (its disc is not the sky)."""
+    sun = np.asarray(Atmosphere(sun_elevation=elevation).sun)
+    away = index[directions[index] @ sun < math.cos(math.radians(2.0))]
+    return away[np.random.default_rng(7).choice(len(away), SAMPLES, replace=False)]
+
+
+def relative_rms(gpu, reference) -> float:
+    """sqrt(sum (gpu - reference)^2 / sum reference^2)."""
+    return float(np.sqrt(((gpu - reference) ** 2).sum() / (reference**2).sum()))
+
+
+class Study:
+    """The references of the study, computed once, and the rows measured against them."""
+
+    def __init__(self, device, quick: bool = False):
+        from ..checks.atmosphere_reference import AtmosphereReference
+
+        self.device = device
+        earth = Atmosphere()
+        self.directions, index = _directions(earth.altitude, earth.planet_radius)
+        self.samples = {e: _sample(e, index, self.directions) for e in ELEVATIONS}
+        self.references = {}
+        grid = GRIDS["quick" if quick else "full"]
+        multiple = AtmosphereReference(Atmosphere())
+        multiple.solve_multiple(orders=4, grid=grid)
+        for effects in (SINGLE, SINGLE + ("multiple",)):
+            for elevation in ELEVATIONS:
+                model = Atmosphere(sun_elevation=elevation, effects=effects)
+                reference = AtmosphereReference(model)
+                reference.adopt_multiple(multiple)
+                d = self.directions[self.samples[elevation]]
+                self.references[effects, elevation] = reference.sky(d, model.sun)[0]
+
+    def row(self, knob: str, value: str, settings, effects=SINGLE, held_to=None) -> AtmosphereRow:
+        """Bake at every elevation under ``settings``; the error against the reference
+        of ``held_to`` effects (default: the same ones)."""
+        from ..sky_export import sky_layers
+
+        errors = {}
+        for elevation in ELEVATIONS:
+            model = Atmosphere(sun_elevation=elevation, effects=effects)
+            layers = sky_layers(atmosphere_scene(model), settings, self.device)
+            gpu = layers.reshape(-1, 3)[self.samples[elevation]].astype(np.float64)
+            errors[elevation] = relative_rms(gpu, self.references[held_to or effects, elevation])
+        times = pass_gpu_ms(self.device, atmosphere_scene(Atmosphere(effects=effects)), settings)
+        return AtmosphereRow(
+            knob=knob,
+            value=value,
+            default=settings == STUDY and held_to in (None, effects),
+            gpu_ms=sum(times.values()),
+            error=max(errors.values()),
+            errors=errors,
+        )
+
+
+def sweep(quick: bool):
+    """(knob, value, settings, effects, held_to) of every row."""
+    base = STUDY
+    rows = []
+    steps = (8, 16, 32, 48, 64) if quick else (8, 16, 24, 32, 48, 64, 96, 128)
+    for n in steps:
+        rows.append(("atmosphere_steps", str(n), replace(base, atmosphere_steps=n), SINGLE, None))
+    for n in (10, 20, 40, 80) if not quick else (10, 40):
+        rows.append(
+            ("transmittance_steps", str(n), replace(base, transmittance_steps=n), SINGLE, None)
+        )
+    for n in (64, 128, 256, 512) if not quick else (64, 256):
+        rows.append(
+            (
+                "transmittance_size",
+                f"{n}x{n // 4}",
+                replace(base, transmittance_size=n),
+                SINGLE,
+                None,
+            )
+        )
+    with_multiple = SINGLE + ("multiple",)
+    for n in (8, 16, 32, 64) if not quick else (8, 32):
+        settings = replace(base, multiscatter_size=n)
+        rows.append(("multiscatter_size", f"{n}x{n}", settings, with_multiple, None))
+    for n in (5, 10, 20, 40) if not quick else (5, 20):
+        settings = replace(base, multiscatter_steps=n)
+        rows.append(("multiscatter_steps", str(n), settings, with_multiple, None))
+    # What leaving multiple scattering out costs in error: single against the full sky.
+    rows.append(("multiple", "left out", base, SINGLE, with_multiple))
+    rows.append(("multiple", "Hillaire LUT", base, with_multiple, with_multiple))
+    return rows
+
+
+def run_atmosphere_study(device, quick: bool = False, progress=None) -> list:
+    """Every row of ``sweep``, measured."""
+    study = Study(device, quick)
+    rows = []
+    for knob, value, settings, effects, held_to in sweep(quick):
+        rows.append(study.row(knob, value, settings, effects, held_to))
+        if progress:
+            progress(f"atmosphere {knob}={value}")
+    return rows
+
+
+def format_rows(rows) -> str:
+    """The rows as an aligned text table (errors in per cent)."""
+    lines = [
+        f"{'knob':<20} {'value':<14} {'GPU ms':>8} {'worst':>7}  "
+        + " ".join(f"{e:>6g}deg" for e in ELEVATIONS)
+    ]
+    for r in rows:
+        mark = "*" if r.default else " "
+        per = " ".join(f"{100 * r.errors[e]:8.2f}%" for e in ELEVATIONS)
+        lines.append(
+            f"{r.knob:<20} {r.value + mark:<14} {r.gpu_ms:8.2f} {100 * r.error:6.2f}%  {per}"
+        )
+    return "\n".join(lines)
