@@ -682,3 +682,31 @@ def test_the_page_passes_eslint():
         timeout=120,
     )
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_the_atmosphere_on_the_page_is_the_desktop_s_and_its_sun_keys_move_it(browser, site):
+    """The same WGSL bakes the same sky on the browser's GPU from the plan's passes (its
+    LUTs, its faces, the mips of a rough metal and the diffuse light); "." and ","
+    move the sun by a degree, as in the window."""
+    from wgpu_skybox import Floor, Scene, Sky, Sphere
+    from wgpu_skybox.atmosphere import Atmosphere
+
+    spheres = (
+        Sphere(center=(-1.2, 1.0, 0.0), material="gold", roughness=0.3),
+        Sphere(center=(1.4, 0.9, 0.3), radius=0.9, material="diffuse"),
+    )
+    sky = Sky(atmosphere=Atmosphere(sun_elevation=4.0, sun_azimuth=20.0), face_size=128)
+    scene = Scene(sky=sky, spheres=spheres, floor=Floor(lit="sky"))
+    server = site(scene)
+    page, log = _page(browser, server)
+    _compare(snapshot(page, 90, 320, 240), render(1.5, (320, 240), scene=scene), "atmosphere")
+    _wait(page, lambda s: s["drawn"] >= 1, "the first frame")
+    for _ in range(3):
+        page.keyboard.press(".")
+    _wait(page, lambda s: s["sunElevation"] == 7.0, "the sun at 7 degrees")
+    page.keyboard.press(",")
+    _wait(page, lambda s: s["sunElevation"] == 6.0, "the sun back at 6 degrees")
+    assert "sun 6°" in page.inner_text("#status")
+    moved = scene.with_sky(atmosphere=replace(sky.atmosphere, sun_elevation=6.0))
+    _compare(snapshot(page, 90, 320, 240), render(1.5, (320, 240), scene=moved), "sun moved")
+    _check_clean(log, server)

@@ -251,7 +251,7 @@ def test_a_still_scene_says_still_in_its_title(device, display, tmp_path):
 
 
 def test_the_sun_keys_move_the_atmosphere_s_sun_and_the_frame_follows(device, display, tmp_path):
-    """"." three times and "," once: the sun 2 degrees higher, and the frame on screen is
+    """ "." three times and "," once: the sun 2 degrees higher, and the frame on screen is
     the snapshot of that sun (the sky baked again, the LUTs kept)."""
     from conftest import read_png
 

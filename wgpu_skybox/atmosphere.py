@@ -225,8 +225,10 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
     return AtmospherePlan(model=model, passes=tuple(passes))
 
 
-# The uniform block of shaders/atmosphere.wgsl (struct Atmosphere), 96 bytes.
+# The uniform block of shaders/atmosphere.wgsl (struct Atmosphere), 96 bytes; the sun's
+# direction is its floats SUN_OFFSET .. SUN_OFFSET + 2.
 PARAMETER_FLOATS = 24
+SUN_OFFSET = 16
 
 
 def parameter_block(model: Atmosphere):
@@ -245,6 +247,6 @@ def parameter_block(model: Atmosphere):
         model.ground_albedo,
         model.sun_irradiance,
     )
-    block[16:19] = model.sun
+    block[SUN_OFFSET : SUN_OFFSET + 3] = model.sun
     block[19] = model.sun_angular_radius
     return block

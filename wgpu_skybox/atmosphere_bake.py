@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from .atmosphere import LUT_FORMAT, parameter_block, sun_direction
+from .atmosphere import LUT_FORMAT, SUN_OFFSET, parameter_block, sun_direction
 from .wgsl import joined_source
 
 
@@ -65,7 +65,7 @@ class AtmosphereBaker:
     def write_sun(self, sun) -> None:
         """Set the sun's direction (unit, towards it) for the next ``encode_sky``."""
         block = parameter_block(self.model)
-        block[16:19] = sun
+        block[SUN_OFFSET : SUN_OFFSET + 3] = sun
         self.device.queue.write_buffer(self.parameters, 0, block)
 
     def write_sun_angles(self, elevation: float, azimuth: float) -> None:

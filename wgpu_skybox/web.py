@@ -164,7 +164,20 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         },
         "clock": {"frames_per_second": FRAMES_PER_SECOND},
         "controls": controls.constants(),
+        "atmosphere": _atmosphere_entry(plan),
     }
+
+
+def _atmosphere_entry(plan) -> dict | None:
+    """What the page needs beyond the plan to run the atmosphere's passes: the uniform
+    block's bytes, where the sun sits in it, and the LUTs' format."""
+    from .atmosphere import LUT_FORMAT, SUN_OFFSET, parameter_block
+
+    cube = plan.cubemap
+    if cube is None or cube.atmosphere is None:
+        return None
+    block = parameter_block(cube.atmosphere.model)
+    return {"parameters": _base64(block), "sun_offset": SUN_OFFSET, "lut_format": LUT_FORMAT}
 
 
 SKY_TEXELS = "sky/texels.bin"  # an image sky's texels, as the page uploads them
@@ -176,7 +189,7 @@ def sky_texels_entry(plan) -> dict | None:
     layers, or as the panorama that the page converts with equirect.wgsl as the desktop
     does; None for the procedural sky, which the page bakes."""
     cube = plan.cubemap
-    if cube is None or cube.layout == "procedural":
+    if cube is None or cube.layout in ("procedural", "atmosphere"):
         return None
     panorama = cube.layout == "equirect"
     width, height = cube.source_size if panorama else (cube.size, cube.size)

@@ -382,13 +382,97 @@ class Shared {
     const srgb = cubemap.srgb && cubemap.format === "rgba8unorm";
     const images = this.data.sky_texels;
     let texture;
-    if (!images) texture = await this.bake(cubemap);
+    if (cubemap.layout === "atmosphere") texture = await this.bakeAtmosphere(cubemap);
+    else if (!images) texture = await this.bake(cubemap);
     else if (images.kind === "layers") texture = await this.uploadLayers(cubemap, images, srgb);
     else texture = await this.convertPanorama(cubemap, images, srgb);
     if (srgb && texture.format !== "rgba8unorm-srgb") texture = this.asSrgb(texture);
+    return this.derived(cubemap, texture, srgb);
+  }
+
+  // The mips and the irradiance of a cube's level 0, where the plan asks for them.
+  async derived(cubemap, texture, srgb = false) {
     if (cubemap.mip_levels > 1) texture = await this.withMips(cubemap, texture, srgb);
     if (cubemap.irradiance) await this.projectIrradiance(texture, cubemap.size);
     return texture;
+  }
+
+  // The atmosphere's sky as atmosphere_bake.AtmosphereBaker builds it: the plan's
+  // passes (their WGSL files, entry points, constants and bindings) run as they are.
+  async bakeAtmosphere(cubemap) {
+    const device = this.device;
+    const plan = cubemap.atmosphere;
+    const block = fromBase64(this.data.atmosphere.parameters);
+    const luts = {};
+    for (const pass of plan.passes.filter((p) => p.target !== "cube")) {
+      luts[pass.target] = device.createTexture({
+        label: `atmosphere ${pass.name}`,
+        size: pass.size,
+        format: this.data.atmosphere.lut_format,
+        usage: GPUTextureUsage.STORAGE_BINDING | GPUTextureUsage.TEXTURE_BINDING,
+      });
+    }
+    const levelZero = this.cubeTexture(cubemap.size, cubemap.format);
+    const parameters = this.buffer(block, GPUBufferUsage.UNIFORM, "atmosphere parameters");
+    const grid = this.gridBuffer(cubemap.size, "atmosphere cube grid");
+    const sampler = device.createSampler({ label: "atmosphere LUT sampler", magFilter: "linear", minFilter: "linear" });
+    const { sources } = this;
+    const passes = [];
+    for (const pass of plan.passes) {
+      const code = pass.shader.map((name) => (name === "storage_out" ? sources.storage_out.replaceAll("TEXEL_FORMAT", cubemap.format) : sources[name])).join("\n");
+      const module = await checkedModule(device, `atmosphere ${pass.name} shader`, code);
+      const pipeline = device.createComputePipeline({
+        label: `atmosphere ${pass.name} pipeline`,
+        layout: "auto",
+        compute: { module, entryPoint: pass.entry, constants: Object.fromEntries(pass.constants) },
+      });
+      const resources = {
+        parameters: () => ({ buffer: parameters }),
+        grid: () => ({ buffer: grid }),
+        sampler: () => sampler,
+        "lut out": () => luts[pass.target].createView(),
+        transmittance: () => luts.transmittance.createView(),
+        multiscatter: () => luts.multiscatter.createView(),
+        faces: () => levelZero.createView({ dimension: "2d-array", baseMipLevel: 0, mipLevelCount: 1, arrayLayerCount: 6 }),
+      };
+      const entries = pass.bindings.map(([binding, name]) => ({ binding, resource: resources[name]() }));
+      const bindGroup = device.createBindGroup({ label: `atmosphere ${pass.name} bind group`, layout: pipeline.getBindGroupLayout(0), entries });
+      passes.push({ pass, pipeline, bindGroup });
+    }
+    this.atmosphere = { cubemap, block, parameters, levelZero, passes, elevation: plan.model.sun_elevation, azimuth: plan.model.sun_azimuth };
+    this.runAtmosphere(passes);
+    return levelZero;
+  }
+
+  runAtmosphere(passes) {
+    const encoder = this.device.createCommandEncoder({ label: "atmosphere encoder" });
+    for (const { pass, pipeline, bindGroup } of passes) {
+      const compute = encoder.beginComputePass({ label: `atmosphere ${pass.name}` });
+      compute.setPipeline(pipeline);
+      compute.setBindGroup(0, bindGroup);
+      compute.dispatchWorkgroups(Math.ceil(pass.size[0] / 8), Math.ceil(pass.size[1] / 8), 1);
+      compute.end();
+    }
+    this.device.queue.submit([encoder.finish()]);
+  }
+
+  // The atmosphere's sun by "sun up" or "sun down": only the passes that depend on it
+  // run again (atmosphere.py's ComputePassPlan.sun), then the cube's mips and irradiance.
+  async moveSun(action) {
+    const sky = this.atmosphere;
+    const step = this.data.controls.sun_step * (action === "sun up" ? 1 : -1);
+    const elevation = Math.min(90, Math.max(-90, sky.elevation + step));
+    if (elevation === sky.elevation) return false;
+    const [e, a] = [(elevation * Math.PI) / 180, (sky.azimuth * Math.PI) / 180];
+    const sun = new Float32Array(sky.block.buffer.slice(0));
+    sun.set([Math.sin(a) * Math.cos(e), Math.sin(e), -Math.cos(a) * Math.cos(e)], this.data.atmosphere.sun_offset);
+    this.device.queue.writeBuffer(sky.parameters, 0, sun);
+    this.runAtmosphere(sky.passes.filter(({ pass }) => pass.sun));
+    this.cube = await this.derived(sky.cubemap, sky.levelZero);
+    this.skyEnvironment = this.environmentBindGroup(this.cube.createView({ dimension: "cube", arrayLayerCount: 6 }), "sky environment");
+    await this.device.queue.onSubmittedWorkDone();
+    sky.elevation = elevation; // said once the sky is there
+    return true;
   }
 
   // WGSL names a storage texture's format in its type: the loader puts it in place of
@@ -1037,7 +1121,8 @@ class Page {
     let rate = this.fps.value === null ? "…" : `${this.fps.value.toFixed(0)} fps`;
     if (this.paused) rate = "paused";
     else if (!this.animated()) rate = "still (drawn on demand)";
-    this.status.textContent = `wgpu-skybox · ${rate} · ${metal} · ${this.canvas.width}×${this.canvas.height}`;
+    const sun = this.shared.atmosphere ? ` · sun ${this.shared.atmosphere.elevation}°` : "";
+    this.status.textContent = `wgpu-skybox · ${rate} · ${metal}${sun} · ${this.canvas.width}×${this.canvas.height}`;
   }
 
   listen() {
@@ -1080,7 +1165,15 @@ class Page {
       else if (action === "pause") this.paused = !this.paused;
       else if (action === "reset camera") this.control.reset();
       else if (action === "hide status") document.body.classList.toggle("quiet");
-      else return;
+      else if (action.startsWith("sun ") && this.shared.atmosphere) {
+        // One move after another: each key's bake starts from the last one's sun.
+        this.sunMoves = (this.sunMoves ?? Promise.resolve()).then(async () => {
+          if (!(await this.shared.moveSun(action))) return;
+          this.probesStale = true; // what the probes see has changed
+          this.showStatus();
+          this.requestDraw();
+        }).catch(fail);
+      } else return;
       event.preventDefault();
       this.showStatus();
       this.requestDraw();
@@ -1137,6 +1230,7 @@ class Page {
       animated: this.animated(),
       drawn: this.drawn,
       canvas: [this.canvas.width, this.canvas.height],
+      sunElevation: this.shared.atmosphere?.elevation ?? null,
     };
   }
 
@@ -1216,7 +1310,8 @@ async function start() {
   device.addEventListener("uncapturederror", (event) => fail(new PageError(`WebGPU reported an error: ${event.error.message}`)));
 
   const compute = ["sky", "cube_grid", "bake", "storage_out", "equirect", "prefilter", "irradiance"];
-  const names = new Set([...compute, ...data.plan.passes.flatMap((p) => p.shader)]);
+  const atmosphere = data.plan.cubemap?.atmosphere?.passes ?? [];
+  const names = new Set([...compute, ...data.plan.passes.flatMap((p) => p.shader), ...atmosphere.flatMap((p) => p.shader)]);
   const sources = {};
   await Promise.all([...names].map(async (name) => (sources[name] = await fetchText(`shaders/${name}.wgsl`))));
 
