@@ -171,16 +171,30 @@ fn march_edge(i: u32, n: u32, t_max: f32) -> f32 {
 @group(0) @binding(3) var transmittance_lut: texture_2d<f32>;
 @group(0) @binding(4) var lut_sampler: sampler;
 
-// The transmittance from altitude h to the top along cosine mu; 0 where the ground is
-// in the way (a point sun: a ray that meets the planet carries no sunlight).
-fn transmittance_to_top(h: f32, mu: f32) -> vec3f {
-    if hits_ground(h, mu) {
+// The share of the sun's disc above the horizon at altitude h: the area of the circular
+// segment above the ground's tangent, for the disc's elevation above it (the sun's above
+// the level plus the horizon's dip, atan(sqrt(h (2R + h)) / R), which keeps metres).
+fn sun_share(h: f32, mu_s: f32) -> f32 {
+    let dip = atan2(sqrt(above_ground(h)), atmosphere.planet_radius);
+    let x = clamp((asin(clamp(mu_s, -1.0, 1.0)) + dip) / atmosphere.sun_angular_radius, -1.0, 1.0);
+    return 1.0 - (acos(x) - x * sqrt(max(1.0 - x * x, 0.0))) / PI;
+}
+
+// The sunlight reaching altitude h with the sun at cosine mu_s: the transmittance to the
+// top times the share of the sun's disc above the horizon. The disc (not a point) makes
+// the terminator a ramp as wide as the sun, so a ray lying along it is not decided by
+// float32's rounding; below the horizon the lookup takes the grazing ray's depth.
+fn transmittance_to_top(h: f32, mu_s: f32) -> vec3f {
+    let share = sun_share(h, mu_s);
+    if share <= 0.0 {
         return vec3f(0.0);
     }
+    let horizon = horizon_cosine(h);
+    let mu = max(mu_s, horizon);
     let n = vec2f(textureDimensions(transmittance_lut));
     let x = transmittance_uv(h, mu);
     let uv = vec2f(texel_from_unit(x.x, n.x), texel_from_unit(x.y, n.y));
-    return textureSampleLevel(transmittance_lut, lut_sampler, uv, 0.0).rgb;
+    return share * exp(-textureSampleLevel(transmittance_lut, lut_sampler, uv, 0.0).rgb);
 }
 
 // A segment's share of a march (Hillaire 2020, eq. 6's integration): the light

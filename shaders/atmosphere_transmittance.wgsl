@@ -1,6 +1,8 @@
-// The transmittance LUT: exp(-optical depth) from a point to the top of the atmosphere,
-// over (x_mu, x_r) (atmosphere.wgsl's transmittance_uv). It does not depend on the sun:
-// built once for a scene, kept when the sun moves. Joined after atmosphere.wgsl.
+// The transmittance LUT: the optical depth from a point to the top of the atmosphere, over
+// (x_mu, x_r) (atmosphere.wgsl's transmittance_uv); a lookup takes exp(-depth) of the
+// filtered depth, which is smooth where the transmittance itself falls by orders of
+// magnitude across a texel near the horizon. It does not depend on the sun: built once
+// for a scene, kept when the sun moves. Joined after atmosphere.wgsl.
 
 override transmittance_steps: u32 = 40u;
 
@@ -31,5 +33,5 @@ fn cs_transmittance(@builtin(global_invocation_id) id: vec3u) {
     );
     let ray = transmittance_ray(x);
     let depth = optical_depth(ray.x, ray.y, distance_to_top(ray.x, ray.y), transmittance_steps);
-    textureStore(lut_out, id.xy, vec4f(exp(-depth), 1.0));
+    textureStore(lut_out, id.xy, vec4f(depth, 1.0));
 }

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from wgpu_skybox.atmosphere import EFFECTS, Atmosphere, sun_direction
-from wgpu_skybox.checks.atmosphere_functions import atmosphere_function
+from wgpu_skybox.checks.atmosphere_functions import atmosphere_function, atmosphere_view
 from wgpu_skybox.checks.atmosphere_reference import AtmosphereReference
 from wgpu_skybox.cube_faces import cube_directions
 from wgpu_skybox.plan import make_plan
@@ -231,6 +231,78 @@ def test_every_texel_is_finite_and_non_negative_from_the_ground_to_beyond_the_to
         for elevation in (60.0, 0.0, -6.0, -18.0):
             layers = baked(device, altitude=altitude, sun_elevation=elevation)
             assert np.isfinite(layers).all() and (layers >= 0).all(), (altitude, elevation)
+
+
+AIR = ("rayleigh", "mie", "ozone")
+
+
+def _around(mu, azimuths=(0.0, 90.0, 180.0)) -> np.ndarray:
+    """Unit directions of cosine ``mu`` (an array) at each azimuth from the sun's."""
+    mu = np.asarray(mu, float)[:, None]
+    a = np.radians(np.asarray(azimuths))[None, :]
+    side = np.sqrt(1 - mu * mu)
+    d = np.stack(np.broadcast_arrays(np.sin(a) * side, mu, -np.cos(a) * side), -1)
+    return d.reshape(-1, 3)
+
+
+def _held_to_the_reference(device, model, directions, where, either_side=None):
+    """The GPU's view rays against the reference's; ``either_side``: a mask of rays that
+    graze the ground exactly, which may go either way (float32 rounds their cosine), held
+    to the reference ray 1e-7 below or above."""
+    scene = Scene(sky=Sky(atmosphere=model, face_size=8), spheres=(), floor=None)
+    gpu = atmosphere_view(device, scene, FLOAT_CUBE, directions)
+    reference, _ = AtmosphereReference(model).sky(directions, model.sun)
+    assert np.isfinite(gpu).all() and (gpu[:, :3] >= 0).all(), where
+    if either_side is not None:
+        for shift in (-1e-7, 1e-7):
+            moved = directions[either_side].copy()
+            moved[:, 1] += shift
+            moved /= np.linalg.norm(moved, axis=1, keepdims=True)
+            side, _ = AtmosphereReference(model).sky(moved, model.sun)
+            closer = np.abs(gpu[either_side, :3] - side) < np.abs(
+                gpu[either_side, :3] - reference[either_side]
+            )
+            reference[either_side] = np.where(closer, side, reference[either_side])
+    # Within 2 % of each direction's own value, or 1e-3 of the brightest beside it (a ray
+    # that ends on the ground at once carries almost nothing).
+    allowed = 0.02 * reference + 1e-3 * reference.max()
+    worst = np.abs(gpu[:, :3] - reference) - allowed
+    assert (worst <= 0).all(), (where, directions[worst.max(1).argmax()], worst.max())
+    return gpu
+
+
+@pytest.mark.parametrize("altitude", [0.0, 1.0, 10.0, 1e3])
+def test_rays_beside_the_horizon_match_the_float64_integral(device, altitude):
+    """Rays at the horizon and 1e-5 and 1e-3 either side of its cosine: each matches the
+    float64 reference, so the only step between the rows is the physical one (the ground
+    ends the ray). The naive float32 ground test, r^2 (mu^2 - 1) + R^2 >= 0, carries 2.4e6
+    m^2 of rounding against 2Rh = 1.3e7 m^2 at 1 m and sends these rays the wrong way."""
+    horizon = -math.sqrt(altitude * (2 * R + altitude)) / (R + altitude)
+    mu = horizon + np.array([-1e-3, -1e-5, 0.0, 1e-5, 1e-3])
+    for elevation in (10.0, 0.0, -6.0):
+        model = Atmosphere(sun_elevation=elevation, altitude=altitude, effects=AIR)
+        directions = _around(mu)
+        tangent = np.repeat(mu == horizon, len(directions) // len(mu))
+        gpu = _held_to_the_reference(device, model, directions, (altitude, elevation), tangent)
+        ground = gpu[:, 3].reshape(len(mu), -1)
+        assert ground[:2].all() and not ground[3:].any(), (altitude, elevation)
+
+
+@pytest.mark.parametrize("altitude", [4e5, 2e6])
+def test_from_space_the_limb_is_there_between_every_texel(device, altitude):
+    """Seen from 400 km and 2000 km the atmosphere is a thin ring between the cosines of
+    the ground's and the top's tangents: every direction across it, 400 of them, matches
+    the reference, and each one inside carries light."""
+    r = R + altitude
+    ground_tangent = -math.sqrt(altitude * (2 * R + altitude)) / r
+    top_tangent = -math.sqrt((altitude - H) * (2 * R + H + altitude)) / r
+    mu = np.linspace(ground_tangent - 0.01, top_tangent + 0.01, 400)
+    model = Atmosphere(sun_elevation=60.0, altitude=altitude, effects=AIR)
+    directions = _around(mu, (0.0,))
+    gpu = _held_to_the_reference(device, model, directions, altitude)
+    inside = (mu > ground_tangent) & (mu < top_tangent)
+    assert inside.sum() > 50 and (gpu[inside, 2] > 0).all()
+    assert (gpu[mu > top_tangent, :3] == 0).all()  # above the top: nothing in the way
 
 
 def test_the_sky_darkens_steadily_as_the_sun_sets_below_six_degrees(device):

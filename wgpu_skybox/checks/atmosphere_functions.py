@@ -35,3 +35,36 @@ def atmosphere_function(device, model, name: str, inputs, effects_on: bool = Tru
         first_binding=_FIRST_FREE_BINDING,
         constants=constants,
     )
+
+
+def atmosphere_view(device, scene, settings, directions) -> np.ndarray:
+    """The view ray of shaders/atmosphere_sky.wgsl along unit ``directions`` (..., 3) for
+    the atmosphere of ``scene`` (its LUTs built by the plan's passes): radiance per unit
+    sun irradiance in xyz, 1 in w where the ray ends on the ground."""
+    from ..atmosphere_bake import AtmosphereBaker
+    from ..cube_texture import create_cube_texture
+    from ..plan import make_plan
+
+    cube = make_plan(scene, settings).cubemap
+    baker = AtmosphereBaker(device, cube)
+    encoder = device.create_command_encoder(label="atmosphere check LUTs")
+    baker.encode(encoder, create_cube_texture(device, cube.size, cube.format))
+    device.queue.submit([encoder.finish()])
+    sky = cube.atmosphere.passes[-1]
+    resources = {1: {"buffer": baker.parameters}, 4: baker.sampler}
+    resources[3] = baker.luts["transmittance"].create_view()
+    if "multiscatter" in baker.luts:
+        resources[5] = baker.luts["multiscatter"].create_view()
+    shaders = (*sky.shader, "checks/atmosphere_view")
+    constants = {k: v for k, v in sky.constants}
+    return map_directions(
+        device,
+        "atmosphere view check",
+        shaders,
+        "cs_atmosphere_view",
+        resources,
+        directions,
+        first_binding=10,
+        constants=constants,
+        texel_format=cube.format,
+    )

@@ -127,11 +127,26 @@ class AtmosphereReference:
             + integrals[..., 2:3] * self.beta_o
         )
 
+    def sun_share(self, h, mu_s):
+        """The share of the sun's disc above the horizon at altitude h: a circular
+        segment's area, exactly, for the disc's elevation above the ground's tangent."""
+        h = np.asarray(h, float)
+        dip = np.arctan2(np.sqrt(h * (2 * self.R + h)), self.R)  # the horizon below level
+        elevation = np.arcsin(np.clip(mu_s, -1, 1)) + dip
+        x = np.clip(elevation / self.model.sun_angular_radius, -1, 1)
+        return 1.0 - (np.arccos(x) - x * np.sqrt(1 - x * x)) / np.pi
+
     def sun_transmittance(self, h, mu_s):
-        """exp(-optical depth) towards the sun; 0 where the planet hides it."""
+        """exp(-optical depth) towards the sun, times the share of its disc above the
+        horizon; where the disc is partly hidden, the depth of the grazing ray."""
+        h, mu_s = np.broadcast_arrays(np.asarray(h, float), np.asarray(mu_s, float))
+        horizon = -np.sqrt(h * (2 * self.R + h)) / (self.R + h)
+        share = self.sun_share(h, mu_s)
+        grazing = np.maximum(mu_s, horizon + 1e-9 * (1 + np.abs(horizon)))
         with np.errstate(invalid="ignore"):  # inf * 0 for an effect left out
-            depth = np.nan_to_num(self.optical_depth(self.density_integrals(h, mu_s)), nan=np.inf)
-        return np.exp(-depth)
+            integrals = self.density_integrals(h, grazing)
+            depth = np.nan_to_num(self.optical_depth(integrals), nan=np.inf)
+        return np.exp(-depth) * share[..., None]
 
     # -- the sky -------------------------------------------------------------------------------
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ..wgsl import shader_source
+from ..wgsl import joined_source
 
 WORKGROUP = 64
 _MAX_BATCH = 65535 * WORKGROUP  # one dispatch dimension holds 65535 workgroups
@@ -25,19 +25,22 @@ def map_directions(
     directions,
     first_binding=None,
     constants=None,
+    texel_format="rgba16float",
 ):
     """Run ``entry`` over directions (..., 3) (or any 4 numbers); returns float32 (..., 4).
 
     ``shaders`` names the WGSL files to join; ``resources`` are the resources of the
     shader's first bindings (0, 1, ...), in order, or a dict of them by binding; the
     inputs and results take the two bindings from ``first_binding`` (default: right
-    after the resources); ``constants``: the pipeline's override constants.
+    after the resources); ``constants``: the pipeline's override constants;
+    ``texel_format``: what storage_out.wgsl's TEXEL_FORMAT becomes, if it is joined.
     """
     first = len(resources) if first_binding is None else first_binding
     d = np.asarray(directions, np.float32)
     shape, width = d.shape[:-1], d.shape[-1]
     flat = d.reshape(-1, width)
-    module = device.create_shader_module(label=f"{label} shader", code=shader_source(*shaders))
+    code = joined_source(tuple(shaders), texel_format)
+    module = device.create_shader_module(label=f"{label} shader", code=code)
     pipeline = device.create_compute_pipeline(
         label=f"{label} pipeline",
         layout="auto",
