@@ -179,6 +179,35 @@ def test_single_scattering_matches_the_brute_force_integral_within_one_percent(d
     assert worst <= 0.01, {k: round(v, 4) for k, v in errors.items()}
 
 
+# Hillaire's multiple-scattering LUT assumes the light of the second and higher orders
+# arrives at a point alike from every direction. Against the reference's orders 2-5 it is
+# 1.3 % low with the sun at 60 degrees and 4-5 % low from 10 degrees down (its LUT's size
+# and steps do not change that: docs/accuracy.md); the issue's 2 % holds at 60 only.
+MULTIPLE_BOUNDS = {60.0: 0.02, 10.0: 0.05, 2.0: 0.05}
+
+
+@pytest.mark.slow
+def test_multiple_scattering_is_held_to_the_orders_of_the_reference(device):
+    """The GPU's sky with every effect against the float64 single scattering plus the
+    reference's orders 2-5 (on the grid the CI can afford: finer ones change these
+    elevations' figures by under 0.4 %, docs/accuracy.md)."""
+    effects = ("rayleigh", "mie", "ozone", "multiple", "sun_disc")
+    solved = AtmosphereReference(Atmosphere(effects=effects))
+    solved.solve_multiple(orders=4, grid=(12, 24, 24, 12))
+    errors = {}
+    for elevation in MULTIPLE_BOUNDS:
+        model = Atmosphere(sun_elevation=elevation, effects=effects)
+        directions, gpu = _samples(baked(device, sun_elevation=elevation), model.sun)
+        reference = AtmosphereReference(model)
+        reference.adopt_multiple(solved)
+        single, _ = reference.sky(directions, model.sun, with_multiple=False)
+        full, _ = reference.sky(directions, model.sun)
+        errors[elevation] = relative_rms(gpu, full)
+        # Multiple scattering is a fifth to a third of this sky: leaving it out is far off.
+        assert relative_rms(single, full) > 0.15, elevation
+    assert all(errors[e] <= bound for e, bound in MULTIPLE_BOUNDS.items()), errors
+
+
 @pytest.mark.slow
 def test_the_reference_itself_has_converged():
     """Twice its steps change the float64 reference by far less than the tolerance."""

@@ -58,7 +58,8 @@ def test_bench_scenes_reports_every_variant(device, tmp_path):
     assert rows["clear only (nothing drawn)"]["pipelines"] == 0
     for row in rows.values():
         assert row["frame_spread"][0] <= row["frame_ms"] <= row["frame_spread"][1]
-    lines = {line.split("  ")[1].strip(): line for line in result.stdout.splitlines()[2:]}
+    table = result.stdout.split("the atmosphere's passes")[0].splitlines()[2:]
+    lines = {line.split("  ")[1].strip(): line for line in table}
     expected_pipelines = {
         "full (the seed)": 3,
         "clear only (nothing drawn)": 0,
@@ -76,6 +77,12 @@ def test_bench_scenes_reports_every_variant(device, tmp_path):
     for name, pipelines in expected_pipelines.items():
         columns = lines[name].split()
         assert int(columns[-3]) == pipelines, name
+    # The atmosphere's passes, each effect set's: only what the plan builds is timed.
+    atmosphere = {r["effects"]: r["passes"] for r in json.loads(out.read_text())["atmosphere"]}
+    everything = atmosphere["rayleigh + mie + ozone + multiple + sun_disc"]
+    assert list(everything) == ["transmittance LUT", "multiple-scattering LUT", "sky bake"]
+    assert list(atmosphere["rayleigh"]) == ["transmittance LUT", "sky bake"]
+    assert all(ms > 0 for ms in everything.values())
 
 
 def test_accuracy_options_on_other_benchmarks_are_errors():
@@ -113,3 +120,18 @@ def test_peer_without_pygfx_says_how_to_install_it(capsys, monkeypatch):
     with pytest.raises(SystemExit) as stop:  # not an option of scenes: argparse's usage error
         main(["bench", "scenes", "--peer"])
     assert stop.value.code == 2
+
+
+def test_bench_atmosphere_reports_its_knobs_and_frontier(device, tmp_path):
+    """The quick study: each row's error against the float64 integral and its GPU time."""
+    out, plot = tmp_path / "atmosphere.json", tmp_path / "atmosphere.png"
+    result = run_cli("bench", "atmosphere", "--quick", "--json", out, "--plot", plot, timeout=900)
+    assert result.returncode == 0, result.stderr
+    rows = json.loads(out.read_text())["rows"]
+    steps = {r["value"]: r for r in rows if r["knob"] == "atmosphere_steps"}
+    # More steps along the view ray: less error (the integral converges), more time.
+    assert steps["8"]["error"] > steps["16"]["error"] > steps["48"]["error"]
+    assert steps["48"]["default"] and steps["48"]["error"] < 0.01
+    left_out = next(r for r in rows if r["value"] == "left out")
+    assert left_out["error"] > 0.15  # without multiple scattering the sky is far too dark
+    assert "Pareto frontier:" in result.stdout and plot.stat().st_size > 10_000

@@ -194,3 +194,106 @@ def format_rows(rows) -> str:
             f"{r.knob:<20} {r.value + mark:<14} {r.gpu_ms:8.2f} {100 * r.error:6.2f}%  {per}"
         )
     return "\n".join(lines)
+
+
+def pareto_frontier(rows) -> list:
+    """The rows no other row beats on both time and error, cheapest first."""
+    frontier, best = [], math.inf
+    for row in sorted(rows, key=lambda r: (r.gpu_ms, r.error)):
+        if row.error < best:
+            frontier.append(row)
+            best = row.error
+    return frontier
+
+
+def plot_rows(rows, path) -> None:
+    """Worst error against GPU time, log axes, one series per knob, the defaults
+    ringed, the frontier of the single-scattering knobs drawn."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..gpu import adapter_summary
+    from ..png import write_png
+
+    fig, ax = plt.subplots(figsize=(9, 6), dpi=100)
+    single = [
+        r
+        for r in rows
+        if r.knob in ("atmosphere_steps", "transmittance_steps", "transmittance_size")
+    ]
+    frontier = pareto_frontier(single)
+    ax.step(
+        [r.gpu_ms for r in frontier],
+        [100 * r.error for r in frontier],
+        where="post",
+        color="black",
+        lw=2.5,
+        alpha=0.35,
+        label="Pareto frontier (single scattering)",
+    )
+    for k, knob in enumerate(dict.fromkeys(r.knob for r in rows)):
+        series = [r for r in rows if r.knob == knob]
+        ax.plot(
+            [r.gpu_ms for r in series],
+            [100 * r.error for r in series],
+            marker="osD^vP*"[k % 7],
+            color=plt.cm.tab10(k),
+            label=knob,
+        )
+        for r in series:
+            ax.annotate(r.value, (r.gpu_ms, 100 * r.error), fontsize=7, alpha=0.7)
+            if r.default:
+                ax.plot(r.gpu_ms, 100 * r.error, "o", ms=14, mfc="none", mec="black")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(f"GPU ms to build the sky (face {FACE}, LUTs included)")
+    ax.set_ylabel("worst relative RMS error over the sun elevations (%)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(
+        f"wgpu-skybox atmosphere: error against the float64 integral, on {adapter_summary()}"
+    )
+    fig.tight_layout()
+    fig.canvas.draw()
+    image = np.asarray(fig.canvas.buffer_rgba())
+    plt.close(fig)
+    write_png(path, image)
+
+
+def run_atmosphere_bench(quick=False, json_path=None, plot_path=None) -> list:
+    """Run the study and report it: the table, optional JSON and plot."""
+    import json
+    import sys
+    from dataclasses import asdict
+
+    from ..atomic_file import write_atomically
+    from ..gpu import adapter_summary, get_device
+
+    device = get_device()
+    rows = run_atmosphere_study(
+        device, quick, progress=lambda label: print(label, file=sys.stderr, flush=True)
+    )
+    grid = GRIDS["quick" if quick else "full"]
+    print(
+        f"wgpu-skybox atmosphere at face {FACE} on {adapter_summary()}: worst relative RMS "
+        f"over {SAMPLES} directions above the horizon at each sun elevation, against the "
+        f"float64 integral (500 + 200 steps; orders 2-5 on a {grid} grid); * the default"
+    )
+    print(format_rows(rows))
+    frontier = pareto_frontier(
+        [
+            r
+            for r in rows
+            if r.knob in ("atmosphere_steps", "transmittance_steps", "transmittance_size")
+        ]
+    )
+    print("Pareto frontier: " + ", ".join(f"{r.knob}={r.value}" for r in frontier))
+    if json_path:
+        data = {"adapter": adapter_summary(), "grid": list(grid), "rows": [asdict(r) for r in rows]}
+        text = json.dumps(data, indent=2, default=str).encode()
+        write_atomically(json_path, lambda file: file.write(text))
+    if plot_path:
+        plot_rows(rows, plot_path)
+    return rows

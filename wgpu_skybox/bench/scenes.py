@@ -102,6 +102,43 @@ def run_scene_bench(frames: int = 100, size=(640, 480), json_path=None) -> list[
             f"  {name:<{width}}  {wall:8.2f}  ({low:.2f}-{high:.2f})  {gpu:12.2f}  {pipelines:9d}"
             f"  {passes:6d}  {wall / base:11.2f}x"
         )
+    atmosphere = atmosphere_pass_rows(device)
+    print(
+        "the atmosphere's passes, GPU ms (timestamps, median of 5; face 256, its default "
+        "settings): what each effect left out saves"
+    )
+    for row in atmosphere:
+        passes = ", ".join(f"{name} {ms:.2f}" for name, ms in row["passes"].items())
+        print(f"  {row['effects']:<46} {row['total_ms']:8.2f}  ({passes})")
     if json_path is not None:
-        write_json(json_path, records)
+        write_json(json_path, records, atmosphere=atmosphere)
     return records
+
+
+# Effect sets whose passes show what each effect costs (the plan builds only these).
+ATMOSPHERE_EFFECTS = (
+    ("rayleigh", "mie", "ozone", "multiple", "sun_disc"),
+    ("rayleigh", "mie", "ozone", "sun_disc"),
+    ("rayleigh", "mie", "ozone"),
+    ("rayleigh", "mie"),
+    ("rayleigh",),
+)
+
+
+def atmosphere_pass_rows(device) -> list[dict]:
+    """The GPU time of each atmosphere pass, for each of ATMOSPHERE_EFFECTS."""
+    from ..atmosphere import Atmosphere
+    from .atmosphere_study import atmosphere_scene, pass_gpu_ms
+
+    rows = []
+    for effects in ATMOSPHERE_EFFECTS:
+        scene = atmosphere_scene(Atmosphere(effects=effects), face_size=256)
+        times = pass_gpu_ms(device, scene)
+        rows.append(
+            {
+                "effects": " + ".join(effects),
+                "passes": times,
+                "total_ms": sum(times.values()),
+            }
+        )
+    return rows

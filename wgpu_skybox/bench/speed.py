@@ -269,12 +269,13 @@ def _print(rows) -> None:
         )
 
 
-def write_json(path, rows) -> None:
-    """The rows as JSON ``{"rows": [...]}``, written atomically."""
+def write_json(path, rows, **more) -> None:
+    """The rows as JSON ``{"rows": [...]}`` (and ``more`` keys), written atomically."""
     import json
 
     from ..atomic_file import write_atomically
 
     record = {"adapter": adapter_summary(), "load_average": load_average(), "rows": rows}
+    record |= more
     data = json.dumps(record, indent=2).encode()
     write_atomically(path, lambda file: file.write(data))

@@ -1,5 +1,5 @@
-"""``wgpu-skybox bench speed | scenes | accuracy``: what the renderer costs, and what
-accuracy costs in time. Each is a sub-command with its own options."""
+"""``wgpu-skybox bench speed | scenes | accuracy | atmosphere``: what the renderer costs,
+and what accuracy costs in time. Each is a sub-command with its own options."""
 
 from __future__ import annotations
 
@@ -9,13 +9,14 @@ NAME = "bench"
 
 
 def add_parser(commands) -> None:
-    """bench and its three sub-commands."""
+    """bench and its four sub-commands."""
     bench = commands.add_parser(
         "bench",
         help="measure speed and accuracy",
         description="speed (the default when none is named): frame, bake and start-up "
         "times; scenes: the cost of each scene effect; accuracy: error against time per "
-        "setting. Each takes its own options: wgpu-skybox bench accuracy --help.",
+        "setting; atmosphere: the physical sky's error and time per knob. Each takes its "
+        "own options: wgpu-skybox bench accuracy --help.",
     )
     which = bench.add_subparsers(dest="which", metavar="BENCH")
     speed = which.add_parser("speed", help="frame, bake and start-up times (the default)")
@@ -43,6 +44,24 @@ def add_parser(commands) -> None:
         default=(320, 240),
         metavar="WxH",
         help="frame size (default 320x240; smaller for a smoke run)",
+    )
+    _add_atmosphere(which)
+
+
+def _add_atmosphere(which) -> None:
+    atmosphere = which.add_parser(
+        "atmosphere",
+        help="the atmosphere's error against the float64 integral and GPU time, per knob",
+    )
+    _add_common(atmosphere, frames=False)
+    atmosphere.add_argument(
+        "--quick",
+        action="store_true",
+        help="fewer values per knob and the reference's coarser grid for multiple "
+        "scattering (about 2 minutes here, against about 8 for the full study)",
+    )
+    atmosphere.add_argument(
+        "--plot", metavar="OUT.png", help="plot error against time (default: none)"
     )
 
 
@@ -80,6 +99,10 @@ def run(args) -> None:
         from ..bench.scenes import run_scene_bench
 
         run_scene_bench(frames=args.frames, json_path=json_path)
+    elif which == "atmosphere":
+        from ..bench.atmosphere_study import run_atmosphere_bench
+
+        run_atmosphere_bench(quick=args.quick, json_path=json_path, plot_path=args.plot)
     else:
         from ..bench.accuracy import run_accuracy_bench
 
