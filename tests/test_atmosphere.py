@@ -388,3 +388,129 @@ def test_the_sun_direction_follows_its_angles():
     assert np.allclose(sun_direction(90, 0), (0, 1, 0), atol=1e-12)
     e = math.radians(30)
     assert np.allclose(Atmosphere().sun, (0, math.sin(e), -math.cos(e)))
+
+
+def test_any_valid_atmosphere_bakes_finite_non_negative_texels(device):
+    """Forty atmospheres drawn across every key's range (tiny planets, thick air, a sun
+    brighter than half floats hold, the eye far out in space): never a NaN, an
+    infinity or a negative texel, in half and in full floats."""
+    rng = np.random.default_rng(2026)
+    for case in range(40):
+        radius = float(10 ** rng.uniform(3, 9))
+        height = float(10 ** rng.uniform(0, 8))
+        keys = {
+            "sun_elevation": float(rng.uniform(-90, 90)),
+            "sun_azimuth": float(rng.uniform(-360, 360)),
+            "planet_radius": radius,
+            "atmosphere_height": height,
+            "altitude": float(rng.choice([0.0, 1.0, height, 10 ** rng.uniform(0, 2) * radius])),
+            "rayleigh_scattering": tuple(10 ** rng.uniform(-9, -2, 3)),
+            "rayleigh_scale_height": float(10 ** rng.uniform(0, 7)),
+            "mie_scattering": float(10 ** rng.uniform(-9, -3)),
+            "mie_g": float(rng.uniform(-0.999, 0.999)),
+            "ozone_absorption": tuple(10 ** rng.uniform(-9, -3, 3)),
+            "ground_albedo": float(rng.uniform(0, 1)),
+            "sun_irradiance": float(10 ** rng.uniform(-9, 9)),
+            "sun_angular_radius": float(10 ** rng.uniform(-5, math.log10(0.2))),
+            "effects": tuple(e for e in EFFECTS if rng.uniform() < 0.7) or ("rayleigh",),
+        }
+        keys["mie_extinction"] = keys["mie_scattering"] * float(rng.uniform(1, 3))
+        keys["altitude"] = min(keys["altitude"], 100 * radius)
+        settings = FLOAT_CUBE if case % 2 else RenderSettings(texel_format="rgba16float")
+        scene = Scene(sky=Sky(atmosphere=Atmosphere(**keys), face_size=16), spheres=(), floor=None)
+        layers = sky_layers(scene, settings, device)
+        assert np.isfinite(layers).all() and (layers >= 0).all(), keys
+
+
+# -- 4. the command line -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "args, named",
+    [
+        (["--sun-elevation", "5"], "--sun-elevation moves the atmosphere's sun"),
+        (["--sky-model", "atmosphere", "--sun-elevation", "95"], "sun_elevation"),
+        (["--sky-model", "atmosphere", "--sun-azimuth", "1e9"], "sun_azimuth"),
+        (["--sky-model", "atmosphere", "--sky", "analytic"], "the atmosphere is baked"),
+        (["--sky-model", "nebula"], "--sky-model"),
+    ],
+)
+def test_bad_sun_options_are_exit_2_naming_them(tmp_path, args, named):
+    from conftest import run_cli
+
+    out = tmp_path / "out.png"
+    result = run_cli("snapshot", out, "--size", "32x24", *args)
+    assert result.returncode == 2 and named in result.stderr, result.stderr
+    assert "Traceback" not in result.stderr and not out.exists()
+
+
+@pytest.mark.parametrize(
+    "line, named",
+    [
+        ("altitude = -5.0", "altitude"),
+        ("rayleigh_scattering = [1e-6, -1e-6, 0]", "rayleigh_scattering"),
+        ('effects = ["rayleigh", "smog"]', "smog"),
+        ("effects = []", "effects"),
+        ("mie_g = 1.5", "mie_g"),
+        ('effects = "rayleigh"', "effects"),
+    ],
+)
+def test_bad_atmosphere_keys_in_a_scene_are_exit_2_naming_them(tmp_path, line, named):
+    from conftest import run_cli
+
+    scene = tmp_path / "bad.toml"
+    scene.write_text(f'[sky]\nmodel = "atmosphere"\n{line}\n')
+    result = run_cli("plan", "--scene", scene)
+    assert result.returncode == 2 and named in result.stderr, result.stderr
+    assert result.stderr.count("\n") == 1 and "error:" in result.stderr
+
+
+def test_the_plan_lists_each_pass_and_leaves_out_what_is_not_asked():
+    from conftest import run_cli
+
+    everything = run_cli("plan", "--sky-model", "atmosphere").stdout
+    assert "atmosphere pass transmittance LUT: 256x64, 40 steps a texel" in everything
+    assert "atmosphere pass multiple-scattering LUT: 32x32, 64 directions x 20 steps" in everything
+    assert (
+        "sky bake: 6 x 256x256, 48 steps a texel, 3.00 MiB, re-run when the sun moves" in everything
+    )
+
+
+def test_export_sky_writes_the_radiance_itself(device, tmp_path):
+    """The panorama of the atmosphere, as OpenEXR: its top row is the zenith's radiance,
+    which the float64 integral gives within 1 %."""
+    from conftest import run_cli
+
+    from wgpu_skybox.sky_images import read_image
+
+    out = tmp_path / "sky.exr"
+    args = ("--sky-model", "atmosphere", "--sun-elevation", "20")
+    result = run_cli("export-sky", out, "--layout", "equirect", "--size", "64", *args)
+    assert result.returncode == 0, result.stderr
+    panorama = read_image(str(out))
+    model = Atmosphere(sun_elevation=20.0, effects=AIR)
+    zenith_row = np.pi * (0.5 / panorama.shape[0])  # the top row's centre, from the zenith
+    direction = np.array([[0.0, math.cos(zenith_row), math.sin(zenith_row)]])
+    reference, _ = AtmosphereReference(model).sky(direction, model.sun, with_multiple=False)
+    single = run_cli(
+        "export-sky",
+        tmp_path / "single.exr",
+        "--layout",
+        "equirect",
+        "--size",
+        "64",
+        *args,
+        "--scene",
+        _scene_file(tmp_path, AIR),
+    )
+    assert single.returncode == 0, single.stderr
+    top = read_image(str(tmp_path / "single.exr"))[0].mean(axis=0)
+    assert np.allclose(top, reference[0], rtol=0.01), (top, reference[0])
+    assert (panorama[0].mean(axis=0) > top).all()  # multiple scattering adds to it
+
+
+def _scene_file(folder, effects):
+    path = folder / "effects.toml"
+    names = ", ".join(f'"{e}"' for e in effects)
+    path.write_text(f'[sky]\nmodel = "atmosphere"\nsun_elevation = 20.0\neffects = [{names}]\n')
+    return path
