@@ -514,3 +514,34 @@ def _scene_file(folder, effects):
     names = ", ".join(f'"{e}"' for e in effects)
     path.write_text(f'[sky]\nmodel = "atmosphere"\nsun_elevation = 20.0\neffects = [{names}]\n')
     return path
+
+
+def test_a_still_sun_costs_nothing_a_frame_and_a_moved_one_only_its_bake(device):
+    """A fixed camera and metal: nothing is written a frame. Moving the sun re-runs the
+    bake into the same textures (no new pipeline, the LUTs untouched) and gives exactly
+    the frame a renderer made for that sun draws."""
+    from dataclasses import replace
+
+    from wgpu_skybox import CameraRig, Floor, OffscreenRenderer, Sphere
+
+    sky = Sky(atmosphere=Atmosphere(sun_elevation=5.0), face_size=64)
+    scene = Scene(
+        sky=sky,
+        camera=CameraRig(eye=(0, 1.5, 5), target=(0, 1.2, 0)),
+        spheres=(Sphere(material="gold", roughness=0.3),),
+        floor=Floor(lit="sky"),
+    )
+    assert make_plan(scene).per_frame == () and make_plan(scene).static
+    renderer = OffscreenRenderer(device, scene)
+    before = renderer.render(0.0, (160, 120))
+    pipelines = renderer.stats.pipelines_created
+    luts = dict(renderer.scene_renderer.atmosphere.baker.luts)
+    renderer.scene_renderer.move_sun(9.0, 0.0)
+    after = renderer.render(0.0, (160, 120))
+    assert renderer.stats.pipelines_created == pipelines
+    assert renderer.scene_renderer.atmosphere.baker.luts == luts
+    moved = scene.with_sky(atmosphere=replace(sky.atmosphere, sun_elevation=9.0))
+    assert np.array_equal(after, OffscreenRenderer(device, moved).render(0.0, (160, 120)))
+    assert not np.array_equal(before, after)
+    with pytest.raises(ValueError, match="sun_elevation"):
+        renderer.scene_renderer.move_sun(91.0, 0.0)

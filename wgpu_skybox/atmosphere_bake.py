@@ -44,6 +44,7 @@ class AtmosphereBaker:
             for p in self.plan.luts
         }
         self.pipelines = [self._pipeline(p) for p in self.plan.passes]
+        self._bind_groups = {}
         self.write_sun(self.model.sun)
         self.write_grid(cube.size)
 
@@ -93,11 +94,14 @@ class AtmosphereBaker:
 
     def _encode_pass(self, encoder, index: int, texture, timestamp_writes=None) -> None:
         planned, pipeline = self.plan.passes[index], self.pipelines[index]
-        bind_group = self.device.create_bind_group(
-            label=f"atmosphere {planned.name} bind group",
-            layout=pipeline.get_bind_group_layout(0),
-            entries=self._entries(planned, texture),
-        )
+        key = (index, texture)  # made once for each texture it writes
+        bind_group = self._bind_groups.get(key)
+        if bind_group is None:
+            bind_group = self._bind_groups[key] = self.device.create_bind_group(
+                label=f"atmosphere {planned.name} bind group",
+                layout=pipeline.get_bind_group_layout(0),
+                entries=self._entries(planned, texture),
+            )
         compute = encoder.begin_compute_pass(
             label=f"atmosphere {planned.name}", timestamp_writes=timestamp_writes
         )

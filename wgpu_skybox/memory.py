@@ -73,6 +73,9 @@ def scene_allocations(plan) -> list[Allocation]:
         if cube.layout == "equirect":  # the panorama, on the GPU while it is converted
             width, height = cube.source_size
             parts.append(Allocation("sky panorama", width * height * TEXEL_BYTES[cube.format]))
+        if cube.atmosphere is not None:  # its LUTs, kept for when the sun moves
+            for lut in cube.atmosphere.luts:
+                parts.append(Allocation(f"atmosphere {lut.name}", lut.memory_bytes))
         if cube.irradiance:
             from .irradiance import IRRADIANCE_BYTES, partial_sum_bytes
 

@@ -27,8 +27,9 @@ def create_sky_cube(device, cube, faces=None, use_cache: bool = True, harmonics=
     return texture, view, source, seconds + time.perf_counter() - start
 
 
-def _project_irradiance(device, cube, texture, harmonics) -> None:
-    """Write the irradiance harmonics of level 0 of ``texture`` into ``harmonics``."""
+def _project_irradiance(device, cube, texture, harmonics, projection=None) -> None:
+    """Write the irradiance harmonics of level 0 of ``texture`` into ``harmonics``
+    (by ``projection``, an IrradianceProjection, or a new one)."""
     from .irradiance import IrradianceProjection
 
     faces_view = texture.create_view(
@@ -39,7 +40,8 @@ def _project_irradiance(device, cube, texture, harmonics) -> None:
         array_layer_count=6,
     )
     encoder = device.create_command_encoder(label="sky irradiance encoder")
-    IrradianceProjection(device).encode(encoder, faces_view, cube.size, harmonics)
+    projection = projection or IrradianceProjection(device)
+    projection.encode(encoder, faces_view, cube.size, harmonics)
     device.queue.submit([encoder.finish()])
 
 
@@ -64,14 +66,25 @@ class AtmosphereSky:
                 device, cube.size, cube.format, "sky cube texture", cube.mip_levels
             )
         self.view = cube_view(self.texture, "sky cube texture cube view")
+        # Made once with the cube, as its bake is: a moved sun only runs them again.
+        self.prefilter = self.projection = None
+        if cube.mip_levels > 1:
+            from .gpu_bake import Prefilter
+
+            self.prefilter = Prefilter(device, cube.format)
+        if harmonics is not None:
+            from .irradiance import IrradianceProjection
+
+            self.projection = IrradianceProjection(device)
         self._derive()
 
     def _derive(self) -> None:
         """The mips and the irradiance of level 0, where the plan asks for them."""
-        if self.cube.mip_levels > 1:
-            _with_mips(self.device, self.cube, self.level_zero, self.texture)
-        if self.harmonics is not None:
-            _project_irradiance(self.device, self.cube, self.texture, self.harmonics)
+        device, cube = self.device, self.cube
+        if self.prefilter is not None:
+            _with_mips(device, cube, self.level_zero, self.texture, self.prefilter)
+        if self.projection is not None:
+            _project_irradiance(device, cube, self.texture, self.harmonics, self.projection)
 
     def move_sun(self, elevation: float, azimuth: float) -> None:
         """Bake the sky again with the sun at ``elevation`` and ``azimuth`` (degrees)."""
@@ -87,9 +100,9 @@ def _srgb_view(cube) -> bool:
     return cube.srgb and cube.format == "rgba8unorm"
 
 
-def _with_mips(device, cube, level_zero, texture=None):
+def _with_mips(device, cube, level_zero, texture=None, prefilter=None):
     """A texture with the plan's mip chain (``texture``, or a new one): level 0 copied,
-    the rest prefiltered."""
+    the rest prefiltered (by ``prefilter``, a gpu_bake.Prefilter, or a new one)."""
     from .cube_texture import create_cube_texture, cube_view
     from .gpu_bake import Prefilter
 
@@ -107,9 +120,8 @@ def _with_mips(device, cube, level_zero, texture=None):
     srgb = _srgb_view(cube)
     # Under linear light the lobes read the sRGB copy of level 0 (decoded) and store
     # encoded texels, which the chain's own sRGB copy then decodes when sampled.
-    Prefilter(device, cube.format, srgb).encode(
-        encoder, texture, cube.prefilter_samples, level_zero if srgb else None
-    )
+    prefilter = prefilter or Prefilter(device, cube.format, srgb)
+    prefilter.encode(encoder, texture, cube.prefilter_samples, level_zero if srgb else None)
     device.queue.submit([encoder.finish()])
     if srgb:
         return as_srgb(device, texture)

@@ -28,7 +28,7 @@ STUDY = replace(SEED_SETTINGS, texel_format="rgba32float")
 # The reference's grid for orders 2-5 of multiple scattering (altitude, sun cosine,
 # view cosine, azimuth); the finer one for a full study. Its own convergence is shown
 # by the study's "reference grid" line.
-GRIDS = {"quick": (12, 24, 24, 12), "full": (16, 48, 32, 16)}
+GRIDS = {"quick": (12, 24, 24, 12), "full": (16, 96, 32, 16)}
 
 
 def atmosphere_scene(model: Atmosphere, face_size: int = FACE) -> Scene:
@@ -36,7 +36,7 @@ def atmosphere_scene(model: Atmosphere, face_size: int = FACE) -> Scene:
     return Scene(sky=Sky(atmosphere=model, face_size=face_size), spheres=(), floor=None)
 
 
-def pass_gpu_ms(device, scene, settings=SEED_SETTINGS, repeats: int = 5) -> dict:
+def pass_gpu_ms(device, scene, settings=SEED_SETTINGS, repeats: int = 9) -> dict:
     """The median GPU time (ms) of each of the atmosphere's passes, by name."""
     from ..atmosphere_bake import AtmosphereBaker
     from ..cube_texture import create_cube_texture

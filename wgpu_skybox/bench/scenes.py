@@ -104,7 +104,7 @@ def run_scene_bench(frames: int = 100, size=(640, 480), json_path=None) -> list[
         )
     atmosphere = atmosphere_pass_rows(device)
     print(
-        "the atmosphere's passes, GPU ms (timestamps, median of 5; face 256, its default "
+        "the atmosphere's passes, GPU ms (timestamps, median of 9; face 256, its default "
         "settings): what each effect left out saves"
     )
     for row in atmosphere:

@@ -323,7 +323,17 @@ class AtmosphereReference:
         )
 
     def _interpolate(self, field, coords):
-        """Multilinear interpolation of ``field`` (grid..., 3) at fractional indices."""
+        """Multilinear interpolation of ``field`` (grid..., 3) at fractional indices,
+        in batches of points so that the sixteen corners' arrays stay small."""
+        flat = coords.reshape(-1, 4)
+        out = np.empty((len(flat), 3))
+        for start in range(0, len(flat), 1 << 20):
+            out[start : start + (1 << 20)] = self._interpolate_batch(
+                field, flat[start : start + (1 << 20)]
+            )
+        return out.reshape(*coords.shape[:-1], 3)
+
+    def _interpolate_batch(self, field, coords):
         shape = field.shape[:4]
         base, frac = [], []
         for axis in range(4):
