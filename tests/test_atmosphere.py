@@ -300,7 +300,7 @@ def _held_to_the_reference(device, model, directions, where, either_side=None):
     return gpu
 
 
-@pytest.mark.parametrize("altitude", [0.0, 1.0, 10.0, 1e3])
+@pytest.mark.parametrize("altitude", [0.0, 1.0, 10.0, 1e3, 1e5])
 def test_rays_beside_the_horizon_match_the_float64_integral(device, altitude):
     """Rays at the horizon and 1e-5 and 1e-3 either side of its cosine: each matches the
     float64 reference, so the only step between the rows is the physical one (the ground
@@ -308,7 +308,7 @@ def test_rays_beside_the_horizon_match_the_float64_integral(device, altitude):
     m^2 of rounding against 2Rh = 1.3e7 m^2 at 1 m and sends these rays the wrong way."""
     horizon = -math.sqrt(altitude * (2 * R + altitude)) / (R + altitude)
     mu = horizon + np.array([-1e-3, -1e-5, 0.0, 1e-5, 1e-3])
-    for elevation in (10.0, 0.0, -6.0):
+    for elevation in (10.0, 0.0, -6.0, -18.0):
         model = Atmosphere(sun_elevation=elevation, altitude=altitude, effects=AIR)
         directions = _around(mu)
         tangent = np.repeat(mu == horizon, len(directions) // len(mu))

@@ -10,9 +10,8 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 from collections.abc import Sequence
-
-import numpy as np
 
 EXCERPT_CHARACTERS = 60
 
@@ -48,10 +47,21 @@ def _range(low, high) -> str:
     return f"lie in {show(low)}..{show(high)}"
 
 
+def _numpy():
+    """numpy if it is imported already, else None: a value cannot be a numpy one before
+    numpy is, so the checks need not import it (the command line's help stays light)."""
+    return sys.modules.get("numpy")
+
+
+def _is_bool(value) -> bool:
+    np = _numpy()
+    return isinstance(value, bool) or (np is not None and isinstance(value, np.bool_))
+
+
 def _is_real(value) -> bool:
     if type(value) is float or type(value) is int:  # the common case, without ABC checks
         return True
-    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    return isinstance(value, numbers.Real) and not _is_bool(value)
 
 
 def check_number(value, name: str, low: float | None = None, high: float | None = None) -> float:
@@ -71,7 +81,7 @@ def check_number(value, name: str, low: float | None = None, high: float | None 
 
 def check_integer(value, name: str, low: int | None = None, high: int | None = None) -> int:
     """A whole number (int or numpy integer, not bool or float) within [low, high]."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+    if _is_bool(value) or not isinstance(value, numbers.Integral):
         raise TypeError(f"{name} must be a whole number (int), not {excerpt(value)}")
     number = int(value)
     if (low is not None and number < low) or (high is not None and number > high):
@@ -80,7 +90,8 @@ def check_integer(value, name: str, low: int | None = None, high: int | None = N
 
 
 def _sequence(value, name: str, length: int, what: str):
-    if isinstance(value, np.ndarray):
+    np = _numpy()
+    if np is not None and isinstance(value, np.ndarray):
         value = value.tolist() if value.ndim == 1 else None
     if isinstance(value, (str, bytes, bytearray)) or not isinstance(value, Sequence):
         raise TypeError(f"{name} must be {what}, not {excerpt(value)}")
@@ -133,8 +144,10 @@ def check_instance(value, name: str, kind: type):
     return value
 
 
-def check_directions(value, name: str = "directions") -> np.ndarray:
+def check_directions(value, name: str = "directions"):
     """Finite numbers of shape (..., 3), as an array of floats (ints become float64)."""
+    import numpy as np
+
     try:
         array = np.asarray(value)
     except ValueError:  # ragged nesting

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 
+from .choices import SPHERE_BANDS, SPHERE_SEGMENTS
+
 SPHERE_CENTER = (0.0, 1.05, 0.0)
 SPHERE_RADIUS = 1.0
-SPHERE_BANDS = 48  # latitude
-SPHERE_SEGMENTS = 64  # longitude
 FLOOR_HALF_SIZE = 9.0
 
 

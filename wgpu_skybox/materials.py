@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from .arguments import Material, check_number, check_vector, excerpt
+from .choices import CYCLE_ORDER, MATERIAL_CHOICES
 
 # (tint r, g, b, reflectivity)
 PRESETS = {
@@ -15,10 +16,8 @@ PRESETS = {
     "copper": (0.95, 0.55, 0.38, 0.92),
     "steel": (0.70, 0.72, 0.76, 0.78),
 }
-CYCLE_ORDER = ("chrome", "gold", "copper", "steel")
 SECONDS_PER_METAL = 3.0
 CYCLE_PERIOD = SECONDS_PER_METAL * len(CYCLE_ORDER)
-MATERIAL_CHOICES = (*CYCLE_ORDER, "cycle")
 
 
 def cycle_material(time: float) -> np.ndarray:

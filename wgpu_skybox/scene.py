@@ -30,20 +30,18 @@ from .camera import (
     Camera,
     orbit_eye,
 )
+from .choices import (
+    DEFAULT_FACE_SIZE,
+    IMAGE_LAYOUTS,
+    OUTPUT_COLORS,
+    SKY_MODELS,
+    TONE_MAPS,
+)
 from .geometry import FLOOR_HALF_SIZE, SPHERE_CENTER, SPHERE_RADIUS
 from .materials import material_at
 from .procedural_sky import SUN_DIRECTION, normalize_sun
 
 MAX_FACE_SIZE = 65536  # the device may allow less: the renderer checks
-# three.js's tone mappings, by its names and with its curves (docs/formulas.md, section 10).
-TONE_MAPS = ("aces", "reinhard", "agx", "neutral", "linear", "none")
-# How colours reach the 8-bit frame (docs/formulas.md, section 8): "seed" writes the
-# formula's values as they are; "srgb" lights in linear light and encodes on output.
-OUTPUT_COLORS = ("seed", "srgb")
-# How an image sky's one file is laid out, when its aspect alone does not say.
-IMAGE_LAYOUTS = ("cross", "panorama", "faces")
-# What makes the sky when no images are given: the seed's formula, or the physical one.
-SKY_MODELS = ("procedural", "atmosphere")
 # The atmosphere's radiance is in units of the sun's irradiance (a clear sky's is about
 # 0.02-0.1 of it): its default exposure brings a day sky to the middle of the range.
 ATMOSPHERE_EXPOSURE = 10.0
@@ -149,7 +147,7 @@ class Sky:
                 size = cross_size
             object.__setattr__(self, "image", image)
             object.__setattr__(self, "layout", layout)
-        object.__setattr__(self, "face_size", 256 if size is None else size)
+        object.__setattr__(self, "face_size", DEFAULT_FACE_SIZE if size is None else size)
         exposure = self.exposure
         if exposure is None:
             exposure = ATMOSPHERE_EXPOSURE if self.layout == "atmosphere" else 1.0

@@ -8,13 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from .arguments import check_choice, check_integer
-from .geometry import SPHERE_BANDS, SPHERE_SEGMENTS
+from .choices import SPHERE_BANDS, SPHERE_SEGMENTS
 
 # The cube map's texel formats: the numpy dtype of their texels, and bytes per texel.
-TEXEL_DTYPES = {"rgba8unorm": np.uint8, "rgba16float": np.float16, "rgba32float": np.float32}
+# (numpy dtype names: np.dtype takes them, and this module imports no numpy)
+TEXEL_DTYPES = {"rgba8unorm": "uint8", "rgba16float": "float16", "rgba32float": "float32"}
 TEXEL_BYTES = {"rgba8unorm": 4, "rgba16float": 8, "rgba32float": 16}
 TEXEL_FORMATS = tuple(TEXEL_DTYPES)
 QUANTIZE_MODES = ("truncate", "round")

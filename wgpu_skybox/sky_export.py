@@ -20,11 +20,9 @@ import numpy as np
 
 from .arguments import check_choice
 from .atomic_file import check_output_path, temporary_name, write_atomically
+from .choices import EXPORT_LAYOUTS, IMAGE_FORMATS
 from .png import encode_png
 from .sky_images import FACE_NAMES, faces_to_cross, layers_to_faces, layers_to_panorama
-
-EXPORT_LAYOUTS = ("faces", "cross", "equirect")
-IMAGE_FORMATS = ("png", "exr", "hdr")
 
 
 def _float_sky(plan) -> bool:

@@ -17,7 +17,7 @@ NAME = "export-sky"
 
 def add_parser(commands) -> None:
     """The export-sky command's options: only what changes the sky."""
-    from ..sky_export import EXPORT_LAYOUTS
+    from ..choices import EXPORT_LAYOUTS
 
     export = commands.add_parser(
         "export-sky",
@@ -48,8 +48,8 @@ def add_parser(commands) -> None:
 def _add_export_options(parser) -> None:
     """What changes an exported sky: where it comes from and how it is made, and the
     tone map of an 8-bit file of an HDR sky; nothing about the frame."""
+    from ..choices import IMAGE_FORMATS
     from ..settings import BAKE_MODES, QUANTIZE_MODES, SEED_SETTINGS, SUN_EDGE_MODES, TEXEL_FORMATS
-    from ..sky_export import IMAGE_FORMATS
 
     seed = SEED_SETTINGS
     add_device_options(parser)

@@ -112,7 +112,7 @@ def add_size(parser, what: str, default=(640, 480)) -> None:
 
 
 def add_material(parser, when: str = "") -> None:
-    from ..materials import MATERIAL_CHOICES
+    from ..choices import MATERIAL_CHOICES
 
     parser.add_argument(
         "--material",
@@ -167,7 +167,7 @@ def add_sky_image(parser) -> None:
 
 
 def add_colour_options(parser, what: str) -> None:
-    from ..scene import OUTPUT_COLORS, TONE_MAPS
+    from ..choices import OUTPUT_COLORS, TONE_MAPS
 
     colour = parser.add_argument_group("colour")
     colour.add_argument(
@@ -202,7 +202,7 @@ def knobs(command: str | None = None) -> list:
 def add_quality_options(parser, command: str) -> None:
     """--quality, each knob of RenderSettings as an option, and --face-size and
     --tessellation (which the knobs' fields do not say alone)."""
-    from ..scene import SEED_SCENE
+    from ..choices import DEFAULT_FACE_SIZE
     from ..settings import QUALITY_PRESETS, SEED_SETTINGS
 
     quality = parser.add_argument_group("quality (defaults are the seed's)")
@@ -230,7 +230,7 @@ def add_quality_options(parser, command: str) -> None:
         "--face-size",
         type=positive_count,
         metavar="N",
-        help=f"cube map face size (default the scene's, {SEED_SCENE.sky.face_size})",
+        help=f"cube map face size (default the scene's, {DEFAULT_FACE_SIZE})",
     )
     quality.add_argument(
         "--tessellation",
