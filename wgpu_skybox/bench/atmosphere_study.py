@@ -37,7 +37,10 @@ def atmosphere_scene(model: Atmosphere, face_size: int = FACE) -> Scene:
 
 
 def pass_gpu_ms(device, scene, settings=SEED_SETTINGS, repeats: int = 9) -> dict:
-    """The median GPU time (ms) of each of the atmosphere's passes, by name."""
+    """The median GPU time (ms) of each of the atmosphere's passes, by name. On lavapipe
+    a pass that follows another in one submission shows some of the first one's time
+    (the transmittance LUT's, before the multiple-scattering LUT): the split between
+    passes is rough, their sum is not."""
     from ..atmosphere_bake import AtmosphereBaker
     from ..cube_texture import create_cube_texture
     from ..plan import make_plan
@@ -253,7 +256,7 @@ def plot_rows(rows, path) -> None:
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(
-        f"wgpu-skybox atmosphere: error against the float64 integral, on {adapter_summary()}"
+        f"wgpu-skybox atmosphere: error against the float64 integral\non {adapter_summary()}"
     )
     fig.tight_layout()
     fig.canvas.draw()
