@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 from conftest import run_cli
 
@@ -45,6 +46,32 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
     snapshot = next(r for r in rows if r["name"] == "wgpu-skybox snapshot (process)")
     assert snapshot["ratio"] > 0 and snapshot["rss_ratio"] > 0 and snapshot["peak_rss_mb"] > 10
     assert snapshot["fast_ratio"] > 0
+    # The per-pixel floor: every pixel of the frame counted once, by what it sees.
+    for size, pixels in (("640x480", 640 * 480), ("1920x1080", 1920 * 1080)):
+        model = next(
+            r for r in rows if r["name"] == "seed frame / its per-pixel floor" and r["size"] == size
+        )
+        counts = model["pixels"]
+        assert counts["sphere"] + counts["floor"] + counts["sky"] == pixels
+        assert 0 < counts["floor behind the sphere"] < counts["sphere"]
+        assert model["gpu_ms"] > 0 and model["ratio"] > 0
+        assert all(ns > 0 for ns in model["ns_per_pixel"].values())
+
+
+def test_the_floor_model_counts_the_pixels_the_ray_tracer_does():
+    """The model's pixel classes against tests/raytrace.py's labels of the seed frame."""
+    from raytrace import camera_rays, first_hits
+
+    from wgpu_skybox.bench.floor_model import MODEL_TIME, pixel_classes
+    from wgpu_skybox.scene import SEED_SCENE
+
+    camera = SEED_SCENE.camera.at(MODEL_TIME)
+    counts = pixel_classes(SEED_SCENE, camera, (160, 120))
+    rays = camera_rays(camera.eye, camera.target, camera.fov, 160, 120).reshape(-1, 3)
+    _, hit = first_hits(SEED_SCENE, np.asarray(camera.eye), rays)
+    traced = {"sphere": (hit == 0).sum(), "floor": (hit == 1).sum(), "sky": (hit < 0).sum()}
+    for name, count in traced.items():  # exact but for rays that graze an edge
+        assert abs(counts[name] - int(count)) <= 2, (name, counts[name], count)
 
 
 def test_bench_scenes_reports_every_variant(device, tmp_path):

@@ -8,6 +8,7 @@ through ``main([...])``, which is the same code without a process start each.
 import json
 import os
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
@@ -258,12 +259,24 @@ def test_every_knob_is_an_option_and_a_scene_key(tmp_path):
 def test_without_an_adapter_named_the_primary_backends_are_asked_first(device):
     """A command that names no adapter asks Vulkan, Metal and D3D12 first; naming one
     that only the full listing has (OpenGL) still finds it."""
-    from wgpu_skybox.gpu import list_adapters
-
     env = {"WGPU_SKYBOX_ADAPTER": ""}
     first = run_cli("--version", env=env)
     assert first.returncode == 0 and "Vulkan" in first.stdout, first.stderr
-    has_gl = any(a.info.get("backend_type") == "OpenGL" for a in list_adapters())
+    # Whether an OpenGL adapter exists is asked in a process like the command's: in this
+    # one the answer can differ (a display another test started, adapters listed before).
+    probe = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from wgpu_skybox.gpu import list_adapters; "
+            "print(any(a.info.get('backend_type') == 'OpenGL' for a in list_adapters()))",
+        ],
+        capture_output=True,
+        text=True,
+        env={**os.environ, **env},
+        timeout=120,
+    )
+    has_gl = probe.stdout.strip() == "True"
     gl = run_cli("--version", "--adapter", "opengl", env=env)
     if has_gl:
         assert gl.returncode == 0 and "OpenGL" in gl.stdout, gl.stderr

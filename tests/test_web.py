@@ -703,9 +703,11 @@ def test_the_atmosphere_on_the_page_is_the_desktop_s_and_its_sun_keys_move_it(br
     _wait(page, lambda s: s["drawn"] >= 1, "the first frame")
     for _ in range(3):
         page.keyboard.press(".")
-    _wait(page, lambda s: s["sunElevation"] == 7.0, "the sun at 7 degrees")
+    # Each press bakes the sky again (and its mips and irradiance) on the browser's
+    # software GPU: seconds apiece on a loaded machine.
+    _wait(page, lambda s: s["sunElevation"] == 7.0, "the sun at 7 degrees", timeout=90)
     page.keyboard.press(",")
-    _wait(page, lambda s: s["sunElevation"] == 6.0, "the sun back at 6 degrees")
+    _wait(page, lambda s: s["sunElevation"] == 6.0, "the sun back at 6 degrees", timeout=60)
     assert "sun 6°" in page.inner_text("#status")
     moved = scene.with_sky(atmosphere=replace(sky.atmosphere, sun_elevation=6.0))
     _compare(snapshot(page, 90, 320, 240), render(1.5, (320, 240), scene=moved), "sun moved")

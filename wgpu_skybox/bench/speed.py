@@ -13,6 +13,7 @@ from ..gpu import adapter_summary, get_device
 from ..offscreen import OffscreenRenderer
 from ..scene import SEED_SCENE, Scene
 from ..settings import SEED_SETTINGS
+from .floor_model import floor_model
 from .timers import bake_seconds, frame_seconds, gpu_frame_ms, median_seconds, process_cost
 
 _BARE_DEVICE = (
@@ -99,6 +100,20 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
         for name in ("sky only", "no sphere (floor + sky)"):
             ratio = gpu["seed"] / gpu[name]
             rows.append(_row(f"{name} frame", size, gpu[name], ratio=ratio, spread=spread[name]))
+        # The frame against its floor: each shader's cost a pixel, measured alone, times
+        # the pixels it covers (bench/floor_model.py).
+        model = floor_model(device, size, max(count // 10, 3))
+        rows.append(
+            _row(
+                "seed frame / its per-pixel floor",
+                size,
+                model["floor_ms"],
+                ratio=model["ratio"],
+                ns_per_pixel=model["ns_per_pixel"],
+                pixels=model["pixels"],
+                note="(the floor's GPU ms; the ratio: the seed frame's / it)",
+            )
+        )
         # Printed as mesh / ray-cast: how much the default saves.
         mesh = gpu["mesh sphere"]
         rows.append(
