@@ -12,7 +12,7 @@ SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 xvfb xdotool libx11-6 libxrand
 TEST_PACKAGES := chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup system test-system packages venv run test test-quick bench bench-accuracy lint format snapshot clean
+.PHONY: setup system test-system packages venv run test test-quick bench bench-accuracy bench-atmosphere lint format snapshot clean
 
 # three.js from the npm registry, for the test that shows the same sky images in
 # three.js and in wgpu-skybox (tests/test_sky_images.py); never committed.
@@ -86,17 +86,25 @@ test: setup test-system $(THREE) $(ESLINT)
 test-quick: setup test-system $(THREE)
 	$(PY) -m pytest -n auto -m quick
 
-# Speed, the cost of each scene effect, and the quick accuracy study (about 45 s here).
+# Speed, the cost of each scene effect, and the quick accuracy studies (about 3 minutes
+# here, most of it the atmosphere's reference).
 bench: setup
 	$(VENV)/bin/wgpu-skybox bench speed
 	$(VENV)/bin/wgpu-skybox bench scenes
 	$(VENV)/bin/wgpu-skybox bench accuracy --quick
+	$(VENV)/bin/wgpu-skybox bench atmosphere --quick
 
 # The full accuracy study, as shown in the README: the table, the plot in docs/, and
 # the rows as JSON in bench-results/ (measurements of one machine, not committed).
 bench-accuracy: setup
 	mkdir -p bench-results
 	$(VENV)/bin/wgpu-skybox bench accuracy --json bench-results/accuracy.json --plot docs/accuracy.png
+
+# The atmosphere's full study (about 20 minutes here): the table of docs/accuracy.md and
+# the plot docs/atmosphere-accuracy.png.
+bench-atmosphere: setup
+	mkdir -p bench-results
+	$(VENV)/bin/wgpu-skybox bench atmosphere --json bench-results/atmosphere.json --plot docs/atmosphere-accuracy.png
 
 lint: venv $(ESLINT)
 	$(VENV)/bin/ruff check wgpu_skybox tests
