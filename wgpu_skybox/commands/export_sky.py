@@ -8,6 +8,7 @@ from .options import (
     add_colour_options,
     add_device_options,
     add_sky_image,
+    knobs,
     positive_count,
     scene_and_settings,
 )
@@ -84,6 +85,16 @@ def _add_export_options(parser) -> None:
         choices=SUN_EDGE_MODES,
         help=f"the sun disc's edge as a step, or its share of each texel (default {seed.sun_edge})",
     )
+    physical = parser.add_argument_group("the atmosphere's integration")
+    for knob in knobs():  # its knobs, declared once in settings.py
+        if knob.name.split("_")[0] in ("atmosphere", "transmittance", "multiscatter"):
+            default = getattr(seed, knob.name)
+            physical.add_argument(
+                "--" + knob.name.replace("_", "-"),
+                type=positive_count,
+                metavar=knob.metadata["metavar"],
+                help=f"{knob.metadata['help']} (default {default})",
+            )
 
 
 def run(args) -> None:
