@@ -117,15 +117,18 @@ fn view_ray(d: vec3f) -> ViewRay {
     }
     var march = March(vec3f(0.0), vec3f(1.0));
     let shadow_steps = max(view_steps / 4u, 1u);
-    let lit = max(t_max - (shade.y - shade.x) * f32(pieces == 3u), 1e-6);
+    let lit_length = max(t_max - (shade.y - shade.x) * f32(pieces == 3u), 1e-6);
     for (var k = 0u; k < pieces; k++) {
         let span = edges[k + 1u] - edges[k];
         if span <= 0.0 {
             continue;
         }
         var steps = view_steps;
-        if pieces == 3u {
-            steps = select(max(u32(round(f32(view_steps - shadow_steps) * span / lit)), 1u), shadow_steps, k == 1u);
+        if pieces == 3u && k == 1u {
+            steps = shadow_steps;
+        } else if pieces == 3u {  // the lit pieces share the rest by their lengths
+            let share = f32(view_steps - shadow_steps) * span / lit_length;
+            steps = max(u32(round(share)), 1u);
         }
         march = march_piece(march, h, mu, start, d, edges[k], span, steps);
     }
