@@ -12,7 +12,7 @@ FUNCTIONS = {"distances": 0, "lut": 1, "phases": 2, "altitude": 3, "optical dept
 _FIRST_FREE_BINDING = 6  # atmosphere.wgsl declares bindings 1 to 4 of group 0
 
 
-def atmosphere_function(device, model, name: str, inputs, effects_on: bool = True) -> np.ndarray:
+def atmosphere_function(device, model, name: str, inputs) -> np.ndarray:
     """``name`` (FUNCTIONS) of shaders/atmosphere.wgsl for ``model`` at inputs (..., k):
     float32 results (..., 4), as shaders/checks/atmosphere_functions.wgsl lays them out."""
     block = parameter_block(model)

@@ -202,7 +202,7 @@ class AtmosphereReference:
         source = phase * self.sun_transmittance(h_t, mu_s)
         if with_multiple and m.has("multiple"):
             directions_at = np.broadcast_to(d[:, None, :], points.shape)
-            source = source + self.multiple_source(points, directions_at, sun, h_t, s_r, s_m)
+            source = source + self.multiple_source(points, directions_at, sun, h_t)
         light = np.einsum("pvc,pvc,pv->pc", through, source, dt)
         end = np.exp(-step_depth.sum(axis=1))
         if m.ground_albedo > 0.0:
@@ -352,7 +352,7 @@ class AtmosphereReference:
             out = out + field[tuple(index)] * weight[..., None]
         return out
 
-    def multiple_source(self, points, directions, sun, h, s_r=None, s_m=None):
+    def multiple_source(self, points, directions, sun, h):
         """The light of orders 2 and up scattered towards the eye, per metre, at points."""
         if self.multiple is None:
             self.solve_multiple()
