@@ -25,6 +25,17 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
             assert (name, size) in names and name in result.stdout
     assert ("window frame on the CPU (camera, update, encode, submit)", "640x480") in names
     for name in (
+        "frames read back while the next renders",
+        "the same frames rendered and read back, a frame",
+        "ffmpeg alone, a frame (H.264, frames from memory)",
+        "video, a frame (rendered, read back, encoded)",
+    ):
+        assert any(r["name"] == name for r in rows) and name in result.stdout
+    video = next(r for r in rows if r["name"].startswith("video, a frame"))
+    alone = next(r for r in rows if r["name"].startswith("ffmpeg alone"))
+    assert video["ratio"] == pytest.approx(video["frame_ms"] / alone["frame_ms"])
+    assert video["floor_ms"] > 0 and alone["cpu_ms"] > 0
+    for name in (
         "numpy bake, six 256x256 faces",
         "GPU bake, six 2048x2048 faces",
         "bare import wgpu + adapter + device (process)",

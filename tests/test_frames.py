@@ -29,6 +29,30 @@ def test_render_frames_is_the_library_form(device):
         np.testing.assert_array_equal(image, render(frame / 60, (32, 24), material="gold"))
 
 
+def test_a_sequence_read_back_while_the_next_frame_renders_is_frame_for_frame_render(device):
+    """render_sequence keeps a frame in flight on two targets: each image must still be
+    the frame render gives alone, with probes re-rendered each frame and supersampling,
+    and a sequence stopped early leaves no buffer mapped (the renderer draws on)."""
+    from wgpu_skybox import RenderSettings, Scene, Sphere
+    from wgpu_skybox.camera import Camera
+    from wgpu_skybox.offscreen import OffscreenRenderer
+
+    scene = Scene(spheres=(Sphere(reflects="scene"), Sphere(center=(2.5, 1.0, 0.0))))
+    settings = RenderSettings(supersample=2)
+    sequence = OffscreenRenderer(scene=scene, settings=settings)
+    alone = OffscreenRenderer(scene=scene, settings=settings)
+    moving = [Camera(eye=(6.0 * np.cos(t), 2.0, 6.0 * np.sin(t))) for t in (0.3, 1.1, 2.0, 2.9)]
+    shots = list(zip((0.1, 0.7, 1.3, 5.0), [None, *moving[1:]]))
+    images = list(sequence.render_sequence(shots, (48, 36), "copper"))
+    assert len(images) == len(shots)
+    for (time, camera), image in zip(shots, images):
+        np.testing.assert_array_equal(image, alone.render(time, (48, 36), camera, "copper"))
+    stopped = sequence.render_sequence(shots, (48, 36))
+    next(stopped)
+    stopped.close()  # the frame still in flight is let go
+    np.testing.assert_array_equal(sequence.render(0.7, (48, 36)), alone.render(0.7, (48, 36)))
+
+
 @pytest.mark.parametrize(
     "name,frames,words",
     [

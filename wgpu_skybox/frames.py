@@ -96,10 +96,27 @@ def render_frames(
     return _frames(renderer, frames, size, camera, material)
 
 
+def overlaps_readback(device) -> bool:
+    """Whether a sequence reads each frame back while the next renders.
+
+    Not on a CPU adapter (lavapipe): its rasteriser already keeps every core busy, so
+    the copy out of the mapped buffer only competes with it (``bench speed`` measured
+    1.02-1.12 times the in-order time at 1080p to 4K). On a GPU the copy runs on the
+    CPU while the GPU draws.
+    """
+    return device.adapter.info.get("adapter_type") != "CPU"
+
+
 def _frames(renderer, frames, size, camera, material) -> Iterator[tuple[int, np.ndarray]]:
-    for frame in frames:
-        time = frame_time(frame)
-        view = camera(time) if callable(camera) else camera
+    def shots():
+        for frame in frames:
+            time = frame_time(frame)
+            yield time, camera(time) if callable(camera) else camera
+
+    if overlaps_readback(renderer.device):
+        yield from zip(frames, renderer.render_sequence(shots(), size, material))
+        return
+    for frame, (time, view) in zip(frames, shots()):
         yield frame, renderer.render(time, size, view, material)
 
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import threading
+from collections.abc import Iterable, Iterator
 
 import numpy as np
 import wgpu
@@ -53,10 +55,14 @@ class Readback:
             (width, height, 1),
         )
 
-    def read(self) -> np.ndarray:
-        """Map the buffer (waiting for the GPU) and return an HxWx4 copy."""
+    def start(self):
+        """Ask for the buffer's mapping (after the copy is submitted); returns its promise."""
+        return self.buffer.map_async(wgpu.MapMode.READ)
+
+    def read(self, mapping=None) -> np.ndarray:
+        """Wait for the mapping (``start``'s, or one asked for now) and return an HxWx4 copy."""
         width, height = self.size
-        self.buffer.map_sync(wgpu.MapMode.READ)
+        (mapping or self.start()).sync_wait()
         try:
             data = self.buffer.read_mapped(copy=False)
             rows = np.frombuffer(data, np.uint8).reshape(height, self.stride)
@@ -154,8 +160,10 @@ class OffscreenRenderer:
         camera: Camera | None = None,
         material: Material | None = None,
         timestamp_writes=None,
+        target: OffscreenTarget | None = None,
     ):
-        """Write uniforms and record one frame; returns (encoder, target)."""
+        """Write uniforms and record one frame (into ``target``, or the renderer's own
+        of that size); returns (encoder, target)."""
         time = check_time(time)
         k = self.plan.supersample
         width, height = check_size(size, self.device, k)
@@ -164,7 +172,7 @@ class OffscreenRenderer:
         check_instance(camera, "camera", Camera)
         if material is not None:
             material_at(material, time)  # validates: a preset name, "cycle" or 4 numbers
-        target = self.target(width * k, height * k)
+        target = target or self.target(width * k, height * k)
         self.scene_renderer.resize(width * k, height * k)
         self.scene_renderer.update(camera, time, material)
         encoder = self.device.create_command_encoder(label="offscreen frame encoder")
@@ -184,6 +192,44 @@ class OffscreenRenderer:
             target.encode_copy(encoder)
             self.device.queue.submit([encoder.finish()])
             image = target.read()
+        return downsample(image, self.plan.supersample)
+
+    def render_sequence(
+        self, shots: Iterable[tuple[float, Camera | None]], size: Size, material=None
+    ) -> Iterator[np.ndarray]:
+        """The frames of ``shots`` ((time, camera) pairs) in order, each read back while
+        the next one renders: two targets of their own, one frame in flight.
+
+        The same pixels as ``render`` for each: on a GPU, copying a frame out of the
+        mapped buffer overlaps the next frame's drawing (``frames.overlaps_readback``
+        says when frame ranges use it; ``bench speed`` measures it against ``render``).
+        """
+        k = self.plan.supersample
+        width, height = check_size(size, self.device, k)
+        targets = [OffscreenTarget(self.device, width * k, height * k) for _ in range(2)]
+        in_flight = None  # (target, mapping) of the frame submitted last
+        try:
+            for index, (time, camera) in enumerate(shots):
+                target = targets[index % 2]
+                with device_lock(self.device):
+                    encoder, _ = self.encode_frame(time, size, camera, material, target=target)
+                    target.encode_copy(encoder)
+                    self.device.queue.submit([encoder.finish()])
+                    mapping = target.readback.start()
+                if in_flight is not None:
+                    yield self._finish(*in_flight)
+                in_flight = (target, mapping)
+            if in_flight is not None:
+                done, in_flight = in_flight, None
+                yield self._finish(*done)
+        finally:
+            if in_flight is not None:  # stopped early: the last mapping is let go whole
+                with contextlib.suppress(Exception):
+                    self._finish(*in_flight)
+
+    def _finish(self, target: OffscreenTarget, mapping) -> np.ndarray:
+        with device_lock(self.device):
+            image = target.readback.read(mapping)
         return downsample(image, self.plan.supersample)
 
 

@@ -122,6 +122,28 @@ def frame_count(seconds: float) -> int:
     return max(1, round(seconds * FRAMES_PER_SECOND))
 
 
+def ffmpeg_command(size, lossless: bool, output) -> list[str]:
+    """ffmpeg encoding raw RGBA frames of ``size`` from its standard input into ``output``.
+
+    The frames go in as rendered (RGBA: ffmpeg drops the alpha), so no copy is made of
+    each. H.264 in yuv420p, or libx264rgb at crf 0 when ``lossless``.
+    """
+    exe = _ffmpeg().get_ffmpeg_exe()
+    if lossless:
+        codec, pixels = "libx264rgb", "rgb24"
+        quality = ["-crf", "0", "-preset", "ultrafast"]
+    else:
+        codec, pixels = "libx264", "yuv420p"
+        quality = ["-crf", "18", "-preset", "veryfast"]
+    return [
+        exe, "-y", "-hide_banner", "-loglevel", "error", "-nostdin",
+        "-f", "rawvideo", "-pix_fmt", "rgba", "-s", f"{size[0]}x{size[1]}",
+        "-r", str(FRAMES_PER_SECOND), "-i", "-",
+        "-an", "-vcodec", codec, "-pix_fmt", pixels, *quality, "-f", "mp4",
+        os.fsdecode(output),
+    ]  # fmt: skip
+
+
 def write_video(path, seconds: float, size=(640, 480), lossless: bool = False, **options) -> int:
     """Write frames 0 .. N-1 (N = seconds x 60) to an MP4 at ``path``; returns N.
 
@@ -131,24 +153,8 @@ def write_video(path, seconds: float, size=(640, 480), lossless: bool = False, *
     count = frame_count(seconds)
     if not lossless and (size[0] % 2 or size[1] % 2):
         raise ValueError("H.264 in yuv420p needs an even width and height (or use --lossless)")
-    exe = _ffmpeg().get_ffmpeg_exe()
-    if lossless:
-        codec, pixels = "libx264rgb", "rgb24"
-        quality = ["-crf", "0", "-preset", "ultrafast"]
-    else:
-        codec, pixels = "libx264", "yuv420p"
-        quality = ["-crf", "18", "-preset", "veryfast"]
     temporary = path.parent / temporary_name(path)
-    # The frames go in as rendered (RGBA: ffmpeg drops the alpha), so no copy is made
-    # of each; ffmpeg's diagnostics go to a file (our one line quotes its last), and
-    # its exit status says whether the file is whole.
-    command = [
-        exe, "-y", "-hide_banner", "-loglevel", "error", "-nostdin",
-        "-f", "rawvideo", "-pix_fmt", "rgba", "-s", f"{size[0]}x{size[1]}",
-        "-r", str(FRAMES_PER_SECOND), "-i", "-",
-        "-an", "-vcodec", codec, "-pix_fmt", pixels, *quality, "-f", "mp4",
-        os.fsdecode(temporary),
-    ]  # fmt: skip
+    command = ffmpeg_command(size, lossless, temporary)
     with tempfile.TemporaryFile() as diagnostics:
         process = subprocess.Popen(
             command,
@@ -157,6 +163,8 @@ def write_video(path, seconds: float, size=(640, 480), lossless: bool = False, *
             stderr=diagnostics,
             start_new_session=True,  # a Ctrl-C is ours to handle, not ffmpeg's
         )
+        # ffmpeg's diagnostics go to a file (our one line quotes its last), and its
+        # exit status says whether the file is whole.
         writer = _PipeWriter(process.stdin)
         try:
             for _, image in render_frames(range(count), size, **options):

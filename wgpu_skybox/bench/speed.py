@@ -14,7 +14,14 @@ from ..offscreen import OffscreenRenderer
 from ..scene import SEED_SCENE, Scene
 from ..settings import SEED_SETTINGS
 from .floor_model import floor_model
-from .timers import bake_seconds, frame_seconds, gpu_frame_ms, median_seconds, process_cost
+from .timers import (
+    bake_seconds,
+    frame_seconds,
+    gpu_frame_ms,
+    median_seconds,
+    overlapped_frame_seconds,
+    process_cost,
+)
 
 _BARE_DEVICE = (
     "from wgpu_skybox.gpu import quiet_runtime_dir; quiet_runtime_dir(); import wgpu; "
@@ -71,12 +78,13 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
         spread = {name: [min(times), max(times)] for name, times in samples.items()}
         seed = renderers["seed"]
         # The render-and-readback frame, the render alone and the sequence, in turns.
-        taken = {"readback": [], "render": [], "sequence": []}
+        taken = {"readback": [], "render": [], "sequence": [], "overlapped": []}
         for _ in range(3):
             taken["readback"].append(1000 * frame_seconds(seed, count, size))
             taken["render"].append(1000 * frame_seconds(seed, count, size, readback=False))
             taken["sequence"].append(1000 * _sequence_seconds(count, size, repeats=1))
-        with_readback, without, sequence = (statistics.median(taken[k]) for k in taken)
+            taken["overlapped"].append(1000 * overlapped_frame_seconds(seed, count, size))
+        with_readback, without, sequence, overlapped = (statistics.median(taken[k]) for k in taken)
         rows.append(
             _row(
                 "seed frame",
@@ -95,6 +103,16 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
                 frame_ms=sequence,
                 ratio=with_readback / sequence,
                 frame_spread=[min(taken["sequence"]), max(taken["sequence"])],
+            )
+        )
+        rows.append(
+            _row(
+                "frames read back while the next renders",
+                size,
+                frame_ms=overlapped,
+                ratio=overlapped / with_readback,
+                frame_spread=[min(taken["overlapped"]), max(taken["overlapped"])],
+                note="(the ratio: overlapped / one after another)",
             )
         )
         for name in ("sky only", "no sphere (floor + sky)"):
@@ -141,6 +159,7 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
         rows.append(_row(f"numpy bake, six {n}x{n} faces", frame_ms=numpy_ms))
         rows.append(_row(f"GPU bake, six {n}x{n} faces", frame_ms=gpu_ms, ratio=numpy_ms / gpu_ms))
     rows += _start_up_rows()
+    rows += _video_rows(frames)
     if peer:
         from .peer import peer_rows
 
@@ -149,6 +168,22 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
     if json_path is not None:
         write_json(json_path, rows)
     return rows
+
+
+def _video_rows(frames: int) -> list[dict]:
+    """The video's time a frame beside ffmpeg's alone (bench/video.py), when the
+    [video] extra is installed."""
+    from ..video import VideoUnavailableError, _ffmpeg
+
+    try:
+        _ffmpeg()
+    except VideoUnavailableError as exc:
+        print(f"(no video rows: {exc})")
+        return []
+    from .video import video_rows
+
+    long = max(frames * 3 // 4, 10)
+    return video_rows((640, 480), short=max(long // 5, 2), long=long)
 
 
 def _window_frame_cpu_ms(device, frames: int) -> float:

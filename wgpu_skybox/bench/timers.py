@@ -55,6 +55,17 @@ def frame_seconds(
     return (time.perf_counter() - start) / frames
 
 
+def overlapped_frame_seconds(renderer: OffscreenRenderer, frames: int, size=(640, 480)) -> float:
+    """Mean wall seconds per frame of ``render_sequence``: each frame read back whole
+    while the next renders (what frame ranges and videos do)."""
+    renderer.render(0.0, size)  # warm up: pipelines, targets
+    shots = [(frame / 60.0, None) for frame in range(frames)]
+    start = time.perf_counter()
+    for _ in renderer.render_sequence(shots, size):
+        pass
+    return (time.perf_counter() - start) / frames
+
+
 # A small parent for the measured process: a child's peak RSS counts what it shared
 # with a forking parent, so the benchmark's own memory must not be that parent.
 _MEASURE = (
