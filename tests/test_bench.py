@@ -31,6 +31,8 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
         "video, a frame (rendered, read back, encoded)",
     ):
         assert any(r["name"] == name for r in rows) and name in result.stdout
+    window = next(r for r in rows if r["name"].startswith("window frame on the CPU"))
+    assert set(window["parts_ms"]) == {"total", "camera", "uniforms", "encode", "warm"}
     video = next(r for r in rows if r["name"].startswith("video, a frame"))
     alone = next(r for r in rows if r["name"].startswith("ffmpeg alone"))
     assert video["ratio"] == pytest.approx(video["frame_ms"] / alone["frame_ms"])

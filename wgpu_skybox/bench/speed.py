@@ -144,11 +144,17 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
                 note="(the ratio: mesh / ray-cast)",
             )
         )
+    parts = _window_frame_cpu_ms(device, frames)
     rows.append(
         _row(
             "window frame on the CPU (camera, update, encode, submit)",
             (640, 480),
-            frame_ms=_window_frame_cpu_ms(device, frames),
+            frame_ms=parts["total"],
+            parts_ms=parts,
+            note="(camera {camera:.2f}, uniforms {uniforms:.2f}, encode and submit "
+            "{encode:.2f} ms; camera and uniforms back to back, no GPU work: {warm:.2f})".format(
+                **parts
+            ),
         )
     )
     for n in BAKE_SIZES:
@@ -186,11 +192,13 @@ def _video_rows(frames: int) -> list[dict]:
     return video_rows((640, 480), short=max(long // 5, 2), long=long)
 
 
-def _window_frame_cpu_ms(device, frames: int) -> float:
-    """Median ms of what the window's draw does in Python, up to the submit.
+def _window_frame_cpu_ms(device, frames: int) -> dict:
+    """Median ms of what the window's draw does on the CPU, up to the submit, whole and
+    in its parts: the camera control, the uniforms' maths and writes (``update``), and
+    the command encoder, the bundle's replay and the submit (``render``).
 
     The GPU's own work is waited for outside the timed part, so this is the cost a
-    frame adds on the CPU (the window's camera control, uniforms, encoding).
+    frame adds on the CPU.
     """
     import time
 
@@ -202,18 +210,31 @@ def _window_frame_cpu_ms(device, frames: int) -> float:
     target = OffscreenTarget(device, 640, 480)
     control = OrbitControl(SEED_SCENE.camera)
     renderer.resize(640, 480)
-    samples = []
+    samples = {"total": [], "camera": [], "uniforms": [], "encode": [], "warm": []}
     for frame in range(max(frames, 20)):
         t = frame / 60
         start = time.perf_counter()
-        renderer.update(control.camera(t), t)
+        camera = control.camera(t)
+        moved = time.perf_counter()
+        renderer.update(camera, t)
+        updated = time.perf_counter()
         renderer.render(target.view)
-        samples.append(time.perf_counter() - start)
+        end = time.perf_counter()
+        parts = (end - start, moved - start, updated - moved, end - updated)
+        for name, seconds in zip(("total", "camera", "uniforms", "encode"), parts):
+            samples[name].append(seconds)
         wait = device.create_command_encoder(label="bench wait encoder")
         target.encode_copy(wait)
         device.queue.submit([wait.finish()])
         target.read()
-    return 1000 * statistics.median(samples[5:])
+    # The camera and uniforms alone, back to back with no GPU work running: the code's
+    # own cost, where each frame's is paid just after the thread waited for the GPU.
+    for frame in range(max(frames, 20)):
+        t = frame / 60
+        start = time.perf_counter()
+        renderer.update(control.camera(t), t)
+        samples["warm"].append(time.perf_counter() - start)
+    return {name: 1000 * statistics.median(times[5:]) for name, times in samples.items()}
 
 
 def _sequence_seconds(frames: int, size, repeats: int = 3) -> float:
