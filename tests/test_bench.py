@@ -147,6 +147,13 @@ def test_the_peer_draws_the_same_scene_shape_and_is_timed_beside_ours(device):
         "pygfx, equal pixel work",
     ]
     assert all(r["ratio"] > 0 for r in rows[1:])
+    # Each frame in its parts: the render call is part of the frame.
+    assert all(0 < r["cpu_ms"] < r["frame_ms"] for r in rows)
+    from wgpu_skybox import render
+    from wgpu_skybox.bench.peer import OurFrame
+
+    camera = SEED_SCENE.camera.at(1.0)  # ours in the peer run is the frame render gives
+    np.testing.assert_array_equal(OurFrame((64, 48), camera).frame(), render(1.0, (64, 48), camera))
 
 
 def test_peer_without_pygfx_says_how_to_install_it(capsys, monkeypatch):

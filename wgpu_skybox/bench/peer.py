@@ -3,7 +3,9 @@
 pygfx (the optional ``[peer]`` extra) draws a cube-map background, an environment-mapped
 mirror sphere of the same tessellation and a floor, into an offscreen canvas of the same
 size, read back as ours is. Frames of both are interleaved in one process, so load hits
-both alike; each figure is the median wall time of a frame rendered and read back. pygfx
+both alike; each figure is the median wall time of a frame rendered and read back, and
+its parts: the render call (the CPU's work up to the submit) and the rest (the GPU's
+work and the readback, which the render call does not wait for). pygfx
 runs once with its defaults (it renders at twice the pixels and filters them down, with
 post-process antialiasing) and once at equal pixel work (pixel_scale 1, no post AA).
 """
@@ -61,11 +63,34 @@ class PygfxScene:
         self.camera = gfx.PerspectiveCamera(camera.fov, size[0] / size[1])
         self.camera.local.position = camera.eye
         self.camera.look_at(camera.target)
-        self.canvas.request_draw(lambda: self.renderer.render(self.scene, self.camera))
+        self.render_seconds: list[float] = []  # each frame's renderer.render call
+        self.canvas.request_draw(self._draw)
+
+    def _draw(self) -> None:
+        start = time.perf_counter()
+        self.renderer.render(self.scene, self.camera)
+        self.render_seconds.append(time.perf_counter() - start)
 
     def frame(self) -> np.ndarray:
         """Render one frame and read it back."""
         return np.asarray(self.canvas.draw())
+
+
+class OurFrame:
+    """Our seed frame rendered and read back as ``render`` does, the CPU part (uniforms,
+    encoding, submit) timed apart from the rest (the GPU's work and the readback)."""
+
+    def __init__(self, size, camera: Camera):
+        self.renderer, self.size, self.camera = OffscreenRenderer(), size, camera
+        self.render_seconds: list[float] = []
+
+    def frame(self) -> np.ndarray:
+        start = time.perf_counter()
+        encoder, target = self.renderer.encode_frame(1.0, self.size, self.camera)
+        target.encode_copy(encoder)
+        self.renderer.device.queue.submit([encoder.finish()])
+        self.render_seconds.append(time.perf_counter() - start)
+        return target.read()
 
 
 def _median_ms(draw, frames: int) -> float:
@@ -81,15 +106,15 @@ def peer_rows(sizes, frames: int = 30) -> list[dict]:
     """Rows of pygfx's frame time against ours at each size (ratio = pygfx / ours)."""
     _pygfx()
     camera = SEED_SCENE.camera.at(1.0)
-    ours = OffscreenRenderer()
     rows = []
     for size in sizes:
         peers = {
             "pygfx, its defaults": PygfxScene(size, camera, equal_work=False),
             "pygfx, equal pixel work": PygfxScene(size, camera, equal_work=True),
         }
+        ours = OurFrame(size, camera)
         draws = {name: peer.frame for name, peer in peers.items()}
-        draws["ours"] = lambda size=size: ours.render(1.0, size, camera)
+        draws["ours"] = ours.frame
         # Warm up (pipelines, textures), then give each a similar time per round: a
         # pygfx default frame can take fifty of ours.
         first = {name: _median_ms(draw, 2) for name, draw in draws.items()}
@@ -101,6 +126,7 @@ def peer_rows(sizes, frames: int = 30) -> list[dict]:
             for name, draw in draws.items():
                 times[name].append(_median_ms(draw, counts[name]))
         base = statistics.median(times["ours"])
+        base_cpu = 1000 * statistics.median(ours.render_seconds)
         label = f"{size[0]}x{size[1]}"
         rows.append(
             {
@@ -109,11 +135,30 @@ def peer_rows(sizes, frames: int = 30) -> list[dict]:
                 "gpu_ms": None,
                 "frame_ms": base,
                 "ratio": None,
+                "cpu_ms": base_cpu,
+                "note": _parts_note(base_cpu, base),
             }
         )
-        for name in peers:
+        for name, peer in peers.items():
             ms = statistics.median(times[name])
+            cpu = 1000 * statistics.median(peer.render_seconds)
+            # Each part against ours: how far each alone is from the goal of 5x.
+            parts = (
+                f"; CPU {cpu / base_cpu:.1f}x ours, the rest {(ms - cpu) / (base - base_cpu):.1f}x"
+            )
             rows.append(
-                {"name": name, "size": label, "gpu_ms": None, "frame_ms": ms, "ratio": ms / base}
+                {
+                    "name": name,
+                    "size": label,
+                    "gpu_ms": None,
+                    "frame_ms": ms,
+                    "ratio": ms / base,
+                    "cpu_ms": cpu,
+                    "note": _parts_note(cpu, ms)[:-1] + parts + ")",
+                }
             )
     return rows
+
+
+def _parts_note(cpu_ms: float, frame_ms: float) -> str:
+    return f"(render call {cpu_ms:.2f} ms, GPU and readback {frame_ms - cpu_ms:.2f} ms)"
