@@ -555,3 +555,27 @@ def test_the_repository_names_only_files_it_contains():
             for word in ("SPEC" + ".md", "SPEC" + " formula", ".." + "/shared"):
                 assert word not in text, f"{name} mentions {word}"
     assert "docs/formulas.md" in tracked
+
+
+@pytest.mark.parametrize(
+    "arguments",
+    [
+        ["snapshot", "o.png", "--size", "64x48", "--material", "gold", "--msaa", "4"],
+        ["snapshot", "o_%04d.png", "--frames", "0:3", "--sky-model", "atmosphere"],
+        ["window", "--size", "320x240", "--max-frames", "3"],
+        ["video", "o.mp4", "--seconds", "1", "--lossless"],
+        ["web", "site", "--quality", "fine"],
+        ["serve", "--port", "8001", "--quality", "fine"],
+        ["export-sky", "sky.png", "--layout", "cross"],
+        ["plan", "--scene", "docs/scenes/mirror.toml"],
+        ["bench", "speed", "--frames", "5"],
+    ],
+)
+def test_a_parser_of_the_named_command_alone_reads_it_as_the_whole_parser_does(arguments):
+    """Start-up builds only the command it is given: the same options, defaults and
+    values as the parser of every command."""
+    from wgpu_skybox.cli import build_parser
+
+    alone = build_parser(arguments)
+    assert list(alone._subparsers._group_actions[0].choices) == [arguments[0]]
+    assert vars(alone.parse_args(arguments)) == vars(build_parser().parse_args(arguments))

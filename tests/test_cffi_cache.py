@@ -79,3 +79,30 @@ def test_other_cffi_versions_parse_as_usual(monkeypatch):
     monkeypatch.setattr(cffi, "__version__", "0.0.1")
     monkeypatch.setattr(cffi_cache, "_original_parse", None)
     assert cffi_cache.install() is False
+
+
+_RENDER_AND_SAY_WHAT_LOADED = (
+    "import sys; from wgpu_skybox import render; image = render(size=(32, 24));"
+    "print(int(image.sum()), 'pycparser.c_parser' in sys.modules)"
+)
+
+
+def test_with_the_declarations_cached_pycparser_is_never_loaded(device, tmp_path):
+    """Importing pycparser took 35-60 ms a start: it loads only for a parse (a miss)."""
+
+    def run():
+        result = subprocess.run(
+            [sys.executable, "-c", _RENDER_AND_SAY_WHAT_LOADED],
+            capture_output=True,
+            text=True,
+            cwd=REPO,
+            timeout=120,
+            env={**os.environ, "XDG_CACHE_HOME": str(tmp_path)},
+        )
+        assert result.returncode == 0, result.stderr
+        return result.stdout.split()
+
+    first, second = run(), run()
+    assert first[1] == "True"  # an empty cache: wgpu's header parsed, through pycparser
+    assert second[1] == "False"  # restored: pycparser stood in for, never loaded
+    assert first[0] == second[0]  # the same frame

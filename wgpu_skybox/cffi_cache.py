@@ -17,9 +17,12 @@ served. ``tests/test_cffi_cache.py`` holds the restored declarations to a fresh 
 from __future__ import annotations
 
 import hashlib
+import importlib
+import importlib.util
 import os
 import pickle
 import sys
+import types
 
 from .fast_cffi import ENV as FAST_CFFI_ENV
 from .fast_cffi import TESTED_CFFI_VERSIONS
@@ -95,6 +98,37 @@ def _store(path, parser) -> None:
         pass  # a read-only or full cache: the next start parses again
 
 
+class _DeferredModule(types.ModuleType):
+    """Stands for a module until one of its names is used, then imports it and hands
+    every name on (an ``import`` of it meanwhile finds this, with the real spec)."""
+
+    def __getattr__(self, name):
+        real = self.__dict__.get("_real")
+        if real is None:
+            del sys.modules[self.__name__]
+            real = importlib.import_module(self.__name__)
+            self.__dict__["_real"] = real
+        return getattr(real, name)
+
+
+def _defer_pycparser() -> None:
+    """Load pycparser on its first use, not with cffi's parser module.
+
+    With the declarations restored from the cache and the type strings built by
+    fast_cffi.py, nothing asks pycparser to parse, and importing it (its lexer's
+    expressions compiled) took 35 to 60 ms of each start here. A parse that does
+    happen (a miss, another header) loads it then, as it is.
+    """
+    if "pycparser" in sys.modules:
+        return
+    spec = importlib.util.find_spec("pycparser")
+    if spec is None:
+        return
+    stand_in = _DeferredModule("pycparser")
+    stand_in.__spec__ = spec
+    sys.modules["pycparser"] = stand_in
+
+
 def install() -> bool:
     """Serve wgpu's header from the cache from now on; True when it will."""
     global _original_parse
@@ -102,11 +136,13 @@ def install() -> bool:
         return False
     try:
         import cffi
-        from cffi import cparser
     except ImportError:
         return False
     if cffi.__version__ not in TESTED_CFFI_VERSIONS:  # its parser's state may differ
         return False
+    _defer_pycparser()
+    from cffi import cparser
+
     if _original_parse is not None:
         return True
     _original_parse = original = cparser.Parser.parse

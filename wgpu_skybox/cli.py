@@ -24,8 +24,13 @@ EXIT_BROKEN_PIPE = 128 + 13  # what a shell reports for a tool killed by SIGPIPE
 __all__ = ["UsageError", "build_parser", "main"]
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every sub-command."""
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser of every sub-command, or of only the one ``argv`` starts with.
+
+    A command line that names its command first needs no other command's options
+    (building them all took about 35 ms of each start); anything else (no command,
+    ``--help``, ``--version``) gets the whole parser.
+    """
 
     parser = argparse.ArgumentParser(
         prog="wgpu-skybox",
@@ -44,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
     from .commands import command_modules
 
-    for module in command_modules():
+    for module in command_modules(argv[0] if argv else None):
         module.add_parser(commands)
         commands.choices[module.NAME].set_defaults(run=module.run)
     return parser
@@ -94,8 +99,9 @@ def main(argv: list[str] | None = None) -> int:
     command = None
     try:
         install_signal_handlers()
-        parser = build_parser()
-        args = parser.parse_args(join_signed_values(list(sys.argv[1:] if argv is None else argv)))
+        arguments = join_signed_values(list(sys.argv[1:] if argv is None else argv))
+        parser = build_parser(arguments)
+        args = parser.parse_args(arguments)
         command = args.command
         status = _run(parser, args)
     except KeyboardInterrupt:

@@ -8,8 +8,8 @@ it, arrays of it, and functions of such arguments) from the declarations cffi ha
 already parsed, exactly as cffi's own parser would build them, and hands anything
 else to cffi's parser unchanged.
 
-It patches one parser instance, wgpu's own, only for the cffi versions it was tested
-with, and ``WGPU_SKYBOX_FAST_CFFI=0`` turns it off. ``tests/test_fast_cffi.py``
+It serves only wgpu's parser, only for the cffi versions it was tested with, and
+``WGPU_SKYBOX_FAST_CFFI=0`` turns it off. ``tests/test_fast_cffi.py``
 compares its types with cffi's for every string a frame uses.
 """
 
@@ -82,7 +82,12 @@ def fast_type_and_quals(parser, cdecl: str):
 
 
 def install() -> bool:
-    """Give wgpu's cffi parser the fast path; True when it is (now or already) active."""
+    """Give wgpu's cffi parser the fast path; True when it is (now or already) active.
+
+    Installed on cffi's parser class before wgpu is imported, so that the type strings
+    wgpu's modules ask for while they load take it too; it serves only a parser that
+    holds wgpu's declarations (``WGPUInstance``), any other is cffi's own as before.
+    """
     if os.environ.get(ENV, "").strip().lower() in ("0", "false", "no", "off"):
         return False
     import cffi
@@ -90,19 +95,22 @@ def install() -> bool:
     if cffi.__version__ not in TESTED_CFFI_VERSIONS:
         return False
     try:
-        from wgpu.backends.wgpu_native._ffi import ffi
+        from cffi.cparser import Parser
 
-        parser = ffi._parser
-    except (ImportError, AttributeError):  # another wgpu-py layout: leave cffi alone
+        original = Parser.parse_type_and_quals
+    except (ImportError, AttributeError):  # another cffi layout: leave cffi alone
         return False
-    if getattr(parser, "_wgpu_skybox_fast", False):
+    if getattr(Parser, "_wgpu_skybox_fast", False):
         return True
-    original = parser.parse_type_and_quals
 
-    def parse_type_and_quals(cdecl):
-        return fast_type_and_quals(parser, cdecl) or original(cdecl)
+    def parse_type_and_quals(self, cdecl):
+        if "typedef WGPUInstance" in self._declarations:  # wgpu's parser
+            fast = fast_type_and_quals(self, cdecl)
+            if fast is not None:
+                return fast
+        return original(self, cdecl)
 
-    parser.parse_type_and_quals = parse_type_and_quals
-    parser._wgpu_skybox_original = original
-    parser._wgpu_skybox_fast = True
+    Parser.parse_type_and_quals = parse_type_and_quals
+    Parser._wgpu_skybox_original = original
+    Parser._wgpu_skybox_fast = True
     return True

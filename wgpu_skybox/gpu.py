@@ -142,11 +142,11 @@ def list_adapters() -> list:
     from . import cffi_cache
 
     cffi_cache.install()  # wgpu's header from the cache, not parsed again at each start
-    import wgpu
-
     from .fast_cffi import install
 
-    install()  # and then the C type strings cffi would re-parse one by one
+    install()  # and the C type strings cffi would re-parse one by one, from the import on
+    import wgpu
+
     try:
         return _enumerate(wgpu)
     except Exception as exc:  # noqa: BLE001 - any backend failure means "no GPU"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import statistics
 import sys
 import tempfile
@@ -30,13 +31,26 @@ _BARE_DEVICE = (
 )
 # The same bare process with the program's two start-up fast paths (the cached C
 # declarations, the fast C type strings): the floor a snapshot's start-up is held to.
-_BARE_FAST_DEVICE = (
-    "from wgpu_skybox import cffi_cache; cffi_cache.install(); "
-    "from wgpu_skybox.gpu import quiet_runtime_dir; quiet_runtime_dir(); import wgpu; "
-    "from wgpu_skybox.fast_cffi import install; install(); "
-    "wgpu.gpu.request_adapter_sync(power_preference='high-performance')"
-    ".request_device_sync()"
-)
+# The same adapter and device through the program's own start-up (the cached header,
+# the type strings' fast path, the primary backends asked first), and nothing else.
+_BARE_FAST_DEVICE = "from wgpu_skybox.gpu import get_device; get_device()"
+# A snapshot's steps one by one, as the command takes them, each timed: where the
+# start-up goes beside the bare process's adapter and device.
+_SNAPSHOT_STEPS = r"""
+import sys, time
+marks = [("start", time.perf_counter())]
+def mark(name):
+    marks.append((name, time.perf_counter()))
+from wgpu_skybox.cli import build_parser
+build_parser(["snapshot", sys.argv[1]]).parse_args(["snapshot", sys.argv[1]]); mark("command line")
+import numpy; mark("numpy")
+from wgpu_skybox.offscreen import OffscreenRenderer; mark("wgpu's and the renderer's modules")
+from wgpu_skybox.gpu import get_device; get_device(); mark("adapter and device")
+renderer = OffscreenRenderer(); mark("plan, pipelines and sky")
+image = renderer.render(0.0, (640, 480)); mark("frame and readback")
+from wgpu_skybox.png import write_png; write_png(sys.argv[1], image); mark("PNG file")
+import json; print(json.dumps({b[0]: b[1] - a[1] for a, b in zip(marks, marks[1:])}))
+"""
 BAKE_SIZES = (256, 1024, 2048)
 
 
@@ -267,13 +281,22 @@ def _start_up_rows() -> list[dict]:
         snapshot = [sys.executable, "-m", "wgpu_skybox", "snapshot", str(out)]
         bare = [sys.executable, "-c", _BARE_DEVICE]
         fast = [sys.executable, "-c", _BARE_FAST_DEVICE]
-        costs = {"bare": [], "fast": [], "snapshot": []}
+        # Modules load compiled, as from an installed package (pip compiles them): a
+        # PYTHONDONTWRITEBYTECODE in the environment would have every run compile the
+        # sources of a checkout instead. One unmeasured run of each writes them.
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+        commands = {"bare": bare, "fast": fast, "snapshot": snapshot}
+        for command in commands.values():
+            process_cost(command, env)
+        costs = {name: [] for name in commands}
         for _ in range(5):  # interleaved, so machine load hits all alike
-            costs["bare"].append(process_cost(bare))
-            costs["fast"].append(process_cost(fast))
-            costs["snapshot"].append(process_cost(snapshot))
+            for name, command in commands.items():
+                costs[name].append(process_cost(command, env))
+        steps = _snapshot_steps(Path(folder) / "steps.png", env)
     wall = {k: statistics.median(c[0] for c in v) for k, v in costs.items()}
     rss = {k: statistics.median(c[1] for c in v) for k, v in costs.items()}
+    # The interpreter's own start is what the process took beyond its timed steps.
+    steps = {"interpreter start": wall["snapshot"] - sum(steps.values())} | steps
     return [
         _row(
             "bare import wgpu + adapter + device (process)",
@@ -295,7 +318,33 @@ def _start_up_rows() -> list[dict]:
             fast_ratio=wall["snapshot"] / wall["fast"],
             note=f"({wall['snapshot'] / wall['fast']:.2f}x the bare process with fast paths)",
         ),
+        _row(
+            "the snapshot's start-up, step by step (process)",
+            frame_ms=1000 * sum(steps.values()),
+            steps_ms={name: 1000 * seconds for name, seconds in steps.items()},
+            note="("
+            + ", ".join(f"{name} {1000 * seconds:.0f}" for name, seconds in steps.items())
+            + " ms)",
+        ),
     ]
+
+
+def _snapshot_steps(out, env, repeats: int = 5) -> dict:
+    """Median seconds of each of a snapshot's steps (``_SNAPSHOT_STEPS``), in order."""
+    import json
+    import subprocess
+
+    runs = []
+    for _ in range(repeats):
+        result = subprocess.run(
+            [sys.executable, "-c", _SNAPSHOT_STEPS, str(out)],
+            check=True,
+            capture_output=True,
+            text=True,
+            env=env,
+        )
+        runs.append(json.loads(result.stdout))
+    return {name: statistics.median(run[name] for run in runs) for name in runs[0]}
 
 
 def load_average() -> list:

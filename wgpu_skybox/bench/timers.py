@@ -76,13 +76,14 @@ _MEASURE = (
 )
 
 
-def process_cost(command) -> tuple[float, int]:
+def process_cost(command, env=None) -> tuple[float, int]:
     """(wall seconds, peak resident bytes) of one run of ``command`` as a process."""
     result = subprocess.run(
         [sys.executable, "-c", _MEASURE, *map(str, command)],
         check=True,
         capture_output=True,
         text=True,
+        env=env,
     )
     seconds, kilobytes = result.stdout.split()
     return float(seconds), int(kilobytes) * 1024

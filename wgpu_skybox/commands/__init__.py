@@ -9,6 +9,8 @@ import importlib
 MODULES = ("snapshot", "window", "video", "web", "serve", "export_sky", "plan", "bench")
 
 
-def command_modules() -> list:
-    """The command modules, imported (each imports its heavy parts only in ``run``)."""
-    return [importlib.import_module(f".{name}", __name__) for name in MODULES]
+def command_modules(name: str | None = None) -> list:
+    """The command modules, imported (each imports its heavy parts only in ``run``):
+    every one, or only the one of that command name when there is one."""
+    chosen = [module for module in MODULES if module.replace("_", "-") == name] or MODULES
+    return [importlib.import_module(f".{module}", __name__) for module in chosen]
