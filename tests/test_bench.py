@@ -43,6 +43,9 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
         "bare import wgpu + adapter + device (process)",
         "bare, with the same start-up fast paths (process)",
         "wgpu-skybox snapshot (process)",
+        "bare, naming the adapter a command would use (process)",
+        "wgpu-skybox --version (process)",
+        "the snapshot's start-up, step by step (process)",
     ):
         assert (name, None) in names and name in result.stdout
     for row in rows:

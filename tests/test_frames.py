@@ -49,7 +49,10 @@ def test_a_sequence_read_back_while_the_next_frame_renders_is_frame_for_frame_re
         np.testing.assert_array_equal(image, alone.render(time, (48, 36), camera, "copper"))
     stopped = sequence.render_sequence(shots, (48, 36))
     next(stopped)
-    stopped.close()  # the frame still in flight is let go
+    targets = stopped.gi_frame.f_locals["targets"]
+    assert {t.readback.buffer.map_state for t in targets} == {"unmapped", "pending"}
+    stopped.close()  # the frame still in flight is waited for and let go
+    assert {t.readback.buffer.map_state for t in targets} == {"unmapped"}
     np.testing.assert_array_equal(sequence.render(0.7, (48, 36)), alone.render(0.7, (48, 36)))
 
 

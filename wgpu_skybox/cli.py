@@ -126,6 +126,10 @@ def _run(parser, args) -> int:
     from .gpu import NoGPUError, prefer_adapter, primary_backends_first
     from .memory import set_budget
 
+    if args.adapter is None and not os.environ.get("WGPU_SKYBOX_ADAPTER", "").strip():
+        # No adapter named: Vulkan, Metal, D3D12 first (--version names the one that
+        # a command would use, found the same way).
+        primary_backends_first()
     if args.version:
         try:
             _version(args)
@@ -137,8 +141,6 @@ def _run(parser, args) -> int:
         return 0
     if args.adapter is not None:
         prefer_adapter(args.adapter)
-    elif not os.environ.get("WGPU_SKYBOX_ADAPTER", "").strip():
-        primary_backends_first()  # no adapter named: Vulkan, Metal, D3D12 first
     if getattr(args, "memory_budget", None) is not None:
         set_budget(args.memory_budget)
     try:

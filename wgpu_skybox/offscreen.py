@@ -216,9 +216,9 @@ class OffscreenRenderer:
                     target.encode_copy(encoder)
                     self.device.queue.submit([encoder.finish()])
                     mapping = target.readback.start()
-                if in_flight is not None:
-                    yield self._finish(*in_flight)
-                in_flight = (target, mapping)
+                previous, in_flight = in_flight, (target, mapping)
+                if previous is not None:
+                    yield self._finish(*previous)
             if in_flight is not None:
                 done, in_flight = in_flight, None
                 yield self._finish(*done)

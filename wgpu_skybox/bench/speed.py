@@ -31,6 +31,12 @@ _BARE_DEVICE = (
 )
 # The same bare process with the program's two start-up fast paths (the cached C
 # declarations, the fast C type strings): the floor a snapshot's start-up is held to.
+# What --version must do at the least: find the adapter a command would use and name it.
+_BARE_ADAPTER_NAME = (
+    "from wgpu_skybox.gpu import adapter_name, choose_adapter, list_adapters, "
+    "primary_backends_first; primary_backends_first(); "
+    "print(adapter_name(choose_adapter(list_adapters(), '')))"
+)
 # The same adapter and device through the program's own start-up (the cached header,
 # the type strings' fast path, the primary backends asked first), and nothing else.
 _BARE_FAST_DEVICE = "from wgpu_skybox.gpu import get_device; get_device()"
@@ -285,7 +291,15 @@ def _start_up_rows() -> list[dict]:
         # PYTHONDONTWRITEBYTECODE in the environment would have every run compile the
         # sources of a checkout instead. One unmeasured run of each writes them.
         env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-        commands = {"bare": bare, "fast": fast, "snapshot": snapshot}
+        version = [sys.executable, "-m", "wgpu_skybox", "--version"]
+        naming = [sys.executable, "-c", _BARE_ADAPTER_NAME]
+        commands = {
+            "bare": bare,
+            "fast": fast,
+            "snapshot": snapshot,
+            "naming": naming,
+            "version": version,
+        }
         for command in commands.values():
             process_cost(command, env)
         costs = {name: [] for name in commands}
@@ -317,6 +331,16 @@ def _start_up_rows() -> list[dict]:
             rss_ratio=rss["snapshot"] / rss["bare"],
             fast_ratio=wall["snapshot"] / wall["fast"],
             note=f"({wall['snapshot'] / wall['fast']:.2f}x the bare process with fast paths)",
+        ),
+        _row(
+            "bare, naming the adapter a command would use (process)",
+            frame_ms=1000 * wall["naming"],
+        ),
+        _row(
+            "wgpu-skybox --version (process)",
+            frame_ms=1000 * wall["version"],
+            ratio=wall["version"] / wall["naming"],
+            note="(the ratio: --version / naming the adapter)",
         ),
         _row(
             "the snapshot's start-up, step by step (process)",
