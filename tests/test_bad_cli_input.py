@@ -579,3 +579,12 @@ def test_a_parser_of_the_named_command_alone_reads_it_as_the_whole_parser_does(a
     alone = build_parser(arguments)
     assert list(alone._subparsers._group_actions[0].choices) == [arguments[0]]
     assert vars(alone.parse_args(arguments)) == vars(build_parser().parse_args(arguments))
+
+
+@pytest.mark.parametrize("arguments", [["--version"], ["--version", "--adapter", "vulkan"]])
+def test_version_alone_builds_no_command_and_reads_as_the_whole_parser_does(arguments):
+    from wgpu_skybox.cli import build_parser
+
+    alone = build_parser(arguments)
+    assert not alone._subparsers._group_actions[0].choices
+    assert vars(alone.parse_args(arguments)) == vars(build_parser().parse_args(arguments))

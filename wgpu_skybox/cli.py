@@ -28,8 +28,8 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     """The argument parser of every sub-command, or of only the one ``argv`` starts with.
 
     A command line that names its command first needs no other command's options
-    (building them all took about 35 ms of each start); anything else (no command,
-    ``--help``, ``--version``) gets the whole parser.
+    (building them all took about 35 ms of each start), and ``--version`` with no
+    command needs none; anything else (no command, ``--help``) gets the whole parser.
     """
 
     parser = argparse.ArgumentParser(
@@ -47,8 +47,10 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
         help="with --version: the adapter choice to report (as on every command)",
     )
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    from .commands import command_modules
+    from .commands import COMMAND_NAMES, command_modules
 
+    if argv and "--version" in argv and not set(argv) & set(COMMAND_NAMES):
+        return parser  # --version alone needs no command's options
     for module in command_modules(argv[0] if argv else None):
         module.add_parser(commands)
         commands.choices[module.NAME].set_defaults(run=module.run)

@@ -29,8 +29,6 @@ _BARE_DEVICE = (
     "wgpu.gpu.request_adapter_sync(power_preference='high-performance')"
     ".request_device_sync()"
 )
-# The same bare process with the program's two start-up fast paths (the cached C
-# declarations, the fast C type strings): the floor a snapshot's start-up is held to.
 # What --version must do at the least: find the adapter a command would use and name it.
 _BARE_ADAPTER_NAME = (
     "from wgpu_skybox.gpu import adapter_name, choose_adapter, list_adapters, "
@@ -38,7 +36,8 @@ _BARE_ADAPTER_NAME = (
     "print(adapter_name(choose_adapter(list_adapters(), '')))"
 )
 # The same adapter and device through the program's own start-up (the cached header,
-# the type strings' fast path, the primary backends asked first), and nothing else.
+# the type strings' fast path, the primary backends asked first), and nothing else: the
+# floor a snapshot's start-up is held to.
 _BARE_FAST_DEVICE = "from wgpu_skybox.gpu import get_device; get_device()"
 # A snapshot's steps one by one, as the command takes them, each timed: where the
 # start-up goes beside the bare process's adapter and device.

@@ -7,10 +7,11 @@ import importlib
 
 # In the order --help lists them.
 MODULES = ("snapshot", "window", "video", "web", "serve", "export_sky", "plan", "bench")
+COMMAND_NAMES = tuple(module.replace("_", "-") for module in MODULES)
 
 
 def command_modules(name: str | None = None) -> list:
     """The command modules, imported (each imports its heavy parts only in ``run``):
     every one, or only the one of that command name when there is one."""
-    chosen = [module for module in MODULES if module.replace("_", "-") == name] or MODULES
+    chosen = [m for m, command in zip(MODULES, COMMAND_NAMES) if command == name] or MODULES
     return [importlib.import_module(f".{module}", __name__) for module in chosen]
