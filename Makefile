@@ -89,7 +89,7 @@ test-quick: setup test-system $(THREE)
 # Speed, the cost of each scene effect, and the quick accuracy studies (about 3 minutes
 # here, most of it the atmosphere's reference).
 bench: setup
-	$(VENV)/bin/wgpu-skybox bench speed
+	$(VENV)/bin/wgpu-skybox bench speed --peer
 	$(VENV)/bin/wgpu-skybox bench scenes
 	$(VENV)/bin/wgpu-skybox bench accuracy --quick
 	$(VENV)/bin/wgpu-skybox bench atmosphere --quick

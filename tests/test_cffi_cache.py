@@ -28,9 +28,9 @@ print(get_device().adapter.info["device"] != "")
 """
 
 
-def _probe(cache_home, **env):
+def _probe(cache_home, script=_PROBE, **env):
     result = subprocess.run(
-        [sys.executable, "-c", _PROBE],
+        [sys.executable, "-c", script],
         capture_output=True,
         text=True,
         cwd=REPO,
@@ -90,19 +90,7 @@ _RENDER_AND_SAY_WHAT_LOADED = (
 def test_with_the_declarations_cached_pycparser_is_never_loaded(device, tmp_path):
     """Importing pycparser took 35-60 ms a start: it loads only for a parse (a miss)."""
 
-    def run():
-        result = subprocess.run(
-            [sys.executable, "-c", _RENDER_AND_SAY_WHAT_LOADED],
-            capture_output=True,
-            text=True,
-            cwd=REPO,
-            timeout=120,
-            env={**os.environ, "XDG_CACHE_HOME": str(tmp_path)},
-        )
-        assert result.returncode == 0, result.stderr
-        return result.stdout.split()
-
-    first, second = run(), run()
+    first, second = (_probe(tmp_path, _RENDER_AND_SAY_WHAT_LOADED)[0].split() for _ in range(2))
     assert first[1] == "True"  # an empty cache: wgpu's header parsed, through pycparser
     assert second[1] == "False"  # restored: pycparser stood in for, never loaded
     assert first[0] == second[0]  # the same frame
