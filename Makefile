@@ -86,8 +86,8 @@ test: setup test-system $(THREE) $(ESLINT)
 test-quick: setup test-system $(THREE)
 	$(PY) -m pytest -n auto -m quick
 
-# Speed, the cost of each scene effect, and the quick accuracy studies (about 3 minutes
-# here, most of it the atmosphere's reference).
+# Speed (with pygfx beside it), the cost of each scene effect, and the quick accuracy
+# studies (about 5 minutes here).
 bench: setup
 	$(VENV)/bin/wgpu-skybox bench speed --peer
 	$(VENV)/bin/wgpu-skybox bench scenes
