@@ -202,7 +202,8 @@ def _video_rows(frames: int) -> list[dict]:
 
     try:
         _ffmpeg()
-    except VideoUnavailableError as exc:
+        import resource  # noqa: F401 - the parts' CPU times (POSIX only)
+    except (VideoUnavailableError, ImportError) as exc:
         print(f"(no video rows: {exc})")
         return []
     from .video import video_rows
