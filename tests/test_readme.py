@@ -46,3 +46,32 @@ def test_each_readme_example_runs_as_written(device, display, tmp_path, example)
     )
     assert result.returncode == 0, result.stderr
     assert "error" not in result.stderr.lower(), result.stderr
+
+
+def _pictures() -> dict[str, list[str]]:
+    """Each committed picture's caption command (``*`wgpu-skybox snapshot docs/X.png ...`*``)
+    in the README and docs/, by picture."""
+    captions = {}
+    for page in [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]:
+        for command in re.findall(r"\*`(wgpu-skybox snapshot docs/[^`]+)`", page.read_text()):
+            argv = shlex.split(command)
+            captions.setdefault(argv[2], argv[3:])
+    return captions
+
+
+@pytest.mark.parametrize("picture", sorted(_pictures()))
+def test_each_picture_is_what_its_caption_writes(device, tmp_path, monkeypatch, picture):
+    """A picture left behind by a change to the renderer (the 8-bit sky's colour rule once
+    moved docs/image-sky.png by up to 51 levels) fails here: run its caption, compare."""
+    import numpy as np
+    from PIL import Image
+
+    from wgpu_skybox.cli import main
+
+    out = tmp_path / "picture.png"
+    monkeypatch.chdir(REPO)  # the captions' paths are the repository's
+    assert main(["snapshot", str(out), *_pictures()[picture]]) == 0
+    ours = np.asarray(Image.open(out)).astype(int)
+    committed = np.asarray(Image.open(REPO / picture)).astype(int)
+    assert ours.shape == committed.shape
+    assert np.array_equal(ours, committed), np.abs(ours - committed).max()
