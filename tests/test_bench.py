@@ -70,8 +70,19 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
         counts = model["pixels"]
         assert counts["sphere"] + counts["floor"] + counts["sky"] == pixels
         assert 0 < counts["floor behind the sphere"] < counts["sphere"]
-        assert model["gpu_ms"] > 0 and model["ratio"] > 0
-        assert all(ns > 0 for ns in model["ns_per_pixel"].values())
+        # The floor is its parts' sum and the ratio the seed frame's time over it (the
+        # parts are differences of timings, whose sign a loaded machine can flip at a
+        # few frames: their values are the benchmark's, not the test's).
+        ns = model["ns_per_pixel"]
+        assert set(ns) == {"sky", "floor", "sphere", "rejected"}
+        assert all(np.isfinite(v) for v in ns.values())
+        rejected = counts["sphere"] + counts["floor"] + counts["floor behind the sphere"]
+        parts = (
+            sum(ns[k] * counts[k] for k in ("sky", "floor", "sphere")) + ns["rejected"] * rejected
+        )
+        assert model["gpu_ms"] == pytest.approx(model["clear_ms"] + 1e-6 * parts)
+        assert model["seed_gpu_ms"] > 0 and model["clear_ms"] > 0
+        assert model["ratio"] == pytest.approx(model["seed_gpu_ms"] / model["gpu_ms"])
 
 
 def test_the_floor_model_counts_the_pixels_the_ray_tracer_does():

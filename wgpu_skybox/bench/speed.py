@@ -140,15 +140,20 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
         # The frame against its floor: each shader's cost a pixel, measured alone, times
         # the pixels it covers (bench/floor_model.py).
         model = floor_model(device, size, max(count // 10, 3))
+        note = "(the floor's GPU ms; the ratio: the seed frame's / it)"
+        if min(model["ns_per_pixel"].values()) <= 0:  # a difference lost in the noise
+            note += " (a cost a pixel measured <= 0 ns: too few --frames for this load)"
         rows.append(
             _row(
                 "seed frame / its per-pixel floor",
                 size,
                 model["floor_ms"],
                 ratio=model["ratio"],
+                seed_gpu_ms=model["seed_ms"],
+                clear_ms=model["clear_ms"],
                 ns_per_pixel=model["ns_per_pixel"],
                 pixels=model["pixels"],
-                note="(the floor's GPU ms; the ratio: the seed frame's / it)",
+                note=note,
             )
         )
         # Printed as mesh / ray-cast: how much the default saves.
