@@ -53,6 +53,8 @@ def assert_clear_error(status, err, *words):
 SIZE_AND_MEMORY = {
     "window wider than the device": (["window", "--size", "16385x10"], "16384"),
     "window of 65536x65536": (["window", "--size", "65536x65536"], "16384"),
+    # Past the command line's own limit: the message says the range, not "at least 1".
+    "snapshot 99999999 wide": (["snapshot", "OUT", "--size", "99999999x1"], "must lie in 1..65536"),
     "cube map of 3 GiB": (
         ["snapshot", "OUT", "--face-size", "8192", "--texel-format", "rgba16float"],
         "sky cube map",

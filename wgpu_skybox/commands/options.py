@@ -47,7 +47,9 @@ def _pair(text: str, example: str) -> tuple[int, int]:
 def size(text: str) -> tuple[int, int]:
     width, height = _pair(text, "640x480")
     if not (1 <= width <= _MAX_PIXELS_PER_SIDE and 1 <= height <= _MAX_PIXELS_PER_SIDE):
-        raise argparse.ArgumentTypeError(f"width and height must be at least 1, got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"width and height must lie in 1..{_MAX_PIXELS_PER_SIDE}, got {text!r}"
+        )
     return width, height
 
 
