@@ -94,3 +94,22 @@ def test_the_dependency_lower_bounds_install_together(tmp_path):
         timeout=300,
     )
     assert result.returncode == 0, result.stderr[-2000:]
+
+
+def test_the_package_names_its_public_api_and_nothing_else():
+    """Each public name resolves to the object its module defines; dir() shows those
+    names, and the package's __init__ leaves no helper of its own in the namespace."""
+    import importlib
+
+    import wgpu_skybox
+
+    for name in wgpu_skybox.__all__:
+        module = importlib.import_module(f"wgpu_skybox.{wgpu_skybox._EXPORTS[name]}")
+        assert getattr(wgpu_skybox, name) is getattr(module, name), name
+    public = [n for n in dir(wgpu_skybox) if not n.startswith("_")]
+    assert public == wgpu_skybox.__all__
+    # What the README's atmosphere example builds from the package's names alone.
+    sky = wgpu_skybox.Sky(model="atmosphere", atmosphere=wgpu_skybox.Atmosphere(sun_elevation=2))
+    assert sky.atmosphere.sun_elevation == 2.0
+    for helper in ("importlib", "annotations"):
+        assert not hasattr(wgpu_skybox, helper), helper

@@ -48,6 +48,20 @@ def test_each_readme_example_runs_as_written(device, display, tmp_path, example)
     assert "error" not in result.stderr.lower(), result.stderr
 
 
+def test_the_library_example_runs_as_written(device, tmp_path):
+    """The README's Python block, run as a script from the repository's folder."""
+    block = re.search(r"## The library\n\n```python\n(.*?)```", README, re.S)
+    assert block, "the README's library block is missing"
+    (tmp_path / "docs").symlink_to(REPO / "docs")
+    (tmp_path / "example.py").write_text(block[1])
+    result = subprocess.run(
+        [sys.executable, "example.py"], capture_output=True, text=True, cwd=tmp_path, timeout=300
+    )
+    assert result.returncode == 0, result.stderr
+    assert "pass skybox" in result.stdout  # the plan it prints
+    assert len(list(tmp_path.glob("out_*.png"))) == 120  # write_frames' files
+
+
 def _pictures() -> dict[str, list[str]]:
     """Each committed picture's caption command (``*`wgpu-skybox snapshot docs/X.png ...`*``)
     in the README and docs/, by picture."""

@@ -8,14 +8,13 @@ Names are imported on first use, so ``import wgpu_skybox`` (and the command line
 start-up) does not load numpy or wgpu before they are needed.
 """
 
-from __future__ import annotations
-
-import importlib
+from importlib import import_module as _import_module
 
 __version__ = "0.2.0"
 
 # public name -> the module that defines it
 _EXPORTS = {
+    "Atmosphere": "atmosphere",
     "bake_faces": "bake",
     "Camera": "camera",
     "look_at": "camera",
@@ -58,10 +57,11 @@ def __getattr__(name: str):
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module 'wgpu_skybox' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    value = getattr(_import_module(f".{module}", __name__), name)
     globals()[name] = value  # later look-ups skip this function
     return value
 
 
 def __dir__():
-    return sorted(set(globals()) | set(_EXPORTS))
+    # The public names and the module's own dunders, not its submodules once loaded.
+    return sorted({n for n in globals() if n.startswith("__")} | set(_EXPORTS))
