@@ -431,6 +431,44 @@ def test_plan_into_head_prints_one_line_and_no_error(device):
     assert result.stdout == "{" and result.stderr == ""
 
 
+@pytest.mark.parametrize("buffered", [False, True], ids=["unbuffered", "buffered"])
+@pytest.mark.parametrize(
+    "argv", [["--version"], ["--help"], ["snapshot", "--help"], [], ["plan"]], ids=" ".join
+)
+def test_text_for_a_full_stdout_is_an_error_not_a_silent_zero(device, argv, buffered):
+    """``> /dev/full`` (a real device that is always full): argparse drops a failed help
+    write and exits 0, and a buffered line fails only at exit; both are our error."""
+    env = dict(os.environ)
+    env.pop("PYTHONUNBUFFERED", None)
+    if not buffered:
+        env["PYTHONUNBUFFERED"] = "1"
+    with open("/dev/full", "w") as full:
+        result = subprocess.run(
+            [sys.executable, "-m", "wgpu_skybox", *argv],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
+            timeout=60,
+        )
+    assert_clear_error(result.returncode, result.stderr, "No space left on device")
+
+
+@pytest.mark.parametrize("stderr", ["full", "closed"])
+def test_an_error_with_nowhere_to_say_it_still_exits_2(stderr):
+    """A bad option with stderr full or closed: exit 2, no traceback, nothing on stdout."""
+    with open("/dev/full", "w") as full:
+        result = subprocess.run(
+            [sys.executable, "-m", "wgpu_skybox", "snapshot", "o.png", "--fov", "999"],
+            stdout=subprocess.PIPE,
+            stderr=full if stderr == "full" else None,
+            preexec_fn=(lambda: os.close(2)) if stderr == "closed" else None,
+            text=True,
+            timeout=60,
+        )
+    assert result.returncode == 2 and result.stdout == ""
+
+
 # -- adapters, versions and usage ----------------------------------------------------------
 
 

@@ -11,6 +11,7 @@ during start-up (numpy, wgpu) is handled like any other: exit 130, no traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 
@@ -24,6 +25,18 @@ EXIT_BROKEN_PIPE = 128 + 13  # what a shell reports for a tool killed by SIGPIPE
 __all__ = ["UsageError", "build_parser", "main"]
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, but a help text that cannot be written to stdout is an error:
+    argparse itself drops write failures (a full disk behind ``--help > file`` exited 0
+    with nothing written). Sub-command parsers are made of this class too."""
+
+    def _print_message(self, message, file=None):
+        if file is None or file is sys.stderr:  # nowhere else to say it: argparse's way
+            return super()._print_message(message, file)
+        if message:
+            file.write(message)
+
+
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     """The argument parser of every sub-command, or of only the one ``argv`` starts with.
 
@@ -32,7 +45,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     command needs none; anything else (no command, ``--help``) gets the whole parser.
     """
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="wgpu-skybox",
         description="A procedural cube-map sky and a mirror sphere, rendered with WebGPU.",
     )
@@ -88,8 +101,28 @@ def _report(prog: str, command: str | None, message: str) -> int:
     where = f"{prog} {command}" if command else prog
     # One line, whatever the message quotes (a path holding a newline, bytes that are
     # not UTF-8): escaped here, as a last guard behind the messages' own quoting.
-    print(f"{where}: error: {printable(message)}", file=sys.stderr)
+    # With stderr closed (None) or full there is nowhere to say it: the status still does.
+    if sys.stderr is not None:
+        with contextlib.suppress(OSError):
+            print(f"{where}: error: {printable(message)}", file=sys.stderr)
     return EXIT_USAGE
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null, so that Python's exit-time flush cannot raise again."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+
+
+def _stdout_failure(exc: OSError) -> str:
+    return f"cannot write to the standard output: {exc.strerror or exc}"
+
+
+def _flush_stdout() -> None:
+    """Write out what stdout still buffers, inside main's handlers: a full disk behind
+    ``> file`` is then an error line, not lost text and an exit status of 0."""
+    if sys.stdout is not None:  # None: started with stdout closed, nothing was written
+        sys.stdout.flush()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -103,19 +136,24 @@ def main(argv: list[str] | None = None) -> int:
         install_signal_handlers()
         arguments = join_signed_values(list(sys.argv[1:] if argv is None else argv))
         parser = build_parser(arguments)
-        args = parser.parse_args(arguments)
+        try:
+            args = parser.parse_args(arguments)
+        except SystemExit:  # --help or a usage error: what argparse printed must get out
+            _flush_stdout()
+            raise
         command = args.command
         status = _run(parser, args)
+        _flush_stdout()
     except KeyboardInterrupt:
         status = 130
     except Interrupted as stop:
         status = 128 + stop.signum
     except BrokenPipeError:
-        # The reader has gone: say nothing more, and keep Python's exit-time flush
-        # of stdout from raising again.
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
+        _quiet_stdout()  # the reader has gone: say nothing more
         status = EXIT_BROKEN_PIPE
+    except OSError as exc:  # stdout's: --version, the help, the flush (a command's own: _run)
+        _quiet_stdout()
+        status = _report("wgpu-skybox", command, _stdout_failure(exc))
     except (UsageError, ValueError) as exc:
         status = _report("wgpu-skybox", command, str(exc))
     held = settle()  # a signal that came inside a wgpu callback and is still held
