@@ -398,6 +398,41 @@ def test_a_signal_inside_numpys_import_ends_quietly(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
+# A SIGINT sent from inside wgpu-py's GPUDevice constructor (a profile hook sees its first
+# line run): the moment the start-up sweep below hit once in a hundred runs under load.
+_SIGNAL_IN_THE_DEVICES_CONSTRUCTOR = """
+import os, signal, sys
+from wgpu_skybox.cli import main
+
+def hook(frame, event, arg):
+    code = frame.f_code
+    if event == "call" and code.co_name == "__init__" and "wgpu" in code.co_filename:
+        if type(frame.f_locals.get("self")).__name__ == "GPUDevice":
+            sys.setprofile(None)
+            os.kill(os.getpid(), signal.SIGINT)
+
+sys.setprofile(hook)
+status = main(["snapshot", sys.argv[1], "--size", "8x8"])
+print(status, os.path.exists(sys.argv[1]))
+"""
+
+
+def test_ctrl_c_inside_the_devices_constructor_waits_for_it_and_is_quiet(tmp_path):
+    """Raised there, the interrupt left a half-made device whose ``__del__`` printed
+    "Exception ignored ... no attribute '_poller'"; it is held until the constructor
+    returns, then ends the command as any Ctrl-C does."""
+    out = tmp_path / "o.png"
+    result = subprocess.run(
+        [sys.executable, "-c", _SIGNAL_IN_THE_DEVICES_CONSTRUCTOR, str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["130", "False"]  # interrupted, nothing written
+    assert result.stderr == ""
+
+
 _START_CHAIN = ("__init__.py", "__main__.py", "entry.py", "interrupts.py")
 
 

@@ -1,14 +1,16 @@
 """Ctrl-C, SIGTERM and SIGHUP: unwind the command (removing temporaries), at a safe moment.
 
 The command line turns the three signals into exceptions, so ``finally`` blocks run and
-a write in progress removes its temporary file. One place is not safe: wgpu-py's
-callbacks, which native code calls (a device request, a buffer map). An exception
-raised in one is printed by cffi as "Exception ignored from cffi callback" with a
-traceback and swallowed, and the wgpu call then fails. So a signal that arrives
-inside a callback is held, and raised a few milliseconds later, once the callback has
-returned. Python swallows an exception in the same way wherever it cannot propagate
-one (a weakref callback, such as the import system's, or a ``__del__``): when that
-happens to a signal's exception, it is held and raised again in the same way.
+a write in progress removes its temporary file. Two places are not safe: wgpu-py's
+callbacks, which native code calls (a device request, a buffer map), and its
+constructors. An exception raised in a callback is printed by cffi as "Exception
+ignored from cffi callback" with a traceback and swallowed, and the wgpu call then
+fails; one raised in a constructor leaves a half-made object whose ``__del__`` prints
+its own traceback. So a signal that arrives inside either is held, and raised a few
+milliseconds later, once that code has returned. Python swallows an exception in the
+same way wherever it cannot propagate one (a weakref callback, such as the import
+system's, or a ``__del__``): when that happens to a signal's exception, it is held and
+raised again in the same way.
 
 Nor is the import of a C extension: an exception raised while numpy initialises its
 core turns into an ImportError of its own ("PyCapsule_Import could not import module
@@ -20,6 +22,7 @@ moment the import is done.
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import sys
 
@@ -35,10 +38,21 @@ class Interrupted(BaseException):
         self.signum = signum
 
 
-def _inside_a_callback(frame) -> bool:
+def _inside_wgpu(frame) -> bool:
+    """Inside one of wgpu-py's callbacks (native code called it) or constructors (an
+    exception there leaves a half-made object, whose ``__del__`` then fails: "GPUDevice
+    object has no attribute _poller", printed as an ignored exception)."""
+    module = sys.modules.get("wgpu")
+    file = getattr(module, "__file__", None)
+    if not file:
+        return False  # wgpu not loaded: none of its code can be running
+    folder = os.path.dirname(file) + os.sep  # the package's own folder, not wgpu_skybox's
     while frame is not None:
         code = frame.f_code
-        if code.co_name.endswith("callback") and "wgpu" in code.co_filename:
+        name = code.co_name
+        if (name.endswith("callback") or name == "__init__") and code.co_filename.startswith(
+            folder
+        ):
             return True
         frame = frame.f_back
     return False
@@ -69,7 +83,7 @@ _previous_unraisable_hook = sys.unraisablehook
 
 
 def _on_signal(signum, frame):
-    if _inside_a_callback(frame):
+    if _inside_wgpu(frame):
         _hold(signum)
         return
     _raise(signum)
@@ -78,7 +92,7 @@ def _on_signal(signum, frame):
 def _on_retry(signum, frame):
     if not _held:
         return
-    if _inside_a_callback(frame):
+    if _inside_wgpu(frame):
         signal.setitimer(signal.ITIMER_REAL, _RETRY_SECONDS)
         return
     _raise(_held.pop(0))
