@@ -189,12 +189,17 @@ def test_bad_input_leaves_an_existing_file_untouched(tmp_path):
         ("missing-folder/out.png", "folder does not exist"),
         (".", "folder"),
         ("out.jpg", ".png"),
+        # A trailing slash names a folder (pathlib would drop it and write out.png).
+        ("out.png/", "ends in '/', a folder's"),
+        ("a-file/out.png", "a-file' is a file, not a folder"),
     ],
 )
 def test_bad_output_paths(capsys, tmp_path, out, message):
-    status, _, stderr = main_in_process(capsys, "snapshot", tmp_path / out)
+    (tmp_path / "a-file").write_text("the user's")
+    status, _, stderr = main_in_process(capsys, "snapshot", f"{tmp_path}/{out}")
     assert status == 2
     assert message in stderr and "Traceback" not in stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]
 
 
 def test_an_unwritable_place_is_an_error_not_a_traceback(device):

@@ -44,8 +44,13 @@ def check_output_path(path, suffix: str = ".png") -> Path:
     """
     if not isinstance(path, (str, os.PathLike)) or str(path) == "":
         raise ValueError(f"the output file needs a name ending in {suffix}")
+    text = os.fspath(path)
     path = Path(path)
     shown = quoted_path(path)
+    if isinstance(text, bytes):
+        text = os.fsdecode(text)
+    if text.endswith(os.sep):  # Path() drops the slash; the user named a folder
+        raise ValueError(f"the output path ends in {os.sep!r}, a folder's: {quoted_path(text)}")
     if path.suffix.lower() != suffix:
         raise ValueError(f"the output file must end in {suffix}: {shown}")
     limit = name_limit(path.parent if path.parent.is_dir() else ".")
@@ -55,6 +60,8 @@ def check_output_path(path, suffix: str = ".png") -> Path:
         raise ValueError(f"the output path is a folder, not a file: {shown}")
     folder = path.parent
     if not folder.is_dir():
+        if folder.exists():
+            raise ValueError(f"the output folder {quoted_path(folder)} is a file, not a folder")
         raise ValueError(f"the output folder does not exist: {quoted_path(folder)}")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise ValueError(f"the output folder is not writable: {quoted_path(folder)}")
