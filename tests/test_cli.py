@@ -224,6 +224,33 @@ def test_the_adapter_warning_is_silenced(tmp_path):
     assert result.returncode == 0 and result.stderr == ""
 
 
+@pytest.mark.parametrize(
+    "case", ["no home folder", "an empty HOME", "a relative cache folder", "a cache under a file"]
+)
+def test_the_drivers_shader_cache_warning_is_silenced_and_no_home_is_made(tmp_path, case):
+    """Mesa prints 'Failed to create ... for shader cache' where its cache folder cannot be
+    made (Debian's nobody has HOME=/nonexistent); it gets a private folder instead, and
+    neither a home nor a cache folder is created where there was none."""
+    (tmp_path / "a-file").write_text("the user's")
+    env = {
+        "no home folder": {"HOME": str(tmp_path / "nonexistent"), "XDG_CACHE_HOME": ""},
+        "an empty HOME": {"HOME": "", "XDG_CACHE_HOME": ""},
+        "a relative cache folder": {"XDG_CACHE_HOME": "relative/cache"},
+        "a cache under a file": {"XDG_CACHE_HOME": str(tmp_path / "a-file" / "cache")},
+    }[case]
+    environment = {k: v for k, v in os.environ.items() if not k.startswith("MESA_SHADER_CACHE")}
+    result = subprocess.run(
+        [sys.executable, "-m", "wgpu_skybox", "snapshot", "x.png", "--size", "8x8"],
+        capture_output=True,
+        text=True,
+        env={**environment, **env},
+        cwd=tmp_path,
+        timeout=120,
+    )
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "x.png"]
+
+
 def test_help_lists_the_commands():
     result = run_cli("--help")
     assert result.returncode == 0

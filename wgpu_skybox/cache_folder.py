@@ -21,7 +21,14 @@ def cache_folder() -> Path | None:
     base = os.environ.get("XDG_CACHE_HOME", "")
     if os.path.isabs(base):
         return Path(base) / "wgpu-skybox"
-    home = os.path.expanduser("~")
-    if not os.path.isabs(home) or not os.path.isdir(home):
+    home = home_folder()
+    return None if home is None else Path(home) / ".cache" / "wgpu-skybox"
+
+
+def home_folder() -> str | None:
+    """The user's home folder: $HOME (or the password entry's when unset), if it is an
+    absolute path to a folder. An empty $HOME is no home (expanduser would give "/")."""
+    if os.environ.get("HOME", None) == "":
         return None
-    return Path(home) / ".cache" / "wgpu-skybox"
+    home = os.path.expanduser("~")
+    return home if os.path.isabs(home) and os.path.isdir(home) else None

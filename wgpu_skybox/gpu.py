@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import stat
 import tempfile
 import threading
 from typing import TYPE_CHECKING
+
+from .cache_folder import home_folder
 
 if TYPE_CHECKING:  # wgpu is imported only when a device is wanted
     import wgpu
@@ -26,24 +29,45 @@ _INSTALL_HINT = (
 )
 
 
-def quiet_runtime_dir() -> None:
-    """Point XDG_RUNTIME_DIR at a private 0700 folder when it is unset or unusable.
+def quiet_driver_environment() -> None:
+    """Give the drivers the folders they look for, so that they print nothing.
 
     Vulkan loaders print 'XDG_RUNTIME_DIR is invalid or not set' on every adapter
-    request otherwise; a clean command line wants silence.
+    request when it is unset or unusable, and Mesa's drivers 'Failed to create ... for
+    shader cache' when their cache folder cannot be made (HOME unset or read-only, as
+    for Debian's nobody, or XDG_CACHE_HOME relative); a clean command line wants
+    silence. Each gets a private 0700 folder then, and keeps working as it would.
     """
-    current = os.environ.get("XDG_RUNTIME_DIR")
-    if current:
+    if not _usable_folder(os.environ.get("XDG_RUNTIME_DIR")):
+        os.environ["XDG_RUNTIME_DIR"] = _private_folder("runtime")
+    if not any(os.environ.get(n) for n in ("MESA_SHADER_CACHE_DIR", "MESA_SHADER_CACHE_DISABLE")):
+        # Mesa's own choice: $XDG_CACHE_HOME (as given), else ~/.cache.
+        home = home_folder()
+        base = os.environ.get("XDG_CACHE_HOME") or (home and os.path.join(home, ".cache"))
         try:
-            info = os.stat(current)
-            if stat.S_ISDIR(info.st_mode) and info.st_uid == os.getuid():
-                return
+            if not base or not os.path.isabs(base):
+                raise OSError("no home, or a relative cache folder")
+            for folder in (base, os.path.join(base, "mesa_shader_cache")):
+                with contextlib.suppress(FileExistsError):
+                    os.mkdir(folder)  # one level at a time, as Mesa does: never a home
         except OSError:
-            pass
-    folder = os.path.join(tempfile.gettempdir(), f"wgpu-skybox-runtime-{os.getuid()}")
+            os.environ["MESA_SHADER_CACHE_DIR"] = _private_folder("mesa-shader-cache")
+
+
+def _usable_folder(path: str | None) -> bool:
+    """An existing folder of this user's."""
+    try:
+        info = os.stat(path) if path else None
+    except OSError:
+        return False
+    return info is not None and stat.S_ISDIR(info.st_mode) and info.st_uid == os.getuid()
+
+
+def _private_folder(name: str) -> str:
+    folder = os.path.join(tempfile.gettempdir(), f"wgpu-skybox-{name}-{os.getuid()}")
     os.makedirs(folder, mode=0o700, exist_ok=True)
     os.chmod(folder, 0o700)
-    os.environ["XDG_RUNTIME_DIR"] = folder
+    return folder
 
 
 # Optional features we use when the adapter has them (timings in the benchmarks).
@@ -138,7 +162,7 @@ def _enumerate(wgpu) -> list:
 
 def list_adapters() -> list:
     """Every adapter wgpu can see (NoGPUError when the backend itself fails)."""
-    quiet_runtime_dir()
+    quiet_driver_environment()
     from . import cffi_cache
 
     cffi_cache.install()  # wgpu's header from the cache, not parsed again at each start

@@ -14,7 +14,7 @@ import time as wallclock
 import numpy as np
 
 from .controls import KEYS, OrbitControl, stepped_elevation
-from .gpu import get_device, quiet_runtime_dir
+from .gpu import get_device, quiet_driver_environment
 from .plan import make_plan
 from .renderer import SceneRenderer
 from .scene import SEED_SCENE
@@ -256,7 +256,7 @@ def run_window(**options) -> None:
     ``options`` are SkyboxWindow's: size, material, max_frames, realtime,
     screenshot, scene and settings.
     """
-    quiet_runtime_dir()
+    quiet_driver_environment()
     check_window_size(options.get("size", (640, 480)), get_device())
     check_display()
     from rendercanvas.glfw import loop

@@ -25,7 +25,8 @@ from .timers import (
 )
 
 _BARE_DEVICE = (
-    "from wgpu_skybox.gpu import quiet_runtime_dir; quiet_runtime_dir(); import wgpu; "
+    "from wgpu_skybox.gpu import quiet_driver_environment; quiet_driver_environment(); "
+    "import wgpu; "
     "wgpu.gpu.request_adapter_sync(power_preference='high-performance')"
     ".request_device_sync()"
 )
