@@ -359,6 +359,16 @@ def test_an_empty_scene_file_is_an_empty_scene():
     assert not scene.camera.fixed  # the seed's orbit
 
 
+def test_a_scene_file_saved_with_a_byte_order_mark_and_crlf_reads_as_without(tmp_path):
+    """As Windows editors save it: the mark is not part of the TOML, CRLF is TOML's own."""
+    text = '[camera]\nfov = 60\n\n[[sphere]]\nmaterial = "gold"\n'
+    plain, windows = tmp_path / "plain.toml", tmp_path / "windows.toml"
+    plain.write_text(text)
+    windows.write_bytes(b"\xef\xbb\xbf" + text.replace("\n", "\r\n").encode())
+    assert load_scene(windows) == load_scene(plain)
+    assert load_scene(plain).camera.fov == 60.0
+
+
 def test_an_orbit_can_be_configured():
     scene = parse_scene("[camera]\nradius = 2\nheight = 1\nbob = 0\nspeed = 1\n")
     eye = scene.camera.at(math.pi / 2).eye

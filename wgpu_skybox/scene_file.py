@@ -421,7 +421,9 @@ def _read_scene_text(path) -> str:
     if len(data) > MAX_SCENE_BYTES:
         raise SceneFileError(f"{path}: a scene file may be at most {MAX_SCENE_BYTES // 1024} KiB")
     try:
-        text = data.decode("utf-8")
+        # utf-8-sig: a byte-order mark (Windows editors write one) is not TOML's, so
+        # it goes, rather than fail as "Invalid statement at line 1, column 1".
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise SceneFileError(f"{path}: not UTF-8 text (scene files are TOML)") from None
     return text
