@@ -398,8 +398,8 @@ def test_a_signal_inside_numpys_import_ends_quietly(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
-# A SIGINT sent from inside wgpu-py's GPUDevice constructor (a profile hook sees its first
-# line run): the moment the start-up sweep below hit once in a hundred runs under load.
+# A SIGINT sent from inside wgpu-py's GPUDevice constructor (a profile hook sees it called):
+# a moment the start-up sweep below once hit under load (its step 116, 0.58 s in).
 _SIGNAL_IN_THE_DEVICES_CONSTRUCTOR = """
 import os, signal, sys
 from wgpu_skybox.cli import main
