@@ -218,6 +218,20 @@ def test_replacing_a_file_keeps_its_permission_bits(device, capsys, tmp_path):
     assert stat.S_IMODE(out.stat().st_mode) == 0o640 and read_png(out).shape == (12, 16, 3)
 
 
+def test_a_symlink_to_a_device_lends_no_permission_bits(device, capsys, tmp_path):
+    """out.png -> /dev/null (mode 0666): the new file gets the usual bits, not the
+    device's world-writable ones; /dev/null stays a device."""
+    out = tmp_path / "out.png"
+    out.symlink_to("/dev/null")
+    previous = os.umask(0o022)
+    try:
+        assert run_main(capsys, "snapshot", out, "--size", "16x12")[0] == 0
+    finally:
+        os.umask(previous)
+    assert stat.S_ISREG(out.lstat().st_mode) and stat.S_IMODE(out.stat().st_mode) == 0o644
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+
+
 def test_a_failed_write_names_the_file_and_keeps_the_old_one(device, tmp_path):
     out = tmp_path / "out.png"
     out.write_bytes(b"the user's file")

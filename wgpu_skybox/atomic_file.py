@@ -85,13 +85,18 @@ def _current_umask() -> int:
 def write_atomically(path, write) -> None:
     """Call ``write(binary_file)`` on a temporary file, then rename it to ``path``.
 
-    A new file gets the usual permissions (0666 less the umask); a replaced file
-    keeps its permission bits. An OSError always names ``path``.
+    A new file gets the usual permissions (0666 less the umask); a replaced regular
+    file keeps its permission bits (not a device's or a FIFO's, which a symlink in its
+    place could lend: /dev/null's 0666). An OSError always names ``path``.
     """
     path = Path(path)
     try:
-        mode = stat.S_IMODE(os.stat(path).st_mode)
+        info = os.stat(path)
     except OSError:
+        info = None
+    if info is not None and stat.S_ISREG(info.st_mode):
+        mode = stat.S_IMODE(info.st_mode)
+    else:
         mode = 0o666 & ~_current_umask()
     temporary = path.parent / temporary_name(path)
     try:
