@@ -11,6 +11,7 @@ import stat
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 from conftest import REPO, disk_full_after, read_png, run_cli
@@ -218,18 +219,71 @@ def test_replacing_a_file_keeps_its_permission_bits(device, capsys, tmp_path):
     assert stat.S_IMODE(out.stat().st_mode) == 0o640 and read_png(out).shape == (12, 16, 3)
 
 
-def test_a_symlink_to_a_device_lends_no_permission_bits(device, capsys, tmp_path):
-    """out.png -> /dev/null (mode 0666): the new file gets the usual bits, not the
-    device's world-writable ones; /dev/null stays a device."""
-    out = tmp_path / "out.png"
-    out.symlink_to("/dev/null")
-    previous = os.umask(0o022)
-    try:
-        assert run_main(capsys, "snapshot", out, "--size", "16x12")[0] == 0
-    finally:
-        os.umask(previous)
-    assert stat.S_ISREG(out.lstat().st_mode) and stat.S_IMODE(out.stat().st_mode) == 0o644
+def test_an_output_through_a_symlink_writes_its_file_and_the_link_stays(device, capsys, tmp_path):
+    real = tmp_path / "real.png"
+    real.write_bytes(b"old")
+    real.chmod(0o640)
+    (tmp_path / "link.png").symlink_to("real.png")
+    (tmp_path / "dangling.png").symlink_to("new.png")
+    (tmp_path / "v.mp4").symlink_to("video.mp4")
+    for name in ("link.png", "dangling.png"):
+        assert run_main(capsys, "snapshot", tmp_path / name, "--size", "16x12")[0] == 0
+    status, _, err = run_main(
+        capsys, "video", tmp_path / "v.mp4", "--seconds", "0.05", "--size", "16x12"
+    )
+    assert status == 0, err
+    for link, target in (
+        ("link.png", "real.png"),
+        ("dangling.png", "new.png"),
+        ("v.mp4", "video.mp4"),
+    ):
+        assert os.readlink(tmp_path / link) == target  # still the user's link
+        assert (tmp_path / target).is_file() and not (tmp_path / target).is_symlink()
+    assert read_png(real).shape == (12, 16, 3) and stat.S_IMODE(real.stat().st_mode) == 0o640
+    assert (tmp_path / "video.mp4").read_bytes()[4:8] == b"ftyp"
+    assert [p for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+def test_an_output_linked_to_a_device_is_refused(device, capsys, tmp_path):
+    (tmp_path / "dev.png").symlink_to("/dev/null")
+    status, _, err = run_main(capsys, "snapshot", tmp_path / "dev.png", "--size", "16x12")
+    assert_clear_error(status, err, "a link to '/dev/null', which is not a file")
     assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+    assert os.readlink(tmp_path / "dev.png") == "/dev/null"
+
+
+def test_the_cache_replaces_a_link_in_its_folder_and_never_follows_it(device, tmp_path):
+    """A cache file swapped for a link (to a user's file, to /dev/null) is a miss: the
+    link is replaced by a regular file with the usual bits (not /dev/null's 0666), and
+    what it pointed to is untouched."""
+    cache = tmp_path / "cache"
+    env = {"XDG_CACHE_HOME": str(cache)}
+    assert run_cli("snapshot", tmp_path / "a.png", "--size", "8x8", env=env).returncode == 0
+    (sky,) = (cache / "wgpu-skybox").glob("sky-*.sky")
+    victim = tmp_path / "victim"
+    victim.write_bytes(b"the user's")
+    for target in (victim, Path("/dev/null")):
+        sky.unlink()
+        sky.symlink_to(target)
+        result = subprocess.run(
+            [
+                sys.executable,
+                "-c",
+                "import os, sys; os.umask(0o022); from wgpu_skybox.cli "
+                "import main; sys.exit(main(sys.argv[1:]))",
+                "snapshot",
+                str(tmp_path / "b.png"),
+                "--size",
+                "8x8",
+            ],
+            env={**os.environ, **env},
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert result.returncode == 0 and result.stderr == "", result.stderr
+        assert not sky.is_symlink() and stat.S_IMODE(sky.stat().st_mode) == 0o644
+    assert victim.read_bytes() == b"the user's" and stat.S_ISCHR(os.stat("/dev/null").st_mode)
 
 
 def test_a_failed_write_names_the_file_and_keeps_the_old_one(device, tmp_path):

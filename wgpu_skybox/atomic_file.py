@@ -36,11 +36,19 @@ def temporary_name(path: Path) -> str:
     return f".{stem}{tail}"
 
 
+def written_path(path) -> Path:
+    """The file a write to ``path`` replaces: a symlink's target, so that the link stays
+    and shows the new file (as ffmpeg and image tools write through one), else ``path``."""
+    path = Path(path)
+    return Path(os.path.realpath(path)) if path.is_symlink() else path
+
+
 def check_output_path(path, suffix: str = ".png") -> Path:
     """Raise ValueError unless ``path`` can take a new ``suffix`` file, before any work.
 
     It must end in ``suffix``, not be a folder, sit in an existing, writable folder,
-    and have a name the file system accepts.
+    and have a name the file system accepts; through a symlink, the same holds for the
+    file it points to, which must be a regular file (or not yet exist).
     """
     if not isinstance(path, (str, os.PathLike)) or str(path) == "":
         raise ValueError(f"the output file needs a name ending in {suffix}")
@@ -58,6 +66,13 @@ def check_output_path(path, suffix: str = ".png") -> Path:
         raise ValueError(f"the output file name is longer than {limit} bytes: {shown}")
     if path.is_dir():
         raise ValueError(f"the output path is a folder, not a file: {shown}")
+    target = written_path(path)
+    if target != path:
+        if target.exists() and not target.is_file():
+            raise ValueError(
+                f"the output path is a link to {quoted_path(target)}, which is not a file: {shown}"
+            )
+        path = target
     folder = path.parent
     if not folder.is_dir():
         if folder.exists():
@@ -67,7 +82,7 @@ def check_output_path(path, suffix: str = ".png") -> Path:
         raise ValueError(f"the output folder is not writable: {quoted_path(folder)}")
     if path.exists() and not os.access(path, os.W_OK):
         raise ValueError(f"the output file is not writable: {shown}")
-    return path
+    return Path(text)
 
 
 _umask_lock = threading.Lock()
@@ -82,14 +97,22 @@ def _current_umask() -> int:
     return umask
 
 
-def write_atomically(path, write) -> None:
+def write_atomically(path, write, through_links: bool = False) -> None:
     """Call ``write(binary_file)`` on a temporary file, then rename it to ``path``.
 
     A new file gets the usual permissions (0666 less the umask); a replaced regular
     file keeps its permission bits (not a device's or a FIFO's, which a symlink in its
-    place could lend: /dev/null's 0666). An OSError always names ``path``.
+    place could lend: /dev/null's 0666). ``through_links`` (the user's own outputs):
+    a symlink to a regular file, or to a name not yet taken, has its target replaced
+    and stays; otherwise, as always for the cache, a link is replaced itself, never
+    followed. An OSError always names ``path``.
     """
     path = Path(path)
+    named = str(path)  # errors name what the caller gave, not a link's target
+    if through_links:
+        target = written_path(path)
+        if not target.exists() or target.is_file():
+            path = target
     try:
         info = os.stat(path)
     except OSError:
@@ -102,7 +125,7 @@ def write_atomically(path, write) -> None:
     try:
         fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     except OSError as exc:
-        raise OSError(exc.errno, exc.strerror, str(path)) from None
+        raise OSError(exc.errno, exc.strerror, named) from None
     try:
         with os.fdopen(fd, "wb") as file:
             write(file)
@@ -114,5 +137,5 @@ def write_atomically(path, write) -> None:
         with contextlib.suppress(OSError):
             os.unlink(temporary)
         if isinstance(exc, OSError):  # named by the user's path, never the temporary's
-            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
+            raise OSError(exc.errno, exc.strerror or str(exc), named) from None
         raise

@@ -130,7 +130,7 @@ def write_frames(pattern: str, frames: range, progress: bool = False, **render_o
 
     def write(frame: int, image: np.ndarray) -> None:
         data = encode_png(image, SEQUENCE_LEVEL, opaque_as_rgb=False)  # speed first
-        write_atomically(name(frame), lambda file: file.write(data))
+        write_atomically(name(frame), lambda file: file.write(data), through_links=True)
 
     done = 0
     pool = ThreadPoolExecutor(ENCODE_THREADS, "png", initializer=_yield_to_rendering)

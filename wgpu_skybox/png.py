@@ -73,4 +73,4 @@ def write_png(path, image: np.ndarray, level: int = SNAPSHOT_LEVEL) -> None:
     """Write an image to ``path`` as PNG; the file is never left half-written."""
     path = check_output_path(path)
     data = encode_png(image, level)
-    write_atomically(path, lambda file: file.write(data))
+    write_atomically(path, lambda file: file.write(data), through_links=True)

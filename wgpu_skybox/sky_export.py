@@ -175,7 +175,7 @@ def export_sky(
     else:
         image = layers_to_panorama(layers, 4 * len(faces[0]))
     data = _encode(image, image_format, half)
-    write_atomically(out, lambda file: file.write(data))
+    write_atomically(out, lambda file: file.write(data), through_links=True)
     return [Path(out)]
 
 

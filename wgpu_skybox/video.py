@@ -22,7 +22,7 @@ import tempfile
 import threading
 from pathlib import Path
 
-from .atomic_file import check_output_path, temporary_name
+from .atomic_file import check_output_path, temporary_name, written_path
 from .frames import render_frames
 from .messages import printable, quoted_path
 from .timeline import FRAMES_PER_SECOND, MAX_TIME
@@ -149,7 +149,8 @@ def write_video(path, seconds: float, size=(640, 480), lossless: bool = False, *
 
     ``options`` are render_frames' (camera, material, scene, settings).
     """
-    path = check_output_path(path, ".mp4")
+    named = check_output_path(path, ".mp4")
+    path = written_path(named)  # through a symlink, to its file (the link stays)
     count = frame_count(seconds)
     if not lossless and (size[0] % 2 or size[1] % 2):
         raise ValueError("H.264 in yuv420p needs an even width and height (or use --lossless)")
@@ -175,7 +176,7 @@ def write_video(path, seconds: float, size=(640, 480), lossless: bool = False, *
             if status != 0:
                 word = _last_word(diagnostics)
                 raise OSError(
-                    errno.EIO, f"ffmpeg stopped: {word}" if word else "ffmpeg stopped", str(path)
+                    errno.EIO, f"ffmpeg stopped: {word}" if word else "ffmpeg stopped", str(named)
                 )
             os.replace(temporary, path)
         except BaseException:
