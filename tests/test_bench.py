@@ -103,8 +103,11 @@ def test_the_floor_model_counts_the_pixels_the_ray_tracer_does():
 
 def test_bench_scenes_reports_every_variant(device, tmp_path):
     out = tmp_path / "scenes.json"
-    result = run_cli("bench", "scenes", "--frames", "5", "--json", out, timeout=300)
+    link = tmp_path / "link.json"  # --json through a symlink writes its file; the link stays
+    link.symlink_to(out.name)
+    result = run_cli("bench", "scenes", "--frames", "5", "--json", link, timeout=300)
     assert result.returncode == 0, result.stderr
+    assert link.is_symlink() and out.is_file() and not out.is_symlink()
     rows = {r["name"]: r for r in json.loads(out.read_text())["rows"]}
     assert rows["full (the seed)"]["ratio"] == 1.0
     for name in ("clear only (nothing drawn)", "floor + sky (no sphere)"):

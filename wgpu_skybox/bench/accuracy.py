@@ -458,7 +458,7 @@ def write_json(rows, path, preset_cost=None) -> None:
         ],
     }
     text = json.dumps(data, indent=2).encode()
-    write_atomically(path, lambda file: file.write(text))
+    write_atomically(path, lambda file: file.write(text), through_links=True)
 
 
 def preset_cost(size=(320, 240), frames: int = 60) -> dict:

@@ -296,7 +296,7 @@ def run_atmosphere_bench(quick=False, json_path=None, plot_path=None) -> list:
     if json_path:
         data = {"adapter": adapter_summary(), "grid": list(grid), "rows": [asdict(r) for r in rows]}
         text = json.dumps(data, indent=2, default=str).encode()
-        write_atomically(json_path, lambda file: file.write(text))
+        write_atomically(json_path, lambda file: file.write(text), through_links=True)
     if plot_path:
         plot_rows(rows, plot_path)
     return rows

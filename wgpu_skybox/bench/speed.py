@@ -428,4 +428,4 @@ def write_json(path, rows, **more) -> None:
     record = {"adapter": adapter_summary(), "load_average": load_average(), "rows": rows}
     record |= more
     data = json.dumps(record, indent=2).encode()
-    write_atomically(path, lambda file: file.write(data))
+    write_atomically(path, lambda file: file.write(data), through_links=True)
