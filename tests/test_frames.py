@@ -202,3 +202,17 @@ def test_every_frame_gets_the_usual_permissions(device, tmp_path):
         os.umask(previous)
     modes = {stat.S_IMODE(p.stat().st_mode) for p in tmp_path.iterdir()}
     assert modes == {0o644}
+
+
+def test_write_frames_takes_render_frames_arguments_in_their_order(device, tmp_path):
+    """write_frames(pattern, frames, size, camera, material) as render_frames(frames, size,
+    camera, material): a size given third is the size (it once became ``progress``)."""
+    from wgpu_skybox import Camera, write_frames
+
+    camera = Camera(eye=(0.0, 1.5, 3.0), target=(0.0, 1.0, 0.0))
+    pattern = str(tmp_path / "f_%d.png")
+    assert write_frames(pattern, range(2), (8, 6), camera, "gold") == 2
+    for frame, image in render_frames(range(2), (8, 6), camera, "gold"):
+        np.testing.assert_array_equal(read_png(tmp_path / f"f_{frame}.png"), image[..., :3])
+    with pytest.raises(TypeError, match="progress must be a bool"):
+        write_frames(pattern, range(2), (8, 6), progress=(8, 6))

@@ -120,11 +120,22 @@ def _frames(renderer, frames, size, camera, material) -> Iterator[tuple[int, np.
         yield frame, renderer.render(time, size, view, material)
 
 
-def write_frames(pattern: str, frames: range, progress: bool = False, **render_options) -> int:
+def write_frames(
+    pattern: str,
+    frames: range,
+    size: Size = (640, 480),
+    camera: Camera | Callable[[float], Camera] | None = None,
+    material: Material | None = None,
+    *,
+    progress: bool = False,
+    **render_options,
+) -> int:
     """Render ``frames`` into files named by ``pattern``; returns the number written.
 
-    ``render_options`` are render_frames'; ``progress`` draws a bar on stderr.
+    ``size``, ``camera``, ``material`` and ``render_options`` (scene, settings) are
+    render_frames', in its order; ``progress`` (by name) draws a bar on stderr.
     """
+    check_instance(progress, "progress", bool)
     name = frame_paths(pattern, frames)
     from .atomic_file import write_atomically
 
@@ -137,7 +148,7 @@ def write_frames(pattern: str, frames: range, progress: bool = False, **render_o
     with pool:
         pending = collections.deque()
         try:
-            for frame, image in render_frames(frames, **render_options):
+            for frame, image in render_frames(frames, size, camera, material, **render_options):
                 pending.append(pool.submit(write, frame, image))
                 while len(pending) > MAX_FRAMES_IN_FLIGHT:  # bounded memory
                     pending.popleft().result()
