@@ -52,11 +52,9 @@ def check_output_path(path, suffix: str = ".png") -> Path:
     """
     if not isinstance(path, (str, os.PathLike)) or str(path) == "":
         raise ValueError(f"the output file needs a name ending in {suffix}")
-    text = os.fspath(path)
+    text = os.fsdecode(path)  # as given, slash and all
     path = Path(path)
     shown = quoted_path(path)
-    if isinstance(text, bytes):
-        text = os.fsdecode(text)
     if text.endswith(os.sep):  # Path() drops the slash; the user named a folder
         raise ValueError(f"the output path ends in {os.sep!r}, a folder's: {quoted_path(text)}")
     if path.suffix.lower() != suffix:

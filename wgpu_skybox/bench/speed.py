@@ -105,6 +105,7 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
             taken["sequence"].append(1000 * _sequence_seconds(count, size, repeats=1))
             taken["overlapped"].append(1000 * overlapped_frame_seconds(seed, count, size))
         with_readback, without, sequence, overlapped = (statistics.median(taken[k]) for k in taken)
+        wall_spread = {name: [min(times), max(times)] for name, times in taken.items()}
         rows.append(
             _row(
                 "seed frame",
@@ -113,7 +114,7 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
                 with_readback,
                 render_only_ms=without,
                 spread=spread["seed"],
-                frame_spread=[min(taken["readback"]), max(taken["readback"])],
+                frame_spread=wall_spread["readback"],
             )
         )
         rows.append(
@@ -122,7 +123,7 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
                 size,
                 frame_ms=sequence,
                 ratio=with_readback / sequence,
-                frame_spread=[min(taken["sequence"]), max(taken["sequence"])],
+                frame_spread=wall_spread["sequence"],
             )
         )
         rows.append(
@@ -131,7 +132,7 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
                 size,
                 frame_ms=overlapped,
                 ratio=overlapped / with_readback,
-                frame_spread=[min(taken["overlapped"]), max(taken["overlapped"])],
+                frame_spread=wall_spread["overlapped"],
                 note="(the ratio: overlapped / one after another)",
             )
         )
