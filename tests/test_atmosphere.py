@@ -236,6 +236,43 @@ def test_the_sun_disc_carries_the_sun_s_irradiance_through_the_air(device):
     assert np.allclose(energy, through, rtol=0.01), (energy, through)
 
 
+# The model's whole range of sun radii, from a thousandth of a texel at face 1024 to
+# twice a face-16 texel; and a sun on a cube corner, where its points fall on three faces.
+DISC_RADII = (1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 0.004675, 0.02, 0.2)
+CORNER = (math.degrees(math.asin(1 / math.sqrt(3))), 45.0)  # elevation, azimuth of (1,1,1)
+
+
+@pytest.mark.parametrize("face", [16, 64, 256, 1024])
+@pytest.mark.parametrize("radius", DISC_RADII)
+def test_the_sun_disc_keeps_its_energy_at_every_radius_and_face_size(device, radius, face):
+    """With no air the disc's radiance x solid angle, summed over the cube, is the sun's
+    irradiance (1) within 1 %, however small the disc against a texel, in a face's middle
+    and on a cube corner; in half floats too wherever the plan says its energy is kept
+    (it says it may be clipped only in half floats, for a disc far smaller than a texel)."""
+    solid = _texel_solid_angles(face)
+    for elevation, azimuth in ((30.0, 10.0), CORNER):
+        keys = dict(
+            sun_elevation=elevation,
+            sun_azimuth=azimuth,
+            sun_angular_radius=radius,
+            effects=["sun_disc"],
+        )
+        scene = Scene(
+            sky=Sky(atmosphere=Atmosphere(**keys), face_size=face), spheres=(), floor=None
+        )
+        for settings in (FLOAT_CUBE, RenderSettings()):
+            layers = sky_layers(scene, settings, device)
+            energy = float((layers[..., 0] * solid).sum())
+            plan = make_plan(scene, settings)
+            said = plan.describe()
+            kept = "its energy kept" in said
+            assert kept or "past rgba16float's 65504: its energy may be clipped" in said, said
+            if kept:
+                assert abs(energy - 1.0) < 0.01, (radius, face, elevation, energy)
+            else:
+                assert plan.cubemap.format == "rgba16float", said
+
+
 def _texel_solid_angles(size: int) -> np.ndarray:
     """Each texel's solid angle (6, N, N): the closed form of a face rectangle's."""
     c = np.linspace(-1, 1, size + 1)

@@ -156,6 +156,16 @@ LARGEST = {"rgba16float": 65504.0, "rgba32float": 3.4e38}
 _READS_TRANSMITTANCE = ((3, "transmittance"), (4, "sampler"))
 
 
+def sun_disc_peak(model: Atmosphere, face_size: int) -> float:
+    """The most a texel of the cube holds of the sun's disc, before the air dims it: the
+    disc's radiance (irradiance over its solid angle) where it covers a texel, and all of
+    its irradiance over the texel's solid angle where it is smaller than one. A texel of
+    face ``face_size`` at the sun spans (2 / N)^2 |d_major|^3 of solid angle."""
+    disc = 4.0 * math.pi * math.sin(0.5 * model.sun_angular_radius) ** 2
+    texel = (2.0 / face_size) ** 2 * max(abs(c) for c in model.sun) ** 3
+    return model.sun_irradiance / max(disc, texel)
+
+
 def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: str, cube_bytes: int):
     """The compute passes that build ``model``'s sky into a cube of ``face_size``."""
     flags = (

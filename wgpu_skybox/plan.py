@@ -245,6 +245,8 @@ class RenderPlan:
                         f"  atmosphere pass {p.name}: {where}{width}x{height}, {p.steps}, "
                         f"{p.memory_bytes / 2**20:.2f} MiB, {again}"
                     )
+                if c.atmosphere.model.has("sun_disc"):
+                    lines.append("  " + _sun_disc_line(c.atmosphere.model, c.size, c.format))
         for p in self.passes:
             per_frame = ", ".join(p.per_frame) or "nothing"
             lines.append(
@@ -270,6 +272,21 @@ class RenderPlan:
             f"GPU memory: {mib(memory['scene'])} for the scene + {mib(memory['frame'])} "
             f"for a {size[0]}x{size[1]} frame"
         )
+
+
+def _sun_disc_line(model, face_size: int, cube_format: str) -> str:
+    """What the cube keeps of the sun's disc: all its energy while its brightest texel
+    can fit the format, else that it may be clipped and what keeps it."""
+    from .atmosphere import LARGEST, sun_disc_peak
+
+    peak = sun_disc_peak(model, face_size)
+    across = f"{2 * model.sun_angular_radius * 57.29577951308232:.3g} deg across"
+    if peak <= LARGEST[cube_format]:
+        return f"sun disc: {across}, up to {peak:.3g} a texel, its energy kept"
+    return (
+        f"sun disc: {across}, up to {peak:.3g} a texel, past {cube_format}'s "
+        f"{LARGEST[cube_format]:g}: its energy may be clipped (rgba32float keeps it)"
+    )
 
 
 def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> RenderPlan:
