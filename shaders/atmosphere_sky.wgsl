@@ -273,10 +273,29 @@ fn texel_radiance(grid: TexelGrid, face: u32, id: vec2u) -> vec3f {
     return min(light, vec3f(largest));
 }
 
+// The sun as a light of its own, for the irradiance (irradiance.wgsl takes the disc out
+// of its harmonics and adds this back exactly): its direction, and its irradiance through
+// the air towards it where its disc is drawn and seen (else 0).
+@group(0) @binding(10) var<storage, read_write> sun_light: array<vec4f, 2>;
+
+fn write_sun_light() {
+    let a = atmosphere;
+    var light = vec3f(0.0);
+    if sun_disc {
+        let ray = view_ray(a.sun_direction);
+        light = select(ray.through * a.sun_irradiance, vec3f(0.0), ray.ground);
+    }
+    sun_light[0] = vec4f(a.sun_direction, 0.0);
+    sun_light[1] = vec4f(light, 0.0);
+}
+
 @compute @workgroup_size(8, 8, 1)
 fn cs_atmosphere(@builtin(global_invocation_id) id: vec3u) {
     if !in_face(id) {
         return;
+    }
+    if all(id == vec3u(0u)) {
+        write_sun_light();
     }
     let grid = texel_grid(id);
     for (var face = 0u; face < 6u; face++) {

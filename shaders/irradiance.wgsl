@@ -5,10 +5,23 @@
 // texel grid of params.size). Two steps: each workgroup sums its 8 x 8 texels of
 // all six faces into one partial; one workgroup then adds the partials and applies each
 // band's cosine-lobe factor (pi, 2 pi / 3, pi / 4), so a shader evaluates E(n) directly.
+//
+// The sun is taken out (its light as the atmosphere's bake wrote it, zero for other
+// skies): a disc of 0.5 degrees rings in nine harmonics, negative for a sixth of all
+// normals. It is kept beside them as a light of its own, exact (irradiance_sh.wgsl).
+// What remains is windowed (Hann, as Sloan 2017's deringing) just enough that no normal's
+// irradiance is negative.
+
+struct SunLight {
+    direction: vec4f,  // xyz: towards the sun
+    light: vec4f,      // rgb: its irradiance where it is seen (through the air), else 0
+};
 
 @group(0) @binding(4) var source_faces: texture_2d_array<f32>;  // decoded to linear light
 @group(0) @binding(5) var<storage, read_write> partials: array<array<vec4f, 9>>;
-@group(0) @binding(6) var<storage, read_write> harmonics: array<vec4f, 9>;
+// 0..8: the harmonics with their lobe factors; 9 and 10: the sun, as SunLight.
+@group(0) @binding(6) var<storage, read_write> harmonics: array<vec4f, 11>;
+@group(0) @binding(7) var<storage, read> sun: SunLight;
 
 const GROUP: u32 = 64u;
 
@@ -69,6 +82,55 @@ fn cs_irradiance_partials(
     }
 }
 
+// The window's two factors at strength t in [0, 1]: Hann's (1 + cos(pi l / w)) / 2 at
+// width w = 2 / t. t = 0 keeps every band; t = 1 gives (1/2, 0), where E(n) is
+// non-negative for every non-negative sky (each direction's share, 1/4 + 1/4 cos, is).
+fn window(t: f32) -> vec2f {
+    return 0.5 * (1.0 + cos(PI_IRRADIANCE * t * vec2f(0.5, 1.0)));
+}
+
+fn evaluate(c: array<vec4f, 9>, n: vec3f, w: vec2f) -> vec3f {
+    let y = basis(n);
+    var e = c[0].rgb * y[0];
+    for (var k = 1u; k < 9u; k++) {
+        e += c[k].rgb * y[k] * select(w.y, w.x, k < 4u);
+    }
+    return e;
+}
+
+// The normals the window is tested on: a Fibonacci sphere of WINDOW_NORMALS.
+const WINDOW_NORMALS: u32 = 2048u;
+const WINDOW_STEPS: u32 = 12u;
+
+fn fibonacci(i: u32) -> vec3f {
+    let z = 1.0 - (2.0 * f32(i) + 1.0) / f32(WINDOW_NORMALS);
+    let r = sqrt(max(1.0 - z * z, 0.0));
+    let phi = PI_IRRADIANCE * (3.0 - sqrt(5.0)) * f32(i);
+    return vec3f(r * cos(phi), r * sin(phi), z);
+}
+
+var<workgroup> shared_lowest: array<f32, GROUP>;
+
+// The lowest irradiance over the test normals, less a margin of a thousandth of the
+// mean (so that between them it stays above zero), over the three colours.
+fn lowest(c: array<vec4f, 9>, w: vec2f, index: u32) -> f32 {
+    let margin = 1e-3 * max(max(c[0].r, c[0].g), c[0].b) * 0.282095;
+    workgroupBarrier();  // the last call's readers are done with shared_lowest
+    var low = 3.4e38;
+    for (var i = index; i < WINDOW_NORMALS; i += GROUP) {
+        let e = evaluate(c, fibonacci(i), w);
+        low = min(low, min(min(e.r, e.g), e.b) - margin);
+    }
+    shared_lowest[index] = low;
+    for (var half = GROUP / 2u; half > 0u; half /= 2u) {
+        workgroupBarrier();
+        if index < half {
+            shared_lowest[index] = min(shared_lowest[index], shared_lowest[index + half]);
+        }
+    }
+    return workgroupUniformLoad(&shared_lowest[0]);
+}
+
 @compute @workgroup_size(64, 1, 1)
 fn cs_irradiance_total(@builtin(local_invocation_index) index: u32) {
     var sums: array<vec4f, 9>;
@@ -80,21 +142,43 @@ fn cs_irradiance_total(@builtin(local_invocation_index) index: u32) {
     }
     shared_sums[index] = sums;
     reduce_group(index);
-    if index == 0u {
-        let lobe = array<f32, 9>(
-            PI_IRRADIANCE,
-            PI_IRRADIANCE * 2.0 / 3.0,
-            PI_IRRADIANCE * 2.0 / 3.0,
-            PI_IRRADIANCE * 2.0 / 3.0,
-            PI_IRRADIANCE / 4.0,
-            PI_IRRADIANCE / 4.0,
-            PI_IRRADIANCE / 4.0,
-            PI_IRRADIANCE / 4.0,
-            PI_IRRADIANCE / 4.0,
-        );
-        for (var k = 0u; k < 9u; k++) {
-            harmonics[k] = shared_sums[0][k] * lobe[k];
+    let lobe = array<f32, 9>(
+        PI_IRRADIANCE,
+        PI_IRRADIANCE * 2.0 / 3.0,
+        PI_IRRADIANCE * 2.0 / 3.0,
+        PI_IRRADIANCE * 2.0 / 3.0,
+        PI_IRRADIANCE / 4.0,
+        PI_IRRADIANCE / 4.0,
+        PI_IRRADIANCE / 4.0,
+        PI_IRRADIANCE / 4.0,
+        PI_IRRADIANCE / 4.0,
+    );
+    let sun_y = basis(sun.direction.xyz);
+    var c: array<vec4f, 9>;
+    for (var k = 0u; k < 9u; k++) {
+        c[k] = (shared_sums[0][k] - vec4f(sun.light.rgb * sun_y[k], 0.0)) * lobe[k];
+    }
+    // The weakest window that keeps every test normal's irradiance above zero: none where
+    // none is needed (t = 0), else by bisection towards t = 1.
+    var t = 0.0;
+    if lowest(c, window(0.0), index) < 0.0 {
+        var low = 0.0;
+        var high = 1.0;
+        for (var i = 0u; i < WINDOW_STEPS; i++) {
+            let middle = 0.5 * (low + high);
+            let fits = lowest(c, window(middle), index) >= 0.0;
+            high = select(high, middle, fits);
+            low = select(middle, low, fits);
         }
+        t = high;
+    }
+    if index == 0u {
+        let w = window(t);
+        for (var k = 0u; k < 9u; k++) {
+            harmonics[k] = c[k] * select(select(w.y, w.x, k < 4u), 1.0, k == 0u);
+        }
+        harmonics[9] = sun.direction;
+        harmonics[10] = sun.light;
     }
 }
 

@@ -424,7 +424,7 @@ def _irradiance_of(device, scene):
 
     renderer = OffscreenRenderer(device, scene=scene).scene_renderer
     data = device.queue.read_buffer(renderer.resources.irradiance_buffer)
-    return renderer, np.frombuffer(data, np.float32).reshape(9, 4)[:, :3].astype(np.float64)
+    return renderer, np.frombuffer(data, np.float32).reshape(11, 4)[:9, :3].astype(np.float64)
 
 
 def _evaluate(coefficients, normals):
@@ -461,6 +461,103 @@ def test_the_irradiance_matches_a_numpy_integral_of_the_cube(device, tmp_path):
     exact = _cube_irradiance(layers, normals)
     ours = _evaluate(coefficients, normals)
     assert np.max(np.abs(ours - exact) / exact) <= 0.01
+
+
+def _fibonacci_normals(count: int) -> np.ndarray:
+    i = np.arange(count)
+    z = 1 - (2 * i + 1) / count
+    r = np.sqrt(1 - z * z)
+    phi = np.pi * (3 - np.sqrt(5)) * i
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], -1)
+
+
+def _sun_light_of(device, renderer):
+    """The sun kept beside the harmonics: its direction and its light (rgb)."""
+    data = device.queue.read_buffer(renderer.resources.irradiance_buffer)
+    values = np.frombuffer(data, np.float32).reshape(11, 4).astype(np.float64)
+    return values[9, :3], values[10, :3]
+
+
+@pytest.mark.parametrize("elevation", [30.0, 70.0, 2.0])
+def test_the_physical_sky_s_irradiance_is_never_negative_and_its_sun_exact(device, elevation):
+    """The sun's disc inside the harmonics rang them negative for 88 of these 400 normals
+    at 30 degrees (97 at 70, 35 at 2) and put E(n) 8.5-9 % of its largest value off the
+    integral. Kept out of them and added back as a light, every normal's harmonic part is
+    positive and E(n) (harmonics + sun light x cos) is within 1 % of the largest E of the
+    brute-force integral of the cube, disc included (0.29-0.48 % measured)."""
+    from wgpu_skybox import Atmosphere
+
+    sky = Sky(atmosphere=Atmosphere(sun_elevation=elevation, sun_azimuth=20.0))
+    renderer, coefficients = _irradiance_of(device, Scene(sky=sky, floor=Floor(lit="sky")))
+    direction, light = _sun_light_of(device, renderer)
+    assert np.allclose(direction, sky.atmosphere.sun, atol=1e-6)
+    assert 0 < light[2] < light[1] < light[0] < 1  # reddened by the air, dimmed
+    layers = read_cube(device, renderer.cube_texture)[..., :3].astype(np.float64)
+    normals = _fibonacci_normals(400)
+    harmonic = _evaluate(coefficients, normals)
+    assert harmonic.min() > 0, int((harmonic <= 0).any(axis=1).sum())
+    ours = harmonic + light * np.maximum(normals @ direction, 0)[:, None]
+    exact = _cube_irradiance(layers, normals)
+    assert np.abs(ours - exact).max() <= 0.01 * exact.max()
+
+
+def test_a_small_bright_spot_in_an_image_sky_is_windowed_never_negative(device, tmp_path):
+    """An HDR panorama with a sun of its own (1e4 over a 2 x 2 patch of a dim sky) rings
+    its harmonics negative over most of the far side; the window takes the least it must
+    of bands 1 and 2 so that no normal's E is negative, and leaves the smooth sky of the
+    test above untouched (there it is within 1 % of the integral). No sun light is kept
+    beside an image sky's harmonics. (A sky that is mostly one small spot cannot be both
+    non-negative and exact in nine harmonics: here the spot's side keeps about half its E.)"""
+    from wgpu_skybox.sky_images import panorama_directions
+
+    d = panorama_directions(256, 128)
+    image = np.full((128, 256, 3), 0.05, np.float32) * (1.5 + d[..., 1:2])
+    image[40:42, 100:102] = 1e4
+    write_exr(tmp_path / "sun.exr", image, "zip", half=False, channels="RGB")
+    scene = Scene(sky=Sky(image=str(tmp_path / "sun.exr")), floor=Floor(lit="sky"), spheres=())
+    renderer, coefficients = _irradiance_of(device, scene)
+    assert np.array_equal(_sun_light_of(device, renderer)[1], np.zeros(3))
+    rng = np.random.default_rng(7)
+    normals = rng.normal(size=(20000, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    layers = read_cube(device, renderer.cube_texture)[..., :3].astype(np.float64)
+    unwindowed = _evaluate(_project(layers), normals[:400])
+    assert unwindowed.min() < 0  # the case is hard: without the window it rings
+    assert _evaluate(coefficients, normals).min() >= 0
+    # The window is Hann's at one strength t for both bands, w = (1 + cos(pi t (1/2, 1))) / 2,
+    # and the least that keeps the 2048 normals the GPU tests non-negative: at a strength
+    # a hundredth less, some of them are negative.
+    plain = _project(layers)
+    assert np.allclose(coefficients[0], plain[0], rtol=1e-3)
+    w1 = np.median(coefficients[1:4] / plain[1:4])
+    w2 = np.median(coefficients[4:9] / plain[4:9])
+    t = 2 * np.arccos(2 * w1 - 1) / np.pi
+    assert 0 < t <= 1 and abs(w2 - (1 + np.cos(np.pi * t)) / 2) < 2e-3, (w1, w2, t)
+    fibonacci = _fibonacci_normals(2048)
+
+    def windowed(strength):
+        a, b = (1 + np.cos(np.pi * strength * np.array([0.5, 1.0]))) / 2
+        return _evaluate(plain * np.array([1] + [a] * 3 + [b] * 5)[:, None], fibonacci)
+
+    assert windowed(t).min() >= -1e-4 * plain[0].min() and windowed(t - 0.01).min() < 0
+
+
+def _project(layers: np.ndarray) -> np.ndarray:
+    """The nine harmonics of a cube's texels with their lobe factors, in float64: the
+    GPU's projection without its window."""
+    from wgpu_skybox.cube_faces import face_directions
+
+    n = layers.shape[1]
+    s = (np.arange(n) + 0.5) / n * 2 - 1
+    ss, tt = np.meshgrid(s, s)
+    solid = ((2.0 / n) ** 2 / (1 + ss**2 + tt**2) ** 1.5).reshape(-1, 1)
+    sums = np.zeros((9, 3))
+    for face in range(6):
+        d = face_directions(face, n).reshape(-1, 3)
+        d = d / np.linalg.norm(d, axis=1, keepdims=True)
+        sums += _basis(d).T @ (layers[face].reshape(-1, 3) * solid)
+    lobe = np.array([np.pi] + [2 * np.pi / 3] * 3 + [np.pi / 4] * 5)
+    return sums * lobe[:, None]
 
 
 def _device_srgb_decode(device) -> np.ndarray:

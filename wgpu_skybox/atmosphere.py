@@ -228,6 +228,7 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
                 *_READS_TRANSMITTANCE,
                 *(((5, "multiscatter"),) if multiple else ()),
                 (9, "faces"),
+                (10, "sun light"),
             ),
             sun=True,
         )

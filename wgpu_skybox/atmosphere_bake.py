@@ -11,6 +11,7 @@ import numpy as np
 import wgpu
 
 from .atmosphere import LUT_FORMAT, SUN_OFFSET, parameter_block, sun_direction
+from .irradiance import SUN_LIGHT_BYTES
 from .wgsl import joined_source
 
 
@@ -30,6 +31,11 @@ class AtmosphereBaker:
             label="atmosphere cube grid",
             size=32,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
+        )
+        # The sun as a light (direction, then its light through the air), which the bake
+        # writes and the irradiance projection reads: SUN_LIGHT_BYTES.
+        self.sun_light = device.create_buffer(
+            label="atmosphere sun light", size=SUN_LIGHT_BYTES, usage=wgpu.BufferUsage.STORAGE
         )
         self.sampler = device.create_sampler(
             label="atmosphere LUT sampler", mag_filter="linear", min_filter="linear"
@@ -78,6 +84,7 @@ class AtmosphereBaker:
         resources = {
             "parameters": lambda: {"buffer": self.parameters},
             "grid": lambda: {"buffer": self.grid},
+            "sun light": lambda: {"buffer": self.sun_light},
             "sampler": lambda: self.sampler,
             "lut out": lambda: self.luts[planned.target].create_view(),
             "transmittance": lambda: self.luts["transmittance"].create_view(),

@@ -1,17 +1,19 @@
 """The sky's irradiance for diffuse surfaces: order-2 spherical harmonics of the cube,
 projected on the GPU (shaders/irradiance.wgsl) into a storage buffer the floor and
 sphere shaders read (shaders/irradiance_sh.wgsl). Built only when a surface is diffuse.
+The atmosphere's sun is kept out of the harmonics and beside them as a light of its own.
 """
 
 from __future__ import annotations
 
 import numpy as np
-import wgpu
 
 from .wgsl import shader_source
 
 HARMONICS = 9  # bands 0, 1 and 2
-IRRADIANCE_BYTES = HARMONICS * 16  # nine vec4f (rgb and a pad)
+PARTIAL_BYTES = HARMONICS * 16  # nine vec4f (rgb and a pad)
+SUN_LIGHT_BYTES = 2 * 16  # the sun's direction and its light (irradiance.wgsl's SunLight)
+IRRADIANCE_BYTES = PARTIAL_BYTES + SUN_LIGHT_BYTES  # the harmonics, then the sun
 _GROUP = 8  # texels a side a workgroup projects
 
 
@@ -19,6 +21,8 @@ class IrradianceProjection:
     """Compiled once; ``encode`` records the projection of a cube into a buffer."""
 
     def __init__(self, device):
+        import wgpu  # here, not at the top: the sizes below are read without a device
+
         self.device = device
         module = device.create_shader_module(
             label="sky irradiance shader", code=shader_source("cube_grid", "irradiance")
@@ -31,10 +35,17 @@ class IrradianceProjection:
             )
             for name in ("partials", "total")
         )
+        # The sun light of a sky without one (every sky but the atmosphere): nothing.
+        self.no_sun = device.create_buffer(
+            label="sky irradiance no sun", size=SUN_LIGHT_BYTES, usage=wgpu.BufferUsage.STORAGE
+        )
 
-    def encode(self, encoder, faces_view, size: int, harmonics_buffer) -> None:
+    def encode(self, encoder, faces_view, size: int, harmonics_buffer, sun_light=None) -> None:
         """Record the projection of ``faces_view`` (a 2d-array view of the six layers'
-        level 0, sampled as linear light) into ``harmonics_buffer``."""
+        level 0, sampled as linear light) into ``harmonics_buffer``; ``sun_light``: the
+        atmosphere bake's buffer of its sun, taken out of the harmonics (None: no sun)."""
+        import wgpu
+
         groups = -(-size // _GROUP)
         params = np.zeros(8, np.float32)
         params[4:5] = np.array([size], np.uint32).view(np.float32)
@@ -43,7 +54,7 @@ class IrradianceProjection:
         )
         partials = self.device.create_buffer(
             label="sky irradiance partial sums",
-            size=groups * groups * IRRADIANCE_BYTES,
+            size=groups * groups * PARTIAL_BYTES,
             usage=wgpu.BufferUsage.STORAGE,
         )
         first = self.device.create_bind_group(
@@ -61,6 +72,7 @@ class IrradianceProjection:
             entries=[
                 {"binding": 5, "resource": {"buffer": partials}},
                 {"binding": 6, "resource": {"buffer": harmonics_buffer}},
+                {"binding": 7, "resource": {"buffer": sun_light or self.no_sun}},
             ],
         )
         compute = encoder.begin_compute_pass(label="sky irradiance pass")
@@ -76,4 +88,4 @@ class IrradianceProjection:
 def partial_sum_bytes(size: int) -> int:
     """The scratch buffer a projection of faces of ``size`` texels uses."""
     groups = -(-size // _GROUP)
-    return groups * groups * IRRADIANCE_BYTES
+    return groups * groups * PARTIAL_BYTES

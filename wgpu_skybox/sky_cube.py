@@ -27,9 +27,10 @@ def create_sky_cube(device, cube, faces=None, use_cache: bool = True, harmonics=
     return texture, view, source, seconds + time.perf_counter() - start
 
 
-def _project_irradiance(device, cube, texture, harmonics, projection=None) -> None:
+def _project_irradiance(device, cube, texture, harmonics, projection=None, sun_light=None):
     """Write the irradiance harmonics of level 0 of ``texture`` into ``harmonics``
-    (by ``projection``, an IrradianceProjection, or a new one)."""
+    (by ``projection``, an IrradianceProjection, or a new one), ``sun_light`` (the
+    atmosphere's sun) kept out of them."""
     from .irradiance import IrradianceProjection
 
     faces_view = texture.create_view(
@@ -41,7 +42,7 @@ def _project_irradiance(device, cube, texture, harmonics, projection=None) -> No
     )
     encoder = device.create_command_encoder(label="sky irradiance encoder")
     projection = projection or IrradianceProjection(device)
-    projection.encode(encoder, faces_view, cube.size, harmonics)
+    projection.encode(encoder, faces_view, cube.size, harmonics, sun_light)
     device.queue.submit([encoder.finish()])
 
 
@@ -84,7 +85,9 @@ class AtmosphereSky:
         if self.prefilter is not None:
             _with_mips(device, cube, self.level_zero, self.texture, self.prefilter)
         if self.projection is not None:
-            _project_irradiance(device, cube, self.texture, self.harmonics, self.projection)
+            _project_irradiance(
+                device, cube, self.texture, self.harmonics, self.projection, self.baker.sun_light
+            )
 
     def move_sun(self, elevation: float, azimuth: float) -> None:
         """Bake the sky again with the sun at ``elevation`` and ``azimuth`` (degrees)."""

@@ -26,6 +26,7 @@ from .atomic_file import name_limit
 from .colour import srgb_to_linear
 from .cube_faces import FACE_AXES
 from .geometry import mesh_data
+from .irradiance import IRRADIANCE_BYTES, PARTIAL_BYTES, SUN_LIGHT_BYTES
 from .materials import CYCLE_ORDER, PRESETS, SECONDS_PER_METAL
 from .messages import quoted_path
 from .plan import make_plan
@@ -152,6 +153,9 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         "clear_colour": list(background),
         "sky_texels": sky_texels_entry(plan),
         "texel_bytes": TEXEL_BYTES,
+        "irradiance_bytes": IRRADIANCE_BYTES,
+        "partial_bytes": PARTIAL_BYTES,
+        "sun_light_bytes": SUN_LIGHT_BYTES,
         "frame_layout": _layout(FRAME_DTYPE),
         "instance_layout": _layout(SPHERE_INSTANCE_DTYPE),
         "probes": probes,

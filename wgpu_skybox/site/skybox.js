@@ -339,7 +339,7 @@ class Shared {
     // The sky's irradiance (nine harmonics), only for a scene with diffuse surfaces.
     this.irradianceBuffer = null;
     if (data.plan.cubemap?.irradiance) {
-      this.irradianceBuffer = device.createBuffer({ label: "sky irradiance harmonics", size: 9 * 16, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
+      this.irradianceBuffer = device.createBuffer({ label: "sky irradiance harmonics", size: this.data.irradiance_bytes, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
       frameEntries.push({ binding: 1, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "read-only-storage" } });
     }
     this.frameLayout = device.createBindGroupLayout({ label: "frame bind group layout", entries: frameEntries });
@@ -416,6 +416,8 @@ class Shared {
     const parameters = this.buffer(block, GPUBufferUsage.UNIFORM, "atmosphere parameters");
     const grid = this.gridBuffer(cubemap.size, "atmosphere cube grid");
     const sampler = device.createSampler({ label: "atmosphere LUT sampler", magFilter: "linear", minFilter: "linear" });
+    // The sun as a light, written by the bake and kept out of the irradiance's harmonics.
+    const sunLight = device.createBuffer({ label: "atmosphere sun light", size: this.data.sun_light_bytes, usage: GPUBufferUsage.STORAGE });
     const { sources } = this;
     const passes = [];
     for (const pass of plan.passes) {
@@ -429,6 +431,7 @@ class Shared {
       const resources = {
         parameters: () => ({ buffer: parameters }),
         grid: () => ({ buffer: grid }),
+        "sun light": () => ({ buffer: sunLight }),
         sampler: () => sampler,
         "lut out": () => luts[pass.target].createView(),
         transmittance: () => luts.transmittance.createView(),
@@ -439,7 +442,7 @@ class Shared {
       const bindGroup = device.createBindGroup({ label: `atmosphere ${pass.name} bind group`, layout: pipeline.getBindGroupLayout(0), entries });
       passes.push({ pass, pipeline, bindGroup });
     }
-    this.atmosphere = { cubemap, block, parameters, levelZero, passes, elevation: plan.model.sun_elevation, azimuth: plan.model.sun_azimuth };
+    this.atmosphere = { cubemap, block, parameters, levelZero, passes, sunLight, elevation: plan.model.sun_elevation, azimuth: plan.model.sun_azimuth };
     this.runAtmosphere(passes);
     return levelZero;
   }
@@ -626,7 +629,7 @@ class Shared {
       device.createComputePipeline({ label: `sky irradiance ${name} pipeline`, layout: "auto", compute: { module, entryPoint: `cs_irradiance_${name}` } }),
     );
     const groups = Math.ceil(size / 8);
-    const partials = device.createBuffer({ label: "sky irradiance partial sums", size: groups * groups * 9 * 16, usage: GPUBufferUsage.STORAGE });
+    const partials = device.createBuffer({ label: "sky irradiance partial sums", size: groups * groups * this.data.partial_bytes, usage: GPUBufferUsage.STORAGE });
     const faces = texture.createView({ dimension: "2d-array", baseMipLevel: 0, mipLevelCount: 1, arrayLayerCount: 6 });
     const first = device.createBindGroup({
       layout: partialsPipeline.getBindGroupLayout(0),
@@ -641,12 +644,19 @@ class Shared {
       entries: [
         { binding: 5, resource: { buffer: partials } },
         { binding: 6, resource: { buffer: this.irradianceBuffer } },
+        { binding: 7, resource: { buffer: this.atmosphere?.sunLight ?? this.noSunLight() } },
       ],
     });
     const encoder = device.createCommandEncoder({ label: "sky irradiance encoder" });
     this.dispatch("sky irradiance partials", partialsPipeline, first, groups, encoder);
     this.dispatch("sky irradiance total", totalPipeline, second, 1, encoder);
     device.queue.submit([encoder.finish()]);
+  }
+
+  // The sun light of a sky without one (irradiance.py's no_sun): zeros, made once.
+  noSunLight() {
+    this.noSun ??= this.device.createBuffer({ label: "sky irradiance no sun", size: this.data.sun_light_bytes, usage: GPUBufferUsage.STORAGE });
+    return this.noSun;
   }
 
   // The sky baked by the compute shader of `--bake gpu` (gpu_bake.py).
