@@ -632,6 +632,8 @@ def test_the_status_is_one_line_in_a_narrow_view_and_h_hides_it(browser, site):
     assert box["height"] <= line + 10 and box["x"] + box["width"] <= 320
     for element in ("#status", "#help"):
         assert page.locator(element).bounding_box()["height"] <= line + 10
+    # The seed's sky has no sun the keys move: the help line does not offer them.
+    assert "sun" not in page.inner_text("#help") and "R reset" in page.inner_text("#help")
     page.keyboard.press("h")
     assert not page.is_visible("#status") and not page.is_visible("#help")
     page.keyboard.press("h")
@@ -709,6 +711,7 @@ def test_the_atmosphere_on_the_page_is_the_desktop_s_and_its_sun_keys_move_it(br
     page.keyboard.press(",")
     _wait(page, lambda s: s["sunElevation"] == 6.0, "the sun back at 6 degrees", timeout=60)
     assert "sun 6°" in page.inner_text("#status")
+    assert ", . sun" in page.inner_text("#help")
     moved = scene.with_sky(atmosphere=replace(sky.atmosphere, sun_elevation=6.0))
     _compare(snapshot(page, 90, 320, 240), render(1.5, (320, 240), scene=moved), "sun moved")
     _check_clean(log, server)

@@ -271,3 +271,67 @@ def test_the_sun_keys_move_the_atmosphere_s_sun_and_the_frame_follows(device, di
     first = tmp_path / "first.png"
     run_cli("snapshot", first, "--scene", scene, "--size", "400x300")
     assert np.abs(image.astype(int) - read_png(first).astype(int)).mean() > 1  # it moved
+
+
+def _dawn(tmp_path, elevation=1.0):
+    scene = tmp_path / "dawn.toml"
+    scene.write_text(
+        f'[sky]\nmodel = "atmosphere"\nsun_elevation = {elevation}\nface_size = 64\n'
+        '[camera]\neye = [0, 1.5, 5]\ntarget = [0, 1.5, 0]\n[[sphere]]\nmaterial = "gold"\n'
+    )
+    return scene
+
+
+def _snapshot(tmp_path, scene, elevation):
+    from conftest import read_png
+
+    out = tmp_path / f"snap-{elevation:g}.png"
+    result = run_cli(
+        "snapshot", out, "--scene", scene, "--sun-elevation", elevation, "--size", "400x300"
+    )
+    assert result.returncode == 0, result.stderr
+    return read_png(out).astype(int)
+
+
+def test_every_f12_saves_the_frame_as_it_was_when_pressed_around_a_sun_move(
+    device, display, tmp_path
+):
+    """F12, ".", F12 at once saved one PNG (the flag of the first press was still set when
+    the second came): now two, the first of the sun as it was, the second of the moved sun."""
+    from conftest import read_png
+
+    scene = _dawn(tmp_path)
+    report = _play(display, tmp_path, [["keys", "F12", "period", "F12"]], scene)
+    (step,) = report
+    assert step["sun_elevation"] == 2.0 and len(step["saved"]) == 2, step
+    before, after = (read_png(p).astype(int) for p in step["saved"])
+    assert np.abs(before - _snapshot(tmp_path, scene, 1.0)).max() <= 2
+    assert np.abs(after - _snapshot(tmp_path, scene, 2.0)).max() <= 2
+
+
+def test_forty_quick_sun_presses_merge_into_few_bakes_and_f12_follows(device, display, tmp_path):
+    """40 "." then F12 baked the sky 40 times before F12 was answered (14.8 s): presses
+    that arrive before a frame merge into one move to the last sun, so the bakes are a
+    few, the sun ends 40 degrees up and the saved frame is that sun's."""
+    from conftest import read_png
+
+    scene = _dawn(tmp_path)
+    report = _play(display, tmp_path, [["keys", *["period"] * 40, "F12"]], scene)
+    (step,) = report
+    assert step["sun_elevation"] == 41.0 and len(step["saved"]) == 1, step
+    assert 1 <= step["sky_bakes"] <= 10, step["sky_bakes"]
+    saved = read_png(step["saved"][0]).astype(int)
+    assert np.abs(saved - _snapshot(tmp_path, scene, 41.0)).max() <= 2
+    assert "sun 41 deg" in step["title"]
+
+
+def test_the_sun_stops_at_its_limit_with_a_word_in_the_title(device, display, tmp_path):
+    """At 89.5 degrees "." twice: 90, then no further, and the title says so; on a sky
+    whose sun no key moves the title says that instead of nothing."""
+    report = _play(display, tmp_path, [["key", "period"], ["key", "period"]], _dawn(tmp_path, 89.5))
+    moved, stopped = report
+    assert moved["sun_elevation"] == 90.0 and "sun 90 deg" in moved["title"]
+    assert stopped["sun_elevation"] == 90.0 and "sun 90 deg, its highest" in stopped["title"]
+    assert stopped["sky_bakes"] == 1
+    (plain,) = _play(display, tmp_path, [["key", "comma"]])
+    assert "no sun to move" in plain["title"] and plain["sky_bakes"] == 0

@@ -39,6 +39,8 @@ def state(app) -> dict:
         "frames": app.frames_drawn,
         "titled_paused": bool(xdotool("search", "--name", "wgpu-skybox  paused")),
         "titled_still": bool(xdotool("search", "--name", "wgpu-skybox  still")),
+        "title": xdotool("search", "--name", "wgpu-skybox", "getwindowname", "%@"),
+        "sky_bakes": app.sky_bakes,
     }
 
 
@@ -70,6 +72,8 @@ def play(app, steps, centre, report):
             xdotool("click", "--repeat", abs(step[1]), "--delay", 30, button)
         elif kind == "key":
             xdotool("key", step[1])
+        elif kind == "keys":  # several keys at once, as fast as a person's repeats
+            xdotool("key", "--delay", 15, *step[1:])
         settle(app)
         report.append({"step": step, **state(app)})
     xdotool("key", "Escape")

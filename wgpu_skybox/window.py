@@ -93,10 +93,14 @@ class SkyboxWindow:
         self.context.configure(device=self.device, format=fmt, usage=_surface_usage())
         self.renderer = SceneRenderer(self.device, fmt, scene, settings)
         cube = self.renderer.plan.cubemap
-        # The atmosphere's sun, which "," and "." move (controls.KEYS).
+        # The atmosphere's sun, which "," and "." move (controls.KEYS): where it is drawn,
+        # and where the presses so far have asked for it.
         self.sun_elevation = (
             cube.atmosphere.model.sun_elevation if cube and cube.atmosphere else 0.0
         )
+        self._sun_asked = self.sun_elevation
+        self.sky_bakes = 0  # the sky baked again for a moved sun, however many presses
+        self._note = ""  # a word after the title: where the sun is, or why it did not move
 
         self.material = material
         self.max_frames = max_frames
@@ -104,7 +108,10 @@ class SkyboxWindow:
         self.clock = FrameClock(realtime)
         self.frames_drawn = 0
         self.saved_frames: list[str] = []  # the PNGs F12 wrote
-        self._save_requested = False
+        # What the keys asked since the last frame, in order: "save" (F12) and the sun's
+        # elevations. Done at the next draw: each F12 saves the frame as it was when
+        # pressed, and a run of sun presses costs one bake, to the last of them.
+        self._pending: list = []
         self._drag_from = None
         self.control = OrbitControl(scene.camera)
         self._update_mode()
@@ -131,12 +138,38 @@ class SkyboxWindow:
         width, height = texture.size[:2]
         self.renderer.resize(width, height)
         self.renderer.update(camera, time, self.material)
-        self.renderer.render(texture.create_view(label="window frame view"))
-        if self._save_requested:
-            self._save_requested = False
-            self._save_frame(texture)
+        view = texture.create_view(label="window frame view")
+        pending, self._pending = self._pending, []
+        for i, step in enumerate(pending):
+            if step == "save":
+                self.renderer.render(view)
+                self._save_frame(texture)
+            elif i + 1 == len(pending) or pending[i + 1] == "save":  # the last of a run
+                self._move_sun(step)
+        self.renderer.render(view)
         self.frames_drawn += 1
         self.clock.advance()
+
+    def _move_sun(self, elevation: float) -> None:
+        """Bake the sky again for the sun at ``elevation`` (the scene's azimuth)."""
+        if elevation != self.sun_elevation:
+            model = self.renderer.plan.cubemap.atmosphere.model
+            self.renderer.move_sun(elevation, model.sun_azimuth)
+            self.sun_elevation = elevation
+            self.sky_bakes += 1
+
+    def _ask_sun(self, action: str) -> None:
+        """A sun key: the sun asked one step further, or a word why it does not move."""
+        if self.renderer.atmosphere is None:
+            self._note = 'no sun to move: only an atmosphere\'s ([sky] model = "atmosphere")'
+            return
+        elevation = stepped_elevation(self._sun_asked, action)
+        if elevation == self._sun_asked:
+            self._note = f"sun {elevation:g} deg, its {'highest' if elevation > 0 else 'lowest'}"
+            return
+        self._sun_asked = elevation
+        self._pending.append(elevation)
+        self._note = f"sun {elevation:g} deg"
 
     def _save_frame(self, texture) -> None:
         """Write the frame just drawn into the working folder, named by its number."""
@@ -176,9 +209,10 @@ class SkyboxWindow:
         self.update_mode = "continuous" if self.animated() else "ondemand"
         self.canvas.set_update_mode(self.update_mode, max_fps=60)
         if self.clock.paused:
-            self.canvas.set_title(PAUSED_TITLE)
+            title = PAUSED_TITLE
         else:  # a still scene's rate would only count the redraws input asked for
-            self.canvas.set_title(TITLE if self.update_mode == "continuous" else STILL_TITLE)
+            title = TITLE if self.update_mode == "continuous" else STILL_TITLE
+        self.canvas.set_title(f"{title}  {self._note}" if self._note else title)
 
     def _finish(self) -> None:
         if self.screenshot is not None:
@@ -216,19 +250,15 @@ class SkyboxWindow:
         if key == "Escape":
             self.canvas.close()
         elif key == "F12":
-            self._save_requested = True
+            self._pending.append("save")
         elif action.startswith("metal "):
             self.material = action.removeprefix("metal ")
         elif action == "pause":
             self.clock.toggle_pause()
         elif action == "reset camera":
             self.control.reset()
-        elif action.startswith("sun ") and self.renderer.atmosphere is not None:
-            model = self.renderer.plan.cubemap.atmosphere.model
-            elevation = stepped_elevation(self.sun_elevation, action)
-            if elevation != self.sun_elevation:
-                self.sun_elevation = elevation
-                self.renderer.move_sun(elevation, model.sun_azimuth)
+        elif action.startswith("sun "):
+            self._ask_sun(action)
         self._update_mode()
         self.canvas.request_draw()
 

@@ -1060,6 +1060,8 @@ class Page {
     this.maths = maths;
     this.canvas = document.getElementById("view");
     this.status = document.getElementById("status");
+    // "," and "." only where they move a sun: the atmosphere's.
+    document.getElementById("sun-help").hidden = !shared.atmosphere;
     this.presenter = presents ? new CanvasPresenter(device, this.canvas) : new CopyPresenter(device, this.canvas);
     this.format = this.presenter.format;
     this.renderer = new SceneRenderer(shared, this.format);
