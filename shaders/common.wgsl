@@ -55,6 +55,16 @@ override sky_lit: bool = false;
 
 const PI: f32 = 3.141592653589793;
 
+// The largest finite half float. Under a tone map the scene is drawn into rgba16float
+// (a probe's faces too), which turns anything larger into infinity, and the tone map
+// makes that NaN: black where the sky is brightest. Every scene pass writes through
+// `written`, on every target (an 8-bit one clamps at 1 anyway).
+const LARGEST_HALF: f32 = 65504.0;
+
+fn written(colour: vec3f) -> vec3f {
+    return min(colour, vec3f(LARGEST_HALF));
+}
+
 // The sRGB transfer function's inverse (IEC 61966-2-1), as three.js's sRGBTransferEOTF.
 fn srgb_to_linear(c: vec3f) -> vec3f {
     let curve = pow(c * 0.9478672986 + vec3f(0.0521327014), vec3f(2.4));

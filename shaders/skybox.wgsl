@@ -18,5 +18,5 @@ fn vs_skybox(@location(0) position: vec3f) -> SkyboxVertex {
 
 @fragment
 fn fs_skybox(in: SkyboxVertex) -> @location(0) vec4f {
-    return vec4f(environment(normalize(in.direction)), 1.0);
+    return vec4f(written(environment(normalize(in.direction))), 1.0);
 }

@@ -47,5 +47,5 @@ fn vs_sphere(@location(0) normal: vec3f, instance: SphereInstance) -> SphereVert
 fn fs_sphere(in: SphereVertex) -> @location(0) vec4f {
     let n = normalize(in.normal);
     let v = normalize(frame.eye.xyz - in.world);
-    return vec4f(shade_sphere(n, v, in.material, in.roughness), 1.0);
+    return vec4f(written(shade_sphere(n, v, in.material, in.roughness)), 1.0);
 }

@@ -712,3 +712,38 @@ def test_the_atmosphere_on_the_page_is_the_desktop_s_and_its_sun_keys_move_it(br
     moved = scene.with_sky(atmosphere=replace(sky.atmosphere, sun_elevation=6.0))
     _compare(snapshot(page, 90, 320, 240), render(1.5, (320, 240), scene=moved), "sun moved")
     _check_clean(log, server)
+
+
+def _sky_in_view(face_size=256, **keys):
+    """The physical sky ahead with its sun in view (10 degrees up, ahead along -Z), a
+    mirror and a rough gold sphere (the sky's mips), on a floor lit by the sky."""
+    from wgpu_skybox import CameraRig, Floor, Scene, Sky, Sphere
+    from wgpu_skybox.atmosphere import Atmosphere
+
+    spheres = (
+        Sphere(center=(-1.2, 1.0, 0.0), material="chrome"),
+        Sphere(center=(1.3, 0.9, 0.4), radius=0.9, material="gold", roughness=0.25),
+    )
+    sky = Sky(atmosphere=Atmosphere(sun_elevation=10.0, **keys), face_size=face_size)
+    camera = CameraRig(eye=(0.0, 1.4, 5.6), target=(0.0, 1.9, -1.0), fov=75)
+    return Scene(sky=sky, camera=camera, spheres=spheres, floor=Floor(lit="sky"))
+
+
+@pytest.mark.parametrize("irradiance", [1e5, 1e7, 1e9])
+def test_a_sky_past_half_float_range_matches_the_desktop(browser, site, irradiance):
+    """The scene is drawn into rgba16float under the tone map: a float32 sky brighter
+    than 65504 became infinity there, and the tone map made it NaN, black on the page
+    (mean 254.8, 48.4 and 0 where the desktop shows 255). Both sides write at most the
+    largest half float."""
+    scene = _sky_in_view(sun_irradiance=irradiance)
+    settings = RenderSettings(texel_format="rgba32float")
+    server = site(scene, settings)
+    page, log = _page(browser, server)
+    image = snapshot(page, 0, 320, 240)
+    desktop = render(time=0.0, size=(320, 240), scene=scene, settings=settings)
+    _compare(image, desktop, f"sun_irradiance {irradiance:g}")
+    # Light this bright saturates every pixel: a clamp cannot make any of them dark.
+    assert (desktop[..., :3] == 255).all()
+    dark = np.count_nonzero((image[..., :3] < 128).any(-1))
+    assert dark == 0, f"{dark} pixels are dark on the page"
+    _check_clean(log, server)
