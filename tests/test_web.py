@@ -747,3 +747,47 @@ def test_a_sky_past_half_float_range_matches_the_desktop(browser, site, irradian
     dark = np.count_nonzero((image[..., :3] < 128).any(-1))
     assert dark == 0, f"{dark} pixels are dark on the page"
     _check_clean(log, server)
+
+
+def _settled_resources(page, timeout=10.0):
+    """The page's live textures and buffers once two reads agree: a frame in flight
+    holds its readback buffer, and a still scene stops drawing."""
+    deadline = time.monotonic() + timeout
+    last = page.evaluate("window.skybox.resources()")
+    while time.monotonic() < deadline:
+        time.sleep(0.2)
+        now = page.evaluate("window.skybox.resources()")
+        if now == last:
+            return now
+        last = now
+    raise AssertionError(f"the page's resources kept changing: {last}")
+
+
+def test_a_sun_move_frees_the_mips_and_buffers_it_replaces(browser, site):
+    """Each move made a new mip chain (and the prefilter's and irradiance's buffers)
+    and kept the old: the page's live textures and buffers, counted where its device
+    makes and destroys them, are the same after moves as before. The probe of a sphere
+    that reflects the scene, drawn before the moves, sees the moved sun too."""
+    from wgpu_skybox import Sphere
+
+    scene = _sky_in_view(face_size=64)
+    probed = Sphere(center=(0.0, 1.6, 2.0), radius=0.8, material="chrome", reflects="scene")
+    scene = replace(scene, spheres=(*scene.spheres, probed))
+    server = site(scene)
+    page, log = _page(browser, server)
+    _compare(snapshot(page, 0, 320, 240), render(0.0, (320, 240), scene=scene), "sun at 10")
+    _wait(page, lambda s: s["drawn"] >= 1, "the first frame")
+    before = _settled_resources(page)
+    assert before["textures"] > 0 and before["buffers"] > 0, before
+    for _ in range(6):
+        page.keyboard.press(".")
+    _wait(page, lambda s: s["sunElevation"] == 16.0, "the sun at 16 degrees", timeout=120)
+    page.keyboard.press(",")
+    _wait(page, lambda s: s["sunElevation"] == 15.0, "the sun at 15 degrees", timeout=60)
+    drawn = _state(page)["drawn"]
+    _wait(page, lambda s: s["drawn"] > drawn, "a frame after the moves")
+    after = _settled_resources(page)
+    assert after == before, f"live after the moves {after}, before {before}"
+    moved = scene.with_sky(atmosphere=replace(scene.sky.atmosphere, sun_elevation=15.0))
+    _compare(snapshot(page, 0, 320, 240), render(0.0, (320, 240), scene=moved), "sun moved")
+    _check_clean(log, server)

@@ -370,6 +370,8 @@ class Shared {
     if (data.plan.cubemap) {
       device.pushErrorScope("validation");
       this.cube = await this.makeCube(data.plan.cubemap);
+      await device.queue.onSubmittedWorkDone();
+      this.freeScratch();
       const error = await device.popErrorScope();
       if (error) throw new PageError(`the sky could not be made on this browser's GPU: ${error.message}`);
       this.skyEnvironment = this.environmentBindGroup(this.cube.createView({ dimension: "cube", arrayLayerCount: 6 }), "sky environment");
@@ -468,9 +470,14 @@ class Shared {
     sun.set([Math.sin(a) * Math.cos(e), Math.sin(e), -Math.cos(a) * Math.cos(e)], this.data.atmosphere.sun_offset);
     this.device.queue.writeBuffer(sky.parameters, 0, sun);
     this.runAtmosphere(sky.passes.filter(({ pass }) => pass.sun));
+    const replaced = this.cube;
     this.cube = await this.derived(sky.cubemap, sky.levelZero);
     this.skyEnvironment = this.environmentBindGroup(this.cube.createView({ dimension: "cube", arrayLayerCount: 6 }), "sky environment");
     await this.device.queue.onSubmittedWorkDone();
+    // The mip chain this move replaced (level 0 is baked in place) and the move's
+    // scratch buffers: frames encoded from now on bind the new chain.
+    if (replaced !== this.cube && replaced !== sky.levelZero) replaced.destroy();
+    this.freeScratch();
     sky.elevation = elevation; // said once the sky is there
     return true;
   }
@@ -483,16 +490,29 @@ class Shared {
     return checkedModule(this.device, `${shader} shader (${format})`, code);
   }
 
-  gridBuffer(size, label) {
+  gridBuffer(size, label, scratch = false) {
     const values = new ArrayBuffer(32);
     new Uint32Array(values, 16, 1)[0] = size;
-    return this.buffer(values, GPUBufferUsage.UNIFORM, label);
+    return (scratch ? this.scratchBuffer : this.buffer).call(this, values, GPUBufferUsage.UNIFORM, label);
   }
 
   buffer(values, usage, label) {
     const buffer = this.device.createBuffer({ label, size: Math.max(16, values.byteLength), usage: usage | GPUBufferUsage.COPY_DST });
     this.device.queue.writeBuffer(buffer, 0, values);
     return buffer;
+  }
+
+  // A buffer that one bake of the mips or the irradiance needs, freed after it.
+  scratchBuffer(values, usage, label) {
+    const buffer = this.buffer(values, usage, label);
+    (this.scratch ??= []).push(buffer);
+    return buffer;
+  }
+
+  // Call once the work that used the scratch buffers has been submitted and done.
+  freeScratch() {
+    for (const buffer of this.scratch ?? []) buffer.destroy();
+    this.scratch = [];
   }
 
   async fetchTexels(images) {
@@ -586,12 +606,13 @@ class Shared {
     const device = this.device;
     const levels = cubemap.mip_levels;
     const chain = this.cubeTexture(cubemap.size, cubemap.format, levels);
-    const module = await this.computeModule("prefilter", cubemap.format);
-    const pipeline = device.createComputePipeline({
+    // Built once: a moving sun makes the chain again with each move.
+    this.prefilterPipeline ??= device.createComputePipeline({
       label: `sky prefilter pipeline (${cubemap.format})`,
       layout: "auto",
-      compute: { module, entryPoint: "cs_prefilter", constants: { store_srgb: srgb ? 1 : 0 } },
+      compute: { module: await this.computeModule("prefilter", cubemap.format), entryPoint: "cs_prefilter", constants: { store_srgb: srgb ? 1 : 0 } },
     });
+    const pipeline = this.prefilterPipeline;
     const sampler = device.createSampler({ label: "sky prefilter sampler", magFilter: "linear", minFilter: "linear" });
     const encoder = device.createCommandEncoder({ label: "sky mip chain encoder" });
     encoder.copyTextureToTexture({ texture: levelZero }, { texture: chain }, [cubemap.size, cubemap.size, 6]);
@@ -605,9 +626,9 @@ class Shared {
         label: `sky prefilter level ${level} bind group`,
         layout: pipeline.getBindGroupLayout(0),
         entries: [
-          { binding: 0, resource: { buffer: this.gridBuffer(n, "sky prefilter grid") } },
+          { binding: 0, resource: { buffer: this.gridBuffer(n, "sky prefilter grid", true) } },
           { binding: 9, resource: chain.createView({ dimension: "2d-array", baseMipLevel: level, mipLevelCount: 1, arrayLayerCount: 6 }) },
-          { binding: 6, resource: { buffer: this.buffer(lobe, GPUBufferUsage.UNIFORM, "sky prefilter lobe") } },
+          { binding: 6, resource: { buffer: this.scratchBuffer(lobe, GPUBufferUsage.UNIFORM, "sky prefilter lobe") } },
           { binding: 7, resource: source },
           { binding: 8, resource: sampler },
         ],
@@ -615,23 +636,30 @@ class Shared {
       this.dispatch(`sky prefilter level ${level}`, pipeline, bindGroup, Math.ceil(n / 8), encoder);
     }
     device.queue.submit([encoder.finish()]);
-    return srgb ? this.asSrgb(chain) : chain;
+    if (!srgb) return chain;
+    const copy = this.asSrgb(chain);
+    chain.destroy(); // its copy is submitted: the chain itself is no longer needed
+    return copy;
   }
 
   // The sky's irradiance as nine harmonics (irradiance.wgsl), as irradiance.py does.
   async projectIrradiance(texture, size) {
     const device = this.device;
-    const module = await checkedModule(device, "sky irradiance shader", [this.sources.cube_grid, this.sources.irradiance].join("\n"));
-    const [partialsPipeline, totalPipeline] = ["partials", "total"].map((name) =>
-      device.createComputePipeline({ label: `sky irradiance ${name} pipeline`, layout: "auto", compute: { module, entryPoint: `cs_irradiance_${name}` } }),
-    );
+    if (!this.irradiancePipelines) {
+      const module = await checkedModule(device, "sky irradiance shader", [this.sources.cube_grid, this.sources.irradiance].join("\n"));
+      this.irradiancePipelines = ["partials", "total"].map((name) =>
+        device.createComputePipeline({ label: `sky irradiance ${name} pipeline`, layout: "auto", compute: { module, entryPoint: `cs_irradiance_${name}` } }),
+      );
+    }
+    const [partialsPipeline, totalPipeline] = this.irradiancePipelines;
     const groups = Math.ceil(size / 8);
     const partials = device.createBuffer({ label: "sky irradiance partial sums", size: groups * groups * 9 * 16, usage: GPUBufferUsage.STORAGE });
+    (this.scratch ??= []).push(partials);
     const faces = texture.createView({ dimension: "2d-array", baseMipLevel: 0, mipLevelCount: 1, arrayLayerCount: 6 });
     const first = device.createBindGroup({
       layout: partialsPipeline.getBindGroupLayout(0),
       entries: [
-        { binding: 0, resource: { buffer: this.gridBuffer(size, "sky irradiance grid") } },
+        { binding: 0, resource: { buffer: this.gridBuffer(size, "sky irradiance grid", true) } },
         { binding: 4, resource: faces },
         { binding: 5, resource: { buffer: partials } },
       ],
@@ -1169,7 +1197,8 @@ class Page {
         // One move after another: each key's bake starts from the last one's sun.
         this.sunMoves = (this.sunMoves ?? Promise.resolve()).then(async () => {
           if (!(await this.shared.moveSun(action))) return;
-          this.probesStale = true; // what the probes see has changed
+          // What the probes see has changed: each renderer draws its probes' faces again.
+          for (const renderer of [this.renderer, this.offscreen]) if (renderer) renderer.probesStale = true;
           this.showStatus();
           this.requestDraw();
         }).catch(fail);
@@ -1262,6 +1291,31 @@ class Page {
   }
 }
 
+// The textures and buffers the page holds: made minus destroyed, counted where the device
+// makes them (window.skybox.resources()), so a sun move can be seen to free what it replaces.
+function countResources(device) {
+  const live = { textures: 0, buffers: 0 };
+  for (const [method, kind] of [
+    ["createTexture", "textures"],
+    ["createBuffer", "buffers"],
+  ]) {
+    const make = device[method].bind(device);
+    device[method] = (descriptor) => {
+      const made = make(descriptor);
+      live[kind] += 1;
+      const destroy = made.destroy.bind(made);
+      let destroyed = false;
+      made.destroy = () => {
+        if (!destroyed) live[kind] -= 1;
+        destroyed = true;
+        destroy();
+      };
+      return made;
+    };
+  }
+  return live;
+}
+
 async function fetchText(name) {
   const response = await fetch(name, { cache: "no-store" });
   if (!response.ok) throw new PageError(`${name} could not be loaded (HTTP ${response.status}): serve the whole folder that 'wgpu-skybox web' wrote`);
@@ -1304,6 +1358,7 @@ async function start() {
   } catch (error) {
     throw new PageError(`the WebGPU device could not be created (${error.message}): close other GPU-heavy tabs and reload`);
   }
+  const live = countResources(device);
   device.lost.then((info) => {
     if (info.reason !== "destroyed") fail(new PageError(`the WebGPU device was lost (${info.message}): reload the page`));
   });
@@ -1325,6 +1380,7 @@ async function start() {
   api.state = (frame = null, aspect = null) => page.state(frame, aspect);
   api.snapshot = (options) => page.snapshot(options);
   api.faces = () => page.faces();
+  api.resources = () => ({ ...live });
   api.scene = data;
   page.requestDraw();
   const info = adapter.info ?? {};
