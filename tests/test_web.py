@@ -791,3 +791,31 @@ def test_a_sun_move_frees_the_mips_and_buffers_it_replaces(browser, site):
     moved = scene.with_sky(atmosphere=replace(scene.sky.atmosphere, sun_elevation=15.0))
     _compare(snapshot(page, 0, 320, 240), render(0.0, (320, 240), scene=moved), "sun moved")
     _check_clean(log, server)
+
+
+# At face 16 the disc's share of a texel is counted on 256 x 256 points: 65,536 loop
+# iterations, past the 65,535 that lavapipe (the desktop's llvmpipe) runs in one
+# invocation before it ends the loop silently. The desktop then loses a quarter of the
+# disc in one texel (111 of 151 points) and the page (SwiftShader) has it all: the
+# floor lit by the sky and the rough metal differ by mean 2.4-5.6 levels.
+_DISC_LOOP = "atmosphere_sky.wgsl's disc_share runs 65,536 iterations, lavapipe stops at 65,535"
+
+
+@pytest.mark.xfail(strict=True, reason=_DISC_LOOP)
+@pytest.mark.parametrize(
+    "keys",
+    [
+        {"effects": ("sun_disc",)},
+        {"altitude": 1e7, "ground_albedo": 0.5},
+        {"atmosphere_height": 1.0, "planet_radius": 1e9},
+    ],
+    ids=["sun-disc-only", "from-space-albedo", "1-m-atmosphere-large-planet"],
+)
+def test_the_physical_sky_at_face_16_matches_the_desktop(browser, site, keys):
+    scene = _sky_in_view(face_size=16, **keys)
+    if "altitude" in keys:  # from space: the planet lies below the eye
+        scene = replace(scene, camera=replace(scene.camera, target=(0.0, -3.0, -1.0)))
+    server = site(scene)
+    page, log = _page(browser, server)
+    _compare(snapshot(page, 0, 320, 240), render(0.0, (320, 240), scene=scene), str(keys))
+    _check_clean(log, server)
