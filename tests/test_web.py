@@ -715,3 +715,107 @@ def test_the_atmosphere_on_the_page_is_the_desktop_s_and_its_sun_keys_move_it(br
     moved = scene.with_sky(atmosphere=replace(sky.atmosphere, sun_elevation=6.0))
     _compare(snapshot(page, 90, 320, 240), render(1.5, (320, 240), scene=moved), "sun moved")
     _check_clean(log, server)
+
+
+def _sky_in_view(face_size=256, **keys):
+    """The physical sky ahead with its sun in view (10 degrees up, ahead along -Z), a
+    mirror and a rough gold sphere (the sky's mips), on a floor lit by the sky."""
+    from wgpu_skybox import CameraRig, Floor, Scene, Sky, Sphere
+    from wgpu_skybox.atmosphere import Atmosphere
+
+    spheres = (
+        Sphere(center=(-1.2, 1.0, 0.0), material="chrome"),
+        Sphere(center=(1.3, 0.9, 0.4), radius=0.9, material="gold", roughness=0.25),
+    )
+    sky = Sky(atmosphere=Atmosphere(sun_elevation=10.0, **keys), face_size=face_size)
+    camera = CameraRig(eye=(0.0, 1.4, 5.6), target=(0.0, 1.9, -1.0), fov=75)
+    return Scene(sky=sky, camera=camera, spheres=spheres, floor=Floor(lit="sky"))
+
+
+@pytest.mark.parametrize("irradiance", [1e5, 1e7, 1e9])
+def test_a_sky_past_half_float_range_matches_the_desktop(browser, site, irradiance):
+    """The scene is drawn into rgba16float under the tone map: a float32 sky brighter
+    than 65504 became infinity there, and the tone map made it NaN, black on the page
+    (mean 254.8, 48.4 and 0 where the desktop shows 255). Both sides write at most the
+    largest half float."""
+    scene = _sky_in_view(sun_irradiance=irradiance)
+    settings = RenderSettings(texel_format="rgba32float")
+    server = site(scene, settings)
+    page, log = _page(browser, server)
+    image = snapshot(page, 0, 320, 240)
+    desktop = render(time=0.0, size=(320, 240), scene=scene, settings=settings)
+    _compare(image, desktop, f"sun_irradiance {irradiance:g}")
+    # Light this bright saturates every pixel: a clamp cannot make any of them dark.
+    assert (desktop[..., :3] == 255).all()
+    dark = np.count_nonzero((image[..., :3] < 128).any(-1))
+    assert dark == 0, f"{dark} pixels are dark on the page"
+    _check_clean(log, server)
+
+
+def _settled_resources(page, timeout=10.0):
+    """The page's live textures and buffers once two reads agree: a frame in flight
+    holds its readback buffer, and a still scene stops drawing."""
+    deadline = time.monotonic() + timeout
+    last = page.evaluate("window.skybox.resources()")
+    while time.monotonic() < deadline:
+        time.sleep(0.2)
+        now = page.evaluate("window.skybox.resources()")
+        if now == last:
+            return now
+        last = now
+    raise AssertionError(f"the page's resources kept changing: {last}")
+
+
+def test_a_sun_move_frees_the_mips_and_buffers_it_replaces(browser, site):
+    """Each move made a new mip chain (and the prefilter's and irradiance's buffers)
+    and kept the old: the page's live textures and buffers, counted where its device
+    makes and destroys them, are the same after moves as before. The probe of a sphere
+    that reflects the scene, drawn before the moves, sees the moved sun too."""
+    from wgpu_skybox import Sphere
+
+    scene = _sky_in_view(face_size=64)
+    probed = Sphere(center=(0.0, 1.6, 2.0), radius=0.8, material="chrome", reflects="scene")
+    scene = replace(scene, spheres=(*scene.spheres, probed))
+    server = site(scene)
+    page, log = _page(browser, server)
+    _compare(snapshot(page, 0, 320, 240), render(0.0, (320, 240), scene=scene), "sun at 10")
+    _wait(page, lambda s: s["drawn"] >= 1, "the first frame")
+    before = _settled_resources(page)
+    assert before["textures"] > 0 and before["buffers"] > 0, before
+    for _ in range(6):
+        page.keyboard.press(".")
+    _wait(page, lambda s: s["sunElevation"] == 16.0, "the sun at 16 degrees", timeout=120)
+    page.keyboard.press(",")
+    _wait(page, lambda s: s["sunElevation"] == 15.0, "the sun at 15 degrees", timeout=60)
+    drawn = _state(page)["drawn"]
+    _wait(page, lambda s: s["drawn"] > drawn, "a frame after the moves")
+    after = _settled_resources(page)
+    assert after == before, f"live after the moves {after}, before {before}"
+    moved = scene.with_sky(atmosphere=replace(scene.sky.atmosphere, sun_elevation=15.0))
+    _compare(snapshot(page, 0, 320, 240), render(0.0, (320, 240), scene=moved), "sun moved")
+    _check_clean(log, server)
+
+
+# At face 16 the disc's share of a texel was counted on 256 x 256 points: 65,536 loop
+# iterations, past the 65,535 that lavapipe (the desktop's llvmpipe) runs in one
+# invocation before it ends the loop silently. The desktop then lost a quarter of the
+# disc in one texel (111 of 151 points) while the page (SwiftShader) had it all: the
+# floor lit by the sky and the rough metal differed by mean 2.4-5.6 levels. The count
+# now stays under 128 x 128 (atmosphere_sky.wgsl, MAX_DISC_SUBSAMPLES).
+@pytest.mark.parametrize(
+    "keys",
+    [
+        {"effects": ("sun_disc",)},
+        {"altitude": 1e7, "ground_albedo": 0.5},
+        {"atmosphere_height": 1.0, "planet_radius": 1e9},
+    ],
+    ids=["sun-disc-only", "from-space-albedo", "1-m-atmosphere-large-planet"],
+)
+def test_the_physical_sky_at_face_16_matches_the_desktop(browser, site, keys):
+    scene = _sky_in_view(face_size=16, **keys)
+    if "altitude" in keys:  # from space: the planet lies below the eye
+        scene = replace(scene, camera=replace(scene.camera, target=(0.0, -3.0, -1.0)))
+    server = site(scene)
+    page, log = _page(browser, server)
+    _compare(snapshot(page, 0, 320, 240), render(0.0, (320, 240), scene=scene), str(keys))
+    _check_clean(log, server)
