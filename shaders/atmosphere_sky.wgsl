@@ -10,9 +10,10 @@ override largest: f32 = 65504.0;  // what the cube's format holds (half floats: 
 // Subsamples a texel side when counting the disc's share on the texel: enough that its
 // radius spans 16 of them; a smaller disc is counted on its own points (DISC_POINTS).
 const DISC_SAMPLES_PER_RADIUS: f32 = 16.0;
-// At most 128 x 128 of them: lavapipe ends an invocation's loops silently after 65,535
-// iterations in all, and a smaller disc is counted on its own points anyway.
-const MAX_DISC_SUBSAMPLES: u32 = 128u;
+// At most 64 x 64 of them: lavapipe ends an invocation's loops silently after 65,535
+// iterations in all (256 x 256 lost a quarter of a disc), and six faces' marches of up
+// to 4096 steps share that budget; a smaller disc is counted on its own points anyway.
+const MAX_DISC_SUBSAMPLES: u32 = 64u;
 
 struct ViewRay {
     light: vec3f,    // radiance towards the eye, per unit sun irradiance

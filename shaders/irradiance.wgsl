@@ -135,10 +135,14 @@ fn lowest(c: array<vec4f, 9>, w: vec2f, index: u32) -> f32 {
 fn cs_irradiance_total(@builtin(local_invocation_index) index: u32) {
     var sums: array<vec4f, 9>;
     let count = arrayLength(&partials);
+    // The nine added without a loop of their own: lavapipe ends an invocation's loops
+    // after 65,535 iterations in all, and at face 8192 each thread adds 16,384 partials.
     for (var i = index; i < count; i += GROUP) {
-        for (var k = 0u; k < 9u; k++) {
-            sums[k] += partials[i][k];
-        }
+        let p = partials[i];
+        sums = array<vec4f, 9>(
+            sums[0] + p[0], sums[1] + p[1], sums[2] + p[2], sums[3] + p[3], sums[4] + p[4],
+            sums[5] + p[5], sums[6] + p[6], sums[7] + p[7], sums[8] + p[8],
+        );
     }
     shared_sums[index] = sums;
     reduce_group(index);

@@ -273,6 +273,20 @@ def test_the_sun_disc_keeps_its_energy_at_every_radius_and_face_size(device, rad
                 assert plan.cubemap.format == "rgba16float", said
 
 
+def test_the_disc_at_the_most_steps_stays_in_lavapipe_s_loop_budget(device):
+    """lavapipe ends an invocation's loops silently after 65,535 iterations in all: a disc
+    counted on 256 x 256 subsamples of a texel is 65,536 alone, beside six faces' marches
+    of up to 4096 steps, and a quarter of the disc was lost. Under the cap (64 a side,
+    smaller discs on their own 1024 points) all of it is there."""
+    solid = _texel_solid_angles(16)
+    for radius in (0.0078125, 0.015625, 0.03125):  # 256, 128 and 64 subsamples at face 16
+        model = Atmosphere(sun_angular_radius=radius, sun_elevation=30.0, effects=["sun_disc"])
+        scene = Scene(sky=Sky(atmosphere=model, face_size=16), spheres=(), floor=None)
+        settings = RenderSettings(texel_format="rgba32float", atmosphere_steps=4096)
+        energy = float((sky_layers(scene, settings, device)[..., 0] * solid).sum())
+        assert abs(energy - 1.0) < 0.01, (radius, energy)
+
+
 def _texel_solid_angles(size: int) -> np.ndarray:
     """Each texel's solid angle (6, N, N): the closed form of a face rectangle's."""
     c = np.linspace(-1, 1, size + 1)

@@ -801,7 +801,7 @@ def test_a_sun_move_frees_the_mips_and_buffers_it_replaces(browser, site):
 # invocation before it ends the loop silently. The desktop then lost a quarter of the
 # disc in one texel (111 of 151 points) while the page (SwiftShader) had it all: the
 # floor lit by the sky and the rough metal differed by mean 2.4-5.6 levels. The count
-# now stays under 128 x 128 (atmosphere_sky.wgsl, MAX_DISC_SUBSAMPLES).
+# now stays under 64 x 64 (atmosphere_sky.wgsl, MAX_DISC_SUBSAMPLES).
 @pytest.mark.parametrize(
     "keys",
     [
