@@ -50,14 +50,14 @@ fn prefiltered(n: vec3f) -> vec3f {
     return total / max(weight, 1e-6);
 }
 
+// One face an invocation (the dispatch's z): lavapipe ends an invocation's loops after
+// 65,535 iterations in all, which six faces of 65,536 samples passed at 10,923.
 @compute @workgroup_size(8, 8, 1)
 fn cs_prefilter(@builtin(global_invocation_id) id: vec3u) {
-    if !in_face(id) {
+    if !in_face(id) || id.z >= 6u {
         return;
     }
     let grid = texel_grid(id);
-    for (var face = 0u; face < 6u; face++) {
-        let n = face_direction(face, grid.s, grid.t) * grid.k;
-        textureStore(faces_out, id.xy, face, vec4f(stored(prefiltered(n)), 1.0));
-    }
+    let n = face_direction(id.z, grid.s, grid.t) * grid.k;
+    textureStore(faces_out, id.xy, id.z, vec4f(stored(prefiltered(n)), 1.0));
 }

@@ -124,6 +124,26 @@ def test_prefiltered_texels_match_a_monte_carlo_integral(device, level):
         assert np.abs(got - expected).max() <= 3.0, (face, x, y, got, expected)
 
 
+def test_the_most_samples_are_taken_on_every_face(device):
+    """lavapipe ends an invocation's loops after 65,535 iterations in all: with six faces
+    an invocation, 16,384 samples stopped short on the second face, and the faces after
+    the first read only a wedge of their Hammersley points. One face an invocation: every
+    face's texels match the Monte Carlo integral as at 1024 samples."""
+    settings = RenderSettings(prefilter_samples=16384, quantize="round")
+    plan, texture = sky_texture(device, ROUGH, settings)
+    level = 2
+    roughness = level / (plan.cubemap.mip_levels - 1)
+    texels = read_level(device, texture, level)
+    n = texels.shape[1]
+    c = texel_coordinates(n)
+    for face in range(6):
+        d = FACE_MATRICES[face] @ (1.0, c[n // 3], c[n // 2])
+        d /= np.linalg.norm(d)
+        expected = 255 * _ggx_reference(d, roughness)
+        got = texels[face, n // 2, n // 3, :3].astype(float)
+        assert np.abs(got - expected).max() <= 3.0, (face, got, expected)
+
+
 def test_more_samples_converge_to_the_reference(device):
     reference = render(
         time=1.0, size=(160, 120), scene=ROUGH, settings=RenderSettings(prefilter_samples=4096)

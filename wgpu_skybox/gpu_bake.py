@@ -239,5 +239,5 @@ class Prefilter:
             compute.set_pipeline(self.pipeline)
             compute.set_bind_group(0, bind_group)
             groups = (n + 7) // 8
-            compute.dispatch_workgroups(groups, groups, 1)
+            compute.dispatch_workgroups(groups, groups, 6)  # z: the face
             compute.end()

@@ -580,13 +580,13 @@ class Shared {
     return texture;
   }
 
-  dispatch(label, pipeline, bindGroup, groups, encoder = null) {
+  dispatch(label, pipeline, bindGroup, groups, encoder = null, layers = 1) {
     const own = encoder === null;
     encoder ??= this.device.createCommandEncoder({ label: `${label} encoder` });
     const compute = encoder.beginComputePass({ label: `${label} pass` });
     compute.setPipeline(pipeline);
     compute.setBindGroup(0, bindGroup);
-    compute.dispatchWorkgroups(groups, groups, 1);
+    compute.dispatchWorkgroups(groups, groups, layers);
     compute.end();
     if (own) this.device.queue.submit([encoder.finish()]);
   }
@@ -636,7 +636,7 @@ class Shared {
           { binding: 8, resource: sampler },
         ],
       });
-      this.dispatch(`sky prefilter level ${level}`, pipeline, bindGroup, Math.ceil(n / 8), encoder);
+      this.dispatch(`sky prefilter level ${level}`, pipeline, bindGroup, Math.ceil(n / 8), encoder, 6); // z: the face
     }
     device.queue.submit([encoder.finish()]);
     if (!srgb) return chain;
