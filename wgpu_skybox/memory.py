@@ -11,6 +11,12 @@ what the device cannot hold instead of failing half-way (or after a long bake):
   report a GPU's memory;
 - a frame may draw at most MAX_TRIANGLES_PER_FRAME triangles (spheres times their
   tessellation, probe faces included), so no scene runs for hours a frame.
+
+The budget counts what the host holds for a scene too (host_allocations): every draw a
+frame records costs memory in wgpu and in the driver's command buffer until it has run,
+and a probe's six faces each draw every other probe sphere, so P probe spheres record
+about 6 P^2 draws (440 of them: 1.2 million draws, 0.9 GiB measured, 1.5 GiB bounded).
+The process's own memory (Python, numpy, the driver: about 140 MiB) is not counted.
 """
 
 from __future__ import annotations
@@ -27,6 +33,15 @@ CPU_BUDGET_FRACTION = 0.5
 MAX_TRIANGLES_PER_FRAME = 1 << 26  # 67 million; the seed draws 6,158
 COLOUR_BYTES = 4  # every colour target here is an 8-bit RGBA or BGRA format
 DEPTH_BYTES = 4  # depth24plus and depth32float alike
+# What the host holds for a scene beyond the GPU's textures and buffers (host_allocations):
+# each recorded draw's commands, in wgpu-core's render pass and then in the Vulkan command
+# buffer, until it has run; and each probe's own objects (its six face passes, uniform
+# buffers and bind groups). Measured on lavapipe as the peak RSS over that of a scene
+# without probes, less the GPU estimate (which lavapipe holds in host memory): 23.6 MiB
+# for 55 probe spheres of 16 (18,537 draws), 73.6 for 110 (73,372), 928 for 440
+# (1,164,682), about 190 KiB a probe + 0.75 KiB a draw; bounded here by 256 KiB + 1.25 KiB.
+HOST_BYTES_PER_PROBE = 256 << 10
+HOST_BYTES_PER_DRAW = 1280
 
 _budget_override: float | None = None
 
@@ -93,6 +108,34 @@ def scene_allocations(plan) -> list[Allocation]:
     return parts
 
 
+def recorded_draws(plan) -> int:
+    """The draws one frame records, as executor.draw_scene makes them: the frame's own,
+    and those of each probe's six faces (every draw "everywhere", and each other probe's
+    sphere), when the probes are rendered again."""
+    faces = 6 * len(plan.probes)
+    draws = 0
+    for planned in plan.passes:
+        for draw in planned.draws:
+            if draw.where == "everywhere":
+                draws += 1 + faces
+            elif draw.where == "inside probes":  # not in its own sphere's probe
+                draws += faces - 6
+            else:  # "outside probes" (the frame's) or "output" (the tone map's)
+                draws += 1
+    return draws
+
+
+def host_allocations(plan) -> list[Allocation]:
+    """What the host holds for a renderer of ``plan`` beside the GPU's textures and
+    buffers: HOST_BYTES_PER_DRAW for each of recorded_draws(plan), HOST_BYTES_PER_PROBE
+    for each probe."""
+    draws, probes = recorded_draws(plan), len(plan.probes)
+    parts = [Allocation(f"{draws:,} recorded draws", draws * HOST_BYTES_PER_DRAW)]
+    if probes:
+        parts.append(Allocation(f"{probes} probes' passes", probes * HOST_BYTES_PER_PROBE))
+    return parts
+
+
 def frame_allocations(
     plan, width: int, height: int, readback: bool = True, supersampled: bool = False
 ) -> list[Allocation]:
@@ -139,8 +182,9 @@ def budget_bytes(device) -> int:
 def check_allocations(parts: list[Allocation], device, host: list[Allocation] = ()) -> None:
     """Raise MemoryBudgetError unless every part, and their sum, fits the device.
 
-    ``host``: arrays in the process's own memory (an export's read-back and resampling),
-    which count towards the budget but not against the device's largest buffer.
+    ``host``: the process's own memory (an export's read-back and resampling, a
+    renderer's recorded draws), which counts towards the budget but not against the
+    device's largest buffer.
     """
     largest = device.limits["max-buffer-size"]
     for part in parts:
@@ -150,6 +194,7 @@ def check_allocations(parts: list[Allocation], device, host: list[Allocation] = 
                 f"{mib(largest)} this device allows in one texture or buffer: "
                 "use a smaller size, face size, probe size or multisample count"
             )
+    kind = "GPU and host memory" if host else "GPU memory"
     parts = [*parts, *host]
     total = sum(p.bytes for p in parts)
     budget = budget_bytes(device)
@@ -157,8 +202,8 @@ def check_allocations(parts: list[Allocation], device, host: list[Allocation] = 
         biggest = sorted(parts, key=lambda p: -p.bytes)[:3]
         detail = ", ".join(f"{p.name} {mib(p.bytes)}" for p in biggest)
         raise MemoryBudgetError(
-            f"this needs {mib(total)} of GPU memory ({detail}), over the budget of "
-            f"{mib(budget)}: use smaller sizes, or raise the budget with "
+            f"this needs {mib(total)} of {kind} ({detail}), over the budget of "
+            f"{mib(budget)}: use smaller sizes or fewer probe spheres, or raise the budget with "
             f"--memory-budget MIB or {BUDGET_ENV}"
         )
 

@@ -158,12 +158,14 @@ class RenderPlan:
         return "rgba16float" if self.tone_map is not None else None
 
     def memory_bytes(self, size=(640, 480)) -> dict:
-        """GPU memory in bytes: ``scene`` (any frame size) and ``frame`` at ``size``."""
-        from .memory import frame_allocations, scene_allocations
+        """GPU memory in bytes: ``scene`` (any frame size) and ``frame`` at ``size``;
+        ``host``: what the host holds for its recorded draws and probes (memory.py)."""
+        from .memory import frame_allocations, host_allocations, scene_allocations
 
         scene = sum(p.bytes for p in scene_allocations(self))
         frame = sum(p.bytes for p in frame_allocations(self, *size))
-        return {"scene": scene, "frame": frame, "size": list(size)}
+        host = sum(p.bytes for p in host_allocations(self))
+        return {"scene": scene, "frame": frame, "host": host, "size": list(size)}
 
     def pass_named(self, name: str | PassKind) -> PassPlan | None:
         """The pass of that kind (or name), or None when the plan leaves it out."""
@@ -262,13 +264,15 @@ class RenderPlan:
         return "\n".join(lines)
 
     def describe_memory(self, size=(640, 480)) -> str:
-        """One line: the GPU memory of the scene and of a frame at ``size``."""
-        from .memory import mib
+        """One line: the GPU memory of the scene and of a frame at ``size``, and the
+        host's for its recorded draws and probes."""
+        from .memory import mib, recorded_draws
 
         memory = self.memory_bytes(size)
         return (
             f"GPU memory: {mib(memory['scene'])} for the scene + {mib(memory['frame'])} "
-            f"for a {size[0]}x{size[1]} frame"
+            f"for a {size[0]}x{size[1]} frame; host memory: {mib(memory['host'])} for "
+            f"{recorded_draws(self):,} recorded draws and {len(self.probes)} probes"
         )
 
 

@@ -24,6 +24,7 @@ from .memory import (
     check_sky_fits,
     check_triangles,
     frame_allocations,
+    host_allocations,
     scene_allocations,
 )
 from .plan import PassKind, RenderPlan, make_plan
@@ -77,7 +78,7 @@ class SceneRenderer:
         if faces is not None:
             faces = self._check_faces(faces)
         # Refuse what cannot fit before anything is baked or allocated.
-        check_allocations(scene_allocations(self.plan), device)
+        check_allocations(scene_allocations(self.plan), device, host_allocations(self.plan))
         check_triangles(self.plan)
 
         self.resources = SharedResources(device, self.color_format, self.plan, self.stats)
@@ -187,6 +188,7 @@ class SceneRenderer:
             scene_allocations(self.plan)
             + frame_allocations(self.plan, width, height, supersampled=True),
             self.device,
+            host_allocations(self.plan),
         )
         self._depth_view, self._msaa_view = self.resources.attachments(width, height, "frame")
         if self._tone_map is not None:
