@@ -135,8 +135,9 @@ def add_device_options(parser) -> None:
         "--memory-budget",
         type=finite,
         metavar="MIB",
-        help="GPU memory (and the host's for recorded draws) a run may use, in MiB (default: $WGPU_SKYBOX_MEMORY_BUDGET, "
-        "else half the system memory on a CPU adapter, else 4096)",
+        help="GPU memory (and the host's for recorded draws) a run may use, in MiB "
+        "(default: $WGPU_SKYBOX_MEMORY_BUDGET, else half the system memory on a CPU "
+        "adapter, else 4096)",
     )
 
 
