@@ -19,7 +19,10 @@ struct Atmosphere {
     sun_irradiance: f32,
     sun_direction: vec3f,         // unit, towards the sun
     sun_angular_radius: f32,
-    reserved: vec4f,
+    // The first texel of this dispatch: a long pass runs in tiles, each submitted on its
+    // own (atmosphere_bake.py); (0, 0) for a pass dispatched whole.
+    tile_origin: vec2u,
+    reserved: vec2f,
 };
 
 @group(0) @binding(1) var<uniform> atmosphere: Atmosphere;

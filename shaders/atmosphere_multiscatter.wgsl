@@ -53,12 +53,13 @@ fn gather(h: f32, mu_s: f32, d: vec3f) -> Gathered {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_multiscatter(@builtin(global_invocation_id) id: vec3u) {
+    let texel = id.xy + atmosphere.tile_origin;
     let size = textureDimensions(lut_out);
-    if id.x >= size.x || id.y >= size.y {
+    if texel.x >= size.x || texel.y >= size.y {
         return;
     }
-    let mu_s = (f32(id.x) + 0.5) / f32(size.x) * 2.0 - 1.0;
-    let h = (f32(id.y) + 0.5) / f32(size.y) * atmosphere.atmosphere_height;
+    let mu_s = (f32(texel.x) + 0.5) / f32(size.x) * 2.0 - 1.0;
+    let h = (f32(texel.y) + 0.5) / f32(size.y) * atmosphere.atmosphere_height;
     var second = vec3f(0.0);
     var transfer = vec3f(0.0);
     let weight = 1.0 / f32(SQRT_DIRECTIONS * SQRT_DIRECTIONS);  // (4 pi / N) * (1 / 4 pi)
@@ -74,5 +75,5 @@ fn cs_multiscatter(@builtin(global_invocation_id) id: vec3u) {
         }
     }
     let psi = second / max(vec3f(1.0) - transfer, vec3f(1e-3));
-    textureStore(lut_out, id.xy, vec4f(psi, 1.0));
+    textureStore(lut_out, texel, vec4f(psi, 1.0));
 }

@@ -188,11 +188,12 @@ fn texel_radiance(grid: TexelGrid, face: u32) -> vec3f {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_atmosphere(@builtin(global_invocation_id) id: vec3u) {
-    if !in_face(id) {
+    let texel = vec3u(id.xy + atmosphere.tile_origin, id.z);
+    if !in_face(texel) {
         return;
     }
-    let grid = texel_grid(id);
+    let grid = texel_grid(texel);
     for (var face = 0u; face < 6u; face++) {
-        textureStore(faces_out, id.xy, face, vec4f(stored(texel_radiance(grid, face)), 1.0));
+        textureStore(faces_out, texel.xy, face, vec4f(stored(texel_radiance(grid, face)), 1.0));
     }
 }

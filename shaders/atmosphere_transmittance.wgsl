@@ -22,16 +22,17 @@ fn optical_depth(h: f32, mu: f32, t_max: f32, steps: u32) -> vec3f {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_transmittance(@builtin(global_invocation_id) id: vec3u) {
+    let texel = id.xy + atmosphere.tile_origin;
     let size = textureDimensions(lut_out);
-    if id.x >= size.x || id.y >= size.y {
+    if texel.x >= size.x || texel.y >= size.y {
         return;
     }
     let n = vec2f(size);
     let x = vec2f(
-        unit_from_texel((f32(id.x) + 0.5) / n.x, n.x),
-        unit_from_texel((f32(id.y) + 0.5) / n.y, n.y),
+        unit_from_texel((f32(texel.x) + 0.5) / n.x, n.x),
+        unit_from_texel((f32(texel.y) + 0.5) / n.y, n.y),
     );
     let ray = transmittance_ray(x);
     let depth = optical_depth(ray.x, ray.y, distance_to_top(ray.x, ray.y), transmittance_steps);
-    textureStore(lut_out, id.xy, vec4f(depth, 1.0));
+    textureStore(lut_out, texel, vec4f(depth, 1.0));
 }

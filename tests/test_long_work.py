@@ -7,16 +7,23 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 from conftest import run_cli
 
+from wgpu_skybox.atmosphere import Atmosphere
+from wgpu_skybox.atmosphere_bake import WORKGROUP, AtmosphereBaker, tiles
+from wgpu_skybox.cube_texture import create_cube_texture, read_cube
 from wgpu_skybox.memory import HOST_BYTES_PER_DRAW, HOST_BYTES_PER_PROBE, recorded_draws
 from wgpu_skybox.plan import make_plan
+from wgpu_skybox.scene import Scene, Sky
 from wgpu_skybox.scene_file import load_scene
+from wgpu_skybox.settings import RenderSettings
 
 
 def probe_scene(path, count: int, size: int):
@@ -117,3 +124,129 @@ def test_the_estimate_bounds_the_peak_memory(tmp_path, count, size):
         HOST_BYTES_PER_DRAW
     )
     assert peak - base - 4 <= estimate <= 3 * (peak - base) + 8, (peak, base, estimate)
+
+
+# -- a signal during the physical sky's long passes -----------------------------------------
+
+
+@pytest.mark.parametrize(
+    "size, steps, budget",
+    [
+        ((256, 64), 40, 1 << 21),
+        ((4096, 1024), 4096, 1 << 21),
+        ((1024, 1024), 262144, 1 << 21),
+        ((72, 18), 30, 50_000),
+        ((20, 20), 640, 1),
+        ((1, 1), 5, 1),
+    ],
+)
+def test_tiles_cover_every_texel_once_within_the_budget(size, steps, budget):
+    width, height = size
+    covered = np.zeros((height, width), np.int32)
+    found = tiles(size, steps, budget)
+    for x, y, w, h in found:
+        covered[y : y + h, x : x + w] += 1
+        assert w * h * steps <= budget or w * h <= WORKGROUP**2  # never under a workgroup
+        assert x % WORKGROUP == 0 and y % WORKGROUP == 0  # whole workgroups
+    assert (covered == 1).all()
+    if width * height * steps <= budget:
+        assert found == [(0, 0, width, height)]  # one dispatch, as before
+
+
+def _lut(device, texture) -> np.ndarray:
+    width, height = texture.size[:2]
+    data = device.queue.read_texture(
+        {"texture": texture, "origin": (0, 0, 0), "mip_level": 0},
+        {"offset": 0, "bytes_per_row": width * 8, "rows_per_image": height},
+        (width, height, 1),
+    )
+    return np.frombuffer(data, np.uint16).reshape(height, width, 4).copy()  # the half floats
+
+
+@pytest.mark.parametrize("budget", [1, 20_000])
+def test_the_tiles_give_the_bytes_of_one_dispatch(device, budget):
+    """LUTs and cube alike, when the sun moves too: tiles of one workgroup (budget 1), of
+    whole rows and of parts of rows (20,000 steps), sizes that are not whole workgroups."""
+    scene = Scene(
+        sky=Sky(atmosphere=Atmosphere(sun_elevation=4.0), face_size=24), spheres=(), floor=None
+    )
+    settings = RenderSettings(
+        texel_format="rgba32float",
+        transmittance_size=72,
+        transmittance_steps=30,
+        multiscatter_size=20,
+        multiscatter_steps=10,
+        atmosphere_steps=20,
+    )
+    cube = make_plan(scene, settings).cubemap
+    assert all(len(tiles(p.size, p.steps_per_texel, budget)) > 2 for p in cube.atmosphere.passes)
+    whole, tiled = AtmosphereBaker(device, cube), AtmosphereBaker(device, cube)
+    faces = [create_cube_texture(device, cube.size, cube.format) for _ in range(2)]
+
+    def dispatched_whole():
+        encoder = device.create_command_encoder()
+        whole.encode(encoder, faces[0])
+        device.queue.submit([encoder.finish()])
+
+    dispatched_whole()
+    tiled.run(faces[1], budget=budget)
+    for name in whole.luts:
+        assert np.array_equal(_lut(device, whole.luts[name]), _lut(device, tiled.luts[name])), name
+    first = read_cube(device, faces[0])
+    assert np.isfinite(first).all() and first[..., :3].max() > 0
+    assert np.array_equal(first, read_cube(device, faces[1]))
+    for baker in (whole, tiled):
+        baker.write_sun_angles(25.0, 40.0)
+    dispatched_whole()
+    tiled.run(faces[1], sun_only=True, budget=budget)
+    moved = read_cube(device, faces[0])
+    assert not np.array_equal(moved, first) and np.array_equal(moved, read_cube(device, faces[1]))
+
+
+@pytest.mark.parametrize(
+    "command, signum",
+    [
+        (("snapshot", "--multiscatter-size", "1024", "--multiscatter-steps", "4096"), "SIGINT"),
+        (
+            (
+                "export-sky",
+                "--layout",
+                "cross",
+                "--transmittance-size",
+                "4096",
+                "--transmittance-steps",
+                "4096",
+            ),
+            "SIGTERM",
+        ),
+    ],
+    ids=["snapshot-multiscatter", "export-transmittance"],
+)
+def test_a_signal_during_an_hour_long_bake_ends_it_at_once(tmp_path, command, signum):
+    """An hour (the multiple-scattering LUT) or minutes (the transmittance LUT) of GPU
+    work: the signal 6 s in, once the bake runs, ends the command within 5 s (0.5 s
+    measured; it had run on for minutes), quietly, with no file written."""
+    out = tmp_path / "out" / ("sky.exr" if command[0] == "export-sky" else "frame.png")
+    out.parent.mkdir()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "wgpu_skybox", *command, "--sky-model", "atmosphere", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=dict(os.environ, LP_NUM_THREADS="1"),
+    )
+    try:
+        time.sleep(6.0)  # start-up is about 1 s; then the bake runs for minutes
+        assert process.poll() is None, process.communicate()
+        number = getattr(signal, signum)
+        process.send_signal(number)
+        sent = time.monotonic()
+        _, err = process.communicate(timeout=60)
+        seconds = time.monotonic() - sent
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+    assert process.returncode == 128 + number, err
+    assert seconds < 5.0, seconds
+    assert b"Traceback" not in err and not err.strip(), err
+    assert list(out.parent.iterdir()) == []  # no file, no temporary

@@ -136,6 +136,9 @@ class ComputePassPlan:
     # "sampler" (linear, for the LUTs), "multiscatter".
     bindings: tuple = ()
     sun: bool = False
+    # The integration steps one texel takes (its layers' included): how long the pass
+    # runs, so how it is split into tiles (atmosphere_bake.tiles).
+    steps_per_texel: int = 1
 
 
 @dataclass(frozen=True)
@@ -176,6 +179,7 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
             steps=f"{settings.transmittance_steps} steps a texel",
             memory_bytes=width * height * LUT_TEXEL_BYTES,
             bindings=((1, "parameters"), (2, "lut out")),
+            steps_per_texel=settings.transmittance_steps,
         )
     ]
     multiple = model.has("multiple")
@@ -194,6 +198,7 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
                 ),
                 memory_bytes=n * n * LUT_TEXEL_BYTES,
                 bindings=((1, "parameters"), (2, "lut out"), *_READS_TRANSMITTANCE),
+                steps_per_texel=MULTISCATTER_DIRECTIONS * settings.multiscatter_steps,
             )
         )
     scattering = "atmosphere_multiple" if multiple else "atmosphere_single"
@@ -220,15 +225,18 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
                 (9, "faces"),
             ),
             sun=True,
+            steps_per_texel=6 * settings.atmosphere_steps,
         )
     )
     return AtmospherePlan(model=model, passes=tuple(passes))
 
 
 # The uniform block of shaders/atmosphere.wgsl (struct Atmosphere), 96 bytes; the sun's
-# direction is its floats SUN_OFFSET .. SUN_OFFSET + 2.
+# direction is its floats SUN_OFFSET .. SUN_OFFSET + 2, the tile's first texel (two u32)
+# TILE_OFFSET and TILE_OFFSET + 1 (0, 0: a pass dispatched whole).
 PARAMETER_FLOATS = 24
 SUN_OFFSET = 16
+TILE_OFFSET = 20
 
 
 def parameter_block(model: Atmosphere):

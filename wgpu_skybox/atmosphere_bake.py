@@ -1,8 +1,16 @@
 """Building the atmosphere's sky on the GPU: the plan's compute passes, run as they are.
 
-Every pipeline, LUT and buffer is made once from the AtmospherePlan; ``encode`` records
-the passes, ``encode_sky`` only the sun's (the cube's bake), which is all a moving sun
-re-runs: the LUTs do not depend on it.
+Every pipeline, LUT and buffer is made once from the AtmospherePlan; ``run`` runs the
+passes (``sun_only``: the cube's bake alone, which is all a moving sun re-runs: the LUTs
+do not depend on it); ``encode`` records them whole into one encoder (for a timing).
+
+A pass of large settings takes minutes (a 1024 x 1024 multiple-scattering LUT of 4096
+steps: 275 billion steps), and a signal cannot end the process while the GPU runs it:
+the driver finishes the work first. So ``run`` splits each pass into tiles of at most
+STEPS_PER_SUBMIT integration steps, submitted and waited for one at a time; a signal
+then raises its exception between two tiles. Every texel is computed as it would be in
+one dispatch (the shaders add the tile's origin to the invocation's id), so the texels
+are the same bytes.
 """
 
 from __future__ import annotations
@@ -10,8 +18,37 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from .atmosphere import LUT_FORMAT, SUN_OFFSET, parameter_block, sun_direction
+from .atmosphere import LUT_FORMAT, SUN_OFFSET, TILE_OFFSET, parameter_block, sun_direction
 from .wgsl import joined_source
+
+# The integration steps one submission may take, so that a signal is answered well
+# within a second: on one core of lavapipe a tile of them takes 0.05 s in the
+# transmittance LUT (measured 45 million steps a second), 0.03 s in the multiple-
+# scattering LUT (73 million) and 0.1 s in the sky's bake (20 million; its steps do more).
+# A tile is never smaller than one workgroup: in the multiple-scattering LUT at 4096
+# steps that is 16.8 million steps, 0.23 s.
+STEPS_PER_SUBMIT = 1 << 21
+WORKGROUP = 8  # the passes' workgroups are 8 x 8 texels
+
+
+def tiles(size, steps_per_texel: int, budget: int = STEPS_PER_SUBMIT) -> list:
+    """The (x, y, width, height) tiles a pass over ``size`` texels runs in: whole rows,
+    8 at a time, or parts of 8 rows when one row is already over ``budget`` steps; each
+    of at most ``budget`` steps (or one workgroup's 64 texels); the whole size in one
+    tile when it is within the budget."""
+    width, height = size
+    texels = max(WORKGROUP**2, budget // max(1, steps_per_texel))
+    if texels >= width * height:
+        return [(0, 0, width, height)]
+    if texels >= WORKGROUP * width:
+        rows = texels // width // WORKGROUP * WORKGROUP
+        return [(0, y, width, min(rows, height - y)) for y in range(0, height, rows)]
+    columns = max(WORKGROUP, texels // WORKGROUP // WORKGROUP * WORKGROUP)
+    return [
+        (x, y, min(columns, width - x), min(WORKGROUP, height - y))
+        for y in range(0, height, WORKGROUP)
+        for x in range(0, width, columns)
+    ]
 
 
 class AtmosphereBaker:
@@ -39,7 +76,9 @@ class AtmosphereBaker:
                 label=f"atmosphere {p.name}",
                 size=(*p.size, 1),
                 format=LUT_FORMAT,
-                usage=wgpu.TextureUsage.STORAGE_BINDING | wgpu.TextureUsage.TEXTURE_BINDING,
+                usage=wgpu.TextureUsage.STORAGE_BINDING
+                | wgpu.TextureUsage.TEXTURE_BINDING
+                | wgpu.TextureUsage.COPY_SRC,  # read back by the tests
             )
             for p in self.plan.luts
         }
@@ -64,7 +103,7 @@ class AtmosphereBaker:
         )
 
     def write_sun(self, sun) -> None:
-        """Set the sun's direction (unit, towards it) for the next ``encode_sky``."""
+        """Set the sun's direction (unit, towards it) for the next ``run``."""
         block = parameter_block(self.model)
         block[SUN_OFFSET : SUN_OFFSET + 3] = sun
         self.device.queue.write_buffer(self.parameters, 0, block)
@@ -92,7 +131,7 @@ class AtmosphereBaker:
         }
         return [{"binding": b, "resource": resources[name]()} for b, name in planned.bindings]
 
-    def _encode_pass(self, encoder, index: int, texture, timestamp_writes=None) -> None:
+    def _encode_pass(self, encoder, index: int, texture, timestamp_writes=None, tile=None):
         planned, pipeline = self.plan.passes[index], self.pipelines[index]
         key = (index, texture)  # made once for each texture it writes
         bind_group = self._bind_groups.get(key)
@@ -107,9 +146,35 @@ class AtmosphereBaker:
         )
         compute.set_pipeline(pipeline)
         compute.set_bind_group(0, bind_group)
-        width, height = planned.size
-        compute.dispatch_workgroups((width + 7) // 8, (height + 7) // 8, 1)
+        width, height = planned.size if tile is None else tile[2:]
+        compute.dispatch_workgroups(-(-width // WORKGROUP), -(-height // WORKGROUP), 1)
         compute.end()
+
+    def _write_tile(self, x: int, y: int) -> None:
+        """The first texel the next dispatch writes (the shaders' atmosphere.tile_origin)."""
+        origin = np.array([x, y], np.uint32)
+        self.device.queue.write_buffer(self.parameters, TILE_OFFSET * 4, origin)
+
+    def run(self, texture, sun_only: bool = False, budget: int = STEPS_PER_SUBMIT) -> None:
+        """Run the plan's passes into ``texture`` (6 layers, storage usage), only those
+        that depend on the sun when ``sun_only``: each in its tiles (of ``budget``
+        steps), one submission at a time, waiting for each (see the module's
+        documentation)."""
+        queue = self.device.queue
+        try:
+            for index, planned in enumerate(self.plan.passes):
+                if sun_only and not planned.sun:
+                    continue
+                for tile in tiles(planned.size, planned.steps_per_texel, budget):
+                    self._write_tile(*tile[:2])
+                    encoder = self.device.create_command_encoder(
+                        label=f"atmosphere {planned.name} encoder"
+                    )
+                    self._encode_pass(encoder, index, texture, tile=tile)
+                    queue.submit([encoder.finish()])
+                    queue.on_submitted_work_done_sync()
+        finally:
+            self._write_tile(0, 0)  # ``encode`` dispatches whole passes
 
     def encode(self, encoder, texture, timestamp_writes=None) -> None:
         """Record every pass of the plan: the LUTs, then the bake into ``texture``
@@ -117,12 +182,6 @@ class AtmosphereBaker:
         for index in range(len(self.plan.passes)):
             writes = timestamp_writes[index] if timestamp_writes else None
             self._encode_pass(encoder, index, texture, writes)
-
-    def encode_sky(self, encoder, texture) -> None:
-        """Record only the passes that depend on the sun (the cube's bake)."""
-        for index, planned in enumerate(self.plan.passes):
-            if planned.sun:
-                self._encode_pass(encoder, index, texture)
 
     def write_grid(self, size: int) -> None:
         """The cube face size the bake runs over (cube_grid.wgsl's params)."""

@@ -57,9 +57,7 @@ class AtmosphereSky:
         self.device, self.cube, self.harmonics = device, cube, harmonics
         self.baker = AtmosphereBaker(device, cube)
         self.level_zero = create_cube_texture(device, cube.size, cube.format, "sky cube texture")
-        encoder = device.create_command_encoder(label="atmosphere encoder")
-        self.baker.encode(encoder, self.level_zero)
-        device.queue.submit([encoder.finish()])
+        self.baker.run(self.level_zero)  # in tiles: a signal ends a long bake at once
         self.texture = self.level_zero
         if cube.mip_levels > 1:
             self.texture = create_cube_texture(
@@ -89,9 +87,7 @@ class AtmosphereSky:
     def move_sun(self, elevation: float, azimuth: float) -> None:
         """Bake the sky again with the sun at ``elevation`` and ``azimuth`` (degrees)."""
         self.baker.write_sun_angles(elevation, azimuth)
-        encoder = self.device.create_command_encoder(label="atmosphere sun encoder")
-        self.baker.encode_sky(encoder, self.level_zero)
-        self.device.queue.submit([encoder.finish()])
+        self.baker.run(self.level_zero, sun_only=True)
         self._derive()
 
 
