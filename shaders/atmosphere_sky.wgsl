@@ -294,14 +294,16 @@ fn write_sun_light() {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_atmosphere(@builtin(global_invocation_id) id: vec3u) {
-    if !in_face(id) {
+    let texel = vec3u(id.xy + atmosphere.tile_origin, id.z);
+    if !in_face(texel) {
         return;
     }
-    if all(id == vec3u(0u)) {
+    if all(texel == vec3u(0u)) {
         write_sun_light();
     }
-    let grid = texel_grid(id);
+    let grid = texel_grid(texel);
     for (var face = 0u; face < 6u; face++) {
-        textureStore(faces_out, id.xy, face, vec4f(stored(texel_radiance(grid, face, id.xy)), 1.0));
+        let radiance = texel_radiance(grid, face, texel.xy);
+        textureStore(faces_out, texel.xy, face, vec4f(stored(radiance), 1.0));
     }
 }

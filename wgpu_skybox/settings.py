@@ -28,6 +28,9 @@ MSAA_SHADING_MODES = ("sample", "pixel")  # pixel: with MSAA, the floor shaded o
 EDGE_MODES = ("aliased", "analytic")  # analytic: silhouettes by their share of each pixel
 DEPTH_FORMATS = ("depth24plus", "depth32float")
 MAX_SUPERSAMPLE = 8
+# What one GPU invocation can loop over on lavapipe (65,535 iterations in all).
+MAX_PREFILTER_SAMPLES = 65000
+MAX_MULTISCATTER_STEPS = 1000
 
 
 def knob(default, help: str, *, choices=None, metavar=None, only=None, without=None):
@@ -137,12 +140,16 @@ class RenderSettings:
             ("sphere_bands", 2, 4096),
             ("sphere_segments", 3, 4096),
             ("supersample", 1, MAX_SUPERSAMPLE),
-            ("prefilter_samples", 1, 1 << 16),
+            # lavapipe ends an invocation's loops silently after 65,535 iterations in
+            # all: a prefilter texel loops over its samples, a multiple-scattering texel
+            # over 64 directions x its steps (64 x 1000 = 64,000); past these bounds
+            # the numbers would be short, not slow.
+            ("prefilter_samples", 1, MAX_PREFILTER_SAMPLES),
             ("atmosphere_steps", 1, 4096),
             ("transmittance_size", 4, 4096),
             ("transmittance_steps", 1, 4096),
             ("multiscatter_size", 2, 1024),
-            ("multiscatter_steps", 1, 4096),
+            ("multiscatter_steps", 1, MAX_MULTISCATTER_STEPS),
         ):
             object.__setattr__(self, name, check_integer(getattr(self, name), name, low, high))
         tessellated = (self.sphere_bands, self.sphere_segments) != (SPHERE_BANDS, SPHERE_SEGMENTS)
