@@ -250,3 +250,22 @@ def test_a_signal_during_an_hour_long_bake_ends_it_at_once(tmp_path, command, si
     assert seconds < 5.0, seconds
     assert b"Traceback" not in err and not err.strip(), err
     assert list(out.parent.iterdir()) == []  # no file, no temporary
+
+
+def test_the_most_multiscatter_steps_fit_one_invocation_s_loops(device):
+    """lavapipe ends an invocation's loops silently after 65,535 iterations in all, and a
+    multiple-scattering texel marches 64 directions: at 4096 steps (64 x 4096) the later
+    directions were never marched. The knob stops at 1000 (64,000), where the LUT is the
+    converged one of 500 steps; past it, a ValueError naming the knob and its bound."""
+    from wgpu_skybox.settings import MAX_MULTISCATTER_STEPS
+
+    scene = Scene(sky=Sky(atmosphere=Atmosphere(), face_size=8), spheres=(), floor=None)
+    luts = []
+    for steps in (MAX_MULTISCATTER_STEPS // 2, MAX_MULTISCATTER_STEPS):
+        settings = RenderSettings(multiscatter_size=8, multiscatter_steps=steps)
+        baker = AtmosphereBaker(device, make_plan(scene, settings).cubemap)
+        baker.run(create_cube_texture(device, 8, "rgba16float"))
+        luts.append(_lut(device, baker.luts["multiscatter"]).view(np.float16).astype(float))
+    assert np.allclose(luts[0], luts[1], rtol=2e-3, atol=1e-7)
+    with pytest.raises(ValueError, match=f"multiscatter_steps.*{MAX_MULTISCATTER_STEPS}"):
+        RenderSettings(multiscatter_steps=MAX_MULTISCATTER_STEPS + 1)
