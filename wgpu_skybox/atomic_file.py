@@ -46,9 +46,10 @@ def written_path(path) -> Path:
 def check_output_path(path, suffix: str = ".png") -> Path:
     """Raise ValueError unless ``path`` can take a new ``suffix`` file, before any work.
 
-    It must end in ``suffix``, not be a folder, sit in an existing, writable folder,
-    and have a name the file system accepts; through a symlink, the same holds for the
-    file it points to, which must be a regular file (or not yet exist).
+    It must end in ``suffix``, not be a folder, sit in an existing folder that takes a
+    new file (tried: one is created and removed), and have a name the file system
+    accepts; through a symlink, the same holds for the file it points to, which must be
+    a regular file (or not yet exist).
     """
     if not isinstance(path, (str, os.PathLike)) or str(path) == "":
         raise ValueError(f"the output file needs a name ending in {suffix}")
@@ -80,7 +81,25 @@ def check_output_path(path, suffix: str = ".png") -> Path:
         raise ValueError(f"the output folder is not writable: {quoted_path(folder)}")
     if path.exists() and not os.access(path, os.W_OK):
         raise ValueError(f"the output file is not writable: {shown}")
+    _probe_folder(path)
     return Path(text)
+
+
+def _probe_folder(path: Path) -> None:
+    """Create and remove a temporary file beside ``path``, as write_atomically will: a
+    folder that permission bits call writable may still take no file (/proc, /sys or a
+    read-only mount for root), and that is found out here, before the work."""
+    probe = path.parent / temporary_name(path)
+    try:
+        fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except OSError as exc:
+        raise ValueError(
+            f"the output folder {quoted_path(path.parent)} takes no new file "
+            f"({exc.strerror or exc}): write the output elsewhere"
+        ) from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(probe)
 
 
 _umask_lock = threading.Lock()
