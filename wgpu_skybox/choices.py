@@ -17,6 +17,12 @@ DEFAULT_FACE_SIZE = 256  # the procedural sky's cube face, the seed's
 # The metals, in the order the seed's cycle shows them, and what --material offers.
 CYCLE_ORDER = ("chrome", "gold", "copper", "steel")
 MATERIAL_CHOICES = (*CYCLE_ORDER, "cycle")
+# Exposure, for the frame, the window, the page and an 8-bit export alike: finite and
+# within these. The frame's tone map takes a half-float colour (at most 65504): times
+# 1e6 that is 6.6e10, and the operators' squares of it (4.3e21) stay within float32; an
+# export maps in float64, where any float32 texel (at most 3.4e38) times 1e6 stays finite.
+MIN_EXPOSURE = 1e-6
+MAX_EXPOSURE = 1e6
 # What export-sky writes: the layouts and the file formats.
 EXPORT_LAYOUTS = ("faces", "cross", "equirect")
 IMAGE_FORMATS = ("png", "exr", "hdr")

@@ -33,6 +33,8 @@ from .camera import (
 from .choices import (
     DEFAULT_FACE_SIZE,
     IMAGE_LAYOUTS,
+    MAX_EXPOSURE,
+    MIN_EXPOSURE,
     OUTPUT_COLORS,
     SKY_MODELS,
     TONE_MAPS,
@@ -49,6 +51,12 @@ DIFFUSE = "diffuse"  # a sphere material lit by the sky's irradiance, not a meta
 FLOOR_LIGHTING = ("none", "sky")
 MAX_PROBE_SIZE = 2048
 MAX_SPHERES = 4096
+
+
+def check_exposure(value, name: str = "exposure") -> float:
+    """The one rule for exposure wherever it enters (a sky, an export): a real number in
+    MIN_EXPOSURE..MAX_EXPOSURE (choices.py says why the bound keeps every product finite)."""
+    return check_number(value, name, MIN_EXPOSURE, MAX_EXPOSURE)
 
 
 def _check_path(value, name: str):
@@ -151,7 +159,7 @@ class Sky:
         exposure = self.exposure
         if exposure is None:
             exposure = ATMOSPHERE_EXPOSURE if self.layout == "atmosphere" else 1.0
-        exposure = check_number(exposure, "exposure", 1e-6, 1e6)
+        exposure = check_exposure(exposure)
         object.__setattr__(self, "exposure", exposure)
         if self.hdr:
             tone_map = "aces" if self.tone_map is None else self.tone_map

@@ -115,7 +115,7 @@ def export_sky(
     *,
     image_format: str | None = None,
     tone_map: str | None = None,
-    exposure: float = 1.0,
+    exposure: float | None = None,
 ) -> list[Path]:
     """Write the scene's sky to ``out`` in ``layout``; returns the files written.
 
@@ -123,11 +123,12 @@ def export_sky(
     ``image_format`` (png, exr or hdr); ``cross`` and ``equirect``: ``out`` is one
     file (a 4:3 cross, a 2:1 panorama four faces wide) whose suffix names its format.
     A float sky goes to .exr or .hdr as it is, or to PNG through ``tone_map`` (one of
-    scene.TONE_MAPS) and ``exposure``, encoded by the scene's colour rule; an 8-bit sky
-    goes to PNG only.
+    scene.TONE_MAPS) and ``exposure`` (None: the scene's, as the frame shows it; the
+    one rule of scene.check_exposure), encoded by the scene's colour rule; an 8-bit sky
+    goes to PNG only. An exposure given for a file that is not tone mapped is an error.
     """
     from .colour import linear_to_srgb, tone_mapped
-    from .scene import TONE_MAPS
+    from .scene import TONE_MAPS, check_exposure
 
     check_choice(layout, "layout", EXPORT_LAYOUTS)
     if not isinstance(out, (str, os.PathLike)) or str(out) == "":
@@ -151,6 +152,18 @@ def export_sky(
             f"an 8-bit sky is written as PNG, not .{image_format} (a float sky comes "
             "from HDR images or --texel-format rgba16float or rgba32float)"
         )
+    if exposure is not None:
+        exposure = check_exposure(exposure)
+        if tone_map is None:  # nothing is exposed: it would be dropped without a word
+            kept = f"an .{image_format} file keeps the sky's linear radiance as it is"
+            if not float_sky:
+                kept = "an 8-bit sky is written as it is"
+            raise ValueError(
+                f"--exposure applies to an 8-bit PNG of an HDR sky, with --tone-map; {kept}: "
+                "leave out --exposure"
+            )
+    else:  # as the frame shows the sky: the scene's (the atmosphere's 10 by default)
+        exposure = scene.sky.exposure
     suffix = f".{image_format}"
     if layout == "faces":
         folder = check_faces_folder(out)

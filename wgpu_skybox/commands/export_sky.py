@@ -112,6 +112,6 @@ def run(args) -> None:
         settings,
         image_format=args.image_format,
         tone_map=args.tone_map,
-        exposure=1.0 if args.exposure is None else args.exposure,
+        exposure=args.exposure,
     )
     print(f"wrote {', '.join(map(shown_path, written))}")

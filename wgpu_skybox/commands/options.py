@@ -182,8 +182,8 @@ def add_colour_options(parser, what: str) -> None:
         "--exposure",
         type=finite,
         metavar="X",
-        help="HDR skies only: the light is multiplied by X before the tone map "
-        "(default: the scene's, else 1)",
+        help="HDR skies only: the light is multiplied by X (1e-06..1e+06) before the tone "
+        "map (default: the scene's, else 1, and 10 for the atmosphere)",
     )
     colour.add_argument(
         "--color",
