@@ -182,3 +182,182 @@ def test_an_exported_png_of_the_physical_sky_is_exposed_as_the_frame_is(device, 
     export_sky(tmp_path / "one.png", "cross", scene, "seed", device, tone_map="aces", exposure=1)
     dim = read_png(tmp_path / "one.png")[..., :3].astype(np.float64)[n : 2 * n, n : 2 * n]
     assert front.mean() > dim.mean() + 10
+
+
+# -- 1. a knob that does not apply to the sky at hand ---------------------------------------
+
+_ATMOSPHERE = ["--sky-model", "atmosphere"]
+_NOT_FOR_THE_SKY = {
+    # The atmosphere: baked on the GPU into float texels, its own sun disc.
+    "--bake cpu, atmosphere": (
+        [*_ATMOSPHERE, "--bake", "cpu"],
+        "--bake cpu applies to the procedural sky; the atmosphere is baked on the GPU",
+    ),
+    "--quantize truncate, atmosphere": (
+        [*_ATMOSPHERE, "--quantize", "truncate"],
+        "--quantize truncate applies to the procedural sky; the atmosphere's float texels",
+    ),
+    "--quantize round, atmosphere": ([*_ATMOSPHERE, "--quantize", "round"], "--quantize round"),
+    "--texel-format rgba8unorm, atmosphere": (
+        [*_ATMOSPHERE, "--texel-format", "rgba8unorm"],
+        "give --texel-format rgba16float or rgba32float",
+    ),
+    "--sun-edge coverage, atmosphere": (
+        [*_ATMOSPHERE, "--sun-edge", "coverage"],
+        "the atmosphere draws its own sun disc",
+    ),
+    "--sky analytic, atmosphere": (
+        [*_ATMOSPHERE, "--sky", "analytic"],
+        "the atmosphere is baked into a cube: leave out --sky",
+    ),
+    # The procedural sky: none of the atmosphere's integration applies, even at a default.
+    "--atmosphere-steps 8, procedural": (
+        ["--atmosphere-steps", "8"],
+        "--atmosphere-steps 8 applies to the atmosphere; this is the procedural sky",
+    ),
+    "--multiscatter-size 4, procedural": (
+        ["--multiscatter-size", "4"],
+        "leave out --multiscatter-size, or add --sky-model atmosphere",
+    ),
+    "--transmittance-steps 3, procedural": (["--transmittance-steps", "3"], "the atmosphere"),
+    "--transmittance-size 256 (its default), procedural": (
+        ["--transmittance-size", "256"],
+        "--transmittance-size 256 applies to the atmosphere",
+    ),
+    "--multiscatter-steps 20 (its default), no sky": (
+        ["--scene", "docs/scenes/night.toml", "--multiscatter-steps", "20"],
+        "this scene has no sky",
+    ),
+    "--bake gpu, no sky": (["--scene", "docs/scenes/night.toml", "--bake", "gpu"], "no sky"),
+}
+
+
+@pytest.mark.parametrize("case", list(_NOT_FOR_THE_SKY))
+@pytest.mark.parametrize("command", ["snapshot", "plan", "export-sky"])
+def test_a_knob_given_for_another_sky_is_an_error(capsys, tmp_path, monkeypatch, command, case):
+    """`snapshot --sky-model atmosphere --bake cpu` (or --quantize truncate, --texel-format
+    rgba8unorm) and `--atmosphere-steps 8` on the procedural sky exited 0 without a word.
+    Given, a knob that does not apply is an error naming both, even at its default."""
+    from conftest import REPO
+
+    monkeypatch.chdir(REPO)
+    options, words = _NOT_FOR_THE_SKY[case]
+    if command == "export-sky" and "--sky" in options:
+        pytest.skip("export-sky has no --sky: it writes the cube")
+    out = {"snapshot": [tmp_path / "o.png", "--size", "8x6"], "plan": []}.get(
+        command, [tmp_path / "o.exr", "--layout", "cross", "--size", "4"]
+    )
+    status, stdout, err = run_main(capsys, command, *out, *options)
+    if command == "export-sky" and "night.toml" in options:  # refused first for its sky
+        assert_clear_error(status, err)
+        return
+    assert_clear_error(status, err, words)
+    assert stdout == "" and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "key, value, words",
+    [
+        ("bake", '"cpu"', '[settings] bake = "cpu" applies to the procedural sky; the atmosphere'),
+        ("quantize", '"truncate"', "leave it out of [settings]"),
+        ("texel_format", '"rgba8unorm"', 'give "rgba16float" or "rgba32float"'),
+    ],
+)
+def test_a_scene_file_knob_for_another_sky_is_an_error(capsys, tmp_path, key, value, words):
+    scene = tmp_path / "physical.toml"
+    scene.write_text(f'[sky]\nmodel = "atmosphere"\n\n[settings]\n{key} = {value}\n')
+    status, _, err = run_main(capsys, "snapshot", tmp_path / "o.png", "--scene", scene)
+    assert_clear_error(status, err, f"{scene}: ", words)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["physical.toml"]
+    # An option given after the file's knob is the one that counts, as everywhere.
+    if key == "bake":
+        args = ["plan", "--scene", scene, "--bake", "gpu"]
+        status, out, err = run_main(capsys, *args)
+        assert status == 0, err
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        [*_ATMOSPHERE, "--bake", "gpu"],  # what the atmosphere does anyway: says so
+        [*_ATMOSPHERE, "--texel-format", "rgba32float"],  # full floats: it applies
+        [*_ATMOSPHERE, "--atmosphere-steps", "8"],
+        [*_ATMOSPHERE, "--quality", "fine"],  # a preset is not a knob given one by one
+        ["--quality", "fine", "--scene", "docs/scenes/night.toml"],
+        ["--bake", "gpu", "--quantize", "round", "--sun-edge", "coverage", "--sky", "analytic"],
+    ],
+)
+def test_a_knob_that_applies_or_a_preset_is_taken(capsys, monkeypatch, options):
+    from conftest import REPO
+
+    monkeypatch.chdir(REPO)
+    status, out, err = run_main(capsys, "plan", *options)
+    assert status == 0, err
+    assert "knobs for" in out
+
+
+def test_the_library_refuses_a_knob_for_another_sky_naming_both():
+    """The library cannot tell a default given from one not given: it refuses a value no
+    preset has (the command line refuses what was given at all)."""
+    from dataclasses import replace
+
+    from wgpu_skybox import SEED_SCENE, RenderSettings, Sky, make_plan, render
+
+    atmosphere = replace(SEED_SCENE, sky=Sky(model="atmosphere", face_size=8))
+    night = replace(SEED_SCENE, sky=None)
+    cases = [
+        (SEED_SCENE, RenderSettings(atmosphere_steps=8), "atmosphere_steps=8 applies to the atmosphere; this is the procedural sky"),  # noqa: E501
+        (SEED_SCENE, RenderSettings(multiscatter_size=4), "multiscatter_size=4"),
+        (SEED_SCENE, RenderSettings(transmittance_steps=3), "transmittance_steps=3"),
+        (atmosphere, RenderSettings(sky="analytic"), "sky='analytic' applies to the procedural sky; the atmosphere is baked into a cube"),  # noqa: E501
+        (night, RenderSettings(bake="gpu"), "bake='gpu' applies to the procedural sky; this scene has no sky"),  # noqa: E501
+        (night, RenderSettings(sky="analytic"), "this scene has no sky"),
+    ]  # fmt: skip
+    for scene, settings, words in cases:
+        with pytest.raises(ValueError, match=words.replace("(", r"\(")):
+            make_plan(scene, settings)
+        with pytest.raises(ValueError, match=words.split(" applies")[0]):
+            render(scene=scene, settings=settings, size=(4, 3))
+    # Defaults and presets are taken: they cannot be told from what was not given.
+    for settings in (RenderSettings(), "fine", RenderSettings(texel_format="rgba32float")):
+        make_plan(atmosphere, settings)
+    assert make_plan(atmosphere, "fine").cubemap.sun_edge == "step"
+
+
+@pytest.mark.parametrize(
+    "scene, applies, not_applying",
+    [
+        (None, {"bake", "quantize", "texel_format", "sun_edge", "sky"}, {"atmosphere_steps"}),
+        (
+            "atmosphere",
+            {"texel_format", "atmosphere_steps", "multiscatter_size"},
+            {"bake", "quantize", "sun_edge", "sky"},
+        ),  # noqa: E501
+        ("night", set(), {"bake", "atmosphere_steps", "sky"}),
+    ],
+)
+def test_the_plan_says_which_knobs_apply(capsys, monkeypatch, scene, applies, not_applying):
+    """Said from the one table the refusals come from (settings.SKY_KNOBS)."""
+    import json
+
+    from conftest import REPO
+
+    from wgpu_skybox.settings import SKY_KNOBS
+
+    monkeypatch.chdir(REPO)
+    options = {None: [], "atmosphere": _ATMOSPHERE, "night": ["--scene", "docs/scenes/night.toml"]}
+    status, out, _ = run_main(capsys, "plan", "--json", *options[scene])
+    knobs = json.loads(out)["sky_knobs"]
+    assert applies <= set(knobs["applies"]) and not_applying <= set(knobs["does_not_apply"])
+    every = set(knobs["applies"]) | set(knobs["does_not_apply"]) | set(knobs["changes_nothing"])
+    assert every == set(SKY_KNOBS)
+    assert not set(knobs["applies"]) & set(knobs["does_not_apply"])
+    if scene == "atmosphere":
+        assert knobs["applies"]["texel_format"] == ["rgba16float", "rgba32float"]
+        assert knobs["does_not_apply"]["bake"] == ["gpu"]
+    status, out, _ = run_main(capsys, "plan", *options[scene])
+    (line,) = [line for line in out.splitlines() if line.startswith("knobs for ")]
+    for name in applies:
+        assert name in line.split("; do not apply")[0]
+    for name in not_applying:
+        assert name in line.split("do not apply (an error if given): ")[1]

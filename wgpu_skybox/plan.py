@@ -15,7 +15,15 @@ from .colour import srgb_to_linear
 from .geometry import SILHOUETTE_SIDES
 from .pipeline_state import CORNER_LAYOUT, POSITION_LAYOUT, SPHERE_BUFFERS, PipelineSpec
 from .scene import SEED_SCENE, Scene
-from .settings import SEED_SETTINGS, TEXEL_BYTES, RenderSettings, resolve_settings
+from .settings import (
+    SEED_SETTINGS,
+    TEXEL_BYTES,
+    RenderSettings,
+    check_knobs_apply,
+    knobs_for,
+    resolve_settings,
+    sky_kind,
+)
 
 
 @dataclass(frozen=True)
@@ -150,6 +158,7 @@ class RenderPlan:
     clear_colour: tuple = (0.0, 0.0, 0.0)  # the background, in the light it is drawn in
     frame_constants: FrameConstants | None = None  # the frame uniforms the scene fixes
     camera: object | None = None  # the scene's CameraRig: each frame's camera comes from it
+    sky_kind: str = "procedural"  # settings.SKY_KINDS: which of the sky's knobs apply
 
     @property
     def scene_format(self) -> str | None:
@@ -196,7 +205,13 @@ class RenderPlan:
             "tone_map": list(self.tone_map) if self.tone_map else None,
             "color": self.color,
             "lit": list(self.lit),
+            "sky_knobs": self.sky_knobs(),
         }
+
+    def sky_knobs(self) -> dict:
+        """Which of the knobs that belong to a sky apply to this one and which do not
+        (settings.knobs_for, from the one table settings.SKY_KNOBS)."""
+        return {"sky": self.sky_kind} | knobs_for(self.sky_kind)
 
     def describe(self, cached_at: str | None = None) -> str:
         """A human-readable summary, one line a pass (``cached_at``: where the baked
@@ -259,6 +274,27 @@ class RenderPlan:
             lines.append("colour: lit in linear light, encoded to sRGB on output")
         else:
             lines.append("colour: the seed's (the formula's values written as they are)")
+        knobs = self.sky_knobs()
+        applies = [
+            name if values is None else f"{name} ({' or '.join(values)})"
+            for name, values in knobs["applies"].items()
+        ]
+        others = [
+            f"{name} (only {values[0]})" if values else name
+            for name, values in knobs["does_not_apply"].items()
+        ]
+        sky = {
+            "procedural": "the procedural sky",
+            "image": "an image sky",
+            "atmosphere": "the atmosphere",
+            "none": "no sky",
+        }[self.sky_kind]
+        line = f"knobs for {sky}: apply: {', '.join(applies) or 'none'}"
+        if others:
+            line += f"; do not apply (an error if given): {', '.join(others)}"
+        if knobs["changes_nothing"]:
+            line += f"; change nothing: {', '.join(knobs['changes_nothing'])}"
+        lines.append(line)
         return "\n".join(lines)
 
     def describe_memory(self, size=(640, 480)) -> str:
@@ -276,20 +312,11 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     """Derive the render plan of ``scene`` under ``settings``."""
     check_instance(scene, "scene", Scene)
     settings = resolve_settings(settings)
+    check_knobs_apply(scene.sky, settings)  # each knob does what it says for this sky
     has_sky = scene.sky is not None
     if not has_sky:
         environment = "flat"
-    elif settings.sky == "analytic":
-        if not scene.sky.procedural:
-            if scene.sky.layout == "atmosphere":
-                raise ValueError(
-                    "the analytic sky is the procedural sky's formula; the atmosphere is "
-                    "baked into a cube: leave out --sky analytic"
-                )
-            raise ValueError(
-                "the analytic sky is the procedural sky's formula; this sky comes from "
-                "images: leave out --sky analytic"
-            )
+    elif settings.sky == "analytic":  # the procedural sky's formula (check_knobs_apply)
         environment = "analytic"
     else:
         environment = "cube"
@@ -570,6 +597,7 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         clear_colour=clear,
         frame_constants=FrameConstants(scene.sun, background, scene.floor),
         camera=scene.camera,
+        sky_kind=sky_kind(scene.sky),
         cubemap=cubemap,
         passes=tuple(passes),
         per_frame=per_frame,

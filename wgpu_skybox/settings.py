@@ -170,6 +170,130 @@ QUALITY_PRESETS = {
 }
 
 
+# Which sky each knob that belongs to a sky applies to, by kind (sky_kind). A kind listed
+# under a knob is one it does not apply to: (the values that say what that sky does
+# anyway, why). Asked for there, any other value is an error naming both (docs/cli.md).
+SKY_KINDS = ("procedural", "image", "atmosphere", "none")
+SKY_KNOBS = {
+    "bake": {
+        "image": ((), "an image sky is read from its files (a panorama converted on the GPU)"),
+        "atmosphere": (("gpu",), "the atmosphere is baked on the GPU"),
+        "none": ((), "this scene has no sky"),
+    },
+    "quantize": {
+        "image": ((), "an image sky's texels are its files' own"),
+        "atmosphere": ((), "the atmosphere's float texels are written by its compute shader"),
+        "none": ((), "this scene has no sky"),
+    },
+    # For an image sky the float formats choose half or full floats for HDR images (an
+    # 8-bit image is read as it is). With no sky every format is taken and changes
+    # nothing, as before (tests/test_hostile_round3.py renders them all).
+    "texel_format": {
+        "atmosphere": (
+            ("rgba16float", "rgba32float"),
+            "the atmosphere's radiance is HDR, kept in float texels",
+        ),
+        "none": (TEXEL_FORMATS, "this scene has no sky"),
+    },
+    "sun_edge": {
+        "image": ((), "an image sky's sun is in its pixels"),
+        "atmosphere": ((), "the atmosphere draws its own sun disc"),
+        "none": ((), "this scene has no sky"),
+    },
+    "sky": {  # the analytic sky is the procedural sky's formula
+        "image": (("cube",), "an image sky is sampled from its cube"),
+        "atmosphere": (("cube",), "the atmosphere is baked into a cube"),
+        "none": (("cube",), "this scene has no sky"),
+    },
+    **{  # the atmosphere's integration
+        name: {
+            kind: ((), why)
+            for kind, why in (
+                ("procedural", "this is the procedural sky"),
+                ("image", "this sky comes from images"),
+                ("none", "this scene has no sky"),
+            )
+        }
+        for name in (
+            "atmosphere_steps",
+            "transmittance_size",
+            "transmittance_steps",
+            "multiscatter_size",
+            "multiscatter_steps",
+        )
+    },
+}
+_KIND_NAMES = {
+    "procedural": "the procedural sky",
+    "image": "image skies",
+    "atmosphere": "the atmosphere",
+}
+
+
+def sky_kind(sky) -> str:
+    """The kind of a scene.Sky (or None) that SKY_KNOBS is keyed by."""
+    if sky is None:
+        return "none"
+    if sky.layout in ("procedural", "atmosphere"):
+        return sky.layout
+    return "image"
+
+
+def knob_conflict(kind: str, name: str, value):
+    """(values that kind takes, why) when knob ``name`` at ``value`` does not apply to a
+    sky of ``kind``, else None."""
+    fixed = SKY_KNOBS.get(name, {}).get(kind)
+    if fixed is None or value in fixed[0]:
+        return None
+    return fixed
+
+
+def knob_applies_to(name: str) -> str:
+    """The skies knob ``name`` applies to, in words ("the procedural sky and image skies")."""
+    kinds = [_KIND_NAMES[k] for k in SKY_KINDS[:3] if k not in SKY_KNOBS.get(name, {})]
+    return " and ".join(kinds)
+
+
+def knobs_for(kind: str) -> dict:
+    """What ``plan`` says of a sky's knobs (SKY_KNOBS): ``applies``, those that apply to
+    a sky of ``kind``, each with the values that choose something (None: every one);
+    ``does_not_apply``, the others, each with the values taken as what the sky does
+    anyway (any other is an error); ``changes_nothing``, any value taken, none used."""
+    from dataclasses import fields
+
+    choices = {f.name: f.metadata.get("choices") for f in fields(RenderSettings)}
+    applies, others, moot = {}, {}, []
+    for name, kinds in SKY_KNOBS.items():
+        fixed = kinds.get(kind)
+        if fixed is None:
+            applies[name] = None
+        elif choices[name] is not None and set(fixed[0]) == set(choices[name]):
+            moot.append(name)
+        elif len(fixed[0]) > 1:  # these choose something (half or full floats)
+            applies[name] = list(fixed[0])
+        else:
+            others[name] = list(fixed[0])
+    return {"applies": applies, "does_not_apply": others, "changes_nothing": moot}
+
+
+def check_knobs_apply(sky, settings: RenderSettings) -> None:
+    """Raise ValueError for a knob whose value does not apply to ``sky`` (a scene.Sky or
+    None), naming both. Here a value is taken as asked for when no preset has it: a knob
+    at its default (or at "fine"'s) cannot be told from one not given. The command line
+    knows what was given and refuses even a default (commands/options.py)."""
+    kind = sky_kind(sky)
+    for name in SKY_KNOBS:
+        value = getattr(settings, name)
+        conflict = knob_conflict(kind, name, value)
+        if conflict is None or any(getattr(p, name) == value for p in QUALITY_PRESETS.values()):
+            continue
+        taken, why = conflict
+        fix = f"leave {name} at its default"
+        if len(taken) > 1:
+            fix = f"give {name} {' or '.join(map(repr, taken))}"
+        raise ValueError(f"{name}={value!r} applies to {knob_applies_to(name)}; {why}: {fix}")
+
+
 def resolve_settings(settings) -> RenderSettings:
     """RenderSettings as given, or the preset of that name ("seed", "fine")."""
     if isinstance(settings, str):

@@ -31,7 +31,7 @@ from .messages import quoted_path
 from .plan import make_plan
 from .probe_faces import face_uniforms
 from .scene import SEED_SCENE, Scene
-from .settings import SEED_SETTINGS, TEXEL_BYTES, RenderSettings
+from .settings import SEED_SETTINGS, TEXEL_BYTES, RenderSettings, sky_kind
 from .timeline import FRAMES_PER_SECOND
 from .uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE
 from .wgsl import shader_folder
@@ -68,14 +68,17 @@ def _layout(dtype: np.dtype) -> dict:
     return {"size": dtype.itemsize, "offsets": {n: dtype.fields[n][1] for n in dtype.names}}
 
 
-def web_settings(settings: RenderSettings) -> RenderSettings:
-    """The settings as the page runs them: the sky is always baked on the GPU."""
+def web_settings(settings: RenderSettings, scene: Scene = SEED_SCENE) -> RenderSettings:
+    """The settings as the page runs them: a sky that is baked is baked on the GPU (an
+    image sky is read from its files, as on the desktop)."""
+    if sky_kind(scene.sky) != "procedural":  # bake is the procedural sky's knob alone
+        return replace(settings, supersample=1)
     return replace(settings, bake="gpu", supersample=1)
 
 
 def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> dict:
     """The contents of scene.json: everything the page builds and animates from."""
-    settings = web_settings(settings)
+    settings = web_settings(settings, scene)
     plan = make_plan(scene, settings)
     plan_json = plan.to_json()
     for entry, planned in zip(plan_json["passes"], plan.passes):
@@ -293,7 +296,7 @@ def write_site(folder, scene: Scene = SEED_SCENE, settings: RenderSettings = SEE
     data = site_data(scene, settings)
     texels = None
     if data["sky_texels"] is not None:
-        texels = sky_texels(make_plan(scene, web_settings(settings)))
+        texels = sky_texels(make_plan(scene, web_settings(settings, scene)))
     data = json.dumps(data, indent=1)
     staging = folder.parent / f".{folder.name}.{secrets.token_hex(4)}.tmp"
     old = None

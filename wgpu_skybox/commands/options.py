@@ -301,7 +301,41 @@ def scene_and_settings(args):
     preset = getattr(args, "quality", None) or file_settings.pop("quality", None) or "seed"
     file_settings.pop("quality", None)
     base = replace(QUALITY_PRESETS[preset], **file_settings)
-    return scene, replace(base, **changes)
+    settings = replace(base, **changes)
+    check_given_knobs(scene, settings, changes, file_settings, args.scene)
+    return scene, settings
+
+
+def check_given_knobs(scene, settings, options: dict, file_keys, path) -> None:
+    """A knob given (as an option, else in the scene's [settings]) that does not apply to
+    the scene's sky is an error, even at its default: here what was given is known. A
+    preset's values are not given (settings.check_knobs_apply takes them)."""
+    import json
+
+    from ..settings import SKY_KNOBS, knob_applies_to, knob_conflict, sky_kind
+
+    kind = sky_kind(scene.sky)
+    for name in SKY_KNOBS:
+        if name not in options and name not in file_keys:
+            continue
+        value = getattr(settings, name)
+        conflict = knob_conflict(kind, name, value)
+        if conflict is None:
+            continue
+        taken, why = conflict
+        if name in options:
+            option = "--" + name.replace("_", "-")
+            asked, fix = f"{option} {value}", f"leave out {option}"
+            if len(taken) > 1:
+                fix = f"give {option} {' or '.join(map(str, taken))}, or {fix}"
+            elif knob_applies_to(name) == "the atmosphere" and kind != "image":
+                fix += ", or add --sky-model atmosphere"
+        else:
+            asked = f"{path}: [settings] {name} = {json.dumps(value)}"
+            fix = "leave it out of [settings]"
+            if len(taken) > 1:
+                fix = f"give {' or '.join(map(json.dumps, taken))}, or {fix}"
+        raise UsageError(f"{asked} applies to {knob_applies_to(name)}; {why}: {fix}")
 
 
 def with_atmosphere_options(scene, args):
