@@ -361,3 +361,26 @@ def test_the_plan_says_which_knobs_apply(capsys, monkeypatch, scene, applies, no
         assert name in line.split("; do not apply")[0]
     for name in not_applying:
         assert name in line.split("do not apply (an error if given): ")[1]
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["export-sky", "/proc/faces", "--layout", "faces", "--size", "4"],
+        ["export-sky", "/sys/faces", "--layout", "faces", "--size", "4"],
+        ["web", "/proc/site"],
+        ["web", "/sys/site"],
+        ["snapshot", "/sys/f_%04d.png", "--frames", "0:2", "--size", "8x6"],
+        ["video", "/proc/v.mp4", "--seconds", "1"],
+    ],
+)
+def test_every_output_that_takes_no_file_is_refused_before_the_work(capsys, args):
+    """A face set and a site are staged beside their folder: that folder is tried too,
+    not found out by the rename after the bake ("No such file or directory:
+    /proc/.faces.3a7207c9.tmp")."""
+    import os
+
+    status, stdout, err = run_main(capsys, *args)
+    words = ("takes no new file",) if os.geteuid() == 0 else ()
+    assert_clear_error(status, err, *words)
+    assert ".tmp" not in err and stdout == ""

@@ -81,14 +81,15 @@ def check_output_path(path, suffix: str = ".png") -> Path:
         raise ValueError(f"the output folder is not writable: {quoted_path(folder)}")
     if path.exists() and not os.access(path, os.W_OK):
         raise ValueError(f"the output file is not writable: {shown}")
-    _probe_folder(path)
+    probe_folder(path)
     return Path(text)
 
 
-def _probe_folder(path: Path) -> None:
-    """Create and remove a temporary file beside ``path``, as write_atomically will: a
-    folder that permission bits call writable may still take no file (/proc, /sys or a
-    read-only mount for root), and that is found out here, before the work."""
+def probe_folder(path: Path) -> None:
+    """Create and remove a temporary file beside ``path``, as the writes that follow
+    will: a folder that permission bits call writable may still take no file (/proc,
+    /sys or a read-only mount for root), and that is found out here, before the work.
+    Raises ValueError naming the folder."""
     probe = path.parent / temporary_name(path)
     try:
         fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)

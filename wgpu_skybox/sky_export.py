@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .arguments import check_choice
-from .atomic_file import check_output_path, temporary_name, write_atomically
+from .atomic_file import check_output_path, probe_folder, temporary_name, write_atomically
 from .choices import EXPORT_LAYOUTS, IMAGE_FORMATS
 from .png import encode_png
 from .sky_images import FACE_NAMES, faces_to_cross, layers_to_faces, layers_to_panorama
@@ -213,6 +213,8 @@ def check_faces_folder(folder) -> Path:
         raise ValueError(
             f"the folder that would hold the faces does not exist: {str(folder.parent)!r}"
         )
+    # The set is staged beside the folder (beside its target, through a link).
+    probe_folder(folder.resolve() if folder.is_symlink() else folder)
     return folder
 
 
