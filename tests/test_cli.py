@@ -96,6 +96,115 @@ def test_negative_values_work_in_both_spellings(device, tmp_path):
     np.testing.assert_array_equal(spaced, joined)
 
 
+# Float spellings Python's float() reads; the negative ones as a word of their own are
+# what argparse alone takes for options ("--sun-elevation -5e-1": "expected one argument").
+FLOAT_SPELLINGS = (
+    "-5e-1", "-1.8e2", "-.5", "-1E3", "-5E+1", "-5.", "-0", "-0.0e0", "-1_0.2_5",
+    "-\u0661\u0662", "+2e1", "3", ".5", "7e-3",
+)  # fmt: skip
+
+
+def _parsers_and_options(parser, path=()):
+    """(command words, what it needs besides, option, its type) for every option of
+    every command and bench's sub-commands, walked from the parser itself."""
+    import argparse
+
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield from _parsers_and_options(sub, (*path, name))
+        elif action.option_strings and action.type is not None:
+            needed = []  # the positionals, and the options a command requires (video's)
+            for other in parser._actions:
+                if not other.option_strings and not isinstance(other, argparse._SubParsersAction):
+                    needed.append("out.png")
+                elif other.required and other is not action:
+                    needed += [other.option_strings[0], (other.choices or ["1"])[0]]
+            yield path, needed, action.option_strings[0], action.type
+
+
+def _recorded_main(monkeypatch, capsys):
+    """``main`` whose commands record their parsed arguments instead of running."""
+    from wgpu_skybox import memory
+    from wgpu_skybox.cli import main
+    from wgpu_skybox.commands import command_modules
+
+    seen = []
+    for module in command_modules():
+        monkeypatch.setattr(module, "run", seen.append)
+    monkeypatch.setattr(memory, "set_budget", lambda megabytes: None)
+
+    def run(*argv):
+        seen.clear()
+        try:
+            status = main(list(argv))
+        except SystemExit as exit:
+            status = exit.code
+        return status, (seen[0] if seen else None), capsys.readouterr().err
+
+    return run
+
+
+def test_every_float_option_of_every_command_reads_every_float_spelling(monkeypatch, capsys):
+    from wgpu_skybox.cli import build_parser
+    from wgpu_skybox.commands.options import finite, vector
+
+    run = _recorded_main(monkeypatch, capsys)
+    options = [o for o in _parsers_and_options(build_parser()) if o[3] in (finite, vector)]
+    commands = {path[0] for path, *_ in options}
+    assert commands == {
+        "snapshot", "window", "video", "web", "serve", "export-sky", "plan", "bench"
+    }  # fmt: skip
+    assert len(options) >= 30, options
+    for path, needed, option, kind in options:
+        for spelling in FLOAT_SPELLINGS:
+            word = f"{spelling},1,2" if kind is vector else spelling
+            status, args, err = run(*path, *needed, option, word)
+            case = f"{' '.join(path)} {option} {word}"
+            assert status == 0 and args is not None, f"{case}: {err}"
+            want = (float(spelling), 1.0, 2.0) if kind is vector else float(spelling)
+            assert getattr(args, option[2:].replace("-", "_")) == want, case
+
+
+def test_a_negative_word_reaches_the_options_own_check(monkeypatch, capsys):
+    """Not "expected one argument": the value is read as the option's, and its own type
+    says what is wrong with it (a count is whole, a float finite)."""
+    from wgpu_skybox.cli import build_parser
+    from wgpu_skybox.commands.options import finite
+
+    run = _recorded_main(monkeypatch, capsys)
+    cases = 0
+    for path, needed, option, kind in _parsers_and_options(build_parser()):
+        words = ("-inf", "-Infinity", "-nan") if kind is finite else ("-1E3", "-5e-1", "-.5")
+        for word in words:
+            status, _, err = run(*path, *needed, option, word)
+            assert status == 2, f"{' '.join(path)} {option} {word}: {err}"
+            (line,) = [line for line in err.splitlines() if "error:" in line]
+            assert f"argument {option}" in line and repr(word) in line, line
+            cases += 1
+    assert cases >= 90
+    # An option is still an option where a value was due.
+    status, _, err = run("plan", "--sun-elevation", "--json")
+    assert status == 2 and "argument --sun-elevation: expected one argument" in err
+
+
+def test_the_issues_negative_exponents_reach_the_plan(capsys):
+    from wgpu_skybox.cli import main
+
+    for argv in (
+        ["--sun-elevation", "-5e-1", "--sun-azimuth", "-1.8e2"],
+        ["--sun-elevation=-5e-1", "--sun-azimuth=-1.8e2"],
+    ):
+        assert main(["plan", "--sky-model", "atmosphere", *argv]) == 0
+        assert "(sun at -0.5 deg, azimuth -180;" in capsys.readouterr().out
+
+
+def test_a_negative_exponent_eye_draws_the_frame_of_the_plain_one(device, tmp_path):
+    spaced = snapshot_in_process(tmp_path, "--size", "64x48", "--eye", "-3e0,1,2", name="a.png")
+    plain = snapshot_in_process(tmp_path, "--size", "64x48", "--eye=-3,1,2", name="b.png")
+    np.testing.assert_array_equal(spaced, plain)
+
+
 def test_the_console_script_is_the_same_program(device, tmp_path):
     script = shutil.which("wgpu-skybox", path=os.path.dirname(sys.executable))
     assert script, "the wgpu-skybox console script is not installed beside python"

@@ -13,9 +13,10 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
+import re
 import sys
 
-from .commands.options import UsageError, join_signed_values
+from .commands.options import UsageError
 from .interrupts import Interrupted, ignore_late_signals, install_signal_handlers, settle
 from .messages import shown_path
 
@@ -24,11 +25,23 @@ EXIT_BROKEN_PIPE = 128 + 13  # what a shell reports for a tool killed by SIGPIPE
 
 __all__ = ["UsageError", "build_parser", "main"]
 
+# A word that begins as a number does (-5e-1, -.5, -1E3, -inf, -nan, -1e-1,2,3, -1:3) is
+# a value, never an option: argparse's own rule (its _negative_number_matcher, which
+# _parse_optional asks of every parser, sub-command parsers included) knows only -5 and
+# -.5, so "--sun-elevation -5e-1" was "expected one argument". No option of ours looks
+# like one, and the option's own type then says what is wrong with the value.
+_NUMBER_WORD = re.compile(r"-(\.?\d|(inf|infinity|nan)(,|:|$))", re.IGNORECASE)
+
 
 class _Parser(argparse.ArgumentParser):
     """argparse's parser, but a help text that cannot be written to stdout is an error:
     argparse itself drops write failures (a full disk behind ``--help > file`` exited 0
-    with nothing written). Sub-command parsers are made of this class too."""
+    with nothing written), and a negative number in any spelling Python reads is a
+    value. Sub-command parsers are made of this class too."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NUMBER_WORD
 
     def _print_message(self, message, file=None):
         if file is None or file is sys.stderr:  # nowhere else to say it: argparse's way
@@ -134,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     command = None
     try:
         install_signal_handlers()
-        arguments = join_signed_values(list(sys.argv[1:] if argv is None else argv))
+        arguments = list(sys.argv[1:] if argv is None else argv)
         parser = build_parser(arguments)
         try:
             args = parser.parse_args(arguments)

@@ -15,9 +15,6 @@ class UsageError(Exception):
 
 
 _MAX_PIXELS_PER_SIDE = 65536
-# Options whose value may begin with a minus sign (``--eye -3,1,2``).
-_SIGNED_OPTIONS = {"--eye", "--target", "--time", "--near", "--far", "--fov", "--frame"}
-_NUMBER_LIST = re.compile(r"^-[\d.]")
 
 
 def finite(text: str) -> float:
@@ -85,21 +82,6 @@ def choice_int(choices):
         return value
 
     return parse
-
-
-def join_signed_values(argv: list[str]) -> list[str]:
-    """Turn ``--eye -3,1,2`` into ``--eye=-3,1,2`` so argparse does not read an option."""
-    out: list[str] = []
-    i = 0
-    while i < len(argv):
-        token = argv[i]
-        if token in _SIGNED_OPTIONS and i + 1 < len(argv) and _NUMBER_LIST.match(argv[i + 1]):
-            out.append(f"{token}={argv[i + 1]}")
-            i += 2
-        else:
-            out.append(token)
-            i += 1
-    return out
 
 
 def add_size(parser, what: str, default=(640, 480)) -> None:
