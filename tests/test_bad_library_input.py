@@ -306,3 +306,96 @@ def test_the_memory_estimate_adds_up_the_textures(device):
     mesh = 49 * 65 * 12 + 2 * 48 * 64 * 3 * 4
     assert mesh_plan.memory_bytes((640, 480))["scene"] == 6 * 256 * 256 * 4 + mesh
     assert mesh_plan.triangles_per_frame == 2 * 48 * 64 + 2 + 12
+
+
+# -- contradictions: two arguments that cannot both hold -----------------------------------
+
+PHYSICAL = Scene(sky=ws.Sky(model="atmosphere"), spheres=(), floor=None)
+
+CONTRADICTIONS = {
+    "render: a sun for the physical sky": (
+        lambda: render(scene=PHYSICAL, sun=(0, 1, 0), size=(8, 8)),
+        ("sun (0, 1, 0)", 'model "atmosphere"'),
+    ),
+    "OffscreenRenderer: a sun for the physical sky": (
+        lambda: OffscreenRenderer(ws.get_device(), PHYSICAL, sun=(0, 1, 0)),
+        ("sun (0, 1, 0)", 'model "atmosphere"'),
+    ),
+    "Sky: a sun beside model atmosphere": (
+        lambda: ws.Sky(model="atmosphere", sun=(0, 1, 0)),
+        ("sun (0, 1, 0)", 'model "atmosphere"', "sun_elevation"),
+    ),
+    "Sky: the seed's sun given beside model atmosphere": (
+        lambda: ws.Sky(model="atmosphere", sun=ws.SUN_DIRECTION),
+        ("sun", 'model "atmosphere"'),
+    ),
+    "Sky: a sun that is not the atmosphere's": (
+        lambda: ws.Sky(atmosphere=ws.Atmosphere(sun_elevation=5), sun=ws.Atmosphere().sun),
+        ("sun", 'model "atmosphere"'),
+    ),
+    "Sky: an atmosphere beside model procedural": (
+        lambda: ws.Sky(model="procedural", atmosphere=ws.Atmosphere()),
+        ('model "procedural"', "atmosphere"),
+    ),
+}
+
+
+@pytest.mark.parametrize("call, words", CONTRADICTIONS.values(), ids=CONTRADICTIONS.keys())
+def test_two_arguments_that_contradict_are_a_value_error_naming_both(device, call, words):
+    with pytest.raises(ValueError) as raised:
+        call()
+    for word in words:
+        assert word in str(raised.value), str(raised.value)
+
+
+def test_the_suns_the_models_choose_are_no_contradiction():
+    """Leaving the sun out (its default), or giving the atmosphere's own, is no conflict;
+    nor is a sky rebuilt by ``replace``, which hands back the sun its model chose."""
+    from dataclasses import replace
+
+    atmosphere = ws.Atmosphere(sun_elevation=5.0, sun_azimuth=20.0)
+    physical = ws.Sky(atmosphere=atmosphere)
+    assert physical.model == "atmosphere" and physical.sun == atmosphere.sun
+    assert ws.Sky(model="atmosphere", atmosphere=atmosphere, sun=atmosphere.sun) == physical
+    assert ws.Sky(model="atmosphere", sun=list(ws.Atmosphere().sun)).sun == ws.Atmosphere().sun
+    assert ws.Sky(model="atmosphere", sun=None) == ws.Sky(model="atmosphere")
+    # replace() passes every field again: the old model's sun is not a sun asked for.
+    moved = replace(physical, atmosphere=ws.Atmosphere(sun_elevation=60.0))
+    assert moved.sun == ws.Atmosphere(sun_elevation=60.0).sun
+    assert replace(ws.Sky(), model="atmosphere").sun == ws.Atmosphere().sun
+    back = replace(physical, model="procedural", atmosphere=None, exposure=None, tone_map=None)
+    assert back == ws.Sky()
+    assert PHYSICAL.with_sky(face_size=64).sky.sun == ws.Atmosphere().sun
+    assert ws.Sky().model == "procedural" and np.allclose(ws.Sky().sun, ws.SUN_DIRECTION)
+    # A sun given to the procedural sky stays a given sun: moving to the atmosphere then
+    # contradicts it.
+    with pytest.raises(ValueError, match="sun"):
+        replace(ws.Sky(sun=(0, 1, 0)), model="atmosphere")
+
+
+def test_an_effect_that_is_not_a_name_is_a_type_error():
+    with pytest.raises(
+        TypeError, match=r"effects must be a list of names \(strings\), not \('mie', 5\)"
+    ):
+        ws.Atmosphere(effects=("mie", 5))
+    with pytest.raises(TypeError, match="effects"):
+        ws.Atmosphere(effects=[None])
+    with pytest.raises(ValueError, match="unknown effect 'fog'"):  # a name, just not one of them
+        ws.Atmosphere(effects=("mie", "fog"))
+
+
+@pytest.mark.parametrize(
+    "value, shown",
+    [
+        (np.zeros((3, 1)), "not an array of shape (3, 1): [0.0, 0.0, 0.0]"),
+        (np.ones((1, 3)), "not an array of shape (1, 3): [1.0, 1.0, 1.0]"),
+        (np.zeros(()), "not an array of shape (): [0.0]"),
+        (np.zeros((500, 500)), "not an array of shape (500, 500): [0.0, 0.0, 0.0, 0.0, ...]"),
+    ],
+)
+def test_an_array_of_the_wrong_shape_is_shown_as_given(value, shown):
+    with pytest.raises(TypeError) as raised:
+        ws.Atmosphere(rayleigh_scattering=value)
+    message = str(raised.value)
+    assert message == f"rayleigh_scattering must be 3 numbers, {shown}"
+    assert "None" not in message and "\n" not in message

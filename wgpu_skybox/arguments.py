@@ -92,7 +92,11 @@ def check_integer(value, name: str, low: int | None = None, high: int | None = N
 def _sequence(value, name: str, length: int, what: str):
     np = _numpy()
     if np is not None and isinstance(value, np.ndarray):
-        value = value.tolist() if value.ndim == 1 else None
+        if value.ndim != 1:  # said by its shape and first values: its repr spans lines
+            first = ", ".join(excerpt(v, 16) for v in value.reshape(-1)[:4].tolist())
+            shown = f"[{first}{', ...' if value.size > 4 else ''}]"
+            raise TypeError(f"{name} must be {what}, not an array of shape {value.shape}: {shown}")
+        value = value.tolist()
     if isinstance(value, (str, bytes, bytearray)) or not isinstance(value, Sequence):
         raise TypeError(f"{name} must be {what}, not {excerpt(value)}")
     if len(value) != length:

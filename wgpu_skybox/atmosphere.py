@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .arguments import check_number, check_vector
+from .arguments import check_number, check_vector, excerpt
 
 EFFECTS = ("rayleigh", "mie", "ozone", "multiple", "sun_disc")
 # The multiple-scattering LUT's directions (an 8 x 8 grid on the sphere).
@@ -99,6 +99,10 @@ class Atmosphere:
         if not effects:
             raise ValueError(f"effects must name at least one of {', '.join(EFFECTS)}")
         for name in effects:
+            if not isinstance(name, str):
+                raise TypeError(
+                    f"effects must be a list of names (strings), not {excerpt(effects)}"
+                )
             if name not in EFFECTS:
                 raise ValueError(
                     f"effects: unknown effect {name!r}; expected any of {', '.join(EFFECTS)}"

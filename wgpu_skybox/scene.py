@@ -15,6 +15,7 @@ from .arguments import (
     check_integer,
     check_number,
     check_vector,
+    excerpt,
 )
 from .atmosphere import Atmosphere
 from .camera import (
@@ -61,6 +62,17 @@ def _check_path(value, name: str):
     return value
 
 
+class _ModelSun(tuple):
+    """A sky's sun that its model chose (the seed's, or the atmosphere's), not one given:
+    ``replace(sky, ...)`` hands it back, and it must not read as a sun asked for."""
+
+    __slots__ = ()
+
+
+def _same_direction(a, b) -> bool:
+    return all(abs(x - y) <= 1e-9 for x, y in zip(a, b))
+
+
 @dataclass(frozen=True)
 class Sky:
     """The sky: the procedural one (where the sun is), or one from images.
@@ -71,7 +83,9 @@ class Sky:
     panorama its width / 4 unless ``face_size`` is given (the procedural sky's: 256).
     """
 
-    sun: tuple = tuple(SUN_DIRECTION)
+    # None: the model's, SUN_DIRECTION or the atmosphere's own (a sun given to an
+    # atmosphere's sky must be that one: it has no other).
+    sun: tuple | None = None
     face_size: int | None = None
     faces: tuple | str | None = None
     image: str | None = None
@@ -82,8 +96,9 @@ class Sky:
     # aspect (a 4:3 or 3:4 image is taken as a cross only when its empty cells are).
     image_layout: str | None = None
     # "atmosphere": the physical sky of ``atmosphere`` (atmosphere.Atmosphere; its
-    # defaults when None), HDR, baked on the GPU; it brings its own sun.
-    model: str = "procedural"
+    # defaults when None), HDR, baked on the GPU; it brings its own sun. None:
+    # "atmosphere" when an atmosphere is given, else "procedural".
+    model: str | None = None
     atmosphere: Atmosphere | None = None
     layout: str = field(default="procedural", init=False)  # how the cube map is made
     image_size: tuple = field(default=(), init=False)  # the panorama's (width, height)
@@ -91,7 +106,6 @@ class Sky:
     def __post_init__(self):
         from . import sky_images
 
-        object.__setattr__(self, "sun", tuple(normalize_sun(self.sun)))
         self._check_model()
         size = self.face_size
         if size is not None:
@@ -164,19 +178,39 @@ class Sky:
             )
 
     def _check_model(self) -> None:
-        """The model and its atmosphere agree; an atmosphere's sky is its own."""
-        check_instance(self.model, "model", str)
-        check_choice(self.model, "model", SKY_MODELS)
+        """The model, its atmosphere and the sun agree; an atmosphere's sky is its own."""
+        model = self.model
+        if model is not None:
+            check_instance(model, "model", str)
+            check_choice(model, "model", SKY_MODELS)
         if self.atmosphere is not None:
             check_instance(self.atmosphere, "atmosphere", Atmosphere)
-            object.__setattr__(self, "model", "atmosphere")
-        if self.model != "atmosphere":
+            if model == "procedural":
+                raise ValueError(
+                    'model "procedural" and an atmosphere contradict: an atmosphere is '
+                    'model "atmosphere"\'s; leave out atmosphere, or model'
+                )
+            model = "atmosphere"
+        model = model or "procedural"
+        object.__setattr__(self, "model", model)
+        given = None if self.sun is None or isinstance(self.sun, _ModelSun) else self.sun
+        if given is not None:
+            given = tuple(normalize_sun(given))
+        if model != "atmosphere":
+            sun = given if given is not None else _ModelSun(normalize_sun(SUN_DIRECTION))
+            object.__setattr__(self, "sun", sun)
             return
         if self.faces is not None or self.image is not None:
             raise ValueError('model "atmosphere" makes its own sky: leave out faces and image')
         atmosphere = self.atmosphere if self.atmosphere is not None else Atmosphere()
+        if given is not None and not _same_direction(given, atmosphere.sun):
+            raise ValueError(
+                f'sun {excerpt(self.sun)} contradicts the sky\'s model "atmosphere", whose sun '
+                "is its atmosphere's (sun_elevation, sun_azimuth): leave out sun, or move "
+                "the atmosphere's sun"
+            )
         object.__setattr__(self, "atmosphere", atmosphere)
-        object.__setattr__(self, "sun", tuple(atmosphere.sun))
+        object.__setattr__(self, "sun", _ModelSun(atmosphere.sun))
         object.__setattr__(self, "layout", "atmosphere")
 
     @property
