@@ -383,6 +383,20 @@ BAD_SCENES = {
     "sun two numbers": ("[sky]\nsun = [0, 1]", "[sky] sun: expected a list of 3"),
     "sun zero": ("[sky]\nsun = [0, 0, 0]", "[sky]: the sun direction must be a non-zero"),
     "sun nan": ("[sky]\nsun = [nan, 1, 0]", "[sky] sun: expected a list of 3 finite"),
+    # What the atmosphere's keys mean hangs on the model: a model of the wrong type is
+    # named first, not the key beside it.
+    "model a list beside an atmosphere key": (
+        '[sky]\nsun_elevation = 5.0\nmodel = ["atmosphere"]',
+        '[sky] model: expected "procedural" or "atmosphere", got [\'atmosphere\']',
+    ),
+    "model a number before an atmosphere key": (
+        "[sky]\nmodel = 1\naltitude = 5.0",
+        '[sky] model: expected "procedural" or "atmosphere", got 1',
+    ),
+    "an atmosphere key beside model procedural": (
+        '[sky]\nmodel = "procedural"\nsun_elevation = 5.0',
+        '[sky] sun_elevation: a key of model = "atmosphere"',
+    ),
     "face size fraction": ("[sky]\nface_size = 2.5", "[sky] face_size: expected a whole number"),
     "face size zero": ("[sky]\nface_size = 0", "face_size must lie in 1..65536"),
     "face size bool": ("[sky]\nface_size = true", "[sky] face_size: expected a whole number"),

@@ -229,6 +229,12 @@ def _sky(path, table):
     """The [sky] table as a Sky, its atmosphere's keys read into an Atmosphere."""
     if not isinstance(table, dict):
         raise SceneFileError(f"{path}: [sky] must be a table ([sky])")
+    if "model" in table:  # what the other keys mean hangs on it: its own error first
+        expected = _SCHEMA["sky"]["model"][0](table["model"])
+        if expected:
+            raise SceneFileError(
+                f"{path}: [sky] model: expected {expected}, got {excerpt(table['model'])}"
+            )
     keys = _SCHEMA["atmosphere"]
     physical = {k: v for k, v in table.items() if k in keys}
     rest = {k: v for k, v in table.items() if k not in keys}
