@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -487,6 +488,41 @@ def test_the_plan_command_prints_json(tmp_path):
     assert [p["name"] for p in seed["passes"]] == ["sphere", "floor", "skybox"]
     assert all("env" in p["features"] for p in seed["passes"])
     assert run_cli("plan").stdout.startswith("cubemap: 6 x 256x256")
+
+
+def _negative_zeros(value) -> list:
+    """Every -0.0 in parsed JSON data."""
+    if isinstance(value, float):
+        return [value] if value == 0 and math.copysign(1.0, value) < 0 else []
+    items = value.values() if isinstance(value, dict) else value
+    if isinstance(value, (dict, list)):
+        return [zero for item in items for zero in _negative_zeros(item)]
+    return []
+
+
+def test_the_plan_never_prints_a_negative_zero(tmp_path, capsys):
+    from wgpu_skybox.cli import main
+
+    physical = tmp_path / "physical.toml"
+    physical.write_text('[sky]\nmodel = "atmosphere"\nsun_elevation = -0.0\nsun_azimuth = -0.0\n')
+    procedural = tmp_path / "procedural.toml"
+    procedural.write_text("[sky]\nsun = [-0.0, 1.0, -0.0]\n")
+    cases = [
+        ["--sky-model", "atmosphere", "--sun-elevation", "-0", "--sun-azimuth", "-0.0"],
+        ["--sky-model", "atmosphere", "--sun-elevation=-0e0", "--sun-azimuth", "-0e5"],
+        ["--scene", physical],
+        ["--scene", procedural],
+    ]
+    for case in cases:
+        assert main(["plan", *map(str, case)]) == 0
+        text = capsys.readouterr().out
+        assert not re.search(r"(?<![\w.])-0(\.0*)?(?![\w.])", text), text
+        assert "procedural" in str(case[-1]) or "(sun at 0 deg, azimuth 0;" in text, text
+        assert main(["plan", "--json", *map(str, case)]) == 0
+        data = json.loads(capsys.readouterr().out)
+        assert _negative_zeros(data) == [], case
+    # The check itself finds one: the sun's own vector holds -0.0.
+    assert _negative_zeros(json.loads(json.dumps(parse_scene(procedural.read_text()).sky.sun)))
 
 
 def test_two_probe_spheres_without_a_sky_see_each_other(device):

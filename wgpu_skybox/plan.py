@@ -172,6 +172,9 @@ class RenderPlan:
 
     def to_json(self) -> dict:
         """The plan as plain JSON data (keys ``cubemap`` and ``passes``)."""
+        return _without_negative_zero(self._json())
+
+    def _json(self) -> dict:
         cubemap = None
         if self.cubemap is not None:
             cubemap = asdict(self.cubemap) | {"memory_bytes": self.cubemap.memory_bytes}
@@ -217,8 +220,9 @@ class RenderPlan:
             elif c.layout == "atmosphere":
                 model = c.atmosphere.model
                 made = (
-                    f"the atmosphere baked on the GPU (sun at {model.sun_elevation:g} deg, "
-                    f"azimuth {model.sun_azimuth:g}; effects: {', '.join(model.effects)})"
+                    f"the atmosphere baked on the GPU (sun at {model.sun_elevation + 0.0:g} "
+                    f"deg, azimuth {model.sun_azimuth + 0.0:g}; effects: "
+                    f"{', '.join(model.effects)})"
                 )
             else:
                 made = f"cut from the {c.layout} {c.sources[0]}"
@@ -270,6 +274,18 @@ class RenderPlan:
             f"GPU memory: {mib(memory['scene'])} for the scene + {mib(memory['frame'])} "
             f"for a {size[0]}x{size[1]} frame"
         )
+
+
+def _without_negative_zero(value):
+    """``value`` with each -0.0 made 0.0 (x + 0.0 is 0.0 for either zero): a plan never
+    prints "-0" (a sun at azimuth -0, a sun vector's -0 component)."""
+    if isinstance(value, float):
+        return value + 0.0
+    if isinstance(value, dict):
+        return {key: _without_negative_zero(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_without_negative_zero(item) for item in value]
+    return value
 
 
 def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> RenderPlan:
