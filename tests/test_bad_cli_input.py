@@ -395,6 +395,123 @@ def test_a_signal_during_start_up_is_quiet(tmp_path, signum):
     assert list(tmp_path.iterdir()) == []
 
 
+# A real SIGINT at the K-th import of the start-up (the K-th module the import system
+# looks for), in a process started as the console script starts it.
+_SIGNAL_AT_AN_IMPORT = """
+import os, sys
+
+AT = int(sys.argv[1])
+names = []
+
+
+class SignalAtAnImport:
+    def find_spec(self, name, path, target=None):
+        names.append(name)
+        if name == "wgpu_skybox.cli":  # entry's own handlers are in by now: the end
+            print(" ".join(names[:-1]))
+            os._exit(0)
+        if len(names) == AT:
+            os.kill(os.getpid(), 2)  # SIGINT (the signal module is one of the imports)
+        return None
+
+
+sys.meta_path.insert(0, SignalAtAnImport())
+sys.argv = [os.path.join(os.path.dirname(sys.executable), "wgpu-skybox"), "plan"]
+from wgpu_skybox.entry import run
+
+run()
+"""
+
+
+def test_ctrl_c_at_every_import_before_the_handlers_is_quiet():
+    """The package's first lines install a quiet handler, before the standard library's
+    imports that entry and interrupts make (contextlib, signal, enum, ...)."""
+
+    def start(at):
+        return subprocess.run(
+            [sys.executable, "-c", _SIGNAL_AT_AN_IMPORT, str(at)],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+
+    listed = start(0)
+    assert listed.returncode == 0, listed.stderr
+    names = listed.stdout.split()
+    assert names[0] == "wgpu_skybox", names  # what the console script imports first
+    assert {"wgpu_skybox.entry", "wgpu_skybox.interrupts"} <= set(names), names
+    # 1: the package itself is still being looked for, the interpreter's moment; from the
+    # first import the package's own code makes, every one.
+    for at in range(2, len(names) + 1):
+        result = start(at)
+        assert (result.returncode, result.stderr) == (130, ""), (names[at - 1], result.stderr)
+
+
+def test_a_program_that_imports_the_library_keeps_its_own_signal_handlers(tmp_path):
+    code = (
+        "import signal, sys; import wgpu_skybox; "
+        "print(signal.getsignal(signal.SIGINT) is signal.default_int_handler, "
+        "signal.getsignal(signal.SIGTERM) is signal.SIG_DFL)"
+    )
+    (tmp_path / "user_tool").mkdir()
+    (tmp_path / "user_tool" / "__init__.py").write_text(code)
+    (tmp_path / "user_tool" / "__main__.py").write_text("")
+    for command in (["-c", code], ["-m", "user_tool"]):
+        result = subprocess.run(
+            [sys.executable, *command], capture_output=True, text=True, cwd=tmp_path, timeout=60
+        )
+        assert result.stdout.split() == ["True", "True"], (command, result.stderr)
+
+
+def _ours(text: str) -> bool:
+    """A traceback through a line of ours after the package's first handler is in."""
+    from wgpu_skybox import __file__ as init
+
+    lines = Path(init).read_text().splitlines()
+    first = next(n for n, line in enumerate(lines, 1) if "_signal.signal(" in line)
+    for line in text.splitlines():
+        if 'File "' in line and f"wgpu_skybox{os.sep}" in line:
+            path, _, rest = line.strip()[len('File "') :].partition('", line ')
+            number = int(rest.split(",")[0])
+            if not (Path(path).name == "__init__.py" and number <= first):
+                return True
+    return False
+
+
+@pytest.mark.parametrize("how", ["console script", "python -m"])
+def test_ctrl_c_swept_over_the_first_60_ms_is_quiet(how):
+    """SIGINT at 31 moments over the first 60 ms of ``plan`` (and on, 2 ms apart, until
+    five have come after the interpreter's start: a loaded machine starts slower).
+    Before the package's first line the interpreter is still starting (its own imports,
+    site, runpy for -m) and answers as it does for every script; from that line on,
+    exit 130 and not a word."""
+    import shutil
+
+    script = shutil.which("wgpu-skybox", path=os.path.dirname(sys.executable))
+    command = [script] if how == "console script" else [sys.executable, "-m", "wgpu_skybox"]
+    ours = step = 0
+    while step < 31 or ours < 5:
+        assert step < 200, f"only {ours} of {step} signals came after the interpreter's start"
+        process = subprocess.Popen(
+            [*command, "plan"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+        )
+        time.sleep(step * 0.002)
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=60)
+        text = err.decode(errors="replace")
+        step += 1
+        if process.returncode == 130:
+            assert text == "", (step, text)
+            ours += 1
+            continue
+        # The interpreter's own start, never through a line of ours: killed by the signal
+        # (-2, which a shell reports as 130), its own report of an interrupted start (1),
+        # or, inside the import system's weakref callback, the interrupt printed as
+        # "Exception ignored" and lost (0).
+        assert process.returncode in (-signal.SIGINT, 1, 0), (step, process.returncode, text)
+        assert not _ours(text), (step, text)
+
+
 def test_ctrl_c_while_the_device_opens_is_quiet(device, tmp_path):
     # The device request and buffer maps run Python callbacks from native code; a
     # KeyboardInterrupt raised inside one would be printed and swallowed by cffi.

@@ -8,7 +8,42 @@ Names are imported on first use, so ``import wgpu_skybox`` (and the command line
 start-up) does not load numpy or wgpu before they are needed.
 """
 
-from importlib import import_module as _import_module
+import sys as _sys  # built in and loaded before any line of ours: no import's time
+
+
+def _run_as_the_program() -> bool:
+    """True when this import starts the ``wgpu-skybox`` command or ``python -m
+    wgpu_skybox`` (never for a program that only uses the library)."""
+    argv = getattr(_sys, "argv", None) or [""]
+    if argv[0] == "-m":  # runpy imports the package of ``-m NAME`` first: which one?
+        words = getattr(_sys, "orig_argv", [])
+        for at, word in enumerate(words[1:], 1):
+            if word.startswith("-m") and len(word) > 2:
+                return word[2:] == __name__
+            if word.startswith("-") and not word.startswith("--") and word.endswith("m"):
+                return words[at + 1 : at + 2] == [__name__]
+        return False
+    name = argv[0].replace("\\", "/").rsplit("/", 1)[-1]
+    return name.removesuffix(".exe") == "wgpu-skybox"
+
+
+if _run_as_the_program():
+    # Before any import of ours (entry's handlers come after the standard library's
+    # contextlib, signal, enum, ...: 30 ms and more on a busy machine), a Ctrl-C, SIGTERM
+    # or SIGHUP ends the program quietly with 128 + the signal, as during a command.
+    # Nothing is written yet and nothing to unwind; entry then puts in the real handlers.
+    import _signal
+    from os import _exit  # os: loaded by the interpreter's own start (site)
+
+    def _quit_quietly(signum, frame):
+        _exit(128 + signum)
+
+    for _name in ("SIGINT", "SIGTERM", "SIGHUP"):
+        if hasattr(_signal, _name):
+            _signal.signal(getattr(_signal, _name), _quit_quietly)
+    del _name
+
+from importlib import import_module as _import_module  # noqa: E402 - after the handler
 
 __version__ = "0.2.0"
 

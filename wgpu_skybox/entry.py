@@ -1,8 +1,10 @@
 """The program's entry: the ``wgpu-skybox`` command and ``python -m wgpu_skybox``.
 
-The signal handlers go in before anything else is imported, so that a Ctrl-C, SIGTERM
-or SIGHUP during start-up (the command line's imports take a while) ends the program
-as quietly as one during a command: with 128 + the signal and no traceback.
+The package's first lines (``__init__.py``) put in a handler that exits quietly, before
+any import; here the real handlers replace it before the command line is imported, so
+that a Ctrl-C, SIGTERM or SIGHUP during start-up (the command line's imports take a
+while) ends the program as quietly as one during a command: with 128 + the signal and
+no traceback.
 """
 
 from __future__ import annotations
@@ -14,13 +16,18 @@ from .interrupts import Interrupted, ignore_late_signals, install_signal_handler
 
 def run() -> None:
     """Run the command line on ``sys.argv`` and exit with its status."""
-    install_signal_handlers()
+    # All inside the try: a signal can come while the handlers go in (one of three is
+    # in, a moment before the others), and before main's own try is entered.
     try:
+        install_signal_handlers()
         from .cli import main
+
+        status = main()
     except KeyboardInterrupt:
-        ignore_late_signals()
-        sys.exit(130)
+        status = 130
     except Interrupted as stop:
-        ignore_late_signals()
-        sys.exit(128 + stop.signum)
-    sys.exit(main())
+        status = 128 + stop.signum
+    else:
+        sys.exit(status)
+    ignore_late_signals()
+    sys.exit(status)
