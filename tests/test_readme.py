@@ -32,30 +32,99 @@ def test_the_synopsis_lists_every_command():
         assert example.split()[1] in commands
 
 
-@pytest.mark.parametrize("example", _examples(), ids=lambda e: e.split()[1])
-def test_each_readme_example_runs_as_written(device, display, tmp_path, example):
-    (tmp_path / "docs").symlink_to(REPO / "docs")  # "from the repository's folder"
-    argv = shlex.split(example)
-    result = subprocess.run(
-        [sys.executable, "-m", "wgpu_skybox", *argv[1:]],
+# What an example says it needs beyond ``pip install .``.
+_NEEDS = re.compile(r"\s+# needs the \[(\w+)\] extra\b.*$")
+
+
+def _extras() -> dict[str, list[str]]:
+    """Each optional extra of pyproject.toml (the test one aside) and the modules it
+    brings (a distribution's name, "-" read as "_")."""
+    import tomllib
+
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
+    return {
+        extra: [re.match(r"[\w.-]+", r)[0].replace("-", "_") for r in requirements]
+        for extra, requirements in project["optional-dependencies"].items()
+        if extra != "test"
+    }
+
+
+def _plain_install(folder, but=()) -> dict:
+    """The environment of a process in which the extras' modules (but those of ``but``)
+    cannot be imported, as after a plain ``pip install .``: a stub of each, first on the
+    path, raises the ModuleNotFoundError of a missing module. Faster than a fresh venv,
+    and the same to the package, which asks for an extra's module only by importing it."""
+    import importlib.util
+
+    stubs = folder / "not-installed"
+    stubs.mkdir()
+    for extra, modules in _extras().items():
+        for module in modules:
+            assert importlib.util.find_spec(module), f"{module} of [{extra}] is not installed"
+            if extra not in but:
+                (stubs / f"{module}.py").write_text(
+                    "raise ModuleNotFoundError(f'No module named {__name__!r}', name=__name__)"
+                )
+    path = os.pathsep.join(p for p in (str(stubs), os.environ.get("PYTHONPATH")) if p)
+    return {**os.environ, "PYTHONPATH": path}
+
+
+def _run_example(command: str, folder, env) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "wgpu_skybox", *shlex.split(command)[1:]],
         capture_output=True,
         text=True,
-        cwd=tmp_path,
+        cwd=folder,
         timeout=300,
-        env={**os.environ, "DISPLAY": display},
+        env=env,
     )
+
+
+def test_the_plain_install_is_what_the_examples_are_run_in(tmp_path):
+    """The stubs do hide the extras: the [hdr] example's sky cannot be read without it."""
+    env = _plain_install(tmp_path)
+    code = "import OpenEXR"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert result.returncode == 1 and "ModuleNotFoundError" in result.stderr
+    assert set(_extras()) >= {"hdr", "video"}
+
+
+@pytest.mark.parametrize("example", _examples(), ids=lambda e: e.split()[1])
+def test_each_readme_example_runs_as_written(device, display, tmp_path, example):
+    """In a plain install, with the one extra an example names beside it: and an example
+    that names one does need it (without it, exit 2 and the error names the extra)."""
+    (tmp_path / "docs").symlink_to(REPO / "docs")  # "from the repository's folder"
+    needs = _NEEDS.search(example)
+    command = _NEEDS.sub("", example)
+    assert "#" not in command, f"an example's comment says what it needs: {example}"
+    but = (needs[1],) if needs else ()
+    assert set(but) <= set(_extras()), example
+    env = {**_plain_install(tmp_path, but=but), "DISPLAY": display}
+    result = _run_example(command, tmp_path, env)
     assert result.returncode == 0, result.stderr
     assert "error" not in result.stderr.lower(), result.stderr
+    if needs:
+        (tmp_path / "without").mkdir()
+        (tmp_path / "without" / "docs").symlink_to(REPO / "docs")
+        env = {**_plain_install(tmp_path / "without"), "DISPLAY": display}
+        result = _run_example(command, tmp_path / "without", env)
+        assert result.returncode == 2 and f"[{needs[1]}]" in result.stderr, result.stderr
 
 
 def test_the_library_example_runs_as_written(device, tmp_path):
-    """The README's Python block, run as a script from the repository's folder."""
+    """The README's Python block, run as a script from the repository's folder, in a
+    plain install."""
     block = re.search(r"## The library\n\n```python\n(.*?)```", README, re.S)
     assert block, "the README's library block is missing"
     (tmp_path / "docs").symlink_to(REPO / "docs")
     (tmp_path / "example.py").write_text(block[1])
     result = subprocess.run(
-        [sys.executable, "example.py"], capture_output=True, text=True, cwd=tmp_path, timeout=300
+        [sys.executable, "example.py"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+        env=_plain_install(tmp_path),
     )
     assert result.returncode == 0, result.stderr
     assert "pass skybox" in result.stdout  # the plan it prints
