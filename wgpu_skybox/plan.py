@@ -276,18 +276,6 @@ class RenderPlan:
         )
 
 
-def _without_negative_zero(value):
-    """``value`` with each -0.0 made 0.0 (x + 0.0 is 0.0 for either zero): a plan never
-    prints "-0" (a sun at azimuth -0, a sun vector's -0 component)."""
-    if isinstance(value, float):
-        return value + 0.0
-    if isinstance(value, dict):
-        return {key: _without_negative_zero(item) for key, item in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_without_negative_zero(item) for item in value]
-    return value
-
-
 def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> RenderPlan:
     """Derive the render plan of ``scene`` under ``settings``."""
     check_instance(scene, "scene", Scene)
@@ -599,6 +587,18 @@ def make_plan(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         color=color,
         lit=lit,
     )
+
+
+def _without_negative_zero(value):
+    """``value`` with each -0.0 made 0.0 (x + 0.0 is 0.0 for either zero): a plan never
+    prints "-0" (a sun at azimuth -0, a sun vector's -0 component)."""
+    if isinstance(value, float):
+        return value + 0.0
+    if isinstance(value, dict):
+        return {key: _without_negative_zero(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_without_negative_zero(item) for item in value]
+    return value
 
 
 def _probe_cull(scene, sphere) -> str:
