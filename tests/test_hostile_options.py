@@ -6,28 +6,7 @@ naming the argument in the library)."""
 from __future__ import annotations
 
 import pytest
-
-from wgpu_skybox.cli import main
-
-
-def run_main(capsys, *args):
-    """(exit status, stdout, stderr) of the command line run in this process."""
-    try:
-        status = main([str(a) for a in args])
-    except SystemExit as exit:  # argparse's own errors
-        status = exit.code
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
-def assert_clear_error(status, err, *words):
-    assert status == 2, err
-    assert "Traceback" not in err
-    lines = [line for line in err.splitlines() if "error:" in line]
-    assert len(lines) == 1, err
-    for word in words:
-        assert word in lines[0], lines[0]
-
+from test_bad_cli_input import assert_clear_error, run_main
 
 # -- 7. bench outputs are checked before the study ------------------------------------------
 

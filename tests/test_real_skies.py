@@ -521,13 +521,13 @@ def test_a_small_bright_spot_in_an_image_sky_is_windowed_never_negative(device, 
     normals = rng.normal(size=(20000, 3))
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     layers = read_cube(device, renderer.cube_texture)[..., :3].astype(np.float64)
-    unwindowed = _evaluate(_project(layers), normals[:400])
+    unwindowed = _evaluate(_projection(layers), normals[:400])
     assert unwindowed.min() < 0  # the case is hard: without the window it rings
     assert _evaluate(coefficients, normals).min() >= 0
     # The window is Hann's at one strength t for both bands, w = (1 + cos(pi t (1/2, 1))) / 2,
     # and the least that keeps the 2048 normals the GPU tests non-negative: at a strength
     # a hundredth less, some of them are negative.
-    plain = _project(layers)
+    plain = _projection(layers)
     assert np.allclose(coefficients[0], plain[0], rtol=1e-3)
     w1 = np.median(coefficients[1:4] / plain[1:4])
     w2 = np.median(coefficients[4:9] / plain[4:9])
@@ -540,24 +540,6 @@ def test_a_small_bright_spot_in_an_image_sky_is_windowed_never_negative(device, 
         return _evaluate(plain * np.array([1] + [a] * 3 + [b] * 5)[:, None], fibonacci)
 
     assert windowed(t).min() >= -1e-4 * plain[0].min() and windowed(t - 0.01).min() < 0
-
-
-def _project(layers: np.ndarray) -> np.ndarray:
-    """The nine harmonics of a cube's texels with their lobe factors, in float64: the
-    GPU's projection without its window."""
-    from wgpu_skybox.cube_faces import face_directions
-
-    n = layers.shape[1]
-    s = (np.arange(n) + 0.5) / n * 2 - 1
-    ss, tt = np.meshgrid(s, s)
-    solid = ((2.0 / n) ** 2 / (1 + ss**2 + tt**2) ** 1.5).reshape(-1, 1)
-    sums = np.zeros((9, 3))
-    for face in range(6):
-        d = face_directions(face, n).reshape(-1, 3)
-        d = d / np.linalg.norm(d, axis=1, keepdims=True)
-        sums += _basis(d).T @ (layers[face].reshape(-1, 3) * solid)
-    lobe = np.array([np.pi] + [2 * np.pi / 3] * 3 + [np.pi / 4] * 5)
-    return sums * lobe[:, None]
 
 
 def _device_srgb_decode(device) -> np.ndarray:

@@ -752,18 +752,18 @@ def test_a_sky_past_half_float_range_matches_the_desktop(browser, site, irradian
     _check_clean(log, server)
 
 
-def _settled_resources(page, timeout=10.0):
-    """The page's live textures and buffers once two reads agree: a frame in flight
-    holds its readback buffer, and a still scene stops drawing."""
-    deadline = time.monotonic() + timeout
-    last = page.evaluate("window.skybox.resources()")
+def _settled_resources(page, seconds=2.0):
+    """The page's live textures and buffers between frames: the least of reads over
+    ``seconds``, since a frame in flight holds its readback buffer (under load two reads
+    0.2 s apart fell in one slow frame and counted it) and only adds to the count, while
+    what a move leaks stays in every read."""
+    deadline = time.monotonic() + seconds
+    least = page.evaluate("window.skybox.resources()")
     while time.monotonic() < deadline:
-        time.sleep(0.2)
+        time.sleep(0.1)
         now = page.evaluate("window.skybox.resources()")
-        if now == last:
-            return now
-        last = now
-    raise AssertionError(f"the page's resources kept changing: {last}")
+        least = {kind: min(least[kind], now[kind]) for kind in least}
+    return least
 
 
 def test_a_sun_move_frees_the_mips_and_buffers_it_replaces(browser, site):

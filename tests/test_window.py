@@ -273,10 +273,10 @@ def test_the_sun_keys_move_the_atmosphere_s_sun_and_the_frame_follows(device, di
     assert np.abs(image.astype(int) - read_png(first).astype(int)).mean() > 1  # it moved
 
 
-def _dawn(tmp_path, elevation=1.0):
+def _dawn(tmp_path, elevation=1.0, face_size=64):
     scene = tmp_path / "dawn.toml"
     scene.write_text(
-        f'[sky]\nmodel = "atmosphere"\nsun_elevation = {elevation}\nface_size = 64\n'
+        f'[sky]\nmodel = "atmosphere"\nsun_elevation = {elevation}\nface_size = {face_size}\n'
         '[camera]\neye = [0, 1.5, 5]\ntarget = [0, 1.5, 0]\n[[sphere]]\nmaterial = "gold"\n'
     )
     return scene
@@ -312,10 +312,12 @@ def test_every_f12_saves_the_frame_as_it_was_when_pressed_around_a_sun_move(
 def test_forty_quick_sun_presses_merge_into_few_bakes_and_f12_follows(device, display, tmp_path):
     """40 "." then F12 baked the sky 40 times before F12 was answered (14.8 s): presses
     that arrive before a frame merge into one move to the last sun, so the bakes are a
-    few, the sun ends 40 degrees up and the saved frame is that sun's."""
+    few, the sun ends 40 degrees up and the saved frame is that sun's. At face 256 a bake
+    (0.65 s) outlasts the 40 presses (0.6 s), so however loaded the machine, most of them
+    arrive during one."""
     from conftest import read_png
 
-    scene = _dawn(tmp_path)
+    scene = _dawn(tmp_path, face_size=256)
     report = _play(display, tmp_path, [["keys", *["period"] * 40, "F12"]], scene)
     (step,) = report
     assert step["sun_elevation"] == 41.0 and len(step["saved"]) == 1, step

@@ -21,9 +21,10 @@ keys and mouse in the window:
   C           back to the metal cycle
   Space       pause or resume (the title says "paused"; a still scene's says "still")
   R           reset the camera to the scene's
-  , .         the atmosphere's sun down or up by 1 degree (a [sky] model = "atmosphere")
-  F12         save the current frame as wgpu-skybox-frame-NNNNNN.png in the working folder
-              (the same frame saved again: -2, -3, ... before .png)
+  , .         the atmosphere's sun down or up by 1 degree (a [sky] model = "atmosphere");
+              quick presses merge into one bake, the title says where the sun is
+  F12         save the current frame as wgpu-skybox-frame-NNNNNN.png in the working folder,
+              one file a press (the same frame saved again: -2, -3, ... before .png)
   Esc         quit (as does closing the window)
   left-drag   orbit the camera around its target
   wheel       zoom: up (away from you) zooms in, down zooms out
