@@ -333,6 +333,14 @@ CONTRADICTIONS = {
         lambda: ws.Sky(atmosphere=ws.Atmosphere(sun_elevation=5), sun=ws.Atmosphere().sun),
         ("sun", 'model "atmosphere"'),
     ),
+    "render: a sun for a scene without a sky": (
+        lambda: render(scene=Scene(sky=None), sun=(0, 1, 0), size=(8, 8)),
+        ("sun=", "sky=None"),
+    ),
+    "OffscreenRenderer: a face size for a scene without a sky": (
+        lambda: OffscreenRenderer(ws.get_device(), Scene(sky=None), face_size=64),
+        ("face_size=", "sky=None"),
+    ),
     "Sky: an atmosphere beside model procedural": (
         lambda: ws.Sky(model="procedural", atmosphere=ws.Atmosphere()),
         ('model "procedural"', "atmosphere"),

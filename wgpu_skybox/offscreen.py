@@ -131,7 +131,7 @@ class OffscreenRenderer:
         self.device = device or get_device()
         if scene_changes:  # sun=..., face_size=...: shorthands for the sky's fields
             check_instance(scene, "scene", Scene)
-            scene = scene.with_sky(**scene_changes)
+            scene = _with_sky_changes(scene, scene_changes)
         plan = make_plan(scene, settings)  # checks the scene and resolves the settings
         self.plan = plan
         self.scene_renderer = SceneRenderer(
@@ -237,6 +237,18 @@ _renderers: dict[tuple, OffscreenRenderer] = {}
 _renderers_lock = threading.Lock()
 
 
+def _with_sky_changes(scene: Scene, changes: dict) -> Scene:
+    """``scene`` with the sky's fields given to render() or a renderer (sun=, face_size=):
+    on a scene without a sky they would change nothing, so they are an error."""
+    if scene.sky is None:
+        names = ", ".join(f"{name}=" for name in changes)
+        raise ValueError(
+            f"{names} change the sky, and this scene has none (sky=None): "
+            "give it one (Scene(sky=Sky(...))) or leave them out"
+        )
+    return scene.with_sky(**changes)
+
+
 def render(
     time: float = 0.0,
     size: Size = (640, 480),
@@ -252,13 +264,14 @@ def render(
     ``time`` is in seconds (frame N of the seed is N / 60); ``camera=None`` is the
     scene's camera (the seed's orbit); ``material`` (a preset name, "cycle" or
     (r, g, b, reflectivity)) overrides every sphere's. ``sun=`` and ``face_size=``
-    change the sky. Renderers are cached per scene and settings, so repeated calls
-    only render. Safe to call from several threads (calls are serialised).
+    change the sky (a ValueError on a scene without one). Renderers are cached per scene
+    and settings, so repeated calls only render. Safe to call from several threads
+    (calls are serialised).
     """
     check_instance(scene, "scene", Scene)
     settings = resolve_settings(settings)
     if sky_changes:
-        scene = scene.with_sky(**sky_changes)
+        scene = _with_sky_changes(scene, sky_changes)
     device = get_device()  # the adapter chosen now (prefer_adapter, the environment)
     key = (id(device), scene, settings)
     with _renderers_lock:
