@@ -90,17 +90,24 @@ def probe_folder(path: Path) -> None:
     will: a folder that permission bits call writable may still take no file (/proc,
     /sys or a read-only mount for root), and that is found out here, before the work.
     Raises ValueError naming the folder."""
+    from .interrupts import signals_blocked
+
     probe = path.parent / temporary_name(path)
-    try:
-        fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
-    except OSError as exc:
-        raise ValueError(
-            f"the output folder {quoted_path(path.parent)} takes no new file "
-            f"({exc.strerror or exc}): write the output elsewhere"
-        ) from None
-    os.close(fd)
-    with contextlib.suppress(OSError):
-        os.unlink(probe)
+    # A Ctrl-C between the file's creation and its removal left it behind: the signals
+    # wait for the few system calls.
+    with signals_blocked():
+        try:
+            fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        except OSError as exc:
+            raise ValueError(
+                f"the output folder {quoted_path(path.parent)} takes no new file "
+                f"({exc.strerror or exc}): write the output elsewhere"
+            ) from None
+        try:
+            os.close(fd)
+        finally:
+            with contextlib.suppress(OSError):
+                os.unlink(probe)
 
 
 _umask_lock = threading.Lock()
