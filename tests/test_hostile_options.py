@@ -211,8 +211,16 @@ _NOT_FOR_THE_SKY = {
 }
 
 
-@pytest.mark.parametrize("case", list(_NOT_FOR_THE_SKY))
-@pytest.mark.parametrize("command", ["snapshot", "plan", "export-sky"])
+# export-sky has no --sky (it writes the cube): its cases are the others.
+_CASES = [
+    (command, case)
+    for command in ("snapshot", "plan", "export-sky")
+    for case in _NOT_FOR_THE_SKY
+    if not (command == "export-sky" and "--sky" in _NOT_FOR_THE_SKY[case][0])
+]
+
+
+@pytest.mark.parametrize("command, case", _CASES)
 def test_a_knob_given_for_another_sky_is_an_error(capsys, tmp_path, monkeypatch, command, case):
     """`snapshot --sky-model atmosphere --bake cpu` (or --quantize truncate, --texel-format
     rgba8unorm) and `--atmosphere-steps 8` on the procedural sky exited 0 without a word.
@@ -221,8 +229,6 @@ def test_a_knob_given_for_another_sky_is_an_error(capsys, tmp_path, monkeypatch,
 
     monkeypatch.chdir(REPO)
     options, words = _NOT_FOR_THE_SKY[case]
-    if command == "export-sky" and "--sky" in options:
-        pytest.skip("export-sky has no --sky: it writes the cube")
     out = {"snapshot": [tmp_path / "o.png", "--size", "8x6"], "plan": []}.get(
         command, [tmp_path / "o.exr", "--layout", "cross", "--size", "4"]
     )
