@@ -49,6 +49,8 @@ WRONG_TYPES = {
     "directions as text": (lambda: sky(["a", "b", "c"]), "directions"),
     "texel format as a number": (lambda: RenderSettings(texel_format=8), "texel_format"),
     "adapter as a number": (lambda: ws.get_device(adapter=3), "adapter"),
+    "device as a string": (lambda: ws.OffscreenRenderer(device="x"), "device must be a GPUDevice"),
+    "an atmosphere of the wrong kind": (lambda: ws.Sky(atmosphere="earth"), "an Atmosphere"),
 }
 
 # The right kind, a wrong value: ValueError, naming the argument.

@@ -75,6 +75,25 @@ def test_bad_frame_ranges_are_refused_before_rendering(capsys, tmp_path, name, f
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("taken", ["folder", "link to /dev/null"])
+def test_a_middle_frame_s_name_that_takes_no_file_is_refused_before_rendering(
+    capsys, tmp_path, taken
+):
+    """Only the first and the last names were checked: with e_01.png a folder, frames 0
+    and 2 were written before the error, and a link to /dev/null there was replaced by a
+    PNG. Every name of the range is held to what the folder has now, before any frame."""
+    middle = tmp_path / "e_01.png"
+    if taken == "folder":
+        middle.mkdir()
+    else:
+        middle.symlink_to("/dev/null")
+    status = main(["snapshot", str(tmp_path / "e_%02d.png"), "--frames", "0:3", "--size", "8x6"])
+    err = capsys.readouterr().err
+    assert status == 2 and "e_01.png" in err and "Traceback" not in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["e_01.png"]
+    assert middle.is_dir() or middle.is_symlink()
+
+
 def test_frames_and_a_single_time_exclude_each_other(capsys, tmp_path):
     with pytest.raises(SystemExit) as exit:
         main(["snapshot", str(tmp_path / "o_%d.png"), "--frames", "0:2", "--time", "1"])

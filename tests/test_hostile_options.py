@@ -369,3 +369,28 @@ def test_every_output_that_takes_no_file_is_refused_before_the_work(capsys, args
     words = ("takes no new file",) if os.geteuid() == 0 else ()
     assert_clear_error(status, err, *words)
     assert ".tmp" not in err and stdout == ""
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["snapshot", "OUT.png", "--msaa", "-4"], "expected one of 1, 4, got '-4'"),
+        (
+            ["export-sky", "FACES", "--layout", "faces", "--size", "8", "--sky-model", "atmosphere",
+             "--tone-map", "agx"],
+            "add --image-format png",
+        ),
+        (
+            ["export-sky", "OUT.png", "--layout", "cross", "--size", "8", "--tone-map", "aces"],
+            "this sky is 8-bit",
+        ),
+    ],
+)  # fmt: skip
+def test_the_error_says_the_rule_and_the_way_out(capsys, tmp_path, args, words):
+    """--msaa -4 said "a number >= 0" (0 is refused too); a tone map on a faces export
+    said "this export needs none" where --image-format png was the way; an 8-bit sky was
+    called an HDR one."""
+    names = {"OUT.png": str(tmp_path / "o.png"), "FACES": str(tmp_path / "faces")}
+    status, _, err = run_main(capsys, *[names.get(a, a) for a in args])
+    assert_clear_error(status, err, words)
+    assert list(tmp_path.iterdir()) == []

@@ -144,7 +144,8 @@ def check_choice(value, name: str, choices):
 def check_instance(value, name: str, kind: type):
     """``value`` itself when it is a ``kind``."""
     if not isinstance(value, kind):
-        raise TypeError(f"{name} must be a {kind.__name__}, not {excerpt(value)}")
+        article = "an" if kind.__name__[:1].lower() in "aeiou" else "a"
+        raise TypeError(f"{name} must be {article} {kind.__name__}, not {excerpt(value)}")
     return value
 
 

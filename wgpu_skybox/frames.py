@@ -65,7 +65,31 @@ def frame_paths(pattern: str, frames: range) -> Callable[[int], str]:
 
     for frame in (frames[0], frames[-1]):
         check_output_path(name(frame))
+    _check_names_taken(str(pattern), frames, name)
     return name
+
+
+def _check_names_taken(pattern: str, frames: range, name) -> None:
+    """Every frame's name as the folder has it now: a folder or a link to something
+    that is not a file under a name of the range was found only when its frame came
+    (frames written before it). One listing of the folder, however long the range."""
+    folder, file_pattern = os.path.split(pattern)
+    if "%" not in file_pattern:  # the number names folders: each is checked as written
+        return
+    head, field_and_tail = file_pattern.split("%", 1)
+    tail = _PATTERN.sub("", "%" + field_and_tail, count=1)
+    numbered = re.compile(re.escape(head) + r"(\d+)" + re.escape(tail) + r"\Z")
+    try:
+        entries = list(os.scandir(folder or "."))
+    except OSError:
+        return  # check_output_path above has said what is wrong with the folder
+    for entry in entries:
+        match = numbered.match(entry.name)
+        if match is None or entry.is_file(follow_symlinks=False):
+            continue  # not a frame's, or a file the frame replaces
+        frame = int(match[1])
+        if frame in frames and os.path.basename(name(frame)) == entry.name:
+            check_output_path(name(frame))
 
 
 def _check_frames(frames) -> range:

@@ -128,6 +128,8 @@ class OffscreenRenderer:
         settings: RenderSettings = SEED_SETTINGS,
         **scene_changes,
     ):
+        if device is not None:
+            check_instance(device, "device", wgpu.GPUDevice)
         self.device = device or get_device()
         if scene_changes:  # sun=..., face_size=...: shorthands for the sky's fields
             check_instance(scene, "scene", Scene)

@@ -314,7 +314,8 @@ class RenderPlan:
         return (
             f"GPU memory: {mib(memory['scene'])} for the scene + {mib(memory['frame'])} "
             f"for a {size[0]}x{size[1]} frame; host memory: {mib(memory['host'])} for "
-            f"{recorded_draws(self):,} recorded draws and {len(self.probes)} probes"
+            f"{recorded_draws(self):,} recorded draws and {len(self.probes)} "
+            + ("probe" if len(self.probes) == 1 else "probes")
         )
 
 

@@ -138,9 +138,15 @@ def export_sky(
     image_format = image_format_of(out, layout, image_format, float_sky)
     if tone_map is not None:
         check_choice(tone_map, "tone map", TONE_MAPS)
-        if not float_sky or image_format != "png":
+        if not float_sky:
             raise ValueError(
-                "--tone-map makes an 8-bit PNG of a float (HDR) sky; this export needs none"
+                "--tone-map makes an 8-bit PNG of an HDR sky; this sky is 8-bit and is "
+                "written as it is: leave out --tone-map"
+            )
+        if image_format != "png":
+            raise ValueError(
+                f"--tone-map makes an 8-bit PNG, and this export writes {image_format}: "
+                "add --image-format png (faces) or name a .png, or leave out --tone-map"
             )
     if float_sky and image_format == "png" and tone_map is None:
         raise ValueError(

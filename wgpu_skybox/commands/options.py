@@ -74,7 +74,10 @@ def positive_count(text: str) -> int:
 
 def choice_int(choices):
     def parse(text: str) -> int:
-        value = count(text)
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
         if value not in choices:
             raise argparse.ArgumentTypeError(
                 f"expected one of {', '.join(map(str, choices))}, got {text!r}"
