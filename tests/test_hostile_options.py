@@ -394,3 +394,36 @@ def test_the_error_says_the_rule_and_the_way_out(capsys, tmp_path, args, words):
     status, _, err = run_main(capsys, *[names.get(a, a) for a in args])
     assert_clear_error(status, err, words)
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.fixture
+def mount_point(tmp_path):
+    """An empty tmpfs mounted on a folder of tmp_path, unmounted after the test."""
+    import subprocess
+
+    folder = tmp_path / "mounted"
+    folder.mkdir()
+    made = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(folder)], capture_output=True
+    )
+    if made.returncode != 0:
+        pytest.skip(f"mounting a tmpfs needs root and CAP_SYS_ADMIN here: {made.stderr!r}")
+    yield folder
+    subprocess.run(["umount", str(folder)], check=True)
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["web", "MOUNT", "--face-size", "8"],
+        ["export-sky", "MOUNT", "--layout", "faces", "--size", "8"],
+    ],
+    ids=["web", "export-sky faces"],
+)
+def test_a_mount_point_as_the_output_folder_is_refused_before_the_work(capsys, mount_point, args):
+    """A folder output is built beside its folder and moved into place, which a mount point
+    refuses: the rename said "Device or resource busy" after the work. Now refused first,
+    saying to name a folder inside it."""
+    status, _, err = run_main(capsys, *[str(mount_point) if a == "MOUNT" else a for a in args])
+    assert_clear_error(status, err, "is a mount point", "name a new folder inside it")
+    assert list(mount_point.iterdir()) == [] and list(mount_point.parent.iterdir()) == [mount_point]

@@ -85,6 +85,17 @@ def check_output_path(path, suffix: str = ".png") -> Path:
     return Path(text)
 
 
+def check_not_a_mount_point(folder: Path, what: str) -> None:
+    """Raise ValueError when ``folder`` is a mount point: a folder output (``what``) is
+    built beside it and moved into its place, and a mount point cannot be replaced (the
+    rename said "Device or resource busy" once the work was done)."""
+    if folder.is_dir() and os.path.ismount(folder):
+        raise ValueError(
+            f"the output folder {quoted_path(folder)} is a mount point, which {what} "
+            f"cannot replace: name a new folder inside it ({quoted_path(folder / 'out')})"
+        )
+
+
 def probe_folder(path: Path) -> None:
     """Create and remove a temporary file beside ``path``, as the writes that follow
     will: a folder that permission bits call writable may still take no file (/proc,

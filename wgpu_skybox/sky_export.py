@@ -19,7 +19,13 @@ from pathlib import Path
 import numpy as np
 
 from .arguments import check_choice
-from .atomic_file import check_output_path, probe_folder, temporary_name, write_atomically
+from .atomic_file import (
+    check_not_a_mount_point,
+    check_output_path,
+    probe_folder,
+    temporary_name,
+    write_atomically,
+)
 from .choices import EXPORT_LAYOUTS, IMAGE_FORMATS
 from .png import encode_png
 from .sky_images import FACE_NAMES, faces_to_cross, layers_to_faces, layers_to_panorama
@@ -220,7 +226,9 @@ def check_faces_folder(folder) -> Path:
             f"the folder that would hold the faces does not exist: {str(folder.parent)!r}"
         )
     # The set is staged beside the folder (beside its target, through a link).
-    probe_folder(folder.resolve() if folder.is_symlink() else folder)
+    target = folder.resolve() if folder.is_symlink() else folder
+    check_not_a_mount_point(target, "a face set")
+    probe_folder(target)
     return folder
 
 

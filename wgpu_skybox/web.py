@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__, controls
-from .atomic_file import name_limit, probe_folder
+from .atomic_file import check_not_a_mount_point, name_limit, probe_folder
 from .colour import srgb_to_linear
 from .cube_faces import FACE_AXES
 from .geometry import mesh_data
@@ -284,6 +284,7 @@ def check_site_folder(folder) -> Path:
         raise ValueError(f"the folder {quoted_path(parent)} is not writable")
     if len(os.fsencode(folder.name)) + 16 > name_limit(parent):
         raise ValueError(f"the folder name is too long for its file system: {shown}")
+    check_not_a_mount_point(folder, "a site")
     probe_folder(folder)  # the site is built beside it, then moved into place
     return folder
 
