@@ -407,7 +407,14 @@ def mount_point(tmp_path):
         ["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(folder)], capture_output=True
     )
     if made.returncode != 0:
-        pytest.skip(f"mounting a tmpfs needs root and CAP_SYS_ADMIN here: {made.stderr!r}")
+        from conftest import IN_CI
+
+        # Outside CI a user without root may run the suite: told, not failed. CI runs as
+        # root on a machine that mounts (make test), so there it must check.
+        reason = f"mounting a tmpfs needs root and CAP_SYS_ADMIN: {made.stderr!r}"
+        if IN_CI:
+            pytest.fail(f"CI=true and {reason}")
+        pytest.skip(reason)
     yield folder
     subprocess.run(["umount", str(folder)], check=True)
 

@@ -4,8 +4,8 @@ Every pipeline, LUT and buffer is made once from the AtmospherePlan; ``run`` run
 passes (``sun_only``: the cube's bake alone, which is all a moving sun re-runs: the LUTs
 do not depend on it); ``encode`` records them whole into one encoder (for a timing).
 
-A pass of large settings takes minutes (a 1024 x 1024 multiple-scattering LUT of 4096
-steps: 275 billion steps), and a signal cannot end the process while the GPU runs it:
+A pass of large settings takes minutes (a 1024 x 1024 multiple-scattering LUT of 1000
+steps: 67 billion steps), and a signal cannot end the process while the GPU runs it:
 the driver finishes the work first. So ``run`` splits each pass into tiles of at most
 STEPS_PER_SUBMIT integration steps, submitted and waited for one at a time; a signal
 then raises its exception between two tiles. Every texel is computed as it would be in
@@ -26,8 +26,8 @@ from .wgsl import joined_source
 # within a second: on one core of lavapipe a tile of them takes 0.05 s in the
 # transmittance LUT (measured 45 million steps a second), 0.03 s in the multiple-
 # scattering LUT (73 million) and 0.1 s in the sky's bake (20 million; its steps do more).
-# A tile is never smaller than one workgroup: in the multiple-scattering LUT at 4096
-# steps that is 16.8 million steps, 0.23 s.
+# A tile is never smaller than one workgroup: in the multiple-scattering LUT at its most
+# steps (1000) that is 4.1 million steps, about 0.06 s.
 STEPS_PER_SUBMIT = 1 << 21
 WORKGROUP = 8  # the passes' workgroups are 8 x 8 texels
 

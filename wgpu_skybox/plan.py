@@ -7,6 +7,7 @@ that does not reflect. ``wgpu-skybox plan`` prints it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field, replace
 from enum import Enum
 
@@ -325,7 +326,7 @@ def _sun_disc_line(model, face_size: int, cube_format: str) -> str:
     from .atmosphere import LARGEST, sun_disc_peak
 
     peak = sun_disc_peak(model, face_size)
-    across = f"{2 * model.sun_angular_radius * 57.29577951308232:.3g} deg across"
+    across = f"{math.degrees(2 * model.sun_angular_radius):.3g} deg across"
     if peak <= LARGEST[cube_format]:
         return f"sun disc: {across}, up to {peak:.3g} a texel, its energy kept"
     return (

@@ -507,7 +507,10 @@ class Shared {
 
   // A buffer that one bake of the mips or the irradiance needs, freed after it.
   scratchBuffer(values, usage, label) {
-    const buffer = this.buffer(values, usage, label);
+    return this.asScratch(this.buffer(values, usage, label));
+  }
+
+  asScratch(buffer) {
     (this.scratch ??= []).push(buffer);
     return buffer;
   }
@@ -656,8 +659,7 @@ class Shared {
     }
     const [partialsPipeline, totalPipeline] = this.irradiancePipelines;
     const groups = Math.ceil(size / 8);
-    const partials = device.createBuffer({ label: "sky irradiance partial sums", size: groups * groups * this.data.partial_bytes, usage: GPUBufferUsage.STORAGE });
-    (this.scratch ??= []).push(partials);
+    const partials = this.asScratch(device.createBuffer({ label: "sky irradiance partial sums", size: groups * groups * this.data.partial_bytes, usage: GPUBufferUsage.STORAGE }));
     const faces = texture.createView({ dimension: "2d-array", baseMipLevel: 0, mipLevelCount: 1, arrayLayerCount: 6 });
     const first = device.createBindGroup({
       layout: partialsPipeline.getBindGroupLayout(0),
