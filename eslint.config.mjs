@@ -10,7 +10,7 @@ const browser = [
 
 export default [
   {
-    files: ["wgpu_skybox/site/**/*.js"],
+    files: ["wgpu_skybox/web/page/**/*.js"],
     languageOptions: {
       ecmaVersion: 2024,
       sourceType: "module",

@@ -77,7 +77,7 @@ def snapshot(page, frame: int, width: int, height: int) -> np.ndarray:
 @contextmanager
 def serving(folder):
     """Serve ``folder`` on 127.0.0.1 (any free port) in a thread; yields the server."""
-    from wgpu_skybox.web_server import SiteServer
+    from wgpu_skybox.web.server import SiteServer
 
     server = SiteServer(folder, port=0)
     thread = threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05})
@@ -98,8 +98,8 @@ def main(argv=None) -> int:
 
     from playwright.sync_api import sync_playwright
 
-    from wgpu_skybox.png import write_png
-    from wgpu_skybox.web import write_site
+    from wgpu_skybox.outputs.png import write_png
+    from wgpu_skybox.web.site import write_site
 
     args = sys.argv[1:] if argv is None else argv
     out, frame = args[0], int(args[1]) if len(args) > 1 else 60

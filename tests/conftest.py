@@ -38,7 +38,7 @@ def private_cache(tmp_path_factory):
 @pytest.fixture(scope="session")
 def device():
     """The package's shared device. Without an adapter: skip locally, fail under CI."""
-    from wgpu_skybox.gpu import NoGPUError, get_device
+    from wgpu_skybox.gpu.device import NoGPUError, get_device
 
     try:
         return get_device()

@@ -18,7 +18,7 @@ REPO = Path(__file__).resolve().parent.parent
 def sunset_panorama(width: int = 1024) -> np.ndarray:
     """A low sun over a dim land: a sky from deep blue to orange at the horizon, a sun
     disc of radiance 40000 with a wide glow, soft bands of cloud, a dark ground."""
-    from wgpu_skybox.sky_images import panorama_directions
+    from wgpu_skybox.skies.images import panorama_directions
 
     height = width // 2
     d = panorama_directions(width, height)

@@ -211,7 +211,7 @@ def scene_labels(scene, eye, rays, skip=None, near_plane=None) -> np.ndarray:
 
 def seed_labels(eye, target, fov, width, height, near=None) -> np.ndarray:
     """``scene_labels`` of the seed's scene seen from a camera (``near`` as in trace)."""
-    from wgpu_skybox.scene import SEED_SCENE
+    from wgpu_skybox.model.scene import SEED_SCENE
 
     rays = camera_rays(eye, target, fov, width, height)
     return scene_labels(SEED_SCENE, eye, rays, near_plane=near_plane_of(eye, target, near))
@@ -224,7 +224,7 @@ def trace_scene(scene, eye, rays, time=0.0, skip=None):
     reflected direction meets (its probe), with the other spheres reflecting the
     sky there: one bounce, as the renderer defines it. ``skip`` leaves a sphere out.
     """
-    from wgpu_skybox.materials import material_at
+    from wgpu_skybox.model.materials import material_at
 
     eye = np.asarray(eye, float)
     shape = rays.shape[:-1]

@@ -12,11 +12,11 @@ from conftest import assert_levels, away_from_edges, read_png, run_cli
 from wgpu_skybox import OffscreenRenderer, bake_faces, sky
 from wgpu_skybox.bench.accuracy import GROUND_TRUTH, STUDY_TIME, ground_truth, image_error
 from wgpu_skybox.checks.sky_eval import evaluate_sky
-from wgpu_skybox.cube_texture import read_cube
-from wgpu_skybox.gpu_bake import GPUBaker
-from wgpu_skybox.procedural_sky import SUN_DIRECTION, SUN_DISC_COS
-from wgpu_skybox.scene import SEED_SCENE
-from wgpu_skybox.settings import SEED_SETTINGS, RenderSettings
+from wgpu_skybox.gpu.cube_texture import read_cube
+from wgpu_skybox.gpu.sky_bake import GPUBaker
+from wgpu_skybox.model.scene import SEED_SCENE
+from wgpu_skybox.model.settings import SEED_SETTINGS, RenderSettings
+from wgpu_skybox.skies.procedural import SUN_DIRECTION, SUN_DISC_COS
 
 
 def test_the_wgsl_sky_equals_the_numpy_sky_at_10000_directions(device):
@@ -51,7 +51,7 @@ def test_cpu_and_gpu_bakes_agree_within_one_level(device, fmt, mode, n):
 
 
 def test_float_formats_keep_more_of_the_sky_than_bytes():
-    from wgpu_skybox.cube_faces import cube_directions
+    from wgpu_skybox.skies.cube_faces import cube_directions
 
     n = 32
     truth = sky(cube_directions(n))

@@ -11,11 +11,11 @@ import pytest
 from conftest import run_cli
 
 from wgpu_skybox import QUALITY_PRESETS, Camera, RenderSettings, make_plan, render
-from wgpu_skybox.bake import bake_faces, sun_coverage
 from wgpu_skybox.bench.accuracy import GROUND_TRUTH, image_error
 from wgpu_skybox.checks.checker_filter import light_shares
-from wgpu_skybox.cube_faces import FACE_MATRICES, texel_coordinates
-from wgpu_skybox.procedural_sky import SUN_DIRECTION, SUN_DISC_COLOUR, SUN_DISC_COS, sky_from
+from wgpu_skybox.skies.bake import bake_faces, sun_coverage
+from wgpu_skybox.skies.cube_faces import FACE_MATRICES, texel_coordinates
+from wgpu_skybox.skies.procedural import SUN_DIRECTION, SUN_DISC_COLOUR, SUN_DISC_COS, sky_from
 
 # -- the filtered checker ------------------------------------------------------------------
 
@@ -123,8 +123,8 @@ def test_the_covered_bake_mixes_the_disc_by_its_share():
 
 
 def test_the_gpu_bake_covers_the_edge_as_numpy_does(device):
-    from wgpu_skybox.cube_texture import read_cube
-    from wgpu_skybox.gpu_bake import GPUBaker
+    from wgpu_skybox.gpu.cube_texture import read_cube
+    from wgpu_skybox.gpu.sky_bake import GPUBaker
 
     for size in (16, 256):
         texture, _ = GPUBaker(device, "rgba8unorm", "round", "coverage").bake(size, SUN_DIRECTION)
@@ -153,7 +153,7 @@ def test_the_fine_preset_reaches_the_goal_on_the_seed(device, size):
 
 
 def test_the_fine_preset_on_a_grazing_view_of_the_floor(device):
-    from wgpu_skybox.offscreen import downsample
+    from wgpu_skybox.gpu.offscreen import downsample
 
     camera = Camera(eye=(0.5, 0.35, 8.5), target=(0.0, 0.0, -9.0), fov=60)
     # Seen from just above the floor a pixel near the horizon spans cells in depth:
@@ -185,7 +185,7 @@ def test_analytic_edges_change_only_the_pixels_an_edge_crosses(device):
 
 def test_the_eye_just_outside_the_sphere_still_draws_the_silhouette(device):
     # Just outside the sphere: the proxy spans the whole view, the edge pass draws once.
-    from wgpu_skybox.scene import SEED_SCENE
+    from wgpu_skybox.model.scene import SEED_SCENE
 
     sphere = SEED_SCENE.spheres[0]
     eye = (sphere.center[0], sphere.center[1], sphere.center[2] + sphere.radius * 1.005)

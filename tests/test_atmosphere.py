@@ -11,14 +11,14 @@ import math
 import numpy as np
 import pytest
 
-from wgpu_skybox.atmosphere import EFFECTS, Atmosphere, sun_direction
 from wgpu_skybox.checks.atmosphere_functions import atmosphere_function, atmosphere_view
 from wgpu_skybox.checks.atmosphere_reference import AtmosphereReference
-from wgpu_skybox.cube_faces import cube_directions
-from wgpu_skybox.plan import make_plan
-from wgpu_skybox.scene import Scene, Sky
-from wgpu_skybox.settings import RenderSettings
-from wgpu_skybox.sky_export import sky_layers
+from wgpu_skybox.model.atmosphere import EFFECTS, Atmosphere, sun_direction
+from wgpu_skybox.model.scene import Scene, Sky
+from wgpu_skybox.model.settings import RenderSettings
+from wgpu_skybox.outputs.sky_export import sky_layers
+from wgpu_skybox.plan.render_plan import make_plan
+from wgpu_skybox.skies.cube_faces import cube_directions
 
 EARTH = Atmosphere()
 R, H = EARTH.planet_radius, EARTH.atmosphere_height
@@ -532,7 +532,7 @@ def test_export_sky_writes_the_radiance_itself(device, tmp_path):
     which the float64 integral gives within 1 %."""
     from conftest import run_cli
 
-    from wgpu_skybox.sky_images import read_image
+    from wgpu_skybox.skies.images import read_image
 
     out = tmp_path / "sky.exr"
     args = ("--sky-model", "atmosphere", "--sun-elevation", "20")

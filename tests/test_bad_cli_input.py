@@ -17,12 +17,12 @@ import pytest
 from conftest import REPO, disk_full_after, read_png, run_cli
 
 from wgpu_skybox.cli import main
-from wgpu_skybox.memory import set_budget
+from wgpu_skybox.plan.memory import set_budget
 
 
 @pytest.fixture(autouse=True)
 def _default_budget_and_adapter():
-    from wgpu_skybox.gpu import prefer_adapter
+    from wgpu_skybox.gpu.device import prefer_adapter
 
     yield
     set_budget(None)  # --memory-budget and --adapter in-process set process-wide choices
@@ -439,7 +439,7 @@ def test_ctrl_c_at_every_import_before_the_handlers_is_quiet():
     assert listed.returncode == 0, listed.stderr
     names = listed.stdout.split()
     assert names[0] == "wgpu_skybox", names  # what the console script imports first
-    assert {"wgpu_skybox.entry", "wgpu_skybox.interrupts"} <= set(names), names
+    assert {"wgpu_skybox.entry", "wgpu_skybox.runtime.interrupts"} <= set(names), names
     # 1: the package itself is still being looked for, the interpreter's moment; from the
     # first import the package's own code makes, every one.
     for at in range(2, len(names) + 1):
@@ -530,7 +530,7 @@ def test_ctrl_c_while_the_device_opens_is_quiet(device, tmp_path):
 
 _SIGNAL_IN_A_WEAKREF_CALLBACK = """
 import os, signal, time, weakref
-from wgpu_skybox.interrupts import install_signal_handlers
+from wgpu_skybox.runtime.interrupts import install_signal_handlers
 
 install_signal_handlers()
 
@@ -569,8 +569,8 @@ def test_ctrl_c_inside_a_weakref_callback_is_raised_after_it():
 
 
 def test_a_signal_inside_the_write_removes_the_temporary(tmp_path):
-    from wgpu_skybox.atomic_file import write_atomically
-    from wgpu_skybox.interrupts import Interrupted, install_signal_handlers
+    from wgpu_skybox.runtime.atomic_file import write_atomically
+    from wgpu_skybox.runtime.interrupts import Interrupted, install_signal_handlers
 
     install_signal_handlers()
     try:
@@ -658,7 +658,7 @@ def test_an_error_with_nowhere_to_say_it_still_exits_2(stderr):
 
 
 def test_an_unknown_adapter_lists_the_adapters_there_are(device, capsys, tmp_path):
-    from wgpu_skybox.gpu import adapter_name, list_adapters
+    from wgpu_skybox.gpu.device import adapter_name, list_adapters
 
     status, _, err = run_main(capsys, "plan", "--adapter", "no-such-gpu")
     assert status == 0  # plan needs no device
@@ -678,7 +678,7 @@ def test_the_adapter_is_chosen_by_name_any_case_from_option_or_environment(devic
 
 
 def test_hardware_adapters_come_before_software_ones():
-    from wgpu_skybox.gpu import adapter_rank
+    from wgpu_skybox.gpu.device import adapter_rank
 
     infos = [
         {"adapter_type": "CPU", "backend_type": "Vulkan"},

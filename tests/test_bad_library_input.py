@@ -24,8 +24,8 @@ from wgpu_skybox import (
     render,
     sky,
 )
-from wgpu_skybox.arguments import excerpt
-from wgpu_skybox.memory import MemoryBudgetError
+from wgpu_skybox.plan.memory import MemoryBudgetError
+from wgpu_skybox.runtime.arguments import excerpt
 
 # Wrong kinds of value: TypeError, naming the argument.
 WRONG_TYPES = {
@@ -167,13 +167,13 @@ ENTRY_POINTS = {
 
 
 def _export_sky(a, b):
-    from wgpu_skybox.sky_export import export_sky
+    from wgpu_skybox.outputs.sky_export import export_sky
 
     return export_sky(a, b, scene=Scene(), settings="seed")
 
 
 def _parse_settings(a):
-    from wgpu_skybox.scene_file import parse_settings
+    from wgpu_skybox.model.scene_file import parse_settings
 
     return parse_settings(a if not isinstance(a, str) else f"[settings]\nmsaa = {a!r}\n")
 
@@ -254,7 +254,7 @@ def test_one_offscreen_renderer_is_safe_from_four_threads(device):
 
 
 def test_a_cube_map_larger_than_one_allocation_is_refused_before_the_bake(device):
-    from wgpu_skybox.scene import SEED_SCENE
+    from wgpu_skybox.model.scene import SEED_SCENE
 
     scene = SEED_SCENE.with_sky(face_size=8192)
     with pytest.raises(MemoryBudgetError, match="sky cube map"):
@@ -292,7 +292,7 @@ def test_geometry_is_capped_per_frame(device):
 
 
 def test_the_memory_estimate_adds_up_the_textures(device):
-    from wgpu_skybox.plan import make_plan
+    from wgpu_skybox.plan.render_plan import make_plan
 
     plan = make_plan()
     memory = plan.memory_bytes((640, 480))

@@ -90,7 +90,7 @@ def test_the_floor_model_counts_the_pixels_the_ray_tracer_does():
     from raytrace import camera_rays, first_hits
 
     from wgpu_skybox.bench.floor_model import MODEL_TIME, pixel_classes
-    from wgpu_skybox.scene import SEED_SCENE
+    from wgpu_skybox.model.scene import SEED_SCENE
 
     camera = SEED_SCENE.camera.at(MODEL_TIME)
     counts = pixel_classes(SEED_SCENE, camera, (160, 120))
@@ -152,7 +152,7 @@ def test_accuracy_options_on_other_benchmarks_are_errors():
 
 def test_the_peer_draws_the_same_scene_shape_and_is_timed_beside_ours(device):
     from wgpu_skybox.bench.peer import PygfxScene, peer_rows
-    from wgpu_skybox.scene import SEED_SCENE
+    from wgpu_skybox.model.scene import SEED_SCENE
 
     image = PygfxScene((80, 60), SEED_SCENE.camera.at(1.0), equal_work=True).frame()
     assert image.shape == (60, 80, 4) and image[..., :3].std() > 10  # a picture, not a clear

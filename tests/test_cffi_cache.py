@@ -11,7 +11,7 @@ from conftest import REPO
 
 _PROBE = r"""
 import sys
-from wgpu_skybox import cffi_cache
+from wgpu_skybox.runtime import cffi_cache
 print("installed" if cffi_cache.install() else "off")
 from wgpu.backends.wgpu_native._ffi import ffi
 # Every declaration, as cffi models it: its name and its type's own C text.
@@ -23,7 +23,7 @@ text = "\n".join(f"{name}: {c_text(tp)} {quals}" for name, (tp, quals) in sorted
 print(len(decls), hashlib.sha256(text.encode()).hexdigest())
 for name in ("WGPUTextureDescriptor", "WGPURenderPassColorAttachment", "WGPUBufferDescriptor"):
     print(name, ffi.sizeof(name), ffi.typeof(name + " *").cname)
-from wgpu_skybox.gpu import get_device
+from wgpu_skybox.gpu.device import get_device
 print(get_device().adapter.info["device"] != "")
 """
 
@@ -74,7 +74,7 @@ def test_a_damaged_cache_is_parsed_and_written_again(device, tmp_path):
 def test_other_cffi_versions_parse_as_usual(monkeypatch):
     import cffi
 
-    from wgpu_skybox import cffi_cache
+    from wgpu_skybox.runtime import cffi_cache
 
     monkeypatch.setattr(cffi, "__version__", "0.0.1")
     monkeypatch.setattr(cffi_cache, "_original_parse", None)

@@ -125,9 +125,9 @@ def _parsers_and_options(parser, path=()):
 
 def _recorded_main(monkeypatch, capsys):
     """``main`` whose commands record their parsed arguments instead of running."""
-    from wgpu_skybox import memory
     from wgpu_skybox.cli import main
     from wgpu_skybox.commands import command_modules
+    from wgpu_skybox.plan import memory
 
     seen = []
     for module in command_modules():
@@ -370,7 +370,7 @@ def test_help_lists_the_commands():
 def test_every_knob_is_an_option_and_a_scene_key(tmp_path):
     """A quality knob is declared once (settings.knob): the command line's option, its
     --help and the scene file's [settings] key all come from that declaration."""
-    from wgpu_skybox.settings import quality_knobs
+    from wgpu_skybox.model.settings import quality_knobs
 
     knobs = quality_knobs()
     assert len(knobs) >= 12
@@ -409,7 +409,7 @@ def test_without_an_adapter_named_the_primary_backends_are_asked_first(device):
         [
             sys.executable,
             "-c",
-            "from wgpu_skybox.gpu import list_adapters; "
+            "from wgpu_skybox.gpu.device import list_adapters; "
             "print(any(a.info.get('backend_type') == 'OpenGL' for a in list_adapters()))",
         ],
         capture_output=True,

@@ -5,7 +5,7 @@ import pytest
 import reference as ref
 
 from wgpu_skybox import direction_to_texel, face_directions
-from wgpu_skybox.cube_faces import texel_direction
+from wgpu_skybox.skies.cube_faces import texel_direction
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick
@@ -44,7 +44,7 @@ def test_top_left_texel_points_at_the_expected_corner(face):
 
 def test_the_bake_shaders_face_table_is_the_python_table(device):
     from wgpu_skybox.checks.face_table import wgsl_face_directions
-    from wgpu_skybox.cube_faces import FACE_AXES
+    from wgpu_skybox.skies.cube_faces import FACE_AXES
 
     rng = np.random.default_rng(9)
     faces = np.repeat(np.arange(6), 200)

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from wgpu_skybox import fast_cffi
+from wgpu_skybox.runtime import fast_cffi
 
 
 def _wgpu_parser():
@@ -64,7 +64,7 @@ def test_const_and_arrays_match_cffi(device):
 
 def test_it_can_be_turned_off_and_the_image_stays_the_same(device, tmp_path):
     script = (
-        "from wgpu_skybox.gpu import get_device; get_device();"
+        "from wgpu_skybox.gpu.device import get_device; get_device();"
         "from wgpu.backends.wgpu_native._ffi import ffi;"
         "print(getattr(ffi._parser, '_wgpu_skybox_fast', False))"
     )

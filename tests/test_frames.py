@@ -34,8 +34,8 @@ def test_a_sequence_read_back_while_the_next_frame_renders_is_frame_for_frame_re
     the frame render gives alone, with probes re-rendered each frame and supersampling,
     and a sequence stopped early leaves no buffer mapped (the renderer draws on)."""
     from wgpu_skybox import RenderSettings, Scene, Sphere
-    from wgpu_skybox.camera import Camera
-    from wgpu_skybox.offscreen import OffscreenRenderer
+    from wgpu_skybox.gpu.offscreen import OffscreenRenderer
+    from wgpu_skybox.model.camera import Camera
 
     scene = Scene(spheres=(Sphere(reflects="scene"), Sphere(center=(2.5, 1.0, 0.0))))
     settings = RenderSettings(supersample=2)
@@ -191,7 +191,7 @@ def test_the_encoder_threads_run_below_the_renderer():
     import os
     import threading
 
-    from wgpu_skybox.frames import _yield_to_rendering
+    from wgpu_skybox.outputs.frames import _yield_to_rendering
 
     seen = []
 
@@ -212,7 +212,7 @@ def test_every_frame_gets_the_usual_permissions(device, tmp_path):
     import os
     import stat
 
-    from wgpu_skybox.frames import write_frames
+    from wgpu_skybox.outputs.frames import write_frames
 
     previous = os.umask(0o022)
     try:

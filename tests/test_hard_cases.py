@@ -17,14 +17,14 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from wgpu_skybox import Camera, OffscreenRenderer, bake_faces, look_at, render
-from wgpu_skybox.camera import orbit_eye
 from wgpu_skybox.checks.cube_lookup import sample_cube
-from wgpu_skybox.cube_faces import cube_directions
-from wgpu_skybox.cube_texture import upload_cube
-from wgpu_skybox.materials import cycle_material
-from wgpu_skybox.procedural_sky import SUN_DISC_COS, normalize_sun, sky
-from wgpu_skybox.settings import RenderSettings
-from wgpu_skybox.timeline import FrameClock
+from wgpu_skybox.gpu.cube_texture import upload_cube
+from wgpu_skybox.model.camera import orbit_eye
+from wgpu_skybox.model.materials import cycle_material
+from wgpu_skybox.model.settings import RenderSettings
+from wgpu_skybox.model.timeline import FrameClock
+from wgpu_skybox.skies.cube_faces import cube_directions
+from wgpu_skybox.skies.procedural import SUN_DISC_COS, normalize_sun, sky
 
 SEED_MATERIAL = "chrome"
 
@@ -166,8 +166,8 @@ def test_the_proxy_polygon_surrounds_the_circle_the_shader_widens_it_for():
     # 1 / cos(pi / sides) so that the polygon's edges, not only its corners, clear it.
     import re
 
-    from wgpu_skybox.geometry import SILHOUETTE_SIDES, silhouette_polygon
-    from wgpu_skybox.wgsl import shader_folder
+    from wgpu_skybox.gpu.wgsl import shader_folder
+    from wgpu_skybox.model.geometry import SILHOUETTE_SIDES, silhouette_polygon
 
     source = (shader_folder() / "sphere_raycast.wgsl").read_text()
     widen = float(re.search(r"const SILHOUETTE_WIDEN: f32 = ([0-9.]+);", source)[1])

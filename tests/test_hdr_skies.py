@@ -9,8 +9,8 @@ import pytest
 from conftest import run_cli
 
 from wgpu_skybox import Camera, Scene, Sky, make_plan, render
-from wgpu_skybox.hdr_image import HDRImageError, read_radiance
-from wgpu_skybox.sky_images import FACE_NAMES, SkyImageError
+from wgpu_skybox.skies.hdr_image import HDRImageError, read_radiance
+from wgpu_skybox.skies.images import FACE_NAMES, SkyImageError
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

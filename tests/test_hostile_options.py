@@ -53,7 +53,7 @@ def test_bench_outputs_that_take_no_file_are_refused_before_the_study(
 
 
 def test_the_folder_probe_leaves_nothing_behind(tmp_path):
-    from wgpu_skybox.atomic_file import check_output_path
+    from wgpu_skybox.runtime.atomic_file import check_output_path
 
     (tmp_path / "kept.png").write_bytes(b"the user's")
     assert check_output_path(tmp_path / "new.png") == tmp_path / "new.png"
@@ -83,8 +83,8 @@ def test_a_bad_exposure_is_refused_by_the_sky_and_by_the_export(tmp_path, case):
     from dataclasses import replace
 
     from wgpu_skybox import Sky
-    from wgpu_skybox.scene import SEED_SCENE
-    from wgpu_skybox.sky_export import export_sky
+    from wgpu_skybox.model.scene import SEED_SCENE
+    from wgpu_skybox.outputs.sky_export import export_sky
 
     value, kind, words = _BAD_EXPOSURES[case]
     with pytest.raises(kind, match=rf"exposure must .*{words}"):
@@ -140,9 +140,9 @@ def test_an_exported_png_of_the_physical_sky_is_exposed_as_the_frame_is(device, 
     from conftest import read_png
 
     from wgpu_skybox import Sky
-    from wgpu_skybox.plan import make_plan
-    from wgpu_skybox.scene import ATMOSPHERE_EXPOSURE, SEED_SCENE
-    from wgpu_skybox.sky_export import export_sky, sky_layers
+    from wgpu_skybox.model.scene import ATMOSPHERE_EXPOSURE, SEED_SCENE
+    from wgpu_skybox.outputs.sky_export import export_sky, sky_layers
+    from wgpu_skybox.plan.render_plan import make_plan
 
     scene = replace(SEED_SCENE, sky=Sky(model="atmosphere", face_size=16))
     assert scene.sky.exposure == ATMOSPHERE_EXPOSURE == 10.0
@@ -327,7 +327,7 @@ def test_the_plan_says_which_knobs_apply(capsys, monkeypatch, scene, applies, no
 
     from conftest import REPO
 
-    from wgpu_skybox.settings import SKY_KNOBS
+    from wgpu_skybox.model.settings import SKY_KNOBS
 
     monkeypatch.chdir(REPO)
     options = {None: [], "atmosphere": _ATMOSPHERE, "night": ["--scene", "docs/scenes/night.toml"]}

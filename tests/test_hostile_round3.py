@@ -22,7 +22,7 @@ import pytest
 from conftest import REPO, run_cli
 from PIL import Image
 
-from wgpu_skybox.sky_images import FACE_NAMES
+from wgpu_skybox.skies.images import FACE_NAMES
 
 
 def file_size_limit(limit: int):
@@ -216,7 +216,7 @@ def test_web_refuses_a_folder_holding_files_it_did_not_write(tmp_path):
 
 @pytest.fixture
 def served(tmp_path):
-    from wgpu_skybox.web_server import SiteServer
+    from wgpu_skybox.web.server import SiteServer
 
     folder = tmp_path / "site"
     folder.mkdir()
@@ -311,7 +311,7 @@ def test_the_sky_function_normalises_its_directions():
 
 
 def test_export_sky_checks_its_scene():
-    from wgpu_skybox.sky_export import export_sky
+    from wgpu_skybox.outputs.sky_export import export_sky
 
     with pytest.raises(TypeError, match="scene"):
         export_sky("out", "faces", scene="seed", settings="seed")
@@ -484,9 +484,9 @@ def test_a_signal_swept_over_start_up_under_load_never_prints_a_traceback(device
 
 
 def test_the_page_keeps_its_status_to_one_line_and_h_hides_it():
-    page = (REPO / "wgpu_skybox" / "site" / "index.html").read_text()
+    page = (REPO / "wgpu_skybox" / "web" / "page" / "index.html").read_text()
     assert "white-space: nowrap" in page and "text-overflow: ellipsis" in page
     assert "body.quiet #status" in page and "H hide" in page
-    script = (REPO / "wgpu_skybox" / "site" / "skybox.js").read_text()
+    script = (REPO / "wgpu_skybox" / "web" / "page" / "skybox.js").read_text()
     assert "hide status" in script
     assert "requestAnimationFrame never ran" in script

@@ -16,14 +16,14 @@ import numpy as np
 import pytest
 from conftest import run_cli
 
-from wgpu_skybox.atmosphere import Atmosphere
-from wgpu_skybox.atmosphere_bake import WORKGROUP, AtmosphereBaker, tiles
-from wgpu_skybox.cube_texture import create_cube_texture, read_cube
-from wgpu_skybox.memory import HOST_BYTES_PER_DRAW, HOST_BYTES_PER_PROBE, recorded_draws
-from wgpu_skybox.plan import make_plan
-from wgpu_skybox.scene import Scene, Sky
-from wgpu_skybox.scene_file import load_scene
-from wgpu_skybox.settings import RenderSettings
+from wgpu_skybox.gpu.atmosphere_bake import WORKGROUP, AtmosphereBaker, tiles
+from wgpu_skybox.gpu.cube_texture import create_cube_texture, read_cube
+from wgpu_skybox.model.atmosphere import Atmosphere
+from wgpu_skybox.model.scene import Scene, Sky
+from wgpu_skybox.model.scene_file import load_scene
+from wgpu_skybox.model.settings import RenderSettings
+from wgpu_skybox.plan.memory import HOST_BYTES_PER_DRAW, HOST_BYTES_PER_PROBE, recorded_draws
+from wgpu_skybox.plan.render_plan import make_plan
 
 
 def probe_scene(path, count: int, size: int):
@@ -257,7 +257,7 @@ def test_the_most_multiscatter_steps_fit_one_invocation_s_loops(device):
     multiple-scattering texel marches 64 directions: at 4096 steps (64 x 4096) the later
     directions were never marched. The knob stops at 1000 (64,000), where the LUT is the
     converged one of 500 steps; past it, a ValueError naming the knob and its bound."""
-    from wgpu_skybox.settings import MAX_MULTISCATTER_STEPS
+    from wgpu_skybox.model.settings import MAX_MULTISCATTER_STEPS
 
     scene = Scene(sky=Sky(atmosphere=Atmosphere(), face_size=8), spheres=(), floor=None)
     luts = []

@@ -28,7 +28,7 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
     for shader in shaders:
         assert f"wgpu_skybox/shaders/{shader}" in names, shader
     for page_file in ("index.html", "skybox.js"):  # what `wgpu-skybox web` copies
-        assert f"wgpu_skybox/site/{page_file}" in names, page_file
+        assert f"wgpu_skybox/web/page/{page_file}" in names, page_file
     (metadata,) = [n for n in names if n.endswith(".dist-info/METADATA")]
     text = zipfile.ZipFile(wheel).read(metadata).decode()
     assert "License-Expression: BSD-2-Clause" in text
@@ -55,7 +55,7 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
         [
             venv / "bin" / "python",
             "-c",
-            "import wgpu_skybox.wgsl as s; print(s.shader_folder())",
+            "import wgpu_skybox.gpu.wgsl as s; print(s.shader_folder())",
         ],
         cwd=tmp_path,
         env=env,
@@ -75,7 +75,9 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
         text=True,
     )
     assert result.returncode == 0, result.stderr
-    assert (site / "skybox.js").read_bytes() == (REPO / "wgpu_skybox/site/skybox.js").read_bytes()
+    assert (site / "skybox.js").read_bytes() == (
+        REPO / "wgpu_skybox/web/page/skybox.js"
+    ).read_bytes()
     assert len(list((site / "shaders").glob("*.wgsl"))) >= 8
 
 

@@ -9,8 +9,8 @@ import pytest
 from conftest import IN_CI
 from PIL import Image
 
-from wgpu_skybox import png
-from wgpu_skybox.png import SEQUENCE_LEVEL, SNAPSHOT_LEVEL, encode_png
+from wgpu_skybox.outputs import png
+from wgpu_skybox.outputs.png import SEQUENCE_LEVEL, SNAPSHOT_LEVEL, encode_png
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

@@ -16,8 +16,8 @@ from conftest import REPO, run_cli
 from PIL import Image
 
 from wgpu_skybox import Camera, Floor, Scene, Sky, Sphere, make_plan, render
-from wgpu_skybox.cube_texture import read_cube
-from wgpu_skybox.sky_images import FACE_NAMES, SkyImageError, read_image
+from wgpu_skybox.gpu.cube_texture import read_cube
+from wgpu_skybox.skies.images import FACE_NAMES, SkyImageError, read_image
 
 OpenEXR = pytest.importorskip("OpenEXR", reason="the [hdr] extra (pip install OpenEXR)")
 
@@ -54,7 +54,7 @@ def real_panorama(width=128) -> np.ndarray:
 
 def smooth_panorama(width=256) -> np.ndarray:
     """A float panorama smooth everywhere, from deep shadow to far beyond white."""
-    from wgpu_skybox.sky_images import panorama_directions
+    from wgpu_skybox.skies.images import panorama_directions
 
     d = panorama_directions(width, width // 2)
     up = 0.5 + 0.5 * d[..., 1]
@@ -306,7 +306,7 @@ def test_exif_orientation_is_applied(tmp_path):
     image = read_image(tmp_path / "camera.jpg")
     assert image.shape == upright.shape
     assert image[:2].mean() > 240 and image[3:].mean() < 15
-    from wgpu_skybox.sky_images import image_size
+    from wgpu_skybox.skies.images import image_size
 
     assert image_size(tmp_path / "camera.jpg") == (16, 8)
 
@@ -370,7 +370,7 @@ def test_the_estimate_counts_mips_and_float_panoramas(tmp_path):
     plan = make_plan(
         Scene(sky=Sky(image=str(tmp_path / "sky.exr")), spheres=(Sphere(roughness=0.5),))
     )
-    from wgpu_skybox.memory import scene_allocations
+    from wgpu_skybox.plan.memory import scene_allocations
 
     parts = {p.name: p.bytes for p in scene_allocations(plan)}
     assert parts["sky panorama"] == 512 * 256 * 8  # float16 RGBA
@@ -405,7 +405,7 @@ def _flat_panorama(tmp_path):
 def _cube_irradiance(layers: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """E(n) = sum over every texel of L cos(theta) d(omega): the brute-force integral of
     the cube's texels (float64), independent of the harmonics."""
-    from wgpu_skybox.cube_faces import face_directions
+    from wgpu_skybox.skies.cube_faces import face_directions
 
     n = layers.shape[1]
     total = np.zeros((len(normals), 3))
@@ -446,7 +446,7 @@ def _basis(normals):
 def test_the_irradiance_matches_a_numpy_integral_of_the_cube(device, tmp_path):
     """A smooth HDR sky: its order-2 harmonics, projected on the GPU, give E(n) within
     1 % of the brute-force integral for normals all around."""
-    from wgpu_skybox.sky_images import panorama_directions
+    from wgpu_skybox.skies.images import panorama_directions
 
     d = panorama_directions(256, 128)
     image = np.stack([1.2 + d[..., 1], 0.8 + 0.5 * d[..., 0], 0.6 + 0.4 * d[..., 2] ** 2], -1)
@@ -508,7 +508,7 @@ def test_a_small_bright_spot_in_an_image_sky_is_windowed_never_negative(device, 
     test above untouched (there it is within 1 % of the integral). No sun light is kept
     beside an image sky's harmonics. (A sky that is mostly one small spot cannot be both
     non-negative and exact in nine harmonics: here the spot's side keeps about half its E.)"""
-    from wgpu_skybox.sky_images import panorama_directions
+    from wgpu_skybox.skies.images import panorama_directions
 
     d = panorama_directions(256, 128)
     image = np.full((128, 256, 3), 0.05, np.float32) * (1.5 + d[..., 1:2])
@@ -587,7 +587,7 @@ def _device_srgb_decode(device) -> np.ndarray:
 
 def _projection(layers: np.ndarray) -> np.ndarray:
     """The nine harmonics of the cube's texels with each band's lobe factor, in float64."""
-    from wgpu_skybox.cube_faces import face_directions
+    from wgpu_skybox.skies.cube_faces import face_directions
 
     n = layers.shape[1]
     s = (np.arange(n) + 0.5) / n * 2 - 1
@@ -609,7 +609,7 @@ def test_the_seed_sky_lights_the_floor_in_linear_light(device):
     above the brute-force integral, the approximation's own error, not the GPU's.)"""
     from colour_reference import srgb_encode
 
-    from wgpu_skybox.bake import bake_faces
+    from wgpu_skybox.skies.bake import bake_faces
 
     scene = Scene(floor=Floor(lit="sky", reflection=0.0), spheres=(), color="srgb")
     renderer, coefficients = _irradiance_of(device, scene)

@@ -7,7 +7,7 @@ import reference as ref
 from conftest import assert_levels, away_from_edges, levels
 
 from wgpu_skybox import PRESETS, Camera, render
-from wgpu_skybox.procedural_sky import SUN_DIRECTION, sky
+from wgpu_skybox.skies.procedural import SUN_DIRECTION, sky
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

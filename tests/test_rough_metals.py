@@ -11,10 +11,10 @@ import pytest
 from conftest import run_cli
 
 from wgpu_skybox import RenderSettings, Scene, Sky, Sphere, make_plan, render
-from wgpu_skybox.cube_faces import FACE_MATRICES, texel_coordinates
-from wgpu_skybox.procedural_sky import sky
-from wgpu_skybox.scene import SEED_SCENE
-from wgpu_skybox.settings import SEED_SETTINGS
+from wgpu_skybox.model.scene import SEED_SCENE
+from wgpu_skybox.model.settings import SEED_SETTINGS
+from wgpu_skybox.skies.cube_faces import FACE_MATRICES, texel_coordinates
+from wgpu_skybox.skies.procedural import sky
 
 ROUGH = replace(SEED_SCENE, spheres=(replace(SEED_SCENE.spheres[0], roughness=0.5),))
 
@@ -30,7 +30,7 @@ def read_level(device, texture, level: int) -> np.ndarray:
 
 
 def sky_texture(device, scene, settings=SEED_SETTINGS):
-    from wgpu_skybox.sky_cube import create_sky_cube
+    from wgpu_skybox.gpu.sky_cube import create_sky_cube
 
     plan = make_plan(scene, settings)
     texture, _, _, _ = create_sky_cube(device, plan.cubemap, use_cache=False)

@@ -11,10 +11,10 @@ import raytrace as rt
 from conftest import assert_levels, away_from_edges, levels, near, run_cli
 
 from wgpu_skybox import Camera, OffscreenRenderer
-from wgpu_skybox.plan import make_plan
-from wgpu_skybox.scene import SEED_SCENE, CameraRig, Floor, Scene, Sky, Sphere
-from wgpu_skybox.scene_file import SceneFileError, load_scene, parse_scene
-from wgpu_skybox.sky_cache import cache_path
+from wgpu_skybox.model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sky, Sphere
+from wgpu_skybox.model.scene_file import SceneFileError, load_scene, parse_scene
+from wgpu_skybox.plan.render_plan import make_plan
+from wgpu_skybox.skies.cache import cache_path
 
 CAMERA = Camera(eye=(4.0, 2.5, 3.5), target=(0.0, 0.8, 0.0))
 SIZE = (120, 90)
@@ -278,8 +278,8 @@ def test_a_still_scene_draws_on_demand_in_the_window(device, display, tmp_path):
         '[sky]\n[camera]\neye = [4, 2, 3]\n[[sphere]]\nmaterial = "gold"\n[floor]\n'
     )
     script = f"""
-from wgpu_skybox.scene_file import load_scene
-from wgpu_skybox.window import SkyboxWindow, check_display
+from wgpu_skybox.model.scene_file import load_scene
+from wgpu_skybox.outputs.window import SkyboxWindow, check_display
 from rendercanvas.glfw import loop
 check_display()
 app = SkyboxWindow(scene=load_scene({str(scene_file)!r}))
@@ -556,7 +556,7 @@ def test_the_mirror_scene_matches_the_ray_tracer_with_and_without_msaa(device, m
     from conftest import REPO
 
     from wgpu_skybox import RenderSettings
-    from wgpu_skybox.scene_file import load_scene
+    from wgpu_skybox.model.scene_file import load_scene
 
     scene = load_scene(REPO / "docs" / "scenes" / "mirror.toml")
     camera = scene.camera.at(0.0)

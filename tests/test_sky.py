@@ -7,7 +7,7 @@ import pytest
 import reference as ref
 
 from wgpu_skybox import SUN_DIRECTION, bake_faces, sky
-from wgpu_skybox.bake import quantize
+from wgpu_skybox.skies.bake import quantize
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

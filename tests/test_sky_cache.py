@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from wgpu_skybox import OffscreenRenderer, bake_faces
-from wgpu_skybox.plan import make_plan
-from wgpu_skybox.scene import SEED_SCENE
-from wgpu_skybox.sky_cache import (
+from wgpu_skybox.model.scene import SEED_SCENE
+from wgpu_skybox.plan.render_plan import make_plan
+from wgpu_skybox.skies.cache import (
     HEADER_BYTES,
     cache_folder,
     cache_path,

@@ -21,7 +21,7 @@ from conftest import IN_CI, REPO, run_cli
 from PIL import Image, ImageDraw
 
 from wgpu_skybox import Camera, Scene, Sky, make_plan, render
-from wgpu_skybox.sky_images import (
+from wgpu_skybox.skies.images import (
     FACE_NAMES,
     FACE_NAMINGS,
     SkyImageError,

@@ -10,9 +10,14 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from wgpu_skybox import Camera
-from wgpu_skybox.scene_file import load_scene
-from wgpu_skybox.uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE, frame_bytes, frame_uniforms
-from wgpu_skybox.wgsl import shader_folder
+from wgpu_skybox.gpu.wgsl import shader_folder
+from wgpu_skybox.model.scene_file import load_scene
+from wgpu_skybox.plan.uniforms import (
+    FRAME_DTYPE,
+    SPHERE_INSTANCE_DTYPE,
+    frame_bytes,
+    frame_uniforms,
+)
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

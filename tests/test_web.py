@@ -26,12 +26,12 @@ from conftest import IN_CI, REPO, disk_full_after, run_cli
 from PIL import Image
 
 from wgpu_skybox import PRESETS, QUALITY_PRESETS, RenderSettings, load_scene, render
-from wgpu_skybox.camera import perspective
-from wgpu_skybox.controls import OrbitControl
-from wgpu_skybox.materials import material_at
-from wgpu_skybox.scene import SEED_SCENE
-from wgpu_skybox.settings import SEED_SETTINGS
-from wgpu_skybox.web import site_data, write_site
+from wgpu_skybox.model.camera import perspective
+from wgpu_skybox.model.controls import OrbitControl
+from wgpu_skybox.model.materials import material_at
+from wgpu_skybox.model.scene import SEED_SCENE
+from wgpu_skybox.model.settings import SEED_SETTINGS
+from wgpu_skybox.web.site import site_data, write_site
 
 # The example scenes the page draws: those with the procedural sky (or none).
 SCENES = [path for path in sorted((REPO / "docs" / "scenes").glob("*.toml"))]
@@ -520,7 +520,7 @@ def sky_images(tmp_path_factory):
     """An 8-bit set of faces, an 8-bit cross and panorama, and an HDR panorama."""
     import OpenEXR
 
-    from wgpu_skybox.sky_images import faces_to_cross, panorama_directions
+    from wgpu_skybox.skies.images import faces_to_cross, panorama_directions
 
     folder = tmp_path_factory.mktemp("web-skies")
     d = panorama_directions(256, 128)
@@ -598,7 +598,7 @@ def test_every_kind_of_sky_matches_the_desktop(browser, site, sky_images, sky, e
 
 def test_the_wheel_carries_the_page(tmp_path):
     """The page's files are package data: an installed wheel can write a site."""
-    from wgpu_skybox import web
+    from wgpu_skybox.web import site as web
 
     for name in web.PAGE_FILES:
         assert (web._PAGE_SOURCE / name).is_file()
@@ -691,7 +691,7 @@ def test_the_atmosphere_on_the_page_is_the_desktop_s_and_its_sun_keys_move_it(br
     LUTs, its faces, the mips of a rough metal and the diffuse light); "." and ","
     move the sun by a degree, as in the window."""
     from wgpu_skybox import Floor, Scene, Sky, Sphere
-    from wgpu_skybox.atmosphere import Atmosphere
+    from wgpu_skybox.model.atmosphere import Atmosphere
 
     spheres = (
         Sphere(center=(-1.2, 1.0, 0.0), material="gold", roughness=0.3),
@@ -721,7 +721,7 @@ def _sky_in_view(face_size=256, **keys):
     """The physical sky ahead with its sun in view (10 degrees up, ahead along -Z), a
     mirror and a rough gold sphere (the sky's mips), on a floor lit by the sky."""
     from wgpu_skybox import CameraRig, Floor, Scene, Sky, Sphere
-    from wgpu_skybox.atmosphere import Atmosphere
+    from wgpu_skybox.model.atmosphere import Atmosphere
 
     spheres = (
         Sphere(center=(-1.2, 1.0, 0.0), material="chrome"),

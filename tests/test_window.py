@@ -148,7 +148,7 @@ def test_minimise_tiny_and_50_rapid_resizes_then_a_correct_frame(device, display
 
 
 def test_dragging_takes_over_the_orbit_without_a_jump():
-    from wgpu_skybox.controls import OrbitControl
+    from wgpu_skybox.model.controls import OrbitControl
 
     control = OrbitControl()
     scripted = control.camera(7.3)

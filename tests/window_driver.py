@@ -9,7 +9,7 @@ import time
 
 import glfw
 
-from wgpu_skybox.window import SkyboxWindow, check_display
+from wgpu_skybox.outputs.window import SkyboxWindow, check_display
 
 
 def settle(app, width, height):

@@ -15,7 +15,7 @@ import time
 import glfw
 import numpy as np
 
-from wgpu_skybox.window import SkyboxWindow, check_display
+from wgpu_skybox.outputs.window import SkyboxWindow, check_display
 
 
 def xdotool(*args) -> str:

@@ -17,8 +17,8 @@ import re
 import sys
 
 from .commands.options import UsageError
-from .interrupts import Interrupted, ignore_late_signals, install_signal_handlers, settle
-from .messages import shown_path
+from .runtime.interrupts import Interrupted, ignore_late_signals, install_signal_handlers, settle
+from .runtime.messages import shown_path
 
 EXIT_USAGE = 2
 EXIT_BROKEN_PIPE = 128 + 13  # what a shell reports for a tool killed by SIGPIPE
@@ -87,7 +87,7 @@ def _version(args) -> None:
     import wgpu
 
     from . import __version__
-    from .gpu import adapter_name, choose_adapter, list_adapters, wanted_adapter
+    from .gpu.device import adapter_name, choose_adapter, list_adapters, wanted_adapter
 
     wanted = args.adapter if args.adapter is not None else wanted_adapter()
     adapter = adapter_name(choose_adapter(list_adapters(), wanted))
@@ -109,7 +109,7 @@ def _gpu_failure(exc: Exception) -> str | None:
 
 
 def _report(prog: str, command: str | None, message: str) -> int:
-    from .messages import printable
+    from .runtime.messages import printable
 
     where = f"{prog} {command}" if command else prog
     # One line, whatever the message quotes (a path holding a newline, bytes that are
@@ -176,8 +176,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(parser, args) -> int:
-    from .gpu import NoGPUError, prefer_adapter, primary_backends_first
-    from .memory import set_budget
+    from .gpu.device import NoGPUError, prefer_adapter, primary_backends_first
+    from .plan.memory import set_budget
 
     if args.adapter is None and not os.environ.get("WGPU_SKYBOX_ADAPTER", "").strip():
         # No adapter named: Vulkan, Metal, D3D12 first (--version names the one that

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sys
 
-from .interrupts import Interrupted, ignore_late_signals, install_signal_handlers
+from .runtime.interrupts import Interrupted, ignore_late_signals, install_signal_handlers
 
 
 def run() -> None:

@@ -1,4 +1,7 @@
 """The benchmarks: ``wgpu-skybox bench speed | scenes | accuracy``.
 
 ``timers`` holds what they share; each benchmark is a module of its own.
+
+Layer rule: modules here may import ``runtime``, ``skies``, ``model``, ``plan``,
+``gpu``, ``outputs``, ``web``, ``checks``; never a folder above.
 """

@@ -14,22 +14,21 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from ..atomic_file import write_atomically
-from ..gpu import adapter_summary, get_device
-from ..offscreen import OffscreenRenderer
-from ..scene import SEED_SCENE
-from ..settings import (
+from ..gpu.device import adapter_summary, get_device
+from ..gpu.offscreen import OffscreenRenderer
+from ..model.scene import SEED_SCENE
+from ..model.settings import (
     BAKE_MODES,
     MAX_SUPERSAMPLE,
     MSAA_COUNTS,
     QUALITY_PRESETS,
-    QUANTIZE_MODES,
     SEED_SETTINGS,
     SKY_MODES,
-    TEXEL_FORMATS,
     RenderSettings,
     quality_knobs,
 )
+from ..runtime.atomic_file import write_atomically
+from ..skies.texels import QUANTIZE_MODES, TEXEL_FORMATS
 from .timers import (
     bake_seconds,
     gpu_frame_ms,
@@ -258,7 +257,7 @@ def run_study(quick: bool = False, size=(320, 240), frames: int | None = None, p
 
 def exact_irradiance_up(layers: np.ndarray) -> np.ndarray:
     """E(+Y), the sum of every texel's radiance times cos(theta) d(omega), in float64."""
-    from ..cube_faces import face_directions
+    from ..skies.cube_faces import face_directions
 
     n = layers.shape[1]
     s = (np.arange(n) + 0.5) / n * 2 - 1
@@ -275,8 +274,8 @@ def irradiance_rows(device, size, frames: int) -> list:
     """The row of the diffuse light's order-2 harmonics: the lit floor's frame against
     the same frame lit by the exact integral of the cube (the harmonics' own error:
     order 2 smooths the sun's glow); "bake ms" is the projection's time."""
-    from ..colour import srgb_to_linear
-    from ..cube_texture import read_cube
+    from ..gpu.cube_texture import read_cube
+    from ..skies.colour import srgb_to_linear
 
     reference = OffscreenRenderer(device, LIT_SCENE)
     cube = reference.scene_renderer.cube_texture
@@ -388,7 +387,7 @@ def plot_rows(rows, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..png import write_png
+    from ..outputs.png import write_png
 
     fig, axes = plt.subplots(2, 2, figsize=(12, 9), dpi=100)
     markers = "osD^vP*XhdH"

@@ -15,9 +15,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..atmosphere import Atmosphere
-from ..scene import Scene, Sky
-from ..settings import SEED_SETTINGS
+from ..model.atmosphere import Atmosphere
+from ..model.scene import Scene, Sky
+from ..model.settings import SEED_SETTINGS
 from .gpu_timer import GPUTimer
 
 FACE = 64  # the cube the study bakes: the error is per direction, not per pixel
@@ -41,9 +41,9 @@ def pass_gpu_ms(device, scene, settings=SEED_SETTINGS, repeats: int = 9) -> dict
     a pass that follows another in one submission shows some of the first one's time
     (the transmittance LUT's, before the multiple-scattering LUT): the split between
     passes is rough, their sum is not."""
-    from ..atmosphere_bake import AtmosphereBaker
-    from ..cube_texture import create_cube_texture
-    from ..plan import make_plan
+    from ..gpu.atmosphere_bake import AtmosphereBaker
+    from ..gpu.cube_texture import create_cube_texture
+    from ..plan.render_plan import make_plan
 
     cube = make_plan(scene, settings).cubemap
     baker = AtmosphereBaker(device, cube)
@@ -76,7 +76,7 @@ class AtmosphereRow:
 
 
 def _directions(altitude: float, radius: float):
-    from ..cube_faces import cube_directions
+    from ..skies.cube_faces import cube_directions
 
     directions = cube_directions(FACE).reshape(-1, 3)
     horizon = -math.sqrt(altitude * (2 * radius + altitude)) / (radius + altitude)
@@ -120,7 +120,7 @@ class Study:
     def row(self, knob: str, value: str, settings, effects=SINGLE, held_to=None) -> AtmosphereRow:
         """Bake at every elevation under ``settings``; the error against the reference
         of ``held_to`` effects (default: the same ones)."""
-        from ..sky_export import sky_layers
+        from ..outputs.sky_export import sky_layers
 
         errors = {}
         for elevation in ELEVATIONS:
@@ -217,8 +217,8 @@ def plot_rows(rows, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..gpu import adapter_summary
-    from ..png import write_png
+    from ..gpu.device import adapter_summary
+    from ..outputs.png import write_png
 
     fig, ax = plt.subplots(figsize=(9, 6), dpi=100)
     single = [
@@ -271,8 +271,8 @@ def run_atmosphere_bench(quick=False, json_path=None, plot_path=None) -> list:
     import sys
     from dataclasses import asdict
 
-    from ..atomic_file import write_atomically
-    from ..gpu import adapter_summary, get_device
+    from ..gpu.device import adapter_summary, get_device
+    from ..runtime.atomic_file import write_atomically
 
     device = get_device()
     rows = run_atmosphere_study(

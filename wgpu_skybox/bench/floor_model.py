@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ..scene import SEED_SCENE, CameraRig, Floor, Scene, Sphere
+from ..model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sphere
 from .timers import interleaved_gpu_ms
 
 MODEL_TIME = 1.0  # the seed frame the model counts and times
@@ -84,7 +84,7 @@ def _filling_scenes() -> dict:
 
 def floor_model(device, size, frames: int) -> dict:
     """The seed frame's GPU time, its floor, their ratio, and what the floor is made of."""
-    from ..offscreen import OffscreenRenderer
+    from ..gpu.offscreen import OffscreenRenderer
 
     scenes = _filling_scenes()
     seed = SEED_SCENE

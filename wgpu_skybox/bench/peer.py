@@ -17,11 +17,11 @@ import time
 
 import numpy as np
 
-from ..bake import bake_faces
-from ..camera import Camera
-from ..geometry import SPHERE_BANDS, SPHERE_CENTER, SPHERE_SEGMENTS
-from ..offscreen import OffscreenRenderer
-from ..scene import SEED_SCENE
+from ..gpu.offscreen import OffscreenRenderer
+from ..model.camera import Camera
+from ..model.geometry import SPHERE_BANDS, SPHERE_CENTER, SPHERE_SEGMENTS
+from ..model.scene import SEED_SCENE
+from ..skies.bake import bake_faces
 
 INSTALL_HINT = "bench speed --peer needs pygfx: pip install 'wgpu-skybox[peer]'"
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import statistics
 from dataclasses import replace
 
-from ..gpu import adapter_summary, get_device
-from ..offscreen import OffscreenRenderer
-from ..scene import SEED_SCENE, CameraRig, Floor, Scene, Sphere
+from ..gpu.device import adapter_summary, get_device
+from ..gpu.offscreen import OffscreenRenderer
+from ..model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sphere
 from .speed import load_average, write_json
 from .timers import frame_seconds, gpu_frame_ms
 
@@ -127,7 +127,7 @@ ATMOSPHERE_EFFECTS = (
 
 def atmosphere_pass_rows(device) -> list[dict]:
     """The GPU time of each atmosphere pass, for each of ATMOSPHERE_EFFECTS."""
-    from ..atmosphere import Atmosphere
+    from ..model.atmosphere import Atmosphere
     from .atmosphere_study import atmosphere_scene, pass_gpu_ms
 
     rows = []

@@ -9,11 +9,11 @@ import tempfile
 from dataclasses import replace
 from pathlib import Path
 
-from ..bake import bake_faces
-from ..gpu import adapter_summary, get_device
-from ..offscreen import OffscreenRenderer
-from ..scene import SEED_SCENE, Scene
-from ..settings import SEED_SETTINGS
+from ..gpu.device import adapter_summary, get_device
+from ..gpu.offscreen import OffscreenRenderer
+from ..model.scene import SEED_SCENE, Scene
+from ..model.settings import SEED_SETTINGS
+from ..skies.bake import bake_faces
 from .floor_model import floor_model
 from .timers import (
     bake_seconds,
@@ -25,21 +25,21 @@ from .timers import (
 )
 
 _BARE_DEVICE = (
-    "from wgpu_skybox.gpu import quiet_driver_environment; quiet_driver_environment(); "
+    "from wgpu_skybox.gpu.device import quiet_driver_environment; quiet_driver_environment(); "
     "import wgpu; "
     "wgpu.gpu.request_adapter_sync(power_preference='high-performance')"
     ".request_device_sync()"
 )
 # What --version must do at the least: find the adapter a command would use and name it.
 _BARE_ADAPTER_NAME = (
-    "from wgpu_skybox.gpu import adapter_name, choose_adapter, list_adapters, "
+    "from wgpu_skybox.gpu.device import adapter_name, choose_adapter, list_adapters, "
     "primary_backends_first; primary_backends_first(); "
     "print(adapter_name(choose_adapter(list_adapters(), '')))"
 )
 # The same adapter and device through the program's own start-up (the cached header,
 # the type strings' fast path, the primary backends asked first), and nothing else: the
 # floor a snapshot's start-up is held to.
-_BARE_FAST_DEVICE = "from wgpu_skybox.gpu import get_device; get_device()"
+_BARE_FAST_DEVICE = "from wgpu_skybox.gpu.device import get_device; get_device()"
 # A snapshot's steps one by one, as the command takes them, each timed: where the
 # start-up goes beside the bare process's adapter and device.
 _SNAPSHOT_STEPS = r"""
@@ -50,11 +50,11 @@ def mark(name):
 from wgpu_skybox.cli import build_parser
 build_parser(["snapshot", sys.argv[1]]).parse_args(["snapshot", sys.argv[1]]); mark("command line")
 import numpy; mark("numpy")
-from wgpu_skybox.offscreen import OffscreenRenderer; mark("wgpu's and the renderer's modules")
-from wgpu_skybox.gpu import get_device; get_device(); mark("adapter and device")
+from wgpu_skybox.gpu.offscreen import OffscreenRenderer; mark("wgpu's and the renderer's modules")
+from wgpu_skybox.gpu.device import get_device; get_device(); mark("adapter and device")
 renderer = OffscreenRenderer(); mark("plan, pipelines and sky")
 image = renderer.render(0.0, (640, 480)); mark("frame and readback")
-from wgpu_skybox.png import write_png; write_png(sys.argv[1], image); mark("PNG file")
+from wgpu_skybox.outputs.png import write_png; write_png(sys.argv[1], image); mark("PNG file")
 import json; print(json.dumps({b[0]: b[1] - a[1] for a, b in zip(marks, marks[1:])}))
 """
 BAKE_SIZES = (256, 1024, 2048)
@@ -205,7 +205,7 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
 def _video_rows(frames: int) -> list[dict]:
     """The video's time a frame beside ffmpeg's alone (bench/video.py), when the
     [video] extra is installed."""
-    from ..video import VideoUnavailableError, _ffmpeg
+    from ..outputs.video import VideoUnavailableError, _ffmpeg
 
     try:
         _ffmpeg()
@@ -229,9 +229,9 @@ def _window_frame_cpu_ms(device, frames: int) -> dict:
     """
     import time
 
-    from ..controls import OrbitControl
-    from ..offscreen import OffscreenTarget
-    from ..renderer import SceneRenderer
+    from ..gpu.offscreen import OffscreenTarget
+    from ..gpu.renderer import SceneRenderer
+    from ..model.controls import OrbitControl
 
     renderer = SceneRenderer(device, "rgba8unorm")
     target = OffscreenTarget(device, 640, 480)
@@ -271,7 +271,7 @@ def _sequence_seconds(frames: int, size, repeats: int = 3) -> float:
     render-and-readback figure it is compared with. The median of ``repeats``."""
     import time
 
-    from ..frames import write_frames
+    from ..outputs.frames import write_frames
 
     short = max(frames // 5, 2)
     samples = []
@@ -424,7 +424,7 @@ def write_json(path, rows, **more) -> None:
     """The rows as JSON ``{"rows": [...]}`` (and ``more`` keys), written atomically."""
     import json
 
-    from ..atomic_file import write_atomically
+    from ..runtime.atomic_file import write_atomically
 
     record = {"adapter": adapter_summary(), "load_average": load_average(), "rows": rows}
     record |= more

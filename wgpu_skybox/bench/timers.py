@@ -11,12 +11,12 @@ import subprocess
 import sys
 import time
 
-from ..bake import bake_faces
-from ..cube_texture import create_cube_texture, wait_for_texture, write_cube
-from ..gpu_bake import GPUBaker
-from ..offscreen import OffscreenRenderer, Readback
-from ..scene import SEED_SCENE
-from ..settings import SEED_SETTINGS
+from ..gpu.cube_texture import create_cube_texture, wait_for_texture, write_cube
+from ..gpu.offscreen import OffscreenRenderer, Readback
+from ..gpu.sky_bake import GPUBaker
+from ..model.scene import SEED_SCENE
+from ..model.settings import SEED_SETTINGS
+from ..skies.bake import bake_faces
 from .gpu_timer import GPUTimer
 
 
@@ -152,8 +152,8 @@ def bake_seconds(device, size: int, settings=SEED_SETTINGS, repeats: int = 5) ->
 
 def prefilter_seconds(device, size: int, samples: int, repeats: int = 3) -> float:
     """Median wall seconds of the GGX prefilter of a face-``size`` sky's mip chain."""
-    from ..cube_texture import wait_for_texture
-    from ..gpu_bake import Prefilter
+    from ..gpu.cube_texture import wait_for_texture
+    from ..gpu.sky_bake import Prefilter
 
     levels = max(2, size.bit_length() - 3)
     texture = create_cube_texture(device, size, "rgba8unorm", "bench mip chain", levels)
@@ -173,7 +173,7 @@ def irradiance_seconds(device, cube_texture, repeats: int = 5) -> float:
     harmonics of its irradiance (irradiance.py), up to the wait for the result."""
     import wgpu
 
-    from ..irradiance import IRRADIANCE_BYTES, IrradianceProjection
+    from ..gpu.irradiance import IRRADIANCE_BYTES, IrradianceProjection
 
     projection = IrradianceProjection(device)
     harmonics = device.create_buffer(

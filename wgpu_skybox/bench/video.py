@@ -17,8 +17,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from ..frames import render_frames
-from ..video import ffmpeg_command, write_video
+from ..outputs.frames import render_frames
+from ..outputs.video import ffmpeg_command, write_video
 
 
 def _cpu_seconds(who) -> float:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ..atmosphere import parameter_block
+from ..model.atmosphere import parameter_block
 from .direction_pass import map_directions
 
 FUNCTIONS = {"distances": 0, "lut": 1, "phases": 2, "altitude": 3, "optical depth": 4}
@@ -41,9 +41,9 @@ def atmosphere_view(device, scene, settings, directions) -> np.ndarray:
     """The view ray of shaders/atmosphere_sky.wgsl along unit ``directions`` (..., 3) for
     the atmosphere of ``scene`` (its LUTs built by the plan's passes): radiance per unit
     sun irradiance in xyz, 1 in w where the ray ends on the ground."""
-    from ..atmosphere_bake import AtmosphereBaker
-    from ..cube_texture import create_cube_texture
-    from ..plan import make_plan
+    from ..gpu.atmosphere_bake import AtmosphereBaker
+    from ..gpu.cube_texture import create_cube_texture
+    from ..plan.render_plan import make_plan
 
     cube = make_plan(scene, settings).cubemap
     baker = AtmosphereBaker(device, cube)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..cube_texture import create_sky_sampler
+from ..gpu.cube_texture import create_sky_sampler
 from .direction_pass import map_directions
 
 

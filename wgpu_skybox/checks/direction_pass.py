@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ..wgsl import joined_source
+from ..gpu.wgsl import joined_source
 
 WORKGROUP = 64
 _MAX_BATCH = 65535 * WORKGROUP  # one dispatch dimension holds 65535 workgroups

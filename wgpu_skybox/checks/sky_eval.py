@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ..procedural_sky import normalize_sun
+from ..skies.procedural import normalize_sun
 from .direction_pass import map_directions
 
 

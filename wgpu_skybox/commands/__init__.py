@@ -1,5 +1,9 @@
 """The commands of ``wgpu-skybox``, one module each: ``NAME``, ``add_parser(commands)``
-and ``run(args)``. cli.py builds the parser from them and dispatches to ``run``."""
+and ``run(args)``. cli.py builds the parser from them and dispatches to ``run``.
+
+Layer rule: modules here may import ``runtime``, ``skies``, ``model``, ``plan``,
+``gpu``, ``outputs``, ``web``, ``checks``, ``bench``; never a folder above.
+"""
 
 from __future__ import annotations
 

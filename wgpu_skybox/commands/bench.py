@@ -78,7 +78,7 @@ def _add_common(parser, frames: bool) -> None:
 
 
 def run(args) -> None:
-    from ..atomic_file import check_output_path
+    from ..runtime.atomic_file import check_output_path
 
     which = args.which or "speed"
     # Outputs are checked before any work, not after it.

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..messages import shown_path
+from ..runtime.messages import shown_path
 from .options import (
     UsageError,
     add_colour_options,
@@ -18,7 +18,7 @@ NAME = "export-sky"
 
 def add_parser(commands) -> None:
     """The export-sky command's options: only what changes the sky."""
-    from ..choices import EXPORT_LAYOUTS
+    from ..model.choices import EXPORT_LAYOUTS
 
     export = commands.add_parser(
         "export-sky",
@@ -49,8 +49,9 @@ def add_parser(commands) -> None:
 def _add_export_options(parser) -> None:
     """What changes an exported sky: where it comes from and how it is made, and the
     tone map of an 8-bit file of an HDR sky; nothing about the frame."""
-    from ..choices import IMAGE_FORMATS
-    from ..settings import BAKE_MODES, QUANTIZE_MODES, SEED_SETTINGS, SUN_EDGE_MODES, TEXEL_FORMATS
+    from ..model.choices import IMAGE_FORMATS
+    from ..model.settings import BAKE_MODES, SEED_SETTINGS
+    from ..skies.texels import QUANTIZE_MODES, SUN_EDGE_MODES, TEXEL_FORMATS
 
     seed = SEED_SETTINGS
     add_device_options(parser)
@@ -98,7 +99,7 @@ def _add_export_options(parser) -> None:
 
 
 def run(args) -> None:
-    from ..sky_export import export_sky
+    from ..outputs.sky_export import export_sky
 
     scene, settings = scene_and_settings(args)
     if args.size is not None:

@@ -99,7 +99,7 @@ def add_size(parser, what: str, default=(640, 480)) -> None:
 
 
 def add_material(parser, when: str = "") -> None:
-    from ..choices import MATERIAL_CHOICES
+    from ..model.choices import MATERIAL_CHOICES
 
     parser.add_argument(
         "--material",
@@ -155,7 +155,7 @@ def add_sky_image(parser) -> None:
 
 
 def add_colour_options(parser, what: str) -> None:
-    from ..choices import OUTPUT_COLORS, TONE_MAPS
+    from ..model.choices import OUTPUT_COLORS, TONE_MAPS
 
     colour = parser.add_argument_group("colour")
     colour.add_argument(
@@ -182,7 +182,7 @@ def add_colour_options(parser, what: str) -> None:
 
 def knobs(command: str | None = None) -> list:
     """RenderSettings' quality knobs ``command`` offers (settings.quality_knobs)."""
-    from ..settings import quality_knobs
+    from ..model.settings import quality_knobs
 
     return quality_knobs(command)
 
@@ -190,8 +190,8 @@ def knobs(command: str | None = None) -> list:
 def add_quality_options(parser, command: str) -> None:
     """--quality, each knob of RenderSettings as an option, and --face-size and
     --tessellation (which the knobs' fields do not say alone)."""
-    from ..choices import DEFAULT_FACE_SIZE
-    from ..settings import QUALITY_PRESETS, SEED_SETTINGS
+    from ..model.choices import DEFAULT_FACE_SIZE
+    from ..model.settings import QUALITY_PRESETS, SEED_SETTINGS
 
     quality = parser.add_argument_group("quality (defaults are the seed's)")
     quality.add_argument(
@@ -245,9 +245,9 @@ def scene_and_settings(args):
     """The Scene and RenderSettings that the parsed options describe."""
     from dataclasses import replace
 
-    from ..scene import SEED_SCENE
-    from ..scene_file import load_scene, load_settings
-    from ..settings import QUALITY_PRESETS
+    from ..model.scene import SEED_SCENE
+    from ..model.scene_file import load_scene, load_settings
+    from ..model.settings import QUALITY_PRESETS
 
     scene = load_scene(args.scene) if args.scene is not None else SEED_SCENE
     file_settings = load_settings(args.scene) if args.scene is not None else {}
@@ -298,7 +298,7 @@ def check_given_knobs(scene, settings, options: dict, file_keys, path) -> None:
     preset's values are not given (settings.check_knobs_apply takes them)."""
     import json
 
-    from ..settings import SKY_KNOBS, knob_applies_to, knob_conflict, sky_kind
+    from ..model.settings import SKY_KNOBS, knob_applies_to, knob_conflict, sky_kind
 
     kind = sky_kind(scene.sky)
     for name in SKY_KNOBS:
@@ -328,7 +328,7 @@ def with_atmosphere_options(scene, args):
     """The scene with --sky-model, --sun-elevation and --sun-azimuth applied."""
     from dataclasses import replace
 
-    from ..scene import Sky
+    from ..model.scene import Sky
 
     model = getattr(args, "sky_model", None)
     if model is not None and (scene.sky is None or scene.sky.model != model):
@@ -357,7 +357,7 @@ def with_sky_image(scene, path: str):
     from dataclasses import replace
     from pathlib import Path
 
-    from ..scene import Sky
+    from ..model.scene import Sky
 
     if path == "":
         raise UsageError("--sky-image needs a path: a folder of six faces, a cross or a panorama")
@@ -367,7 +367,7 @@ def with_sky_image(scene, path: str):
 
 def camera_of(args, scene):
     """The camera at a time: the scene's, with the options' eye, target and projection."""
-    from ..camera import Camera
+    from ..model.camera import Camera
 
     def at(time: float) -> Camera:
         base = scene.camera.at(time)

@@ -18,8 +18,8 @@ def add_parser(commands) -> None:
 def run(args) -> None:
     import json
 
-    from ..plan import make_plan
-    from ..sky_cache import cache_path, is_cached
+    from ..plan.render_plan import make_plan
+    from ..skies.cache import cache_path, is_cached
 
     plan = make_plan(*scene_and_settings(args))
     data = plan.to_json()

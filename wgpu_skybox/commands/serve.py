@@ -28,8 +28,8 @@ def add_parser(commands) -> None:
 def run(args) -> None:
     import tempfile
 
-    from ..web import write_site
-    from ..web_server import DEFAULT_PORT, check_port, serve_site
+    from ..web.server import DEFAULT_PORT, check_port, serve_site
+    from ..web.site import write_site
 
     port = check_port(DEFAULT_PORT if args.port is None else args.port)
     scene, settings = scene_and_settings(args)

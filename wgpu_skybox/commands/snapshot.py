@@ -68,9 +68,9 @@ def add_parser(commands) -> None:
 
 
 def run(args) -> None:
-    from ..offscreen import render
-    from ..png import check_output_path, write_png
-    from ..timeline import check_time, frame_time
+    from ..gpu.offscreen import render
+    from ..model.timeline import check_time, frame_time
+    from ..outputs.png import check_output_path, write_png
 
     if args.frames is not None:
         return _frames(args)
@@ -90,7 +90,7 @@ def run(args) -> None:
 
 
 def _frames(args) -> None:
-    from ..frames import frame_paths, parse_frame_range, write_frames
+    from ..outputs.frames import frame_paths, parse_frame_range, write_frames
 
     frames = parse_frame_range(args.frames)
     frame_paths(args.out, frames)  # the names are checked before anything renders

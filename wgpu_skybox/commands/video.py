@@ -31,8 +31,8 @@ def add_parser(commands) -> None:
 
 
 def run(args) -> None:
-    from ..atomic_file import check_output_path
-    from ..video import write_video
+    from ..outputs.video import write_video
+    from ..runtime.atomic_file import check_output_path
 
     check_output_path(args.out, ".mp4")
     scene, settings = scene_and_settings(args)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..messages import shown_path
+from ..runtime.messages import shown_path
 from .options import add_scene_options, scene_and_settings
 
 NAME = "web"
@@ -24,7 +24,7 @@ def add_parser(commands) -> None:
 
 
 def run(args) -> None:
-    from ..web import write_site
+    from ..web.site import write_site
 
     folder = write_site(args.outdir, *scene_and_settings(args))
     print(f"wrote the site to {shown_path(folder)}: serve that folder and open index.html")

@@ -61,10 +61,10 @@ def add_parser(commands) -> None:
 
 
 def run(args) -> None:
-    from ..window import run_window
+    from ..outputs.window import run_window
 
     if args.screenshot is not None:
-        from ..png import check_output_path
+        from ..outputs.png import check_output_path
 
         if args.max_frames is None:
             raise UsageError("--screenshot needs --max-frames N")

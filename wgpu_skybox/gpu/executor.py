@@ -1,0 +1,106 @@
+"""The executor: the plan's passes and draws, run by one small loop.
+
+Every decision was made by the plan (plan.py): each pass's pipeline state, what it
+draws (mesh, instances, environment, where), the spheres' order. This loop only binds
+and draws what the plan lists; the page runs the same loop over the same data
+(web/page/skybox.js, ``drawPasses``). A new pass is added in the plan and its WGSL.
+"""
+
+from __future__ import annotations
+
+from ..plan.render_plan import PassKind
+from .frame_bindings import FrameBindings
+
+
+def drawn(draw, bindings: FrameBindings) -> bool:
+    """Whether ``draw`` belongs in the drawing these bindings make: the frame, or the
+    faces of one sphere's probe (which leave that sphere out)."""
+    inside = bindings.inside_probe
+    if draw.where == "outside probes":
+        return inside is None
+    if draw.where == "inside probes":
+        return inside is not None and draw.first != inside
+    return draw.where == "everywhere"
+
+
+def draw_scene(render_pass, resources, passes, bindings: FrameBindings) -> None:
+    """Record ``passes`` (PassPlans) into an open render pass or render bundle."""
+    render_pass.set_bind_group(0, bindings.frame)
+    bound = None
+    for planned in passes:
+        for draw in planned.draws:
+            if not drawn(draw, bindings):
+                continue
+            render_pass.set_pipeline(resources.pipeline(planned, bindings.sphere_cull))
+            if draw.environment is not None and draw.environment != bound:
+                render_pass.set_bind_group(1, _environment(draw.environment, bindings))
+                bound = draw.environment
+            if draw.mesh == "sphere":
+                render_pass.set_vertex_buffer(1, resources.instance_buffer)
+            resources.meshes[draw.mesh].draw(render_pass, draw.count, draw.first)
+
+
+def _environment(name: str, bindings: FrameBindings):
+    if name == "sky":
+        return bindings.environment
+    return bindings.probes[int(name.split()[1])].bind_group  # "probe K"
+
+
+class OutputPass:
+    """The output pass: the scene's float colour exposed, tone mapped and encoded into
+    the target (shaders/tonemap.wgsl), with the constants its plan gives."""
+
+    def __init__(self, resources, planned):
+        import wgpu
+
+        from .wgsl import shader_source
+
+        device = resources.device
+        module = device.create_shader_module(
+            label="tone map shader", code=shader_source(*planned.shader)
+        )
+        self.layout = device.create_bind_group_layout(
+            label="tone map bind group layout",
+            entries=[
+                {
+                    "binding": 0,
+                    "visibility": wgpu.ShaderStage.FRAGMENT,
+                    "texture": {"sample_type": "unfilterable-float"},
+                }
+            ],
+        )
+        state = planned.state
+        self.pipeline = device.create_render_pipeline(
+            label=planned.pipeline,
+            layout=device.create_pipeline_layout(bind_group_layouts=[self.layout]),
+            vertex={"module": module, "entry_point": state.vertex, "buffers": []},
+            primitive={"topology": "triangle-list"},
+            fragment={
+                "module": module,
+                "entry_point": state.fragment,
+                "constants": dict(state.constants),
+                "targets": [{"format": resources.target_format}],
+            },
+        )
+        resources.stats.pipelines_created += 1
+        self.device, self.bind_group = device, None
+
+    def bind(self, scene_view) -> None:
+        """Read the scene's float colour from ``scene_view`` (after each resize)."""
+        self.bind_group = self.device.create_bind_group(
+            label="tone map bind group",
+            layout=self.layout,
+            entries=[{"binding": 0, "resource": scene_view}],
+        )
+
+    def draw(self, render_pass) -> None:
+        """The full-screen triangle, into the target."""
+        render_pass.set_pipeline(self.pipeline)
+        render_pass.set_bind_group(0, self.bind_group)
+        render_pass.draw(3)
+
+
+def scene_passes(passes, left_out=()) -> list:
+    """The passes drawn into the scene's own colour: all but the output pass (and any
+    kinds ``left_out``)."""
+    return [p for p in passes if p.kind is not PassKind.TONE_MAP and p.kind not in left_out]

@@ -1,0 +1,294 @@
+"""The scene renderer: GPU objects created once, a frame writes uniforms and encodes passes.
+
+``SceneRenderer.render(view)`` is the single render path: the window, the snapshot
+command and the tests all call it, only the target view differs. What it builds and
+draws comes from the render plan (``plan.py``) alone: the executor (``executor.py``)
+runs the plan's passes and draws, and nothing the plan leaves out exists.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..model.camera import Camera
+from ..model.materials import material_at
+from ..model.scene import SEED_SCENE, Scene
+from ..model.settings import SEED_SETTINGS, RenderSettings, resolve_settings
+from ..plan.memory import (
+    check_allocations,
+    check_sky_fits,
+    check_triangles,
+    frame_allocations,
+    host_allocations,
+    scene_allocations,
+)
+from ..plan.render_plan import PassKind, RenderPlan, make_plan
+from ..plan.uniforms import frame_bytes, sphere_instances
+from ..runtime.arguments import check_choice, check_instance, check_integer
+from ..skies.texels import TEXEL_DTYPES
+from .cube_texture import texture_bytes
+from .executor import OutputPass, draw_scene, scene_passes
+from .frame_bindings import FrameBindings, outside_spheres
+from .probe import SceneProbe
+from .render_stats import RenderStats
+from .resources import SharedResources
+from .sky_cube import AtmosphereSky, create_sky_cube
+
+# Colour formats a frame may be drawn into (offscreen, or a window's surface).
+COLOR_FORMATS = ("rgba8unorm", "bgra8unorm", "rgba8unorm-srgb", "bgra8unorm-srgb", "rgba16float")
+
+
+class SceneRenderer:
+    """Draws a scene into any view of ``color_format``, as its render plan says.
+
+    ``stats`` counts what it has done (pipelines, uniform writes, probe renders, the
+    cube map's source and bake time). Set ``draw_skybox = False`` to leave the sky
+    out of later frames (a check that the skybox covers only the background), and
+    ``cull_spheres = False`` to draw the spheres' far sides too (a check that
+    culling them changes nothing).
+    """
+
+    def __init__(
+        self,
+        device,
+        color_format: str = "rgba8unorm",
+        scene: Scene = SEED_SCENE,
+        settings: RenderSettings = SEED_SETTINGS,
+        *,
+        faces: np.ndarray | None = None,
+        use_cache: bool = True,
+        plan: RenderPlan | None = None,
+    ):
+        self.device = device
+        self.color_format = check_choice(color_format, "color_format", COLOR_FORMATS)
+        # The plan decides everything from here on; ``plan`` given: already made (the
+        # scene and settings it was made from are then taken as they are).
+        if plan is None:
+            plan = make_plan(scene, settings)
+        else:
+            check_instance(plan, "plan", RenderPlan)
+        self.scene = scene
+        self.settings = resolve_settings(settings)
+        self.plan = plan
+        self.stats = RenderStats()
+        self.draw_skybox = True
+        self.cull_spheres = True
+        check_sky_fits(self.plan, device)
+        if faces is not None:
+            faces = self._check_faces(faces)
+        # Refuse what cannot fit before anything is baked or allocated.
+        check_allocations(scene_allocations(self.plan), device, host_allocations(self.plan))
+        check_triangles(self.plan)
+
+        self.resources = SharedResources(device, self.color_format, self.plan, self.stats)
+        self.uniform_buffer, self.frame_bind_group = self.resources.frame_binding("frame")
+        self.cube_texture = self.environment_bind_group = self.atmosphere = None
+        cube = self.plan.cubemap
+        if cube is not None and cube.layout == "atmosphere" and faces is None:
+            start = time.perf_counter()
+            self.atmosphere = AtmosphereSky(device, cube, self.resources.irradiance_buffer)
+            self.cube_texture, view = self.atmosphere.texture, self.atmosphere.view
+            self.stats.cube_source = "atmosphere"
+            self.stats.bake_seconds = time.perf_counter() - start
+            self.environment_bind_group = self.resources.environment_binding(
+                view, "sky environment"
+            )
+        elif cube is not None:
+            self.cube_texture, view, source, seconds = create_sky_cube(
+                device, self.plan.cubemap, faces, use_cache, self.resources.irradiance_buffer
+            )
+            self.stats.cube_source, self.stats.bake_seconds = source, seconds
+            self.environment_bind_group = self.resources.environment_binding(
+                view, "sky environment"
+            )
+        self.passes = self.plan.passes
+        for planned in scene_passes(self.passes):  # the usual pipelines, now
+            self.resources.pipeline(planned)
+        self._probe_list = [SceneProbe(self.resources, probe) for probe in self.plan.probes]
+        # An output pass: the scene is drawn into a float texture, then mapped.
+        output = self.plan.pass_named(PassKind.TONE_MAP)
+        self._tone_map = OutputPass(self.resources, output) if output is not None else None
+        self._scene_view = None
+        self._depth_view = self._msaa_view = None
+        self._size = (0, 0)
+        self._last_frame = self._last_materials = None
+        self._probes_stale = True
+        self._eye_outside = False
+        self._bundles: dict[tuple, object] = {}
+        if self.plan.spheres:
+            self._write_materials(0.0)
+
+    def _check_faces(self, faces) -> np.ndarray:
+        """Given texels must be exactly what the plan's cube map holds."""
+        cube = self.plan.cubemap
+        if cube is None:
+            raise ValueError("faces were given, but this scene and settings use no cube map")
+        check_instance(faces, "faces", np.ndarray)
+        shape, dtype = (6, cube.size, cube.size, 4), np.dtype(TEXEL_DTYPES[cube.format])
+        if faces.shape != shape or faces.dtype != dtype:
+            raise ValueError(
+                f"faces must be a {dtype} array of shape {shape} (the scene's face size "
+                f"and the settings' {cube.format}), not {faces.dtype} {faces.shape}"
+            )
+        if dtype.kind == "f" and not np.all(np.isfinite(faces)):
+            raise ValueError("faces must hold finite texels (no NaN or infinity)")
+        return faces
+
+    def move_sun(self, elevation: float, azimuth: float) -> None:
+        """Move the atmosphere's sun (degrees): its sky is baked again, its LUTs kept."""
+        if self.atmosphere is None:
+            raise ValueError('only the atmosphere\'s sun moves: use a [sky] model = "atmosphere"')
+        from ..model.atmosphere import Atmosphere
+
+        Atmosphere(sun_elevation=elevation, sun_azimuth=azimuth)  # checks the angles
+        self.atmosphere.move_sun(elevation, azimuth)
+        self._probes_stale = True
+
+    @property
+    def probes(self) -> list:
+        """The SceneProbe of every sphere that reflects the scene."""
+        return self._probe_list
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """The frame size the attachments were last made for ((0, 0) before resize)."""
+        return self._size
+
+    @property
+    def depth_view(self):
+        """The depth attachment of the current size (re-created on resize only)."""
+        return self._depth_view
+
+    @property
+    def texture_memory_bytes(self) -> int:
+        """Bytes held by the cube maps and the size-dependent attachments."""
+        total = texture_bytes(self.cube_texture) if self.cube_texture is not None else 0
+        for view in (self._depth_view, self._msaa_view):
+            if view is not None:
+                total += texture_bytes(view.texture)
+        return total + sum(p.memory_bytes for p in self._probe_list)
+
+    # -- per frame --------------------------------------------------------------------
+
+    def resize(self, width: int, height: int) -> None:
+        """Re-create the depth (and multisample) textures, only when the size changed."""
+        if (width, height) == self._size:
+            return
+        width = check_integer(width, "width")
+        height = check_integer(height, "height")
+        if width < 1 or height < 1:
+            raise ValueError(f"cannot render a {width}x{height} frame")
+        limit = self.device.limits["max-texture-dimension-2d"]
+        if width > limit or height > limit:
+            raise ValueError(f"width and height must be at most {limit} on this device")
+        check_allocations(
+            # The size asked for is the one drawn: an offscreen renderer has already
+            # multiplied it by the supersampling factor.
+            scene_allocations(self.plan)
+            + frame_allocations(self.plan, width, height, supersampled=True),
+            self.device,
+            host_allocations(self.plan),
+        )
+        self._depth_view, self._msaa_view = self.resources.attachments(width, height, "frame")
+        if self._tone_map is not None:
+            import wgpu
+
+            texture = self.device.create_texture(
+                label="frame scene colour texture (float, before the tone map)",
+                size=(width, height, 1),
+                format=self.plan.scene_format,
+                usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING,
+            )
+            self._scene_view = texture.create_view(label="frame scene colour view")
+            self._tone_map.bind(self._scene_view)
+        self._size = (width, height)
+
+    def update(self, camera: Camera, time: float = 0.0, material=None) -> None:
+        """Write this frame's uniforms: the camera, and the materials when they change.
+
+        ``material`` (a preset name, "cycle" or 4 numbers) overrides every sphere's.
+        """
+        width, height = self._size
+        # Only a mesh sphere culls (the ray-cast proxy is one polygon): the test, and a
+        # second bundle, are the mesh's alone.
+        plan = self.plan
+        mesh = plan.sphere_shape[:1] == ("uv",)
+        self._eye_outside = mesh and outside_spheres(camera.eye, plan.spheres)
+        frame = frame_bytes(camera, width / max(height, 1), plan.frame_constants, height)
+        if frame != self._last_frame:  # a still scene writes its uniforms once
+            self.device.queue.write_buffer(self.uniform_buffer, 0, frame)
+            self._last_frame = frame
+            self.stats.uniform_writes += 1
+        if plan.spheres and (material is not None or "materials" in plan.per_frame):
+            self._write_materials(time, material)
+
+    def _write_materials(self, time: float, material=None) -> None:
+        # A diffuse sphere's instance holds its albedo and a reflectivity of -1, which
+        # the shader reads as "diffuse" (shaders/sphere.wgsl); no metal overrides it.
+        materials = [
+            (*s.albedo, -1.0) if s.diffuse else material_at(material or s.material, time)
+            for s in self.plan.spheres
+        ]
+        data = sphere_instances(self.plan.spheres, np.array(materials)).tobytes()
+        if data != self._last_materials:
+            self.device.queue.write_buffer(self.resources.instance_buffer, 0, data)
+            self._last_materials = data
+            self._probes_stale = True  # what the probes see has changed
+            self.stats.uniform_writes += 1
+
+    def encode(self, encoder, target_view, timestamp_writes=None) -> None:
+        """Record the frame into ``encoder``, drawing into ``target_view``.
+
+        Probes whose view changed are re-rendered first, in passes of their own.
+        """
+        if self._depth_view is None:
+            raise RuntimeError("call resize(width, height) before rendering")
+        passes = scene_passes(self.passes, () if self.draw_skybox else (PassKind.SKYBOX,))
+        if self._probe_list and self._probes_stale:
+            for probe in self._probe_list:
+                probe.encode(encoder, passes, self.environment_bind_group)
+            self._probes_stale = False
+            self.stats.probe_renders += 1
+        scene_view = target_view if self._tone_map is None else self._scene_view
+        render_pass = self.resources.begin_pass(
+            encoder, scene_view, self._depth_view, self._msaa_view, "scene pass", timestamp_writes
+        )
+        cull = "front" if self._eye_outside and self.cull_spheres else "none"
+        render_pass.execute_bundles([self._bundle(passes, cull)])
+        render_pass.end()
+        if self._tone_map is not None:
+            tone_pass = encoder.begin_render_pass(
+                label="tone map pass",
+                color_attachments=[{"view": target_view, "load_op": "clear", "store_op": "store"}],
+            )
+            self._tone_map.draw(tone_pass)
+            tone_pass.end()
+
+    def _bundle(self, passes, cull: str):
+        """The frame's draws, recorded once per variant (sphere culling, the skybox).
+
+        Everything a draw binds is fixed for the renderer's life; a frame changes only
+        buffer contents, so replaying the recording draws the frame.
+        """
+        key = (cull, self.draw_skybox)
+        if key not in self._bundles:
+            encoder = self.device.create_render_bundle_encoder(
+                label="scene bundle encoder",
+                color_formats=[self.resources.color_format],
+                depth_stencil_format=self.plan.depth_format,
+                sample_count=self.plan.msaa,
+            )
+            bindings = FrameBindings(
+                self.frame_bind_group, self.environment_bind_group, self.probes, sphere_cull=cull
+            )
+            draw_scene(encoder, self.resources, passes, bindings)
+            self._bundles[key] = encoder.finish(label=f"scene bundle ({cull} culling)")
+        return self._bundles[key]
+
+    def render(self, target_view) -> None:
+        """Encode and submit one frame into ``target_view``."""
+        encoder = self.device.create_command_encoder(label="frame encoder")
+        self.encode(encoder, target_view)
+        self.device.queue.submit([encoder.finish()])

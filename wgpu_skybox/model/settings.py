@@ -1,0 +1,330 @@
+"""Quality settings: how exactly the renderer computes what a scene shows.
+
+Every knob defaults to the seed's choice; ``wgpu-skybox bench accuracy`` measures
+what each one costs in time and gains in accuracy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..runtime.arguments import check_choice, check_integer
+from ..skies.texels import (
+    QUANTIZE_MODES,
+    SUN_EDGE_MODES,
+    TEXEL_FORMATS,
+)
+from .choices import SPHERE_BANDS, SPHERE_SEGMENTS
+
+BAKE_MODES = ("cpu", "gpu")
+SKY_MODES = ("cube", "analytic")
+SPHERE_MODES = ("mesh", "analytic")
+MSAA_COUNTS = (1, 4)
+# Antialiasing by analysis (docs/formulas.md, section 5): each off by default.
+CHECKER_MODES = ("sharp", "filtered")  # filtered: the cells averaged over the pixel
+MSAA_SHADING_MODES = ("sample", "pixel")  # pixel: with MSAA, the floor shaded once a pixel
+EDGE_MODES = ("aliased", "analytic")  # analytic: silhouettes by their share of each pixel
+DEPTH_FORMATS = ("depth24plus", "depth32float")
+MAX_SUPERSAMPLE = 8
+# What one GPU invocation can loop over on lavapipe (65,535 iterations in all).
+MAX_PREFILTER_SAMPLES = 65000
+MAX_MULTISCATTER_STEPS = 1000
+
+
+def knob(default, help: str, *, choices=None, metavar=None, only=None, without=None):
+    """A RenderSettings field that is a quality knob: its ``help`` (the default is
+    appended), its choices, and which commands offer it (``only``: just these;
+    ``without``: all but these). The command line's options and the accuracy study's
+    knobs are made from this metadata (commands/options.py), so a knob is declared here
+    once."""
+    meta = {"help": help, "choices": choices, "metavar": metavar, "only": only}
+    meta["without"] = without
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    """The renderer's quality knobs (the scene's sky sets the cube face size)."""
+
+    checker: str = knob(
+        "sharp",
+        "the floor's cells at the pixel centre, or averaged over the pixel",
+        choices=CHECKER_MODES,
+    )
+    sun_edge: str = knob(
+        "step",
+        "the sun disc's edge as a step, or its share of each texel or pixel",
+        choices=SUN_EDGE_MODES,
+    )
+    edges: str = knob(
+        "aliased",
+        "silhouettes (the floor's border, ray-cast spheres) as they fall on pixel "
+        "centres, or by their share of each pixel",
+        choices=EDGE_MODES,
+    )
+    prefilter_samples: int = knob(  # GGX samples a texel of a rough metal's mip chain
+        64, "GGX samples a texel of the sky's mips for rough metals", metavar="N"
+    )
+    msaa_shading: str = knob(
+        "sample",
+        "with --msaa 4: shade the floor per sample, or once a pixel",
+        choices=MSAA_SHADING_MODES,
+    )
+    sky: str = knob("cube", "cube map, or the sky formula per pixel", choices=SKY_MODES)
+    sphere: str = knob(
+        "analytic",
+        "a per-pixel ray cast of the exact sphere, or the seed's UV-sphere mesh",
+        choices=SPHERE_MODES,
+    )
+    texel_format: str = knob(
+        "rgba8unorm",
+        "cube map texel format (for HDR images, rgba32float keeps values beyond half floats)",
+        choices=TEXEL_FORMATS,
+    )
+    quantize: str = knob(
+        "truncate",
+        "how the bake rounds to the format: floor(255 c) as the seed does, or to nearest",
+        choices=QUANTIZE_MODES,
+    )
+    bake: str = knob(  # the page always bakes with the compute shader
+        "cpu",
+        "bake the cube map with numpy or a compute shader",
+        choices=BAKE_MODES,
+        without=("web", "serve"),
+    )
+    sphere_bands: int = SPHERE_BANDS  # the mesh's tessellation: --tessellation BxS
+    sphere_segments: int = SPHERE_SEGMENTS
+    msaa: int = knob(1, "multisample count, 1 or 4", choices=MSAA_COUNTS, metavar="N")
+    supersample: int = knob(
+        1,
+        f"render K x K samples per pixel and average (1..{MAX_SUPERSAMPLE})",
+        metavar="K",
+        only=("snapshot",),
+    )
+    depth_format: str = "depth24plus"
+    # The atmosphere's integration (a [sky] model = "atmosphere" only; docs/accuracy.md).
+    atmosphere_steps: int = knob(
+        48, "the atmosphere's steps along each view ray of the cube's bake", metavar="N"
+    )
+    transmittance_size: int = knob(
+        256, "the atmosphere's transmittance LUT width (its height a quarter)", metavar="W"
+    )
+    transmittance_steps: int = knob(
+        40, "steps to the top of the atmosphere a transmittance LUT texel", metavar="N"
+    )
+    multiscatter_size: int = knob(
+        32, "the atmosphere's multiple-scattering LUT size (N x N)", metavar="N"
+    )
+    multiscatter_steps: int = knob(
+        20, "steps along each of the multiple-scattering LUT's 64 directions", metavar="N"
+    )
+
+    def __post_init__(self):
+        for name, choices in (
+            ("edges", EDGE_MODES),
+            ("checker", CHECKER_MODES),
+            ("sun_edge", SUN_EDGE_MODES),
+            ("msaa_shading", MSAA_SHADING_MODES),
+            ("texel_format", TEXEL_FORMATS),
+            ("quantize", QUANTIZE_MODES),
+            ("bake", BAKE_MODES),
+            ("sky", SKY_MODES),
+            ("sphere", SPHERE_MODES),
+            ("msaa", MSAA_COUNTS),
+            ("depth_format", DEPTH_FORMATS),
+        ):
+            object.__setattr__(self, name, check_choice(getattr(self, name), name, choices))
+        for name, low, high in (
+            ("sphere_bands", 2, 4096),
+            ("sphere_segments", 3, 4096),
+            ("supersample", 1, MAX_SUPERSAMPLE),
+            # lavapipe ends an invocation's loops silently after 65,535 iterations in
+            # all: a prefilter texel loops over its samples, a multiple-scattering texel
+            # over 64 directions x its steps (64 x 1000 = 64,000); past these bounds
+            # the numbers would be short, not slow.
+            ("prefilter_samples", 1, MAX_PREFILTER_SAMPLES),
+            ("atmosphere_steps", 1, 4096),
+            ("transmittance_size", 4, 4096),
+            ("transmittance_steps", 1, 4096),
+            ("multiscatter_size", 2, 1024),
+            ("multiscatter_steps", 1, MAX_MULTISCATTER_STEPS),
+        ):
+            object.__setattr__(self, name, check_integer(getattr(self, name), name, low, high))
+        tessellated = (self.sphere_bands, self.sphere_segments) != (SPHERE_BANDS, SPHERE_SEGMENTS)
+        if tessellated and self.sphere != "mesh":  # it would change nothing
+            raise ValueError(
+                "sphere_bands and sphere_segments are the mesh sphere's: "
+                "set sphere='mesh' to tessellate it"
+            )
+
+
+SEED_SETTINGS = RenderSettings()
+
+
+# Named presets (``--quality NAME``): the seed's look, and the most accurate settings
+# that stay cheap (what "bench accuracy" measures them at is in the README).
+QUALITY_PRESETS = {
+    "seed": SEED_SETTINGS,
+    "fine": RenderSettings(
+        quantize="round",
+        checker="filtered",
+        sun_edge="coverage",
+        sphere="analytic",
+        edges="analytic",
+    ),
+}
+
+
+# Which sky each knob that belongs to a sky applies to, by kind (sky_kind). A kind listed
+# under a knob is one it does not apply to: (the values that say what that sky does
+# anyway, why). Asked for there, any other value is an error naming both (docs/cli.md).
+SKY_KINDS = ("procedural", "image", "atmosphere", "none")
+SKY_KNOBS = {
+    "bake": {
+        "image": ((), "an image sky is read from its files (a panorama converted on the GPU)"),
+        "atmosphere": (("gpu",), "the atmosphere is baked on the GPU"),
+        "none": ((), "this scene has no sky"),
+    },
+    "quantize": {
+        "image": ((), "an image sky's texels are its files' own"),
+        "atmosphere": ((), "the atmosphere's float texels are written by its compute shader"),
+        "none": ((), "this scene has no sky"),
+    },
+    # For an image sky the float formats choose half or full floats for HDR images (an
+    # 8-bit image is read as it is). With no sky every format is taken and changes
+    # nothing, as before (tests/test_hostile_round3.py renders them all).
+    "texel_format": {
+        "atmosphere": (
+            ("rgba16float", "rgba32float"),
+            "the atmosphere's radiance is HDR, kept in float texels",
+        ),
+        "none": (TEXEL_FORMATS, "this scene has no sky"),
+    },
+    "sun_edge": {
+        "image": ((), "an image sky's sun is in its pixels"),
+        "atmosphere": ((), "the atmosphere draws its own sun disc"),
+        "none": ((), "this scene has no sky"),
+    },
+    "sky": {  # the analytic sky is the procedural sky's formula
+        "image": (("cube",), "an image sky is sampled from its cube"),
+        "atmosphere": (("cube",), "the atmosphere is baked into a cube"),
+        "none": (("cube",), "this scene has no sky"),
+    },
+    **{  # the atmosphere's integration
+        name: {
+            kind: ((), why)
+            for kind, why in (
+                ("procedural", "this is the procedural sky"),
+                ("image", "this sky comes from images"),
+                ("none", "this scene has no sky"),
+            )
+        }
+        for name in (
+            "atmosphere_steps",
+            "transmittance_size",
+            "transmittance_steps",
+            "multiscatter_size",
+            "multiscatter_steps",
+        )
+    },
+}
+_KIND_NAMES = {
+    "procedural": "the procedural sky",
+    "image": "image skies",
+    "atmosphere": "the atmosphere",
+}
+
+
+def sky_kind(sky) -> str:
+    """The kind of a scene.Sky (or None) that SKY_KNOBS is keyed by."""
+    if sky is None:
+        return "none"
+    if sky.layout in ("procedural", "atmosphere"):
+        return sky.layout
+    return "image"
+
+
+def knob_conflict(kind: str, name: str, value):
+    """(values that kind takes, why) when knob ``name`` at ``value`` does not apply to a
+    sky of ``kind``, else None."""
+    fixed = SKY_KNOBS.get(name, {}).get(kind)
+    if fixed is None or value in fixed[0]:
+        return None
+    return fixed
+
+
+def knob_applies_to(name: str) -> str:
+    """The skies knob ``name`` applies to, in words ("the procedural sky and image skies")."""
+    kinds = [_KIND_NAMES[k] for k in SKY_KINDS[:3] if k not in SKY_KNOBS.get(name, {})]
+    return " and ".join(kinds)
+
+
+def knobs_for(kind: str) -> dict:
+    """What ``plan`` says of a sky's knobs (SKY_KNOBS): ``applies``, those that apply to
+    a sky of ``kind``, each with the values that choose something (None: every one);
+    ``does_not_apply``, the others, each with the values taken as what the sky does
+    anyway (any other is an error); ``changes_nothing``, any value taken, none used."""
+    from dataclasses import fields
+
+    choices = {f.name: f.metadata.get("choices") for f in fields(RenderSettings)}
+    applies, others, moot = {}, {}, []
+    for name, kinds in SKY_KNOBS.items():
+        fixed = kinds.get(kind)
+        if fixed is None:
+            applies[name] = None
+        elif choices[name] is not None and set(fixed[0]) == set(choices[name]):
+            moot.append(name)
+        elif len(fixed[0]) > 1:  # these choose something (half or full floats)
+            applies[name] = list(fixed[0])
+        else:
+            others[name] = list(fixed[0])
+    return {"applies": applies, "does_not_apply": others, "changes_nothing": moot}
+
+
+def check_knobs_apply(sky, settings: RenderSettings) -> None:
+    """Raise ValueError for a knob whose value does not apply to ``sky`` (a scene.Sky or
+    None), naming both. Here a value is taken as asked for when no preset has it: a knob
+    at its default (or at "fine"'s) cannot be told from one not given. The command line
+    knows what was given and refuses even a default (commands/options.py)."""
+    kind = sky_kind(sky)
+    for name in SKY_KNOBS:
+        value = getattr(settings, name)
+        conflict = knob_conflict(kind, name, value)
+        if conflict is None or any(getattr(p, name) == value for p in QUALITY_PRESETS.values()):
+            continue
+        taken, why = conflict
+        fix = f"leave {name} at its default"
+        if len(taken) > 1:
+            fix = f"give {name} {' or '.join(map(repr, taken))}"
+        raise ValueError(f"{name}={value!r} applies to {knob_applies_to(name)}; {why}: {fix}")
+
+
+def resolve_settings(settings) -> RenderSettings:
+    """RenderSettings as given, or the preset of that name ("seed", "fine")."""
+    if isinstance(settings, str):
+        return QUALITY_PRESETS[check_choice(settings, "settings", tuple(QUALITY_PRESETS))]
+    if not isinstance(settings, RenderSettings):
+        raise TypeError(
+            "settings must be RenderSettings or a preset name "
+            f"({', '.join(QUALITY_PRESETS)}), not {type(settings).__name__}"
+        )
+    return settings
+
+
+def quality_knobs(command: str | None = None) -> list:
+    """RenderSettings' quality knobs (the fields declared with ``knob``), those
+    ``command`` offers when it is given: the command line's options and a scene file's
+    [settings] keys are made from them."""
+    from dataclasses import fields
+
+    offered = []
+    for knob_field in fields(RenderSettings):
+        meta = knob_field.metadata
+        if "help" not in meta:
+            continue
+        if command is not None and meta["only"] and command not in meta["only"]:
+            continue
+        if command is not None and meta["without"] and command in meta["without"]:
+            continue
+        offered.append(knob_field)
+    return offered

@@ -1,0 +1,262 @@
+"""``wgpu-skybox export-sky``: any sky, the procedural one included, as images.
+
+The cube map is made exactly as the renderer makes it (baked, read or converted on the
+GPU) and read back, then written in three.js's orientation (sky_images.py): six face
+images, one horizontal cross, or an equirectangular panorama. A float sky (HDR images,
+or a float texel format) is written with its own values as OpenEXR (``.exr``, half or
+full floats as the cube keeps them) or Radiance (``.hdr``); an 8-bit file of a float
+sky only through a tone map, as the frame would show it. A set of faces is written into
+a staging folder renamed into place, so it is whole or not there at all.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from ..model.choices import EXPORT_LAYOUTS, IMAGE_FORMATS
+from ..runtime.arguments import check_choice
+from ..runtime.atomic_file import (
+    check_not_a_mount_point,
+    check_output_path,
+    probe_folder,
+    temporary_name,
+    write_atomically,
+)
+from ..skies.images import FACE_NAMES, faces_to_cross, layers_to_faces, layers_to_panorama
+from .png import encode_png
+
+
+def _float_sky(plan) -> bool:
+    return plan.cubemap.format != "rgba8unorm"
+
+
+def export_plan(scene, settings):
+    """The render plan whose cube map an export reads back (refused when there is none)."""
+    from ..model.scene import Scene
+    from ..model.settings import resolve_settings
+    from ..plan.render_plan import make_plan
+    from ..runtime.arguments import check_instance
+
+    check_instance(scene, "scene", Scene)
+    settings = resolve_settings(settings)
+    if scene.sky is None:
+        raise ValueError("this scene has no sky to export")
+    plan = make_plan(scene, settings)
+    if plan.cubemap is None:
+        raise ValueError("the sky is analytic here: export the cube map (leave out --sky analytic)")
+    return plan
+
+
+def export_allocations(plan, layout: str) -> list:
+    """What an export makes in host memory beside the cube map (memory.scene_allocations):
+    its read-back, the float copy and a panorama's sampling arrays (about twenty float64
+    values a pixel)."""
+    from ..plan.memory import Allocation
+    from ..skies.texels import TEXEL_BYTES
+
+    cube = plan.cubemap
+    parts = []
+    texels = 6 * cube.size**2
+    parts.append(Allocation("exported cube read-back", 2 * texels * TEXEL_BYTES[cube.format]))
+    parts.append(Allocation("exported cube as float", texels * 3 * 8))
+    if layout == "equirect":
+        pixels = 8 * cube.size**2  # 4N x 2N
+        parts.append(Allocation("panorama sampling arrays", pixels * 20 * 8))
+    elif layout == "cross":
+        parts.append(Allocation("exported cross", 12 * cube.size**2 * 3 * 4))
+    return parts
+
+
+def sky_layers(scene, settings, device=None, layout: str = "faces"):
+    """The scene's cube map as the renderer makes it, read back as (6, N, N, 3): uint8
+    for an 8-bit sky, float32 for a float one. What cannot fit is refused first."""
+    from ..gpu.cube_texture import read_cube
+    from ..gpu.device import get_device
+    from ..gpu.sky_cube import create_sky_cube
+    from ..plan.memory import check_allocations, check_sky_fits, scene_allocations
+
+    plan = export_plan(scene, settings)
+    device = device or get_device()
+    check_sky_fits(plan, device)
+    check_allocations(scene_allocations(plan), device, export_allocations(plan, layout))
+    texture, _, _, _ = create_sky_cube(device, plan.cubemap)
+    layers = read_cube(device, texture)[..., :3]
+    return layers.astype(np.float32) if layers.dtype.kind == "f" else layers
+
+
+def image_format_of(out, layout: str, image_format: str | None, float_sky: bool) -> str:
+    """The file format of an export: a file's by its suffix, a face set's as asked (PNG
+    for an 8-bit sky, OpenEXR for a float one by default)."""
+    if layout == "faces":
+        if image_format is not None:
+            return check_choice(image_format, "image format", IMAGE_FORMATS)
+        return "exr" if float_sky else "png"
+    suffix = Path(out).suffix.lower().lstrip(".")
+    if suffix not in IMAGE_FORMATS:
+        raise ValueError(f"the output file must end in .png, .exr or .hdr: {str(out)[:80]!r}")
+    return suffix
+
+
+def _encode(image: np.ndarray, image_format: str, half: bool) -> bytes:
+    from ..skies.hdr_image import encode_exr, encode_radiance
+
+    if image_format == "png":
+        return encode_png(image)
+    if image_format == "exr":
+        return encode_exr(image, half=half)
+    return encode_radiance(image)
+
+
+def export_sky(
+    out,
+    layout: str,
+    scene,
+    settings,
+    device=None,
+    *,
+    image_format: str | None = None,
+    tone_map: str | None = None,
+    exposure: float | None = None,
+) -> list[Path]:
+    """Write the scene's sky to ``out`` in ``layout``; returns the files written.
+
+    ``faces``: ``out`` is a folder that gets px, nx, py, ny, pz and nz in
+    ``image_format`` (png, exr or hdr); ``cross`` and ``equirect``: ``out`` is one
+    file (a 4:3 cross, a 2:1 panorama four faces wide) whose suffix names its format.
+    A float sky goes to .exr or .hdr as it is, or to PNG through ``tone_map`` (one of
+    scene.TONE_MAPS) and ``exposure`` (None: the scene's, as the frame shows it; the
+    one rule of scene.check_exposure), encoded by the scene's colour rule; an 8-bit sky
+    goes to PNG only. An exposure given for a file that is not tone mapped is an error.
+    """
+    from ..model.scene import TONE_MAPS, check_exposure
+    from ..skies.colour import linear_to_srgb, tone_mapped
+
+    check_choice(layout, "layout", EXPORT_LAYOUTS)
+    if not isinstance(out, (str, os.PathLike)) or str(out) == "":
+        raise TypeError(f"out must be a file or folder path, not {type(out).__name__}")
+    plan = export_plan(scene, settings)
+    float_sky = _float_sky(plan)
+    image_format = image_format_of(out, layout, image_format, float_sky)
+    if tone_map is not None:
+        check_choice(tone_map, "tone map", TONE_MAPS)
+        if not float_sky:
+            raise ValueError(
+                "--tone-map makes an 8-bit PNG of an HDR sky; this sky is 8-bit and is "
+                "written as it is: leave out --tone-map"
+            )
+        if image_format != "png":
+            raise ValueError(
+                f"--tone-map makes an 8-bit PNG, and this export writes {image_format}: "
+                "add --image-format png (faces) or name a .png, or leave out --tone-map"
+            )
+    if float_sky and image_format == "png" and tone_map is None:
+        raise ValueError(
+            "an HDR sky is written as .exr or .hdr; for an 8-bit PNG of it give "
+            "--tone-map (aces, reinhard, agx, neutral, linear or none) and --exposure"
+        )
+    if not float_sky and image_format != "png":
+        raise ValueError(
+            f"an 8-bit sky is written as PNG, not .{image_format} (a float sky comes "
+            "from HDR images or --texel-format rgba16float or rgba32float)"
+        )
+    if exposure is not None:
+        exposure = check_exposure(exposure)
+        if tone_map is None:  # nothing is exposed: it would be dropped without a word
+            kept = f"an .{image_format} file keeps the sky's linear radiance as it is"
+            if not float_sky:
+                kept = "an 8-bit sky is written as it is"
+            raise ValueError(
+                f"--exposure applies to an 8-bit PNG of an HDR sky, with --tone-map; {kept}: "
+                "leave out --exposure"
+            )
+    else:  # as the frame shows the sky: the scene's (the atmosphere's 10 by default)
+        exposure = scene.sky.exposure
+    suffix = f".{image_format}"
+    if layout == "faces":
+        folder = check_faces_folder(out)
+    else:
+        check_output_path(out, suffix)
+    layers = sky_layers(scene, settings, device, layout)
+    if tone_map is not None:  # as the frame shows it: mapped, then encoded or not
+        mapped = tone_mapped(tone_map, layers, exposure)
+        if plan.color == "srgb":
+            mapped = linear_to_srgb(mapped)
+        layers = np.clip(np.rint(mapped * 255.0), 0, 255).astype(np.uint8)
+    half = plan.cubemap.format == "rgba16float"
+    faces = layers_to_faces(layers)
+    if layout == "faces":
+        files = {
+            f"{name}{suffix}": _encode(f, image_format, half) for name, f in zip(FACE_NAMES, faces)
+        }
+        write_face_set(folder, files)
+        return [folder / name for name in files]
+    if layout == "cross":
+        image = faces_to_cross(faces)
+    else:
+        image = layers_to_panorama(layers, 4 * len(faces[0]))
+    data = _encode(image, image_format, half)
+    write_atomically(out, lambda file: file.write(data), through_links=True)
+    return [Path(out)]
+
+
+_FACE_FILES = {f"{name}.{kind}" for name in FACE_NAMES for kind in IMAGE_FORMATS}
+
+
+def check_faces_folder(folder) -> Path:
+    """A folder that may take six face images: new, empty, or holding only such faces."""
+    folder = Path(folder)
+    if folder.is_symlink() and not folder.is_dir():
+        raise ValueError(f"the output path is a link to no folder: {str(folder)[:80]!r}")
+    if folder.exists():
+        if not folder.is_dir():
+            raise ValueError(f"the output path exists and is not a folder: {str(folder)!r}")
+        others = sorted(p.name for p in folder.iterdir() if p.name not in _FACE_FILES)
+        if others:
+            raise ValueError(
+                f"the folder {str(folder)!r} holds other files ({others[0]!r}): give a new "
+                "or empty folder, or one holding only face images (px.png ... nz.png)"
+            )
+    elif not folder.parent.is_dir():
+        raise ValueError(
+            f"the folder that would hold the faces does not exist: {str(folder.parent)!r}"
+        )
+    # The set is staged beside the folder (beside its target, through a link).
+    target = folder.resolve() if folder.is_symlink() else folder
+    check_not_a_mount_point(target, "a face set")
+    probe_folder(target)
+    return folder
+
+
+def write_face_set(folder: Path, files: dict) -> None:
+    """Write a set of face files whole or not at all: into a staging folder beside
+    ``folder``, then swapped into place; an older set stays as it was until then, and
+    after a failure. A folder given as a link is written through (its target replaced
+    in place, the link kept)."""
+    target = folder.resolve() if folder.is_symlink() else folder
+    staging = target.parent / temporary_name(target)
+    os.mkdir(staging, 0o777)  # as a new folder, the umask applied
+    old = None
+    try:
+        for name, data in files.items():
+            with open(staging / name, "wb") as file:
+                file.write(data)
+                file.flush()
+                os.fsync(file.fileno())
+        if target.exists():
+            old = target.parent / temporary_name(target)
+            os.rename(target, old)
+        os.rename(staging, target)
+    except BaseException:
+        if old is not None and not target.exists():
+            with contextlib.suppress(OSError):
+                os.rename(old, target)
+            old = None
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)

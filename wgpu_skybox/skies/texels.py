@@ -1,0 +1,11 @@
+"""The cube map's texel formats and how a baked texel is made.
+
+Numpy dtype names (np.dtype takes them): this module imports no numpy, so the settings
+read it at start-up.
+"""
+
+TEXEL_DTYPES = {"rgba8unorm": "uint8", "rgba16float": "float16", "rgba32float": "float32"}
+TEXEL_BYTES = {"rgba8unorm": 4, "rgba16float": 8, "rgba32float": 16}
+TEXEL_FORMATS = tuple(TEXEL_DTYPES)
+QUANTIZE_MODES = ("truncate", "round")  # how a float becomes an 8-bit texel
+SUN_EDGE_MODES = ("step", "coverage")  # coverage: the disc's share of each texel/pixel
