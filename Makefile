@@ -78,7 +78,7 @@ snapshot: setup
 test: setup test-system $(THREE) $(ESLINT)
 	$(VENV)/bin/ruff check wgpu_skybox tests
 	$(VENV)/bin/ruff format --check wgpu_skybox tests
-	$(ESLINT) --config eslint.config.mjs wgpu_skybox/site
+	$(ESLINT) --config eslint.config.mjs wgpu_skybox/web/page
 	$(PY) -m pytest -n auto
 
 # A representative tenth of the suite (every layer: maths, pixels, files, the CLI, the
@@ -109,7 +109,7 @@ bench-atmosphere: setup
 lint: venv $(ESLINT)
 	$(VENV)/bin/ruff check wgpu_skybox tests
 	$(VENV)/bin/ruff format --check wgpu_skybox tests
-	$(ESLINT) --config eslint.config.mjs wgpu_skybox/site
+	$(ESLINT) --config eslint.config.mjs wgpu_skybox/web/page
 
 format: venv
 	$(VENV)/bin/ruff format wgpu_skybox tests
