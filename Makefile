@@ -15,7 +15,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 .PHONY: setup system test-system packages venv run test test-quick bench bench-accuracy bench-atmosphere lint format snapshot clean
 
 # three.js from the npm registry, for the test that shows the same sky images in
-# three.js and in wgpu-skybox (tests/test_sky_images.py); never committed.
+# three.js and in wgpu-skybox (tests/skies/test_sky_images.py); never committed.
 THREE_VERSION := 0.187.0
 THREE := tests/.three/node_modules/three/build/three.module.js
 # ESLint for the page's JavaScript (eslint.config.mjs), from the npm registry; never committed.

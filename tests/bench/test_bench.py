@@ -4,7 +4,8 @@ import json
 
 import numpy as np
 import pytest
-from conftest import run_cli
+
+from helpers.processes import run_cli
 
 pytestmark = pytest.mark.slow
 
@@ -86,7 +87,7 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
 
 
 def test_the_floor_model_counts_the_pixels_the_ray_tracer_does():
-    """The model's pixel classes against tests/raytrace.py's labels of the seed frame."""
+    """The model's pixel classes against tests/helpers/raytrace.py's labels of the seed frame."""
     from raytrace import camera_rays, first_hits
 
     from wgpu_skybox.bench.floor_model import MODEL_TIME, pixel_classes

@@ -14,10 +14,13 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import REPO, disk_full_after, read_png, run_cli
 
 from wgpu_skybox.cli import main
 from wgpu_skybox.plan.memory import set_budget
+
+from helpers import REPO
+from helpers.images import read_png
+from helpers.processes import disk_full_after, run_cli
 
 
 @pytest.fixture(autouse=True)

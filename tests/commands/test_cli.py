@@ -14,9 +14,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import read_png, run_cli
 
 from wgpu_skybox import Camera, render
+
+from helpers.images import read_png
+from helpers.processes import run_cli
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

@@ -9,7 +9,8 @@ import subprocess
 import sys
 
 import pytest
-from conftest import REPO
+
+from helpers import REPO
 
 README = (REPO / "README.md").read_text()
 

@@ -8,7 +8,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from conftest import run_cli
 
 from wgpu_skybox import QUALITY_PRESETS, Camera, RenderSettings, make_plan, render
 from wgpu_skybox.bench.accuracy import GROUND_TRUTH, image_error
@@ -16,6 +15,8 @@ from wgpu_skybox.checks.checker_filter import light_shares
 from wgpu_skybox.skies.bake import bake_faces, sun_coverage
 from wgpu_skybox.skies.cube_faces import FACE_MATRICES, texel_coordinates
 from wgpu_skybox.skies.procedural import SUN_DIRECTION, SUN_DISC_COLOUR, SUN_DISC_COS, sky_from
+
+from helpers.processes import run_cli
 
 # -- the filtered checker ------------------------------------------------------------------
 

@@ -487,7 +487,7 @@ def test_any_valid_atmosphere_bakes_finite_non_negative_texels(device):
     ],
 )
 def test_bad_sun_options_are_exit_2_naming_them(tmp_path, args, named):
-    from conftest import run_cli
+    from helpers.processes import run_cli
 
     out = tmp_path / "out.png"
     result = run_cli("snapshot", out, "--size", "32x24", *args)
@@ -507,7 +507,7 @@ def test_bad_sun_options_are_exit_2_naming_them(tmp_path, args, named):
     ],
 )
 def test_bad_atmosphere_keys_in_a_scene_are_exit_2_naming_them(tmp_path, line, named):
-    from conftest import run_cli
+    from helpers.processes import run_cli
 
     scene = tmp_path / "bad.toml"
     scene.write_text(f'[sky]\nmodel = "atmosphere"\n{line}\n')
@@ -517,7 +517,7 @@ def test_bad_atmosphere_keys_in_a_scene_are_exit_2_naming_them(tmp_path, line, n
 
 
 def test_the_plan_lists_each_pass_and_leaves_out_what_is_not_asked():
-    from conftest import run_cli
+    from helpers.processes import run_cli
 
     everything = run_cli("plan", "--sky-model", "atmosphere").stdout
     assert "atmosphere pass transmittance LUT: 256x64, 40 steps a texel" in everything
@@ -530,9 +530,9 @@ def test_the_plan_lists_each_pass_and_leaves_out_what_is_not_asked():
 def test_export_sky_writes_the_radiance_itself(device, tmp_path):
     """The panorama of the atmosphere, as OpenEXR: its top row is the zenith's radiance,
     which the float64 integral gives within 1 %."""
-    from conftest import run_cli
-
     from wgpu_skybox.skies.images import read_image
+
+    from helpers.processes import run_cli
 
     out = tmp_path / "sky.exr"
     args = ("--sky-model", "atmosphere", "--sun-elevation", "20")

@@ -2,12 +2,13 @@
 
 import numpy as np
 import pytest
-import raytrace as rt
-import reference as ref
-from conftest import assert_levels, away_from_edges, levels
 
 from wgpu_skybox import PRESETS, Camera, render
 from wgpu_skybox.skies.procedural import SUN_DIRECTION, sky
+
+from helpers import raytrace as rt
+from helpers import reference as ref
+from helpers.images import assert_levels, away_from_edges, levels
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

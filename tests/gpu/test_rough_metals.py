@@ -8,13 +8,14 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from conftest import run_cli
 
 from wgpu_skybox import RenderSettings, Scene, Sky, Sphere, make_plan, render
 from wgpu_skybox.model.scene import SEED_SCENE
 from wgpu_skybox.model.settings import SEED_SETTINGS
 from wgpu_skybox.skies.cube_faces import FACE_MATRICES, texel_coordinates
 from wgpu_skybox.skies.procedural import sky
+
+from helpers.processes import run_cli
 
 ROUGH = replace(SEED_SCENE, spheres=(replace(SEED_SCENE.spheres[0], roughness=0.5),))
 

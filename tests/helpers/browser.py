@@ -91,7 +91,7 @@ def serving(folder):
 
 
 def main(argv=None) -> int:
-    """``python tests/browser.py OUT.png [FRAME]``: a frame of the seed's page, read back
+    """``python tests/helpers/browser.py OUT.png [FRAME]``: a frame of the seed's page, read back
     through ``window.skybox.snapshot`` in headless Chromium (the README's picture)."""
     import sys
     import tempfile

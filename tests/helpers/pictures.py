@@ -1,6 +1,6 @@
 """Pictures for the docs that the tests do not check: an HDR sky of our own making.
 
-``python tests/pictures.py`` writes ``docs/skies/sunset.exr`` (a synthetic low-sun
+``python tests/helpers/pictures.py`` writes ``docs/skies/sunset.exr`` (a synthetic low-sun
 panorama, float16, so the README can show an HDR sky with no third-party file) and
 ``docs/hdr-sky.png`` (the scene ``docs/scenes/sunset.toml`` drawn with it).
 """
@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 def sunset_panorama(width: int = 1024) -> np.ndarray:

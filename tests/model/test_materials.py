@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
-import reference as ref
 
 from wgpu_skybox import PRESETS, cycle_material, material_at
+
+from helpers import reference as ref
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

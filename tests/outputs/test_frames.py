@@ -5,10 +5,12 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import disk_full_after, read_png, run_cli
 
 from wgpu_skybox import render, render_frames
 from wgpu_skybox.cli import main
+
+from helpers.images import read_png
+from helpers.processes import disk_full_after, run_cli
 
 
 def test_a_frame_range_writes_each_frame_as_its_snapshot(device, tmp_path):

@@ -6,11 +6,12 @@ import zlib
 
 import numpy as np
 import pytest
-from conftest import IN_CI
 from PIL import Image
 
 from wgpu_skybox.outputs import png
 from wgpu_skybox.outputs.png import SEQUENCE_LEVEL, SNAPSHOT_LEVEL, encode_png
+
+from helpers import IN_CI
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

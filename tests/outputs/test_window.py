@@ -2,7 +2,9 @@
 
 import numpy as np
 import pytest
-from conftest import read_png, run_cli
+
+from helpers.images import read_png
+from helpers.processes import run_cli
 
 pytestmark = pytest.mark.window
 
@@ -53,7 +55,7 @@ def test_window_size_option(device, display, tmp_path):
 
 
 def test_a_scene_file_with_quality_options_in_the_window(device, display, tmp_path):
-    from conftest import REPO
+    from helpers import REPO
 
     shot, snap = tmp_path / "window.png", tmp_path / "snapshot.png"
     options = [
@@ -77,7 +79,7 @@ def test_a_scene_file_with_quality_options_in_the_window(device, display, tmp_pa
 def test_an_image_sky_a_rough_sphere_and_the_fine_preset_in_the_window(device, display, tmp_path):
     # The panorama conversion, the prefiltered mips and the edge passes, drawn into the
     # window's surface: the frame on the screen is the snapshot of that frame.
-    from conftest import REPO
+    from helpers import REPO
 
     shot, snap = tmp_path / "window.png", tmp_path / "snapshot.png"
     options = ["--scene", REPO / "docs" / "scenes" / "compass.toml", "--quality", "fine"]
@@ -114,11 +116,11 @@ def test_minimise_tiny_and_50_rapid_resizes_then_a_correct_frame(device, display
     import subprocess
     import sys
 
-    from conftest import REPO
+    from helpers import REPO
 
     shot = tmp_path / "resized.png"
     result = subprocess.run(
-        [sys.executable, REPO / "tests" / "window_driver.py", shot],
+        [sys.executable, REPO / "tests" / "helpers" / "window_driver.py", shot],
         capture_output=True,
         text=True,
         timeout=120,
@@ -171,13 +173,18 @@ def _play(display, tmp_path, steps, scene=None):
     import subprocess
     import sys
 
-    from conftest import REPO
+    from helpers import REPO
 
     actions = tmp_path / "actions.json"
     actions.write_text(json.dumps(steps))
     extra = [str(scene)] if scene is not None else []
     result = subprocess.run(
-        [sys.executable, str(REPO / "tests" / "window_events_driver.py"), str(actions), *extra],
+        [
+            sys.executable,
+            str(REPO / "tests" / "helpers" / "window_events_driver.py"),
+            str(actions),
+            *extra,
+        ],
         capture_output=True,
         text=True,
         timeout=120,
@@ -211,7 +218,7 @@ def test_real_drags_past_the_poles_never_turn_the_view_over(device, display, tmp
 
 
 def test_real_keys_pause_with_a_title_and_f12_saves_the_frame(device, display, tmp_path):
-    from conftest import read_png
+    from helpers.images import read_png
 
     report = _play(display, tmp_path, [["key", "space"], ["key", "F12"], ["key", "space"]])
     paused, saved, resumed = report
@@ -253,7 +260,7 @@ def test_a_still_scene_says_still_in_its_title(device, display, tmp_path):
 def test_the_sun_keys_move_the_atmosphere_s_sun_and_the_frame_follows(device, display, tmp_path):
     """ "." three times and "," once: the sun 2 degrees higher, and the frame on screen is
     the snapshot of that sun (the sky baked again, the LUTs kept)."""
-    from conftest import read_png
+    from helpers.images import read_png
 
     scene = tmp_path / "dawn.toml"
     scene.write_text(
@@ -283,7 +290,7 @@ def _dawn(tmp_path, elevation=1.0, face_size=64):
 
 
 def _snapshot(tmp_path, scene, elevation):
-    from conftest import read_png
+    from helpers.images import read_png
 
     out = tmp_path / f"snap-{elevation:g}.png"
     result = run_cli(
@@ -298,7 +305,7 @@ def test_every_f12_saves_the_frame_as_it_was_when_pressed_around_a_sun_move(
 ):
     """F12, ".", F12 at once saved one PNG (the flag of the first press was still set when
     the second came): now two, the first of the sun as it was, the second of the moved sun."""
-    from conftest import read_png
+    from helpers.images import read_png
 
     scene = _dawn(tmp_path)
     report = _play(display, tmp_path, [["keys", "F12", "period", "F12"]], scene)
@@ -315,7 +322,7 @@ def test_forty_quick_sun_presses_merge_into_few_bakes_and_f12_follows(device, di
     few, the sun ends 40 degrees up and the saved frame is that sun's. At face 256 a bake
     (0.65 s) outlasts the 40 presses (0.6 s), so however loaded the machine, most of them
     arrive during one."""
-    from conftest import read_png
+    from helpers.images import read_png
 
     scene = _dawn(tmp_path, face_size=256)
     report = _play(display, tmp_path, [["keys", *["period"] * 40, "F12"]], scene)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-PACKAGE = Path(__file__).resolve().parents[1] / "wgpu_skybox"
+PACKAGE = Path(__file__).resolve().parents[2] / "wgpu_skybox"
 ROOT_MODULES = {"__init__", "__main__", "entry", "cli"}
 RULE = re.compile(r"Layer rule: modules here may import (.*?); never a folder above\.", re.S)
 

@@ -7,7 +7,9 @@ import sys
 import zipfile
 
 import pytest
-from conftest import REPO, read_png
+
+from helpers import REPO
+from helpers.images import read_png
 
 pytestmark = pytest.mark.slow
 

@@ -7,14 +7,16 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-import raytrace as rt
-from conftest import assert_levels, away_from_edges, levels, near, run_cli
 
 from wgpu_skybox import Camera, OffscreenRenderer
 from wgpu_skybox.model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sky, Sphere
 from wgpu_skybox.model.scene_file import SceneFileError, load_scene, parse_scene
 from wgpu_skybox.plan.render_plan import make_plan
 from wgpu_skybox.skies.cache import cache_path
+
+from helpers import raytrace as rt
+from helpers.images import assert_levels, away_from_edges, levels, near
+from helpers.processes import run_cli
 
 CAMERA = Camera(eye=(4.0, 2.5, 3.5), target=(0.0, 0.8, 0.0))
 SIZE = (120, 90)
@@ -306,7 +308,7 @@ print(app.update_mode, app.frames_drawn, seed.update_mode, seed.frames_drawn)
 
 
 def test_the_example_scenes_load_and_render(device):
-    from conftest import REPO
+    from helpers import REPO
 
     for path in sorted((REPO / "docs" / "scenes").glob("*.toml")):
         scene = load_scene(path)
@@ -553,10 +555,10 @@ MSAA4_SAMPLES = ((0.375, 0.125), (0.875, 0.375), (0.125, 0.625), (0.625, 0.875))
 def test_the_mirror_scene_matches_the_ray_tracer_with_and_without_msaa(device, msaa, sphere):
     # Multisampled probe faces must land in their own cube layers (lavapipe resolves
     # every layer into layer 0 unless each face resolves into a 2D texture first).
-    from conftest import REPO
-
     from wgpu_skybox import RenderSettings
     from wgpu_skybox.model.scene_file import load_scene
+
+    from helpers import REPO
 
     scene = load_scene(REPO / "docs" / "scenes" / "mirror.toml")
     camera = scene.camera.at(0.0)

@@ -5,7 +5,6 @@ import re
 
 import numpy as np
 import pytest
-from conftest import REPO
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
@@ -18,6 +17,8 @@ from wgpu_skybox.plan.uniforms import (
     frame_bytes,
     frame_uniforms,
 )
+
+from helpers import REPO
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

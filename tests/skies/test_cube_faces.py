@@ -2,10 +2,11 @@
 
 import numpy as np
 import pytest
-import reference as ref
 
 from wgpu_skybox import direction_to_texel, face_directions
 from wgpu_skybox.skies.cube_faces import texel_direction
+
+from helpers import reference as ref
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

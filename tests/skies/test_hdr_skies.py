@@ -3,14 +3,15 @@ frame exposed and tone mapped; an 8-bit sky builds no tone-mapping stage at all.
 
 from __future__ import annotations
 
-import colour_reference
 import numpy as np
 import pytest
-from conftest import run_cli
 
 from wgpu_skybox import Camera, Scene, Sky, make_plan, render
 from wgpu_skybox.skies.hdr_image import HDRImageError, read_radiance
 from wgpu_skybox.skies.images import FACE_NAMES, SkyImageError
+
+from helpers import colour_reference
+from helpers.processes import run_cli
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick
@@ -134,7 +135,7 @@ def _uniform_hdr_faces(folder, value):
 )
 @pytest.mark.parametrize("color", ["srgb", "seed"])
 def test_the_frame_is_exposed_tone_mapped_and_encoded(device, tmp_path, tone_map, exposure, color):
-    """Each operator as three.js writes it (tests/colour_reference.py), then sRGB-encoded
+    """Each operator as three.js writes it (tests/helpers/colour_reference.py), then sRGB-encoded
     (the default), or written linear under [output] color = "seed"."""
     value = np.array([3.0, 1.5, 0.25])  # brighter than white: only a tone map shows it
     faces = _uniform_hdr_faces(tmp_path / "sky", value)
@@ -189,7 +190,7 @@ def test_a_broken_hdr_sky_is_exit_2(tmp_path):
 
 @pytest.mark.window
 def test_an_hdr_sky_in_the_window_is_its_snapshot(device, display, tmp_path):
-    from conftest import read_png
+    from helpers.images import read_png
 
     write_hdr(tmp_path / "sky.hdr", gradient(256, 128))
     shot, snap = tmp_path / "window.png", tmp_path / "snapshot.png"

@@ -11,13 +11,15 @@ import warnings
 
 import numpy as np
 import pytest
-from colour_reference import srgb_decode
-from conftest import REPO, run_cli
 from PIL import Image
 
 from wgpu_skybox import Camera, Floor, Scene, Sky, Sphere, make_plan, render
 from wgpu_skybox.gpu.cube_texture import read_cube
 from wgpu_skybox.skies.images import FACE_NAMES, SkyImageError, read_image
+
+from helpers import REPO
+from helpers.colour_reference import srgb_decode
+from helpers.processes import run_cli
 
 OpenEXR = pytest.importorskip("OpenEXR", reason="the [hdr] extra (pip install OpenEXR)")
 

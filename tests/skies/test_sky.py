@@ -4,10 +4,11 @@ import math
 
 import numpy as np
 import pytest
-import reference as ref
 
 from wgpu_skybox import SUN_DIRECTION, bake_faces, sky
 from wgpu_skybox.skies.bake import quantize
+
+from helpers import reference as ref
 
 # In `make test-quick` (the representative subset), as well as in `make test`.
 pytestmark = pytest.mark.quick

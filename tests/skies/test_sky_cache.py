@@ -96,7 +96,7 @@ def test_a_folder_or_fifo_in_place_of_an_entry_is_a_miss():
 
 
 def test_the_plan_says_cached_only_for_a_valid_entry(device):
-    from conftest import run_cli
+    from helpers.processes import run_cli
 
     scene_file = cache_path(CUBE).parent / "plan-scene.toml"
     scene_file.write_text("[sky]\nface_size = 16\nsun = [0.3, 0.8, 0.1]\n")

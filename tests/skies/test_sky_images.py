@@ -16,8 +16,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from colour_reference import srgb_encode
-from conftest import IN_CI, REPO, run_cli
 from PIL import Image, ImageDraw
 
 from wgpu_skybox import Camera, Scene, Sky, make_plan, render
@@ -31,6 +29,10 @@ from wgpu_skybox.skies.images import (
     layers_to_panorama,
     panorama_directions,
 )
+
+from helpers import IN_CI, REPO
+from helpers.colour_reference import srgb_encode
+from helpers.processes import run_cli
 
 # A distinct colour a face, and two marks that tell every turn and mirror apart: a
 # white square in the top-left corner and a black bar along the top-right.

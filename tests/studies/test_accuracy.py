@@ -5,9 +5,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-import raytrace as rt
-import reference as ref
-from conftest import assert_levels, away_from_edges, read_png, run_cli
 
 from wgpu_skybox import OffscreenRenderer, bake_faces, sky
 from wgpu_skybox.bench.accuracy import GROUND_TRUTH, STUDY_TIME, ground_truth, image_error
@@ -17,6 +14,11 @@ from wgpu_skybox.gpu.sky_bake import GPUBaker
 from wgpu_skybox.model.scene import SEED_SCENE
 from wgpu_skybox.model.settings import SEED_SETTINGS, RenderSettings
 from wgpu_skybox.skies.procedural import SUN_DIRECTION, SUN_DISC_COS
+
+from helpers import raytrace as rt
+from helpers import reference as ref
+from helpers.images import assert_levels, away_from_edges, read_png
+from helpers.processes import run_cli
 
 
 def test_the_wgsl_sky_equals_the_numpy_sky_at_10000_directions(device):

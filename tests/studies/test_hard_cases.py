@@ -1,7 +1,7 @@
 """Hard cases stay numerically stable: every legal input gives a correct, finite image.
 
-Each test compares against values computed from docs/formulas.md (tests/reference.py,
-tests/raytrace.py), not only that a run finished.
+Each test compares against values computed from docs/formulas.md (tests/helpers/reference.py,
+tests/helpers/raytrace.py), not only that a run finished.
 """
 
 from __future__ import annotations
@@ -10,9 +10,6 @@ import math
 
 import numpy as np
 import pytest
-import raytrace as rt
-import reference as ref
-from conftest import assert_levels, away_from_edges, levels, run_cli
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -25,6 +22,11 @@ from wgpu_skybox.model.settings import RenderSettings
 from wgpu_skybox.model.timeline import FrameClock
 from wgpu_skybox.skies.cube_faces import cube_directions
 from wgpu_skybox.skies.procedural import SUN_DISC_COS, normalize_sun, sky
+
+from helpers import raytrace as rt
+from helpers import reference as ref
+from helpers.images import assert_levels, away_from_edges, levels
+from helpers.processes import run_cli
 
 SEED_MATERIAL = "chrome"
 

@@ -137,12 +137,13 @@ def test_an_exported_png_of_the_physical_sky_is_exposed_as_the_frame_is(device, 
 
     import numpy as np
     from colour_reference import srgb_encode, tone_map
-    from conftest import read_png
 
     from wgpu_skybox import Sky
     from wgpu_skybox.model.scene import ATMOSPHERE_EXPOSURE, SEED_SCENE
     from wgpu_skybox.outputs.sky_export import export_sky, sky_layers
     from wgpu_skybox.plan.render_plan import make_plan
+
+    from helpers.images import read_png
 
     scene = replace(SEED_SCENE, sky=Sky(model="atmosphere", face_size=16))
     assert scene.sky.exposure == ATMOSPHERE_EXPOSURE == 10.0
@@ -225,7 +226,7 @@ def test_a_knob_given_for_another_sky_is_an_error(capsys, tmp_path, monkeypatch,
     """`snapshot --sky-model atmosphere --bake cpu` (or --quantize truncate, --texel-format
     rgba8unorm) and `--atmosphere-steps 8` on the procedural sky exited 0 without a word.
     Given, a knob that does not apply is an error naming both, even at its default."""
-    from conftest import REPO
+    from helpers import REPO
 
     monkeypatch.chdir(REPO)
     options, words = _NOT_FOR_THE_SKY[case]
@@ -273,7 +274,7 @@ def test_a_scene_file_knob_for_another_sky_is_an_error(capsys, tmp_path, key, va
     ],
 )
 def test_a_knob_that_applies_or_a_preset_is_taken(capsys, monkeypatch, options):
-    from conftest import REPO
+    from helpers import REPO
 
     monkeypatch.chdir(REPO)
     status, out, err = run_main(capsys, "plan", *options)
@@ -325,9 +326,9 @@ def test_the_plan_says_which_knobs_apply(capsys, monkeypatch, scene, applies, no
     """Said from the one table the refusals come from (settings.SKY_KNOBS)."""
     import json
 
-    from conftest import REPO
-
     from wgpu_skybox.model.settings import SKY_KNOBS
+
+    from helpers import REPO
 
     monkeypatch.chdir(REPO)
     options = {None: [], "atmosphere": _ATMOSPHERE, "night": ["--scene", "docs/scenes/night.toml"]}
@@ -407,7 +408,7 @@ def mount_point(tmp_path):
         ["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(folder)], capture_output=True
     )
     if made.returncode != 0:
-        from conftest import IN_CI
+        from helpers import IN_CI
 
         # Outside CI a user without root may run the suite: told, not failed. CI runs as
         # root on a machine that mounts (make test), so there it must check.

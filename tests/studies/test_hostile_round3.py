@@ -19,10 +19,12 @@ import urllib.request
 
 import numpy as np
 import pytest
-from conftest import REPO, run_cli
 from PIL import Image
 
 from wgpu_skybox.skies.images import FACE_NAMES
+
+from helpers import REPO
+from helpers.processes import run_cli
 
 
 def file_size_limit(limit: int):

@@ -14,7 +14,6 @@ import time
 
 import numpy as np
 import pytest
-from conftest import run_cli
 
 from wgpu_skybox.gpu.atmosphere_bake import WORKGROUP, AtmosphereBaker, tiles
 from wgpu_skybox.gpu.cube_texture import create_cube_texture, read_cube
@@ -24,6 +23,8 @@ from wgpu_skybox.model.scene_file import load_scene
 from wgpu_skybox.model.settings import RenderSettings
 from wgpu_skybox.plan.memory import HOST_BYTES_PER_DRAW, HOST_BYTES_PER_PROBE, recorded_draws
 from wgpu_skybox.plan.render_plan import make_plan
+
+from helpers.processes import run_cli
 
 
 def probe_scene(path, count: int, size: int):

@@ -21,8 +21,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from browser import CHROMIUM, launch, open_page, ready, serving, snapshot
-from conftest import IN_CI, REPO, disk_full_after, run_cli
 from PIL import Image
 
 from wgpu_skybox import PRESETS, QUALITY_PRESETS, RenderSettings, load_scene, render
@@ -32,6 +30,10 @@ from wgpu_skybox.model.materials import material_at
 from wgpu_skybox.model.scene import SEED_SCENE
 from wgpu_skybox.model.settings import SEED_SETTINGS
 from wgpu_skybox.web.site import site_data, write_site
+
+from helpers import IN_CI, REPO
+from helpers.browser import CHROMIUM, launch, open_page, ready, serving, snapshot
+from helpers.processes import disk_full_after, run_cli
 
 # The example scenes the page draws: those with the procedural sky (or none).
 SCENES = [path for path in sorted((REPO / "docs" / "scenes").glob("*.toml"))]

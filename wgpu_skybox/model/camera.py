@@ -65,7 +65,7 @@ def _view_matrix(eye, target, up) -> np.ndarray:
     if math.sqrt(right[0] ** 2 + right[1] ** 2 + right[2] ** 2) < 1e-9:
         # Straight along up: three.js's Matrix4.lookAt nudges the view by 1e-4 along z
         # (along x when up is z) to find its right vector; the same nudge gives the
-        # same roll here (tests/test_sky_images.py holds the two side by side), while
+        # same roll here (tests/skies/test_sky_images.py holds the two side by side), while
         # the view itself stays exactly where it was asked to look.
         nudge = (1e-4, 0.0, 0.0) if abs(unit_up[2]) == 1.0 else (0.0, 0.0, 1e-4)
         back = _unit(tuple(-f + n for f, n in zip(forward, nudge)))[0]

@@ -11,7 +11,7 @@ Only that one header is served from the cache (a declaration set naming
 checksum does not match), of another format, or unreadable is ignored and written again;
 ``WGPU_SKYBOX_FAST_CFFI=0`` (the switch of the other start-up fast path, fast_cffi.py) or
 ``WGPU_SKYBOX_CACHE=0`` turns it off, and only the cffi versions it was tested with are
-served. ``tests/test_cffi_cache.py`` holds the restored declarations to a fresh parse.
+served. ``tests/runtime/test_cffi_cache.py`` holds the restored declarations to a fresh parse.
 """
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ already parsed, exactly as cffi's own parser would build them, and hands anythin
 else to cffi's parser unchanged.
 
 It serves only wgpu's parser, only for the cffi versions it was tested with, and
-``WGPU_SKYBOX_FAST_CFFI=0`` turns it off. ``tests/test_fast_cffi.py``
+``WGPU_SKYBOX_FAST_CFFI=0`` turns it off. ``tests/runtime/test_fast_cffi.py``
 compares its types with cffi's for every string a frame uses.
 """
 

@@ -1,7 +1,7 @@
 """Skies from images: six faces, a cross, or an equirectangular panorama, in and out.
 
 The orientation is three.js's, so a set of images shows the same in both (proven by
-tests/test_sky_images.py against three.js itself). Looking along +Z, -Z, +X or -X with
+tests/skies/test_sky_images.py against three.js itself). Looking along +Z, -Z, +X or -X with
 up +Y, a face appears as an image viewer shows it, top up and not mirrored; as in
 three.js, the image named "px" (right) is the one seen looking along -X and "nx"
 (left) the one along +X, while "pz" (front) is seen along +Z. In terms of the cube's
