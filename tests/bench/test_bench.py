@@ -88,10 +88,10 @@ def test_bench_speed_reports_every_row_and_writes_json(device, tmp_path):
 
 def test_the_floor_model_counts_the_pixels_the_ray_tracer_does():
     """The model's pixel classes against tests/helpers/raytrace.py's labels of the seed frame."""
-    from raytrace import camera_rays, first_hits
-
     from wgpu_skybox.bench.floor_model import MODEL_TIME, pixel_classes
     from wgpu_skybox.model.scene import SEED_SCENE
+
+    from helpers.raytrace import camera_rays, first_hits
 
     camera = SEED_SCENE.camera.at(MODEL_TIME)
     counts = pixel_classes(SEED_SCENE, camera, (160, 120))

@@ -263,7 +263,7 @@ def test_an_8_bit_file_of_an_hdr_sky_needs_a_tone_map(device, tmp_path):
     )  # fmt: skip
     assert cross.returncode == 0, cross.stderr
     # Each texel: the float cube's value, exposed, Reinhard, sRGB-encoded.
-    from colour_reference import srgb_encode, tone_map
+    from helpers.colour_reference import srgb_encode, tone_map
 
     image = np.asarray(Image.open(tmp_path / "cross.png").convert("RGB")).astype(float)
     layers = read_cube(device, _cube_of(device, Sky(image=str(source))))
@@ -609,9 +609,9 @@ def test_the_seed_sky_lights_the_floor_in_linear_light(device):
     (against numpy's projection), and a lit floor pixel is its decoded checker times
     E(up) / pi, encoded. (Order 2 smooths the seed's sun glow: there E(up) is 3.5 %
     above the brute-force integral, the approximation's own error, not the GPU's.)"""
-    from colour_reference import srgb_encode
-
     from wgpu_skybox.skies.bake import bake_faces
+
+    from helpers.colour_reference import srgb_encode
 
     scene = Scene(floor=Floor(lit="sky", reflection=0.0), spheres=(), color="srgb")
     renderer, coefficients = _irradiance_of(device, scene)
@@ -641,7 +641,7 @@ def test_a_diffuse_sphere_and_a_night_sky(device, tmp_path):
     )
     frame = render(time=0.0, size=(64, 48), scene=scene)
     # A uniform sky of radiance L: E = pi L everywhere, a diffuse surface shows albedo L.
-    from colour_reference import srgb_encode
+    from helpers.colour_reference import srgb_encode
 
     assert frame[..., :3].max() <= 255 * srgb_encode(0.002) + 1
     unlit = render(time=0.0, size=(64, 48), scene=Scene(sky=scene.sky, spheres=(sphere,)))

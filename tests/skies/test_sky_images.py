@@ -290,7 +290,7 @@ window.ready = true;
 @pytest.fixture(scope="module")
 def three_page():
     """A headless Chromium page with three.js (WebGL), serving the folder it returns."""
-    from browser import launch, open_page, serving
+    from helpers.browser import launch, open_page, serving
 
     if not (THREE / "three.module.js").is_file():
         if IN_CI:

@@ -136,13 +136,13 @@ def test_an_exported_png_of_the_physical_sky_is_exposed_as_the_frame_is(device, 
     from dataclasses import replace
 
     import numpy as np
-    from colour_reference import srgb_encode, tone_map
 
     from wgpu_skybox import Sky
     from wgpu_skybox.model.scene import ATMOSPHERE_EXPOSURE, SEED_SCENE
     from wgpu_skybox.outputs.sky_export import export_sky, sky_layers
     from wgpu_skybox.plan.render_plan import make_plan
 
+    from helpers.colour_reference import srgb_encode, tone_map
     from helpers.images import read_png
 
     scene = replace(SEED_SCENE, sky=Sky(model="atmosphere", face_size=16))

@@ -648,9 +648,9 @@ def test_the_webgpu_canvas_in_a_headed_browser_shows_the_desktops_frame(
 ):
     """The path a real browser takes: the frame presented through the WebGPU canvas
     (headed Chromium on Xvfb), read as the screen shows it, against the CLI's frame."""
-    from browser import launch_headed
-
     from wgpu_skybox import CameraRig, Scene
+
+    from helpers.browser import launch_headed
 
     scene = Scene(camera=CameraRig(eye=(4.0, 2.2, 3.0)))  # still: the canvas holds one frame
     scene = scene.with_material("gold")
