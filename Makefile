@@ -81,10 +81,11 @@ test: setup test-system $(THREE) $(ESLINT)
 	$(ESLINT) --config eslint.config.mjs wgpu_skybox/web/page
 	$(PY) -m pytest -n auto
 
-# A representative tenth of the suite (every layer: maths, pixels, files, the CLI, the
-# page), under a minute here; CI runs all of it (make test).
-test-quick: setup test-system $(THREE)
-	$(PY) -m pytest -n auto -m quick
+# A representative part of the suite (maths, pixels, files, the CLI, every layer but the
+# page), under two minutes here with no browser, no window and no signal sweep; CI runs
+# all of it (make test). The markers are in pyproject.toml, the layout in docs/testing.md.
+test-quick: setup
+	$(PY) -m pytest -n auto -m "quick and not (browser or window or slow)"
 
 # Speed (with pygfx beside it), the cost of each scene effect, and the quick accuracy
 # studies (about 5 minutes here).

@@ -1,4 +1,6 @@
-"""Shared fixtures: one real wgpu device per session (lavapipe here), Xvfb for windows."""
+"""Shared fixtures: one real wgpu device per session (lavapipe here), one headless
+Chromium per session (the page's tests and three.js), Xvfb for windows, and the command
+line run in this process."""
 
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ import pytest
 from hypothesis import HealthCheck, settings
 
 from helpers import IN_CI
+from helpers.browser import CHROMIUM, launch
 
 # Under CI the property tests draw the same examples every run, so a red run can be
 # reproduced; locally they explore new examples each time.
@@ -100,3 +103,65 @@ def display():
     finally:
         server.terminate()
         server.wait(timeout=10)
+
+
+@pytest.fixture
+def cli(capsys):
+    """``cli(*args)``: the command line run in this process, as ``run_cli`` runs it in a
+    fresh one, giving a CompletedProcess (returncode, stdout, stderr). For the tests
+    where what is checked is the command's work and words, not a real process's exit;
+    it saves an interpreter and a device a call. The process-wide choices a command
+    makes (--memory-budget, --adapter) are undone after the test."""
+    from wgpu_skybox.cli import main
+    from wgpu_skybox.gpu.device import prefer_adapter
+    from wgpu_skybox.plan.memory import set_budget
+
+    def run(*args):
+        arguments = [str(a) for a in args]
+        capsys.readouterr()  # what the test printed before is not the command's
+        try:
+            status = main(arguments)
+        except SystemExit as exit:  # argparse's own: --help, a usage error
+            status = exit.code
+        out, err = capsys.readouterr()
+        return subprocess.CompletedProcess(["wgpu-skybox", *arguments], status, out, err)
+
+    yield run
+    set_budget(None)
+    prefer_adapter(None)
+
+
+@pytest.fixture(scope="session")
+def playwright():
+    """Playwright's driver, once a session (a second sync driver in one process fails)."""
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        if IN_CI:
+            pytest.fail("CI=true and Playwright is missing (pip install -e '.[test]')")
+        pytest.skip("Playwright is not installed: pip install -e '.[test]' (make test does)")
+    if not os.path.exists(CHROMIUM):
+        if IN_CI:
+            pytest.fail("CI=true and Chromium is missing (apt-get install chromium)")
+        pytest.skip("Chromium is not installed: apt-get install chromium (make test does)")
+    with sync_playwright() as driver:
+        yield driver
+
+
+@pytest.fixture(scope="session")
+def browser(playwright):
+    """One headless Chromium with WebGPU for the session; each test opens its own pages."""
+    chromium = launch(playwright)
+    yield chromium
+    chromium.close()
+
+
+def pytest_collection_modifyitems(items):
+    """Mark by what a test needs: ``browser`` (Chromium) and ``window`` (an X display),
+    so that ``make test-quick`` can leave both out whatever else a test is marked."""
+    for item in items:
+        needs = set(getattr(item, "fixturenames", ()))
+        if needs & {"playwright", "browser"}:
+            item.add_marker(pytest.mark.browser)
+        if "display" in needs:
+            item.add_marker(pytest.mark.window)

@@ -16,8 +16,6 @@ from wgpu_skybox.skies.bake import bake_faces, sun_coverage
 from wgpu_skybox.skies.cube_faces import FACE_MATRICES, texel_coordinates
 from wgpu_skybox.skies.procedural import SUN_DIRECTION, SUN_DISC_COLOUR, SUN_DISC_COS, sky_from
 
-from helpers.processes import run_cli
-
 # -- the filtered checker ------------------------------------------------------------------
 
 
@@ -198,7 +196,7 @@ def test_the_eye_just_outside_the_sphere_still_draws_the_silhouette(device):
     assert np.abs(fine.astype(int) - plain.astype(int)).mean() < 2.0
 
 
-def test_presets_by_name_in_the_library_and_on_the_command_line(tmp_path):
+def test_presets_by_name_in_the_library_and_on_the_command_line(tmp_path, cli):
     assert QUALITY_PRESETS["seed"] == RenderSettings()
     fine = QUALITY_PRESETS["fine"]
     plan = make_plan(settings="fine")
@@ -212,9 +210,9 @@ def test_presets_by_name_in_the_library_and_on_the_command_line(tmp_path):
     with pytest.raises(TypeError, match="RenderSettings or a preset name"):
         make_plan(settings=4)
     out = tmp_path / "fine.png"
-    result = run_cli("snapshot", out, "--quality", "fine", "--size", "64x48", "--msaa", "1")
+    result = cli("snapshot", out, "--quality", "fine", "--size", "64x48", "--msaa", "1")
     assert result.returncode == 0, result.stderr
-    shown = run_cli("plan", "--quality", "fine", "--msaa", "1", "--json")
+    shown = cli("plan", "--quality", "fine", "--msaa", "1", "--json")
     floor = next(
         p for p in __import__("json").loads(shown.stdout)["passes"] if p["name"] == "floor"
     )

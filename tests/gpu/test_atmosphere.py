@@ -486,11 +486,10 @@ def test_any_valid_atmosphere_bakes_finite_non_negative_texels(device):
         (["--sky-model", "nebula"], "--sky-model"),
     ],
 )
-def test_bad_sun_options_are_exit_2_naming_them(tmp_path, args, named):
-    from helpers.processes import run_cli
+def test_bad_sun_options_are_exit_2_naming_them(tmp_path, args, named, cli):
 
     out = tmp_path / "out.png"
-    result = run_cli("snapshot", out, "--size", "32x24", *args)
+    result = cli("snapshot", out, "--size", "32x24", *args)
     assert result.returncode == 2 and named in result.stderr, result.stderr
     assert "Traceback" not in result.stderr and not out.exists()
 
@@ -506,20 +505,18 @@ def test_bad_sun_options_are_exit_2_naming_them(tmp_path, args, named):
         ('effects = "rayleigh"', "effects"),
     ],
 )
-def test_bad_atmosphere_keys_in_a_scene_are_exit_2_naming_them(tmp_path, line, named):
-    from helpers.processes import run_cli
+def test_bad_atmosphere_keys_in_a_scene_are_exit_2_naming_them(tmp_path, line, named, cli):
 
     scene = tmp_path / "bad.toml"
     scene.write_text(f'[sky]\nmodel = "atmosphere"\n{line}\n')
-    result = run_cli("plan", "--scene", scene)
+    result = cli("plan", "--scene", scene)
     assert result.returncode == 2 and named in result.stderr, result.stderr
     assert result.stderr.count("\n") == 1 and "error:" in result.stderr
 
 
-def test_the_plan_lists_each_pass_and_leaves_out_what_is_not_asked():
-    from helpers.processes import run_cli
+def test_the_plan_lists_each_pass_and_leaves_out_what_is_not_asked(cli):
 
-    everything = run_cli("plan", "--sky-model", "atmosphere").stdout
+    everything = cli("plan", "--sky-model", "atmosphere").stdout
     assert "atmosphere pass transmittance LUT: 256x64, 40 steps a texel" in everything
     assert "atmosphere pass multiple-scattering LUT: 32x32, 64 directions x 20 steps" in everything
     assert (
@@ -527,23 +524,21 @@ def test_the_plan_lists_each_pass_and_leaves_out_what_is_not_asked():
     )
 
 
-def test_export_sky_writes_the_radiance_itself(device, tmp_path):
+def test_export_sky_writes_the_radiance_itself(device, tmp_path, cli):
     """The panorama of the atmosphere, as OpenEXR: its top row is the zenith's radiance,
     which the float64 integral gives within 1 %."""
     from wgpu_skybox.skies.images import read_image
 
-    from helpers.processes import run_cli
-
     out = tmp_path / "sky.exr"
     args = ("--sky-model", "atmosphere", "--sun-elevation", "20")
-    result = run_cli("export-sky", out, "--layout", "equirect", "--size", "64", *args)
+    result = cli("export-sky", out, "--layout", "equirect", "--size", "64", *args)
     assert result.returncode == 0, result.stderr
     panorama = read_image(str(out))
     model = Atmosphere(sun_elevation=20.0, effects=AIR)
     zenith_row = np.pi * (0.5 / panorama.shape[0])  # the top row's centre, from the zenith
     direction = np.array([[0.0, math.cos(zenith_row), math.sin(zenith_row)]])
     reference, _ = AtmosphereReference(model).sky(direction, model.sun, with_multiple=False)
-    single = run_cli(
+    single = cli(
         "export-sky",
         tmp_path / "single.exr",
         "--layout",

@@ -15,8 +15,6 @@ from wgpu_skybox.model.settings import SEED_SETTINGS
 from wgpu_skybox.skies.cube_faces import FACE_MATRICES, texel_coordinates
 from wgpu_skybox.skies.procedural import sky
 
-from helpers.processes import run_cli
-
 ROUGH = replace(SEED_SCENE, spheres=(replace(SEED_SCENE.spheres[0], roughness=0.5),))
 
 
@@ -38,7 +36,7 @@ def sky_texture(device, scene, settings=SEED_SETTINGS):
     return plan, texture
 
 
-def test_only_a_rough_material_builds_mips(tmp_path):
+def test_only_a_rough_material_builds_mips(tmp_path, cli):
     mirror, rough = make_plan(SEED_SCENE), make_plan(ROUGH)
     assert mirror.cubemap.mip_levels == 1 and mirror.cubemap.prefilter_samples == 0
     assert "rough" not in mirror.pass_named("sphere").features
@@ -52,11 +50,11 @@ def test_only_a_rough_material_builds_mips(tmp_path):
         Sphere(roughness=1.5)
     scene = tmp_path / "rough.toml"
     scene.write_text("[sky]\n[[sphere]]\nroughness = 0.3\n")
-    result = run_cli("plan", "--scene", scene, "--prefilter-samples", 256)
+    result = cli("plan", "--scene", scene, "--prefilter-samples", 256)
     assert result.returncode == 0 and "GGX-prefiltered mips (256 samples)" in result.stdout
-    assert run_cli("plan", "--prefilter-samples", 0).returncode == 2
+    assert cli("plan", "--prefilter-samples", 0).returncode == 2
     scene.write_text("[sky]\n[[sphere]]\nroughness = -1\n")
-    bad = run_cli("plan", "--scene", scene)
+    bad = cli("plan", "--scene", scene)
     assert bad.returncode == 2 and "roughness" in bad.stderr
 
 

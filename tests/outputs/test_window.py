@@ -16,7 +16,9 @@ def test_window_runs_max_frames_and_exits_0(device, display, tmp_path):
 
 
 @pytest.mark.parametrize("material", ["gold", "cycle"])
-def test_a_frame_grabbed_from_the_screen_equals_the_snapshot(device, display, tmp_path, material):
+def test_a_frame_grabbed_from_the_screen_equals_the_snapshot(
+    device, display, tmp_path, material, cli
+):
     shot, snap = tmp_path / "window.png", tmp_path / "snapshot.png"
     frames = 10
     result = run_cli(
@@ -31,7 +33,7 @@ def test_a_frame_grabbed_from_the_screen_equals_the_snapshot(device, display, tm
     )
     assert result.returncode == 0, result.stderr
     # Frames count from 0, so the last of 10 frames is frame 9 (t = 9 / 60).
-    result = run_cli("snapshot", snap, "--frame", frames - 1, "--material", material)
+    result = cli("snapshot", snap, "--frame", frames - 1, "--material", material)
     assert result.returncode == 0, result.stderr
     window, snapshot = read_png(shot).astype(int), read_png(snap).astype(int)
     assert window.shape == snapshot.shape == (480, 640, 3)
@@ -54,7 +56,7 @@ def test_window_size_option(device, display, tmp_path):
     assert read_png(shot).shape == (200, 320, 3)
 
 
-def test_a_scene_file_with_quality_options_in_the_window(device, display, tmp_path):
+def test_a_scene_file_with_quality_options_in_the_window(device, display, tmp_path, cli):
     from helpers import REPO
 
     shot, snap = tmp_path / "window.png", tmp_path / "snapshot.png"
@@ -72,11 +74,13 @@ def test_a_scene_file_with_quality_options_in_the_window(device, display, tmp_pa
         "window", "--max-frames", "4", "--screenshot", shot, *options, env={"DISPLAY": display}
     )
     assert result.returncode == 0, result.stderr
-    assert run_cli("snapshot", snap, "--frame", "3", *options).returncode == 0
+    assert cli("snapshot", snap, "--frame", "3", *options).returncode == 0
     assert np.abs(read_png(shot).astype(int) - read_png(snap).astype(int)).max() <= 2
 
 
-def test_an_image_sky_a_rough_sphere_and_the_fine_preset_in_the_window(device, display, tmp_path):
+def test_an_image_sky_a_rough_sphere_and_the_fine_preset_in_the_window(
+    device, display, tmp_path, cli
+):
     # The panorama conversion, the prefiltered mips and the edge passes, drawn into the
     # window's surface: the frame on the screen is the snapshot of that frame.
     from helpers import REPO
@@ -88,7 +92,7 @@ def test_an_image_sky_a_rough_sphere_and_the_fine_preset_in_the_window(device, d
         "window", "--max-frames", "3", "--screenshot", shot, *options, env={"DISPLAY": display}
     )
     assert result.returncode == 0, result.stderr
-    assert run_cli("snapshot", snap, "--frame", "2", *options).returncode == 0
+    assert cli("snapshot", snap, "--frame", "2", *options).returncode == 0
     assert np.abs(read_png(shot).astype(int) - read_png(snap).astype(int)).max() <= 2
 
 
@@ -110,7 +114,7 @@ def test_screenshot_needs_max_frames(tmp_path):
     assert result.returncode == 2 and "--max-frames" in result.stderr
 
 
-def test_minimise_tiny_and_50_rapid_resizes_then_a_correct_frame(device, display, tmp_path):
+def test_minimise_tiny_and_50_rapid_resizes_then_a_correct_frame(device, display, tmp_path, cli):
     import json
     import os
     import subprocess
@@ -133,7 +137,7 @@ def test_minimise_tiny_and_50_rapid_resizes_then_a_correct_frame(device, display
     assert report["drawn"] >= 52
     width, height = report["size"]
     snap = tmp_path / "snap.png"
-    snapped = run_cli(
+    snapped = cli(
         "snapshot",
         snap,
         "--frame",
@@ -217,7 +221,7 @@ def test_real_drags_past_the_poles_never_turn_the_view_over(device, display, tmp
     assert sideways["elevation"] == under["elevation"]
 
 
-def test_real_keys_pause_with_a_title_and_f12_saves_the_frame(device, display, tmp_path):
+def test_real_keys_pause_with_a_title_and_f12_saves_the_frame(device, display, tmp_path, cli):
     from helpers.images import read_png
 
     report = _play(display, tmp_path, [["key", "space"], ["key", "F12"], ["key", "space"]])
@@ -232,7 +236,7 @@ def test_real_keys_pause_with_a_title_and_f12_saves_the_frame(device, display, t
     assert image.shape == (300, 400, 3)
     # Paused on a frame: the saved PNG is that frame exactly as the snapshot draws it.
     snap = tmp_path / "snap.png"
-    result = run_cli("snapshot", snap, "--frame", frame, "--material", "gold", "--size", "400x300")
+    result = cli("snapshot", snap, "--frame", frame, "--material", "gold", "--size", "400x300")
     assert result.returncode == 0, result.stderr
     assert np.abs(image.astype(int) - read_png(snap).astype(int)).max() <= 2
 
@@ -257,7 +261,9 @@ def test_a_still_scene_says_still_in_its_title(device, display, tmp_path):
     assert resumed["titled_still"]
 
 
-def test_the_sun_keys_move_the_atmosphere_s_sun_and_the_frame_follows(device, display, tmp_path):
+def test_the_sun_keys_move_the_atmosphere_s_sun_and_the_frame_follows(
+    device, display, tmp_path, cli
+):
     """ "." three times and "," once: the sun 2 degrees higher, and the frame on screen is
     the snapshot of that sun (the sky baked again, the LUTs kept)."""
     from helpers.images import read_png
@@ -272,11 +278,11 @@ def test_the_sun_keys_move_the_atmosphere_s_sun_and_the_frame_follows(device, di
     assert [step["sun_elevation"] for step in report] == [2.0, 3.0, 4.0, 3.0, 3.0]
     image = read_png(report[-1]["saved"][0])
     snap = tmp_path / "snap.png"
-    result = run_cli("snapshot", snap, "--scene", scene, "--sun-elevation", 3, "--size", "400x300")
+    result = cli("snapshot", snap, "--scene", scene, "--sun-elevation", 3, "--size", "400x300")
     assert result.returncode == 0, result.stderr
     assert np.abs(image.astype(int) - read_png(snap).astype(int)).max() <= 2
     first = tmp_path / "first.png"
-    run_cli("snapshot", first, "--scene", scene, "--size", "400x300")
+    cli("snapshot", first, "--scene", scene, "--size", "400x300")
     assert np.abs(image.astype(int) - read_png(first).astype(int)).mean() > 1  # it moved
 
 
@@ -289,11 +295,11 @@ def _dawn(tmp_path, elevation=1.0, face_size=64):
     return scene
 
 
-def _snapshot(tmp_path, scene, elevation):
+def _snapshot(tmp_path, scene, elevation, cli):
     from helpers.images import read_png
 
     out = tmp_path / f"snap-{elevation:g}.png"
-    result = run_cli(
+    result = cli(
         "snapshot", out, "--scene", scene, "--sun-elevation", elevation, "--size", "400x300"
     )
     assert result.returncode == 0, result.stderr
@@ -301,7 +307,7 @@ def _snapshot(tmp_path, scene, elevation):
 
 
 def test_every_f12_saves_the_frame_as_it_was_when_pressed_around_a_sun_move(
-    device, display, tmp_path
+    device, display, tmp_path, cli
 ):
     """F12, ".", F12 at once saved one PNG (the flag of the first press was still set when
     the second came): now two, the first of the sun as it was, the second of the moved sun."""
@@ -312,11 +318,13 @@ def test_every_f12_saves_the_frame_as_it_was_when_pressed_around_a_sun_move(
     (step,) = report
     assert step["sun_elevation"] == 2.0 and len(step["saved"]) == 2, step
     before, after = (read_png(p).astype(int) for p in step["saved"])
-    assert np.abs(before - _snapshot(tmp_path, scene, 1.0)).max() <= 2
-    assert np.abs(after - _snapshot(tmp_path, scene, 2.0)).max() <= 2
+    assert np.abs(before - _snapshot(tmp_path, scene, 1.0, cli)).max() <= 2
+    assert np.abs(after - _snapshot(tmp_path, scene, 2.0, cli)).max() <= 2
 
 
-def test_forty_quick_sun_presses_merge_into_few_bakes_and_f12_follows(device, display, tmp_path):
+def test_forty_quick_sun_presses_merge_into_few_bakes_and_f12_follows(
+    device, display, tmp_path, cli
+):
     """40 "." then F12 baked the sky 40 times before F12 was answered (14.8 s): presses
     that arrive before a frame merge into one move to the last sun, so the bakes are a
     few, the sun ends 40 degrees up and the saved frame is that sun's. At face 256 a bake
@@ -330,7 +338,7 @@ def test_forty_quick_sun_presses_merge_into_few_bakes_and_f12_follows(device, di
     assert step["sun_elevation"] == 41.0 and len(step["saved"]) == 1, step
     assert 1 <= step["sky_bakes"] <= 10, step["sky_bakes"]
     saved = read_png(step["saved"][0]).astype(int)
-    assert np.abs(saved - _snapshot(tmp_path, scene, 41.0)).max() <= 2
+    assert np.abs(saved - _snapshot(tmp_path, scene, 41.0, cli)).max() <= 2
     assert "sun 41 deg" in step["title"]
 
 

@@ -454,7 +454,7 @@ def test_bad_scene_files_name_the_file_the_key_and_what_was_expected(tmp_path, t
     assert message in str(caught.value), str(caught.value)
 
 
-def test_bad_scene_files_on_the_command_line(tmp_path):
+def test_bad_scene_files_on_the_command_line(tmp_path, cli):
     path = tmp_path / "bad.toml"
     path.write_text("[sky]\nface_size = -3\n")
     for command in (["snapshot", tmp_path / "x.png"], ["plan"], ["window", "--max-frames", "1"]):
@@ -464,18 +464,18 @@ def test_bad_scene_files_on_the_command_line(tmp_path):
         assert "face_size" in result.stderr and "Traceback" not in result.stderr
     assert not (tmp_path / "x.png").exists()
     for missing in (tmp_path / "none.toml", tmp_path):
-        result = run_cli("plan", "--scene", missing)
+        result = cli("plan", "--scene", missing)
         assert result.returncode == 2 and "error:" in result.stderr
 
 
-def test_the_plan_command_prints_json(tmp_path):
+def test_the_plan_command_prints_json(tmp_path, cli):
     path = tmp_path / "scene.toml"
     path.write_text(
         '[[sphere]]\nmaterial = "steel"\n'
         '[[sphere]]\ncenter = [2, 1, 0]\nreflects = "scene"\n'
         "[floor]\nreflection = 0\n"
     )
-    result = run_cli("plan", "--scene", path, "--json")
+    result = cli("plan", "--scene", path, "--json")
     assert result.returncode == 0, result.stderr
     plan = json.loads(result.stdout)
     assert plan["cubemap"] is None
@@ -485,11 +485,11 @@ def test_the_plan_command_prints_json(tmp_path):
         assert {"name", "features", "instances", "per_frame"} <= set(p)
         assert any(word in p["name"] for word in ("sky", "sphere", "floor"))
     assert not any("env" in p["features"] for p in plan["passes"])
-    seed = json.loads(run_cli("plan", "--json").stdout)
+    seed = json.loads(cli("plan", "--json").stdout)
     assert seed["cubemap"]["size"] == 256
     assert [p["name"] for p in seed["passes"]] == ["sphere", "floor", "skybox"]
     assert all("env" in p["features"] for p in seed["passes"])
-    assert run_cli("plan").stdout.startswith("cubemap: 6 x 256x256")
+    assert cli("plan").stdout.startswith("cubemap: 6 x 256x256")
 
 
 def _negative_zeros(value) -> list:

@@ -151,7 +151,7 @@ def test_the_frame_is_exposed_tone_mapped_and_encoded(device, tmp_path, tone_map
     assert np.abs(image[..., :3] - expected).max() <= 1.0
 
 
-def test_only_an_hdr_sky_builds_a_tone_map(tmp_path):
+def test_only_an_hdr_sky_builds_a_tone_map(tmp_path, cli):
     faces = _uniform_hdr_faces(tmp_path / "sky", np.array([2.0, 2.0, 2.0]))
     hdr = make_plan(Scene(sky=Sky(faces=faces)))
     assert hdr.cubemap.format == "rgba16float" and hdr.tone_map == ("aces", 1.0)
@@ -159,7 +159,7 @@ def test_only_an_hdr_sky_builds_a_tone_map(tmp_path):
     ldr = make_plan(Scene())
     assert ldr.tone_map is None and ldr.scene_format is None
     assert "tone map" not in [p.name for p in ldr.passes]
-    text = run_cli("plan", "--sky-image", faces).stdout
+    text = cli("plan", "--sky-image", faces).stdout
     assert "pass tone map: pipeline 'tone map (aces, srgb out)'" in text
     assert "rgba16float" in text
     assert hdr.memory_bytes()["frame"] > ldr.memory_bytes()["frame"]  # the float frame
@@ -181,15 +181,15 @@ def test_exposure_and_tone_map_belong_to_hdr_skies(tmp_path):
         Sky(faces=faces)  # five .hdr faces and one .png
 
 
-def test_a_broken_hdr_sky_is_exit_2(tmp_path):
+def test_a_broken_hdr_sky_is_exit_2(tmp_path, cli):
     (tmp_path / "sky.hdr").write_bytes(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 8 +X 16\n\x02")
-    result = run_cli("snapshot", tmp_path / "out.png", "--sky-image", tmp_path / "sky.hdr")
+    result = cli("snapshot", tmp_path / "out.png", "--sky-image", tmp_path / "sky.hdr")
     assert result.returncode == 2 and "sky.hdr: the file is too short" in result.stderr
     assert not (tmp_path / "out.png").exists()
 
 
 @pytest.mark.window
-def test_an_hdr_sky_in_the_window_is_its_snapshot(device, display, tmp_path):
+def test_an_hdr_sky_in_the_window_is_its_snapshot(device, display, tmp_path, cli):
     from helpers.images import read_png
 
     write_hdr(tmp_path / "sky.hdr", gradient(256, 128))
@@ -199,5 +199,5 @@ def test_an_hdr_sky_in_the_window_is_its_snapshot(device, display, tmp_path):
         "window", "--max-frames", "3", "--screenshot", shot, *options, env={"DISPLAY": display}
     )
     assert result.returncode == 0, result.stderr
-    assert run_cli("snapshot", snap, "--frame", "2", *options).returncode == 0
+    assert cli("snapshot", snap, "--frame", "2", *options).returncode == 0
     assert np.abs(read_png(shot).astype(int) - read_png(snap).astype(int)).max() <= 2

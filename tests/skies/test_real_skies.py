@@ -207,6 +207,7 @@ def test_openexr_diagnostics_stay_off_the_terminal(tmp_path):
         data[i] ^= 0x5A
     path.write_bytes(bytes(data))
     out = tmp_path / "out.png"
+    # A real process: OpenEXR writes to the file descriptor, past sys.stderr.
     result = run_cli("snapshot", out, "--sky-image", path, "--size", "32x24")
     assert result.returncode == 2 and not out.exists()
     assert result.stdout == ""
@@ -219,13 +220,11 @@ def test_openexr_diagnostics_stay_off_the_terminal(tmp_path):
 
 @pytest.mark.parametrize("layout", ["equirect", "cross", "faces"])
 @pytest.mark.parametrize("kind", ["exr", "hdr"])
-def test_hdr_skies_export_to_float_files_and_back(device, tmp_path, layout, kind):
+def test_hdr_skies_export_to_float_files_and_back(device, tmp_path, layout, kind, cli):
     source = write_exr(tmp_path / "sky.exr", smooth_panorama(), "zip", half=True, channels="RGB")
     name = "faces" if layout == "faces" else f"out.{kind}"
     options = ["--image-format", kind] if layout == "faces" else []
-    result = run_cli(
-        "export-sky", tmp_path / name, "--layout", layout, "--sky-image", source, *options
-    )
+    result = cli("export-sky", tmp_path / name, "--layout", layout, "--sky-image", source, *options)
     assert result.returncode == 0, result.stderr
     back = tmp_path / name
     written = sorted(p.name for p in back.iterdir()) if layout == "faces" else [back.name]
@@ -242,14 +241,12 @@ def test_hdr_skies_export_to_float_files_and_back(device, tmp_path, layout, kind
         assert diff.max() <= 1, diff.max()
 
 
-def test_an_8_bit_file_of_an_hdr_sky_needs_a_tone_map(device, tmp_path):
+def test_an_8_bit_file_of_an_hdr_sky_needs_a_tone_map(device, tmp_path, cli):
     source = write_exr(tmp_path / "sky.exr", real_panorama(), "zip", channels="RGB")
-    refused = run_cli(
-        "export-sky", tmp_path / "out.png", "--layout", "cross", "--sky-image", source
-    )
+    refused = cli("export-sky", tmp_path / "out.png", "--layout", "cross", "--sky-image", source)
     assert refused.returncode == 2 and "--tone-map" in refused.stderr
     assert not (tmp_path / "out.png").exists()
-    made = run_cli(
+    made = cli(
         "export-sky", tmp_path / "faces8", "--layout", "faces", "--sky-image", source,
         "--image-format", "png", "--tone-map", "agx", "--exposure", "0.5",
     )  # fmt: skip
@@ -257,7 +254,7 @@ def test_an_8_bit_file_of_an_hdr_sky_needs_a_tone_map(device, tmp_path):
     assert sorted(p.name for p in (tmp_path / "faces8").iterdir()) == sorted(
         f"{n}.png" for n in FACE_NAMES
     )
-    cross = run_cli(
+    cross = cli(
         "export-sky", tmp_path / "cross.png", "--layout", "cross", "--sky-image", source,
         "--tone-map", "reinhard", "--exposure", "2",
     )  # fmt: skip
@@ -279,13 +276,13 @@ def _cube_of(device, sky):
     return OffscreenRenderer(device, scene=sky_only(sky)).scene_renderer.cube_texture
 
 
-def test_an_8_bit_sky_is_not_written_as_float(tmp_path):
-    result = run_cli("export-sky", tmp_path / "out.exr", "--layout", "equirect")
+def test_an_8_bit_sky_is_not_written_as_float(tmp_path, cli):
+    result = cli("export-sky", tmp_path / "out.exr", "--layout", "equirect")
     assert result.returncode == 2 and "an 8-bit sky is written as PNG" in result.stderr
 
 
-def test_export_help_lists_only_what_changes_the_sky():
-    text = run_cli("export-sky", "--help").stdout
+def test_export_help_lists_only_what_changes_the_sky(cli):
+    text = cli("export-sky", "--help").stdout
     for option in ("--sky-image", "--texel-format", "--tone-map", "--exposure", "--image-format"):
         assert option in text
     for frame_only in ("--msaa", "--checker", "--edges", "--sphere", "--supersample", "--quality"):
@@ -345,12 +342,12 @@ def test_a_folder_with_two_sets_or_two_files_for_a_face_is_refused(tmp_path):
         Sky(faces=tmp_path)
 
 
-def test_a_4_by_3_picture_is_not_taken_for_a_cross(tmp_path):
+def test_a_4_by_3_picture_is_not_taken_for_a_cross(tmp_path, cli):
     picture = REPO / "docs" / "skybox.png"  # a 4:3 frame of the scene, not a cross
     assert Image.open(picture).size[0] * 3 == Image.open(picture).size[1] * 4
     with pytest.raises(SkyImageError, match='layout = "cross" or "panorama"'):
         Sky(image=str(picture))
-    result = run_cli("snapshot", tmp_path / "o.png", "--sky-image", picture)
+    result = cli("snapshot", tmp_path / "o.png", "--sky-image", picture)
     assert result.returncode == 2 and "layout" in result.stderr
     # Said to be a cross, it is one; a real cross (empty cells flat) needs no word.
     assert Sky(image=str(picture), image_layout="cross").layout == "cross"
@@ -360,7 +357,7 @@ def test_a_4_by_3_picture_is_not_taken_for_a_cross(tmp_path):
     Image.fromarray(cross).save(tmp_path / "cross.png")
     assert Sky(image=str(tmp_path / "cross.png")).layout == "cross"
     (tmp_path / "scene.toml").write_text('[sky]\nimage = "cross.png"\nlayout = "panorama"\n')
-    result = run_cli("plan", "--scene", tmp_path / "scene.toml")
+    result = cli("plan", "--scene", tmp_path / "scene.toml")
     assert result.returncode == 2 and "not a panorama" in result.stderr
 
 
@@ -381,16 +378,16 @@ def test_the_estimate_counts_mips_and_float_panoramas(tmp_path):
     assert parts["sky cube map"] == 6 * 8 * sum((128 >> k) ** 2 for k in range(levels))
 
 
-def test_an_export_that_cannot_fit_is_refused_before_any_work(tmp_path):
+def test_an_export_that_cannot_fit_is_refused_before_any_work(tmp_path, cli):
     import time
 
     start = time.perf_counter()
-    result = run_cli(
+    result = cli(
         "export-sky", tmp_path / "big.png", "--layout", "equirect", "--sky-image",
         _flat_panorama(tmp_path), "--memory-budget", "256",
     )  # fmt: skip
     assert result.returncode == 2 and "budget" in result.stderr
-    huge = run_cli("export-sky", tmp_path / "faces", "--layout", "faces", "--size", "16384")
+    huge = cli("export-sky", tmp_path / "faces", "--layout", "faces", "--size", "16384")
     assert huge.returncode == 2 and "16384" in huge.stderr or "MiB" in huge.stderr, huge.stderr
     assert not (tmp_path / "faces").exists() and not (tmp_path / "big.png").exists()
     assert time.perf_counter() - start < 30  # no bake of 16384-texel faces first

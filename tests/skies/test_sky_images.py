@@ -161,7 +161,7 @@ def test_a_cross_and_a_panorama_of_the_same_faces_give_the_same_frame(device, tm
         assert diff.max() <= 1, f"panorama: {diff.max()} levels at {direction}"
 
 
-def test_the_plan_says_what_it_reads_and_converts(tmp_path):
+def test_the_plan_says_what_it_reads_and_converts(tmp_path, cli):
     faces = [smooth_face(k, 16) for k in range(6)]
     folder = write_faces(tmp_path / "faces", faces)
     panorama = tmp_path / "pano.png"
@@ -169,12 +169,12 @@ def test_the_plan_says_what_it_reads_and_converts(tmp_path):
     plan = make_plan(Scene(sky=Sky(faces=folder)))
     assert plan.cubemap.layout == "faces" and len(plan.cubemap.sources) == 6
     assert "read from the face images" in plan.describe() and "baked" not in plan.describe()
-    result = run_cli("plan", "--sky-image", panorama, "--json")
+    result = cli("plan", "--sky-image", panorama, "--json")
     assert result.returncode == 0, result.stderr
     cube = json.loads(result.stdout)["cubemap"]
     assert cube["layout"] == "equirect" and cube["size"] == 32 and cube["bake"] == "gpu"
     assert cube["source_size"] == [128, 64]
-    text = run_cli("plan", "--sky-image", panorama).stdout
+    text = cli("plan", "--sky-image", panorama).stdout
     assert "converted on the GPU from the 128x64 panorama" in text
 
 
@@ -182,9 +182,9 @@ def test_the_plan_says_what_it_reads_and_converts(tmp_path):
 
 
 @pytest.mark.parametrize("layout", ["faces", "cross", "equirect"])
-def test_export_then_load_gives_the_same_frame(device, tmp_path, layout):
+def test_export_then_load_gives_the_same_frame(device, tmp_path, layout, cli):
     out = tmp_path / ("faces" if layout == "faces" else f"{layout}.png")
-    result = run_cli("export-sky", out, "--layout", layout, "--size", 128)
+    result = cli("export-sky", out, "--layout", layout, "--size", 128)
     assert result.returncode == 0, result.stderr
     camera = Camera.orbit(1.0)
     original = render(camera=camera, size=(160, 120), scene=Scene().with_sky(face_size=128))
@@ -204,11 +204,11 @@ def test_layers_and_faces_are_inverse():
     assert np.array_equal(faces_to_layers(layers_to_faces(layers)), layers)
 
 
-def test_export_refuses_a_folder_holding_other_files(tmp_path):
+def test_export_refuses_a_folder_holding_other_files(tmp_path, cli):
     folder = tmp_path / "holiday"
     folder.mkdir()
     (folder / "photo.jpg").write_bytes(b"precious")
-    result = run_cli("export-sky", folder, "--layout", "faces")
+    result = cli("export-sky", folder, "--layout", "faces")
     assert result.returncode == 2 and "holds other files" in result.stderr
     assert [p.name for p in folder.iterdir()] == ["photo.jpg"]
 
@@ -288,33 +288,27 @@ window.ready = true;
 
 
 @pytest.fixture(scope="module")
-def three_page():
-    """A headless Chromium page with three.js (WebGL), serving the folder it returns."""
-    from helpers.browser import launch, open_page, serving
+def three_page(browser):
+    """A page of the session's headless Chromium with three.js (WebGL), serving the
+    folder it returns."""
+    from helpers.browser import open_page, serving
 
     if not (THREE / "three.module.js").is_file():
         if IN_CI:
             pytest.fail("CI=true and three.js is missing (make test installs it with npm)")
         pytest.skip("three.js is not installed: make test installs it (npm install three)")
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        if IN_CI:
-            pytest.fail("CI=true and Playwright is missing")
-        pytest.skip("Playwright is not installed: pip install -e '.[test]'")
     import tempfile
 
-    with tempfile.TemporaryDirectory() as folder, sync_playwright() as driver:
+    with tempfile.TemporaryDirectory() as folder:
         for name in ("three.module.js", "three.core.js"):
             shutil.copyfile(THREE / name, os.path.join(folder, name))
         with open(os.path.join(folder, "index.html"), "w") as file:
             file.write(THREE_PAGE)
         with serving(folder) as server:
-            chromium = launch(driver)
-            page, log = open_page(chromium, server.url + "index.html")
+            page, log = open_page(browser, server.url + "index.html")
             page.wait_for_function("window.ready === true", timeout=30000)
             yield page, folder, log
-            chromium.close()
+            page.close()
 
 
 def _three_frames(page, options, width, height):
@@ -504,6 +498,7 @@ def _bad(tmp_path):
 
 def test_bad_images_are_exit_2_naming_the_file(device, tmp_path):
     for what, (path, words) in _bad(tmp_path).items():
+        # Real processes: a decoder's own words would go to the file descriptor.
         result = run_cli("snapshot", tmp_path / "out.png", "--sky-image", path, "--size", "32x24")
         assert result.returncode == 2, (what, result.stderr)
         assert words in result.stderr, (what, result.stderr)
@@ -512,12 +507,10 @@ def test_bad_images_are_exit_2_naming_the_file(device, tmp_path):
         assert not (tmp_path / "out.png").exists(), what
 
 
-def test_the_memory_budget_covers_the_panorama(tmp_path):
+def test_the_memory_budget_covers_the_panorama(tmp_path, cli):
     panorama = tmp_path / "pano.png"
     Image.fromarray(np.zeros((1024, 2048, 3), np.uint8)).save(panorama)
-    result = run_cli(
-        "snapshot", tmp_path / "out.png", "--sky-image", panorama, "--memory-budget", "4"
-    )
+    result = cli("snapshot", tmp_path / "out.png", "--sky-image", panorama, "--memory-budget", "4")
     assert result.returncode == 2 and "budget" in result.stderr, result.stderr
 
 

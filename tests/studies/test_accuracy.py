@@ -220,7 +220,7 @@ def test_the_quick_study_writes_json_and_a_plot(device, tmp_path):
     assert "face_size" in result.stdout and "PSNR" in result.stdout
 
 
-def test_bad_knob_values_are_clear_errors(tmp_path):
+def test_bad_knob_values_are_clear_errors(tmp_path, cli):
     for args in (
         ["--face-size", "0"],
         ["--texel-format", "rgb9e5ufloat"],
@@ -229,7 +229,7 @@ def test_bad_knob_values_are_clear_errors(tmp_path):
         ["--supersample", "9"],
         ["--sky", "photo"],
     ):
-        result = run_cli("snapshot", tmp_path / "x.png", *args)
+        result = cli("snapshot", tmp_path / "x.png", *args)
         assert result.returncode == 2, args
         assert "error:" in result.stderr and "Traceback" not in result.stderr
     assert list(tmp_path.iterdir()) == []

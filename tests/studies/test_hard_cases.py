@@ -26,7 +26,6 @@ from wgpu_skybox.skies.procedural import SUN_DISC_COS, normalize_sun, sky
 from helpers import raytrace as rt
 from helpers import reference as ref
 from helpers.images import assert_levels, away_from_edges, levels
-from helpers.processes import run_cli
 
 SEED_MATERIAL = "chrome"
 
@@ -98,12 +97,12 @@ def test_straight_up_and_down_render_the_sky_and_floor_exactly(offscreen):
 # 2. Eye at the target ------------------------------------------------------------
 
 
-def test_eye_at_the_target_is_a_value_error_and_a_cli_error(tmp_path):
+def test_eye_at_the_target_is_a_value_error_and_a_cli_error(tmp_path, cli):
     with pytest.raises(ValueError, match="different points"):
         Camera(eye=(1.0, 2.0, 3.0), target=(1.0, 2.0, 3.0))
     with pytest.raises(ValueError):
         look_at((1, 2, 3), (1, 2, 3))
-    result = run_cli("snapshot", tmp_path / "x.png", "--eye", "1,2,3", "--target", "1,2,3")
+    result = cli("snapshot", tmp_path / "x.png", "--eye", "1,2,3", "--target", "1,2,3")
     assert result.returncode == 2 and "error:" in result.stderr
     assert not (tmp_path / "x.png").exists()
 
@@ -421,11 +420,11 @@ def test_long_times_show_the_same_image_as_their_phase(offscreen, t):
     np.testing.assert_allclose(cycle_material(t), ref.material(t), atol=1e-7)
 
 
-def test_the_largest_frame_number_renders(tmp_path, device):
+def test_the_largest_frame_number_renders(tmp_path, device, cli):
     out = tmp_path / "last.png"
-    result = run_cli("snapshot", out, "--frame", 2**31 - 1, "--size", "32x24")
+    result = cli("snapshot", out, "--frame", 2**31 - 1, "--size", "32x24")
     assert result.returncode == 0, result.stderr
-    result = run_cli("snapshot", tmp_path / "next.png", "--frame", 2**31)
+    result = cli("snapshot", tmp_path / "next.png", "--frame", 2**31)
     assert result.returncode == 2
 
 

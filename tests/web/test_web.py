@@ -32,36 +32,13 @@ from wgpu_skybox.model.settings import SEED_SETTINGS
 from wgpu_skybox.web.site import site_data, write_site
 
 from helpers import IN_CI, REPO
-from helpers.browser import CHROMIUM, launch, open_page, ready, serving, snapshot
+from helpers.browser import launch, open_page, ready, serving, snapshot
 from helpers.processes import disk_full_after, run_cli
 
 # The example scenes the page draws: those with the procedural sky (or none).
 SCENES = [path for path in sorted((REPO / "docs" / "scenes").glob("*.toml"))]
 # The page against the desktop, in 8-bit levels over every channel of every pixel.
 MEAN_LEVELS, P99_LEVELS = 0.5, 2.0
-
-
-@pytest.fixture(scope="module")
-def playwright():
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        if IN_CI:
-            pytest.fail("CI=true and Playwright is missing (pip install -e '.[test]')")
-        pytest.skip("Playwright is not installed: pip install -e '.[test]' (make test does)")
-    if not os.path.exists(CHROMIUM):
-        if IN_CI:
-            pytest.fail("CI=true and Chromium is missing (apt-get install chromium)")
-        pytest.skip("Chromium is not installed: apt-get install chromium (make test does)")
-    with sync_playwright() as driver:
-        yield driver
-
-
-@pytest.fixture(scope="module")
-def browser(playwright):
-    chromium = launch(playwright)
-    yield chromium
-    chromium.close()
 
 
 @pytest.fixture
@@ -159,7 +136,6 @@ def test_quality_settings_match_the_desktop(browser, site, settings):
     _check_clean(log, server)
 
 
-@pytest.mark.quick
 def test_the_baked_sky_matches_the_numpy_bake(browser, site):
     from wgpu_skybox import bake_faces
 
@@ -740,7 +716,8 @@ def test_a_sky_past_half_float_range_matches_the_desktop(browser, site, irradian
     than 65504 became infinity there, and the tone map made it NaN, black on the page
     (mean 254.8, 48.4 and 0 where the desktop shows 255). Both sides write at most the
     largest half float."""
-    scene = _sky_in_view(sun_irradiance=irradiance)
+    # Faces of 64: what overflowed was the frame target, whatever the cube's size.
+    scene = _sky_in_view(face_size=64, sun_irradiance=irradiance)
     settings = RenderSettings(texel_format="rgba32float")
     server = site(scene, settings)
     page, log = _page(browser, server)
