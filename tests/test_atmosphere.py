@@ -7,6 +7,7 @@ The formulas are in docs/formulas.md, section 13.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -17,7 +18,7 @@ from wgpu_skybox.model.atmosphere import EFFECTS, Atmosphere, sun_direction
 from wgpu_skybox.model.scene import Scene, Sky
 from wgpu_skybox.model.settings import RenderSettings
 from wgpu_skybox.outputs.sky_export import sky_layers
-from wgpu_skybox.plan.render_plan import make_plan
+from wgpu_skybox.plan.make import make_plan
 from wgpu_skybox.skies.cube_faces import cube_directions
 
 EARTH = Atmosphere()
@@ -594,5 +595,32 @@ def test_a_still_sun_costs_nothing_a_frame_and_a_moved_one_only_its_bake(device)
     moved = scene.with_sky(atmosphere=replace(sky.atmosphere, sun_elevation=9.0))
     assert np.array_equal(after, OffscreenRenderer(device, moved).render(0.0, (160, 120)))
     assert not np.array_equal(before, after)
+    # The move made a new plan from the moved model: one sun, and the plan says it.
+    moved_plan = renderer.scene_renderer.plan
+    assert moved_plan == make_plan(moved)
+    assert "sun at 9 deg" in moved_plan.describe()
+    assert renderer.scene_renderer.scene == moved
     with pytest.raises(ValueError, match="sun_elevation"):
         renderer.scene_renderer.move_sun(91.0, 0.0)
+    assert renderer.scene_renderer.plan == moved_plan  # a refused move changes nothing
+
+
+def test_a_change_of_state_runs_again_only_the_passes_whose_input_changed():
+    from wgpu_skybox.plan.changes import passes_to_run_again
+
+    sky = Sky(atmosphere=Atmosphere(sun_elevation=5.0), face_size=32)
+    scene = Scene(sky=sky)
+    plan = make_plan(scene)
+    assert passes_to_run_again(plan, make_plan(scene)) == ()
+    moved = make_plan(scene.with_sky(atmosphere=replace(sky.atmosphere, sun_azimuth=30.0)))
+    again = passes_to_run_again(plan, moved)
+    # The cube's bake reads the sun; the LUTs do not (they hold every sun angle).
+    assert again == tuple(p.name for p in plan.cubemap.atmosphere.passes if p.sun)
+    assert again and "transmittance LUT" not in again
+    for other in (
+        scene.with_sky(face_size=64),
+        scene.with_sky(atmosphere=replace(sky.atmosphere, altitude=2.0)),
+        replace(scene, floor=None),
+    ):
+        with pytest.raises(ValueError, match="make a new renderer"):
+            passes_to_run_again(plan, make_plan(other))

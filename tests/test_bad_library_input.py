@@ -292,7 +292,7 @@ def test_geometry_is_capped_per_frame(device):
 
 
 def test_the_memory_estimate_adds_up_the_textures(device):
-    from wgpu_skybox.plan.render_plan import make_plan
+    from wgpu_skybox.plan.make import make_plan
 
     plan = make_plan()
     memory = plan.memory_bytes((640, 480))

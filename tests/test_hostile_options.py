@@ -142,7 +142,7 @@ def test_an_exported_png_of_the_physical_sky_is_exposed_as_the_frame_is(device, 
     from wgpu_skybox import Sky
     from wgpu_skybox.model.scene import ATMOSPHERE_EXPOSURE, SEED_SCENE
     from wgpu_skybox.outputs.sky_export import export_sky, sky_layers
-    from wgpu_skybox.plan.render_plan import make_plan
+    from wgpu_skybox.plan.make import make_plan
 
     scene = replace(SEED_SCENE, sky=Sky(model="atmosphere", face_size=16))
     assert scene.sky.exposure == ATMOSPHERE_EXPOSURE == 10.0

@@ -22,8 +22,8 @@ from wgpu_skybox.model.atmosphere import Atmosphere
 from wgpu_skybox.model.scene import Scene, Sky
 from wgpu_skybox.model.scene_file import load_scene
 from wgpu_skybox.model.settings import RenderSettings
+from wgpu_skybox.plan.make import make_plan
 from wgpu_skybox.plan.memory import HOST_BYTES_PER_DRAW, HOST_BYTES_PER_PROBE, recorded_draws
-from wgpu_skybox.plan.render_plan import make_plan
 
 
 def probe_scene(path, count: int, size: int):
@@ -198,7 +198,7 @@ def test_the_tiles_give_the_bytes_of_one_dispatch(device, budget):
     for baker in (whole, tiled):
         baker.write_sun_angles(25.0, 40.0)
     dispatched_whole()
-    tiled.run(faces[1], sun_only=True, budget=budget)
+    tiled.run(faces[1], tuple(p.name for p in tiled.plan.passes if p.sun), budget=budget)
     moved = read_cube(device, faces[0])
     assert not np.array_equal(moved, first) and np.array_equal(moved, read_cube(device, faces[1]))
 

@@ -17,7 +17,7 @@ from PIL import Image
 
 from wgpu_skybox import Camera, Floor, Scene, Sky, Sphere, make_plan, render
 from wgpu_skybox.gpu.cube_texture import read_cube
-from wgpu_skybox.skies.images import FACE_NAMES, SkyImageError, read_image
+from wgpu_skybox.skies.images import FACE_NAMES, SkyImageError, clamped_in, read_image
 
 OpenEXR = pytest.importorskip("OpenEXR", reason="the [hdr] extra (pip install OpenEXR)")
 
@@ -109,7 +109,9 @@ def test_lossy_exrs_are_read_as_openexr_reads_them_negatives_clamped(tmp_path, c
     assert ours.dtype == np.float32 and ours.shape == theirs.shape
     assert np.array_equal(ours, np.maximum(theirs, 0).astype(np.float32))
     assert negatives >= 6  # the ones given survive each codec
-    plan = make_plan(sky_only(Sky(image=str(path))))
+    scene = sky_only(Sky(image=str(path)))
+    # The sky's files are counted once, by the loader, and handed to the plan.
+    plan = make_plan(scene, clamped=clamped_in(scene.sky))
     assert plan.cubemap.clamped == negatives
     assert f"clamped {negatives:,} negative values" in plan.describe()
 
@@ -171,10 +173,12 @@ def test_non_finite_texels_are_an_error_naming_how_many_and_where(tmp_path):
     image[3, 5, 1] = np.nan
     image[9, 2] = np.inf
     path = write_exr(tmp_path / "bad.exr", image, "zip", half=False, channels="RGB")
+    scene = sky_only(Sky(image=str(path)))
+    make_plan(scene)  # the plan decodes no image: the sky's loader meets the texels
     with pytest.raises(
         SkyImageError, match=r"bad.exr: 2 texel\(s\) are not finite .* row 3, column 5"
     ):
-        make_plan(sky_only(Sky(image=str(path))))
+        clamped_in(scene.sky)
 
 
 @pytest.mark.parametrize("channels", ["RGBA", "RGB", "R,G,B", "Y", "Y,RY,BY"])

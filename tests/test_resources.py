@@ -58,8 +58,8 @@ def test_writing_a_site_and_making_a_plan_import_no_wgpu():
     import sys
 
     code = (
-        "import sys, wgpu_skybox.web.site, wgpu_skybox.plan.render_plan\n"
-        "wgpu_skybox.plan.render_plan.make_plan(); wgpu_skybox.web.site.site_data()\n"
+        "import sys, wgpu_skybox.web.site, wgpu_skybox.plan.make\n"
+        "wgpu_skybox.plan.make.make_plan(); wgpu_skybox.web.site.site_data()\n"
         "print(sorted(m for m in sys.modules if m == 'wgpu' or m.startswith('wgpu.')))"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

@@ -13,7 +13,7 @@ from conftest import assert_levels, away_from_edges, levels, near, run_cli
 from wgpu_skybox import Camera, OffscreenRenderer
 from wgpu_skybox.model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sky, Sphere
 from wgpu_skybox.model.scene_file import SceneFileError, load_scene, parse_scene
-from wgpu_skybox.plan.render_plan import make_plan
+from wgpu_skybox.plan.make import make_plan
 from wgpu_skybox.skies.cache import cache_path
 
 CAMERA = Camera(eye=(4.0, 2.5, 3.5), target=(0.0, 0.8, 0.0))
@@ -100,7 +100,7 @@ def test_no_floor_builds_no_floor_pass(device):
     assert make_plan(scene).pass_named("floor") is None
     image, renderer = render(scene, device=device)
     assert renderer.stats.pipelines_created == 2 and "floor" not in [
-        p.kind.value for p in renderer.passes
+        p.name for p in renderer.passes
     ]
     full, _ = render(SEED_SCENE, device=device)
     _, hit_full = traced(SEED_SCENE)

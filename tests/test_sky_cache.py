@@ -9,7 +9,7 @@ import pytest
 
 from wgpu_skybox import OffscreenRenderer, bake_faces
 from wgpu_skybox.model.scene import SEED_SCENE
-from wgpu_skybox.plan.render_plan import make_plan
+from wgpu_skybox.plan.make import make_plan
 from wgpu_skybox.skies.cache import (
     HEADER_BYTES,
     cache_folder,

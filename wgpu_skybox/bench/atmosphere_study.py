@@ -43,7 +43,7 @@ def pass_gpu_ms(device, scene, settings=SEED_SETTINGS, repeats: int = 9) -> dict
     passes is rough, their sum is not."""
     from ..gpu.atmosphere_bake import AtmosphereBaker
     from ..gpu.cube_texture import create_cube_texture
-    from ..plan.render_plan import make_plan
+    from ..plan.make import make_plan
 
     cube = make_plan(scene, settings).cubemap
     baker = AtmosphereBaker(device, cube)

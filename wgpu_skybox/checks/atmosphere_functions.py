@@ -43,7 +43,7 @@ def atmosphere_view(device, scene, settings, directions) -> np.ndarray:
     sun irradiance in xyz, 1 in w where the ray ends on the ground."""
     from ..gpu.atmosphere_bake import AtmosphereBaker
     from ..gpu.cube_texture import create_cube_texture
-    from ..plan.render_plan import make_plan
+    from ..plan.make import make_plan
 
     cube = make_plan(scene, settings).cubemap
     baker = AtmosphereBaker(device, cube)

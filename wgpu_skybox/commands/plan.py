@@ -18,10 +18,12 @@ def add_parser(commands) -> None:
 def run(args) -> None:
     import json
 
-    from ..plan.render_plan import make_plan
+    from ..plan.make import make_plan
     from ..skies.cache import cache_path, is_cached
+    from ..skies.images import clamped_in
 
-    plan = make_plan(*scene_and_settings(args))
+    scene, settings = scene_and_settings(args)
+    plan = make_plan(scene, settings, clamped_in(scene.sky))
     data = plan.to_json()
     data["memory_bytes"] = plan.memory_bytes(args.size)
     cached_at = None

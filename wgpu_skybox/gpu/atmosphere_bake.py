@@ -1,8 +1,8 @@
 """Building the atmosphere's sky on the GPU: the plan's compute passes, run as they are.
 
 Every pipeline, LUT and buffer is made once from the AtmospherePlan; ``run`` runs the
-passes (``sun_only``: the cube's bake alone, which is all a moving sun re-runs: the LUTs
-do not depend on it); ``encode`` records them whole into one encoder (for a timing).
+passes (or those named: a moved sun re-runs the cube's bake alone, the LUTs do not
+depend on it); ``encode`` records them whole into one encoder (for a timing).
 
 A pass of large settings takes minutes (a 1024 x 1024 multiple-scattering LUT of 1000
 steps: 67 billion steps), and a signal cannot end the process while the GPU runs it:
@@ -162,15 +162,22 @@ class AtmosphereBaker:
         origin = np.array([x, y], np.uint32)
         self.device.queue.write_buffer(self.parameters, TILE_OFFSET * 4, origin)
 
-    def run(self, texture, sun_only: bool = False, budget: int = STEPS_PER_SUBMIT) -> None:
-        """Run the plan's passes into ``texture`` (6 layers, storage usage), only those
-        that depend on the sun when ``sun_only``: each in its tiles (of ``budget``
-        steps), one submission at a time, waiting for each (see the module's
-        documentation)."""
+    def take(self, plan) -> None:
+        """Take a new AtmospherePlan of the same passes (a moved sun): its parameters
+        are written for the next ``run``; the LUTs, pipelines and bind groups stay."""
+        if plan.passes != self.plan.passes:
+            raise ValueError("the atmosphere's passes changed: make a new baker")
+        self.plan, self.model = plan, plan.model
+        self.write_sun(self.model.sun)
+
+    def run(self, texture, passes=None, budget: int = STEPS_PER_SUBMIT) -> None:
+        """Run the plan's passes into ``texture`` (6 layers, storage usage), or only
+        those whose names ``passes`` lists: each in its tiles (of ``budget`` steps), one
+        submission at a time, waiting for each (see the module's documentation)."""
         queue = self.device.queue
         try:
             for index, planned in enumerate(self.plan.passes):
-                if sun_only and not planned.sun:
+                if passes is not None and planned.name not in passes:
                     continue
                 for tile in tiles(planned.size, planned.steps_per_texel, budget):
                     self._write_tile(*tile[:2])

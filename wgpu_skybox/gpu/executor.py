@@ -8,7 +8,6 @@ and draws what the plan lists; the page runs the same loop over the same data
 
 from __future__ import annotations
 
-from ..plan.render_plan import PassKind
 from .frame_bindings import FrameBindings
 
 
@@ -98,9 +97,3 @@ class OutputPass:
         render_pass.set_pipeline(self.pipeline)
         render_pass.set_bind_group(0, self.bind_group)
         render_pass.draw(3)
-
-
-def scene_passes(passes, left_out=()) -> list:
-    """The passes drawn into the scene's own colour: all but the output pass (and any
-    kinds ``left_out``)."""
-    return [p for p in passes if p.kind is not PassKind.TONE_MAP and p.kind not in left_out]

@@ -14,9 +14,10 @@ from ..model.materials import material_at
 from ..model.scene import SEED_SCENE, Scene
 from ..model.settings import SEED_SETTINGS, RenderSettings, resolve_settings
 from ..model.timeline import check_time
-from ..plan.render_plan import make_plan
+from ..plan.make import make_plan
 from ..runtime.arguments import Material, Size, check_instance
 from ..runtime.arguments import check_size as check_pair
+from ..skies.images import clamped_in
 from .device import device_lock, get_device
 from .render_stats import RenderStats
 from .renderer import SceneRenderer
@@ -134,7 +135,9 @@ class OffscreenRenderer:
         if scene_changes:  # sun=..., face_size=...: shorthands for the sky's fields
             check_instance(scene, "scene", Scene)
             scene = _with_sky_changes(scene, scene_changes)
-        plan = make_plan(scene, settings)  # checks the scene and resolves the settings
+        check_instance(scene, "scene", Scene)
+        # checks the scene and resolves the settings; the sky's files counted once
+        plan = make_plan(scene, settings, clamped_in(scene.sky))
         self.plan = plan
         self.scene_renderer = SceneRenderer(
             self.device, OFFSCREEN_FORMAT, scene, settings, plan=plan

@@ -63,11 +63,20 @@ class SceneProbe:
                 label=f"sphere {instance} probe resolve view"
             )
         self.sphere_cull = probe.cull
-        self.bindings = []
-        for face, data in enumerate(face_uniforms(resources.plan.frame_constants, probe)):
+        self.bindings, self._buffers = [], []
+        for face in range(6):
             buffer, bind_group = resources.frame_binding(f"sphere {instance} face {face}")
-            device.queue.write_buffer(buffer, 0, data)
+            self._buffers.append(buffer)
             self.bindings.append(bind_group)
+        self._resources, self._probe = resources, probe
+        self.write_faces()
+
+    def write_faces(self) -> None:
+        """Write the six face views' uniforms, with the plan's frame constants (again
+        after a new plan: a moved sun)."""
+        constants = self._resources.plan.frame_constants
+        for buffer, data in zip(self._buffers, face_uniforms(constants, self._probe)):
+            self._resources.device.queue.write_buffer(buffer, 0, data)
 
     @property
     def memory_bytes(self) -> int:

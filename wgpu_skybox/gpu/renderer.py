@@ -9,6 +9,7 @@ runs the plan's passes and draws, and nothing the plan leaves out exists.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -16,6 +17,8 @@ from ..model.camera import Camera
 from ..model.materials import material_at
 from ..model.scene import SEED_SCENE, Scene
 from ..model.settings import SEED_SETTINGS, RenderSettings, resolve_settings
+from ..plan.changes import passes_to_run_again
+from ..plan.make import make_plan
 from ..plan.memory import (
     check_allocations,
     check_sky_fits,
@@ -24,12 +27,13 @@ from ..plan.memory import (
     host_allocations,
     scene_allocations,
 )
-from ..plan.render_plan import PassKind, RenderPlan, make_plan
+from ..plan.types import RenderPlan
 from ..plan.uniforms import frame_bytes, sphere_instances
 from ..runtime.arguments import check_choice, check_instance, check_integer
+from ..skies.images import clamped_in
 from ..skies.texels import TEXEL_DTYPES
 from .cube_texture import texture_bytes
-from .executor import OutputPass, draw_scene, scene_passes
+from .executor import OutputPass, draw_scene
 from .frame_bindings import FrameBindings, outside_spheres
 from .probe import SceneProbe
 from .render_stats import RenderStats
@@ -66,7 +70,8 @@ class SceneRenderer:
         # The plan decides everything from here on; ``plan`` given: already made (the
         # scene and settings it was made from are then taken as they are).
         if plan is None:
-            plan = make_plan(scene, settings)
+            check_instance(scene, "scene", Scene)
+            plan = make_plan(scene, settings, clamped_in(scene.sky))
         else:
             check_instance(plan, "plan", RenderPlan)
         self.scene = scene
@@ -104,11 +109,11 @@ class SceneRenderer:
                 view, "sky environment"
             )
         self.passes = self.plan.passes
-        for planned in scene_passes(self.passes):  # the usual pipelines, now
+        for planned in self.plan.scene_passes():  # the usual pipelines, now
             self.resources.pipeline(planned)
         self._probe_list = [SceneProbe(self.resources, probe) for probe in self.plan.probes]
         # An output pass: the scene is drawn into a float texture, then mapped.
-        output = self.plan.pass_named(PassKind.TONE_MAP)
+        output = self.plan.output_pass
         self._tone_map = OutputPass(self.resources, output) if output is not None else None
         self._scene_view = None
         self._depth_view = self._msaa_view = None
@@ -137,13 +142,27 @@ class SceneRenderer:
         return faces
 
     def move_sun(self, elevation: float, azimuth: float) -> None:
-        """Move the atmosphere's sun (degrees): its sky is baked again, its LUTs kept."""
+        """Move the atmosphere's sun (degrees): the moved model makes a new plan, and
+        the passes that read the sun run again (its LUTs and pipelines are kept)."""
         if self.atmosphere is None:
             raise ValueError('only the atmosphere\'s sun moves: use a [sky] model = "atmosphere"')
-        from ..model.atmosphere import Atmosphere
+        model = replace(self.scene.sky.atmosphere, sun_elevation=elevation, sun_azimuth=azimuth)
+        self.replan(self.scene.with_sky(atmosphere=model))
 
-        Atmosphere(sun_elevation=elevation, sun_azimuth=azimuth)  # checks the angles
-        self.atmosphere.move_sun(elevation, azimuth)
+    def replan(self, scene: Scene) -> None:
+        """Take ``scene``, whose plan differs from this one's only in the atmosphere's
+        sun (plan.changes): the compute passes whose input changed run again, and the
+        frame's constants are the new plan's. Anything else needs a new renderer."""
+        check_instance(scene, "scene", Scene)
+        plan = make_plan(scene, self.settings, clamped_in(scene.sky))
+        again = passes_to_run_again(self.plan, plan)
+        self.scene, self.plan = scene, plan
+        self.resources.plan = plan
+        for probe in self._probe_list:
+            probe.write_faces()  # their face uniforms hold the frame's constants
+        if again:
+            self.atmosphere.run_again(plan.cubemap, again)
+        self._last_frame = None  # the frame uniforms are written again
         self._probes_stale = True
 
     @property
@@ -245,7 +264,7 @@ class SceneRenderer:
         """
         if self._depth_view is None:
             raise RuntimeError("call resize(width, height) before rendering")
-        passes = scene_passes(self.passes, () if self.draw_skybox else (PassKind.SKYBOX,))
+        passes = self.plan.scene_passes(sky=self.draw_skybox)
         if self._probe_list and self._probes_stale:
             for probe in self._probe_list:
                 probe.encode(encoder, passes, self.environment_bind_group)

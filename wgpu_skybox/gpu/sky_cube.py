@@ -87,10 +87,13 @@ class AtmosphereSky:
                 device, cube, self.texture, self.harmonics, self.projection, self.baker.sun_light
             )
 
-    def move_sun(self, elevation: float, azimuth: float) -> None:
-        """Bake the sky again with the sun at ``elevation`` and ``azimuth`` (degrees)."""
-        self.baker.write_sun_angles(elevation, azimuth)
-        self.baker.run(self.level_zero, sun_only=True)
+    def run_again(self, cube, passes: tuple) -> None:
+        """Run the named passes of ``cube``'s plan (a CubemapPlan differing from the one
+        this was built from only in its sun) into the same textures, then the mips and
+        irradiance derived from them."""
+        self.cube = cube
+        self.baker.take(cube.atmosphere)
+        self.baker.run(self.level_zero, passes)
         self._derive()
 
 

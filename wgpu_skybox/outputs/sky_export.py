@@ -39,7 +39,7 @@ def export_plan(scene, settings):
     """The render plan whose cube map an export reads back (refused when there is none)."""
     from ..model.scene import Scene
     from ..model.settings import resolve_settings
-    from ..plan.render_plan import make_plan
+    from ..plan.make import make_plan
     from ..runtime.arguments import check_instance
 
     check_instance(scene, "scene", Scene)

@@ -19,7 +19,7 @@ from ..model.controls import KEYS, OrbitControl, stepped_elevation
 from ..model.scene import SEED_SCENE
 from ..model.settings import SEED_SETTINGS
 from ..model.timeline import FrameClock, check_time
-from ..plan.render_plan import make_plan
+from ..plan.make import make_plan
 
 TITLE = "wgpu-skybox  $fps fps"
 PAUSED_TITLE = "wgpu-skybox  paused"
@@ -92,12 +92,8 @@ class SkyboxWindow:
         # COPY_SRC: F12 reads the frame on screen back into a PNG.
         self.context.configure(device=self.device, format=fmt, usage=_surface_usage())
         self.renderer = SceneRenderer(self.device, fmt, scene, settings)
-        cube = self.renderer.plan.cubemap
-        # The atmosphere's sun, which "," and "." move (controls.KEYS): where it is drawn,
-        # and where the presses so far have asked for it.
-        self.sun_elevation = (
-            cube.atmosphere.model.sun_elevation if cube and cube.atmosphere else 0.0
-        )
+        # Where the presses of "," and "." so far have asked the atmosphere's sun
+        # (controls.KEYS); where it is drawn is the renderer's plan's.
         self._sun_asked = self.sun_elevation
         self.sky_bakes = 0  # the sky baked again for a moved sun, however many presses
         self._note = ""  # a word after the title: where the sun is, or why it did not move
@@ -150,12 +146,18 @@ class SkyboxWindow:
         self.frames_drawn += 1
         self.clock.advance()
 
+    @property
+    def sun_elevation(self) -> float:
+        """The atmosphere's sun where it is drawn: its plan's (0 without one)."""
+        cube = self.renderer.plan.cubemap
+        return cube.atmosphere.model.sun_elevation if cube and cube.atmosphere else 0.0
+
     def _move_sun(self, elevation: float) -> None:
-        """Bake the sky again for the sun at ``elevation`` (the scene's azimuth)."""
+        """Bake the sky again for the sun at ``elevation`` (the scene's azimuth): the
+        renderer takes the moved scene's plan."""
         if elevation != self.sun_elevation:
             model = self.renderer.plan.cubemap.atmosphere.model
             self.renderer.move_sun(elevation, model.sun_azimuth)
-            self.sun_elevation = elevation
             self.sky_bakes += 1
 
     def _ask_sun(self, action: str) -> None:

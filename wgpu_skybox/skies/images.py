@@ -122,13 +122,26 @@ def _decode_hdr(path: Path) -> tuple[np.ndarray, int]:
 
 
 def clamped_values(path) -> int:
-    """How many negative values of an HDR image are clamped to 0 when it is used."""
+    """How many negative values of an HDR image are clamped to 0 when it is used.
+
+    A Radiance file holds none (its mantissas and exponent are unsigned): 0 without
+    decoding it. An OpenEXR file is decoded once, and kept for its upload."""
     path = _check_file(path)
+    if path.suffix.lower() != ".exr":
+        return 0
     key = _file_key(path)
     if key not in _CLAMPED:
         image, clamped = _decode_hdr(path)
         _DECODED[key], _CLAMPED[key] = image, clamped
     return _CLAMPED[key]
+
+
+def clamped_in(sky) -> int:
+    """How many negative values a sky's HDR images hold (0 for any other sky): what the
+    plan says of them, read here once and handed to make_plan."""
+    if sky is None or not sky.hdr:
+        return 0
+    return sum(clamped_values(path) for path in dict.fromkeys(sky.sources))
 
 
 def _read_hdr(path: Path) -> np.ndarray:

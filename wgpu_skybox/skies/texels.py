@@ -9,3 +9,13 @@ TEXEL_BYTES = {"rgba8unorm": 4, "rgba16float": 8, "rgba32float": 16}
 TEXEL_FORMATS = tuple(TEXEL_DTYPES)
 QUANTIZE_MODES = ("truncate", "round")  # how a float becomes an 8-bit texel
 SUN_EDGE_MODES = ("step", "coverage")  # coverage: the disc's share of each texel/pixel
+
+
+def mip_size(size: int, level: int) -> int:
+    """The face size of mip ``level`` of a cube whose faces are ``size`` texels."""
+    return max(1, size >> level)
+
+
+def cube_texels(size: int, levels: int = 1) -> int:
+    """The texels of one face of a cube of face ``size`` with ``levels`` mips."""
+    return sum(mip_size(size, level) ** 2 for level in range(levels))

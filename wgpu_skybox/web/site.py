@@ -31,7 +31,7 @@ from ..model.scene import SEED_SCENE, Scene
 from ..model.settings import SEED_SETTINGS, RenderSettings, sky_kind
 from ..model.timeline import FRAMES_PER_SECOND
 from ..plan.irradiance_layout import IRRADIANCE_BYTES, PARTIAL_BYTES, SUN_LIGHT_BYTES
-from ..plan.render_plan import make_plan
+from ..plan.make import make_plan
 from ..plan.uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE
 from ..runtime.atomic_file import check_not_a_mount_point, name_limit, probe_folder
 from ..runtime.messages import quoted_path
@@ -86,7 +86,7 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
     plan_json = plan.to_json()
     for entry, planned in zip(plan_json["passes"], plan.passes):
         state = planned.state
-        entry["kind"] = planned.kind.name.lower()
+        entry["output"] = planned.output  # drawn into the target, after the scene
         entry["pipeline_state"] = {
             "vertex": state.vertex,
             "fragment": state.fragment,

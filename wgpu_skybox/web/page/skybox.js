@@ -754,12 +754,12 @@ class SceneRenderer {
     this.targetFormat = format; // what the frame is finally drawn into
     // What the scene's passes draw in: the target's format, or float for the output pass.
     this.format = shared.data.scene_format ?? format;
-    this.toneMap = shared.data.plan.passes.find((p) => p.kind === "tone_map") ?? null;
+    this.toneMap = shared.data.plan.passes.find((p) => p.output) ?? null;
     this.device = shared.device;
     this.data = shared.data;
     this.samples = this.data.settings.msaa;
     this.pipelines = new Map();
-    this.passes = this.data.plan.passes.filter((p) => p.kind !== "tone_map");
+    this.passes = this.data.plan.passes.filter((p) => !p.output);
     if (this.toneMap) this.buildToneMap(this.toneMap);
     const frame = shared.frameBinding("frame");
     this.uniformBuffer = frame.buffer;
