@@ -18,17 +18,16 @@ from ..gpu.device import adapter_summary, get_device
 from ..gpu.offscreen import OffscreenRenderer
 from ..model.scene import SEED_SCENE
 from ..model.settings import (
-    BAKE_MODES,
-    MAX_SUPERSAMPLE,
-    MSAA_COUNTS,
     QUALITY_PRESETS,
     SEED_SETTINGS,
-    SKY_MODES,
     RenderSettings,
-    quality_knobs,
+    knobs,
+    study_label,
+    study_reference,
+    study_row,
+    study_values,
 )
 from ..runtime.atomic_file import write_atomically
-from ..skies.texels import QUANTIZE_MODES, TEXEL_FORMATS
 from .timers import (
     bake_seconds,
     gpu_frame_ms,
@@ -38,31 +37,26 @@ from .timers import (
 )
 
 STUDY_TIME = 1.0
-# 8x8 samples a pixel: 4x4 alone differs from it by p99 3 and max 15 levels, as much as
-# the best settings' own error, so it could not tell them apart.
-GROUND_TRUTH = RenderSettings(sky="analytic", sphere="analytic", supersample=MAX_SUPERSAMPLE)
-KNOBS = (
-    "face_size",
-    "format",
-    "quantize",
-    "bake",
-    "sphere",
-    "msaa",
-    "sky",
-    "checker",
-    "sun_edge",
-    "msaa_shading",
-    "quality",
-    "prefilter",
-    "irradiance",
-    "edges",
+# The knobs of these groups change the seed's frame: the sweep's rows. The prefilter's
+# rows have a reference of their own, the atmosphere's a study of their own.
+FRAME_GROUPS = ("cube", "sun", "frame", "antialiasing")
+# Each of their knobs at its exact value (settings.knob's ``reference``): the analytic sky
+# and sphere at 8x8 samples a pixel. 4x4 alone differs from it by p99 3 and max 15
+# levels, as much as the best settings' own error, so it could not tell them apart.
+GROUND_TRUTH = RenderSettings(
+    **{
+        k.name: k.metadata["reference"]
+        for k in knobs(FRAME_GROUPS)
+        if k.metadata["reference"] is not None
+    }
 )
 # The prefilter rows: the seed's frame with a rough chrome sphere, against the same
 # frame prefiltered with many samples (a Monte Carlo reference).
 ROUGH_SCENE = replace(
     SEED_SCENE, spheres=(replace(SEED_SCENE.spheres[0], material="chrome", roughness=0.5),)
 )
-PREFILTER_REFERENCE = 4096
+PREFILTER_REFERENCE = study_reference("prefilter_samples")
+PREFILTER_ROW = study_row("prefilter_samples")
 # The irradiance row: the seed's floor lit by the sky (in linear light), against the
 # same frame lit by the exact integral of the cube.
 LIT_SCENE = replace(SEED_SCENE, floor=replace(SEED_SCENE.floor, lit="sky"), color="srgb")
@@ -89,74 +83,62 @@ class Row:
 def _settings_sweep(quick: bool):
     """(knob, value label, settings, face size, is default) for every row.
 
-    A row is the default one when it is the seed's: its settings are SEED_SETTINGS
-    and its face size the seed sky's.
+    The values are each knob's study values (settings.knob). A row is the default one
+    when it is the seed's: its settings are SEED_SETTINGS and its face size the seed
+    sky's.
     """
     seed_size = SEED_SCENE.sky.face_size
     seed = SEED_SETTINGS
     rows = []
+
+    def each_value(name):  # a row a study value of knob ``name``, the others the seed's
+        for value in study_values(name, quick):
+            settings = replace(seed, **{name: value})
+            rows.append((study_row(name), study_label(name, value), settings, seed_size))
+
     sizes = (16, 64, 256, 1024) if quick else (16, 32, 64, 128, 256, 512, 1024, 2048)
     for n in sizes:
         rows.append(("face_size", str(n), seed, n))
-    for fmt in TEXEL_FORMATS:
-        rows.append(("format", fmt, replace(seed, texel_format=fmt), seed_size))
-    for fmt in TEXEL_FORMATS:
-        for mode in QUANTIZE_MODES:
+    each_value("texel_format")
+    for fmt in study_values("texel_format", quick):
+        for mode in study_values("quantize", quick):
             settings = replace(seed, texel_format=fmt, quantize=mode)
             rows.append(("quantize", f"{mode} ({fmt})", settings, seed_size))
-    for bake in BAKE_MODES:
-        rows.append(("bake", bake, replace(seed, bake=bake), seed_size))
+    each_value("bake")
     tessellations = (
         ((6, 8), (24, 32), (48, 64), (192, 256))
         if quick
         else ((6, 8), (12, 16), (24, 32), (48, 64), (96, 128), (192, 256))
     )
-    for bands, segments in tessellations:  # the mesh, at the seed's 48x64 and around it
-        settings = replace(seed, sphere="mesh", sphere_bands=bands, sphere_segments=segments)
-        rows.append(("sphere", f"mesh {bands}x{segments}", settings, seed_size))
-    rows.append(("sphere", "analytic", replace(seed, sphere="analytic"), seed_size))
-    for samples in MSAA_COUNTS:
-        rows.append(("msaa", str(samples), replace(seed, msaa=samples), seed_size))
-    for sky in SKY_MODES:
-        rows.append(("sky", sky, replace(seed, sky=sky), seed_size))
+    for sphere in study_values("sphere", quick):
+        if sphere != "mesh":
+            rows.append(("sphere", sphere, replace(seed, sphere=sphere), seed_size))
+            continue
+        for bands, segments in tessellations:  # the mesh, at the seed's 48x64 and around it
+            settings = replace(seed, sphere="mesh", sphere_bands=bands, sphere_segments=segments)
+            rows.append(("sphere", f"mesh {bands}x{segments}", settings, seed_size))
+    each_value("msaa")
+    each_value("sky")
     # Antialiasing by analysis: each part on its own, then the preset of all of them.
-    rows.append(("checker", "sharp", seed, seed_size))
-    rows.append(("checker", "filtered", replace(seed, checker="filtered"), seed_size))
-    rows.append(("sun_edge", "step", seed, seed_size))
-    rows.append(("sun_edge", "coverage", replace(seed, sun_edge="coverage"), seed_size))
+    each_value("checker")
+    each_value("sun_edge")
     covered = replace(seed, sky="analytic", sun_edge="coverage")
     rows.append(("sun_edge", "coverage (analytic sky)", covered, seed_size))
     rows.append(("msaa_shading", "sample (msaa 1)", seed, seed_size))
-    for shading in ("sample", "pixel"):
+    for shading in study_values("msaa_shading", quick):
         settings = replace(seed, msaa=4, msaa_shading=shading)
         rows.append(("msaa_shading", f"{shading} (msaa 4)", settings, seed_size))
         filtered = replace(settings, checker="filtered")
         rows.append(("msaa_shading", f"{shading} (msaa 4, filtered)", filtered, seed_size))
     rows.append(("quality", "seed", QUALITY_PRESETS["seed"], seed_size))
     rows.append(("quality", "fine", QUALITY_PRESETS["fine"], seed_size))
-    # Every other knob with choices (declared with settings.knob) gets a row a choice, so
-    # a knob added there is in the study too.
-    for knob in quality_knobs():
-        if knob.name not in SWEPT_FIELDS and knob.metadata["choices"]:
-            for value in knob.metadata["choices"]:
-                rows.append((knob.name, str(value), replace(seed, **{knob.name: value}), seed_size))
+    # Every other knob of the frame's groups gets a row a study value, so a knob added
+    # in settings.py is in the study too (supersample has none: the truth is its own).
+    swept = {row[0] for row in rows}
+    for knob in knobs(FRAME_GROUPS):
+        if study_row(knob.name) not in swept:
+            each_value(knob.name)
     return [(*row, row[2] == seed and row[3] == seed_size) for row in rows]
-
-
-# The fields the sweep above studies by hand, with values of its own choosing.
-SWEPT_FIELDS = {
-    "texel_format",
-    "quantize",
-    "bake",
-    "sphere",
-    "msaa",
-    "sky",
-    "checker",
-    "sun_edge",
-    "msaa_shading",
-    "prefilter_samples",
-    "supersample",  # the study's truth is 8x8 supersampled: no row of its own
-}
 
 
 def image_error(image: np.ndarray, truth: np.ndarray, interior=None) -> dict:
@@ -305,14 +287,14 @@ def prefilter_rows(device, quick: bool, size, frames: int) -> list:
     truth = OffscreenRenderer(device, ROUGH_SCENE, reference).render(STUDY_TIME, size)
     face_size = ROUGH_SCENE.sky.face_size
     rows = []
-    for samples in (16, 64, 256) if quick else (4, 16, 64, 256, 1024):
+    for samples in study_values("prefilter_samples", quick):
         settings = replace(SEED_SETTINGS, prefilter_samples=samples)
         measured = measure(device, ROUGH_SCENE, settings, size, truth, frames)
         measured |= {"interior_mean": measured["mean"], "interior_max": measured["max"]}
         rows.append(
             Row(
-                knob="prefilter",
-                value=f"{samples} samples",
+                knob=PREFILTER_ROW,
+                value=study_label("prefilter_samples", samples),
                 default=samples == SEED_SETTINGS.prefilter_samples,
                 bake_ms=1000 * prefilter_seconds(device, face_size, samples),
                 **measured,
@@ -401,7 +383,7 @@ def plot_rows(rows, path) -> None:
             if key == "frame_ms":  # the cheapest setting for each error level
                 # The prefilter and irradiance rows have references of their own: not
                 # on the frontier.
-                same_truth = [r for r in rows if r.knob not in ("prefilter", "irradiance")]
+                same_truth = [r for r in rows if r.knob not in (PREFILTER_ROW, "irradiance")]
                 frontier = pareto_frontier(same_truth, key, metric)
                 ax.step(
                     [r.frame_ms for r in frontier],
@@ -412,7 +394,7 @@ def plot_rows(rows, path) -> None:
                     alpha=0.35,
                     label="Pareto frontier",
                 )
-            for k, knob in enumerate(KNOBS):
+            for k, knob in enumerate(dict.fromkeys(r.knob for r in rows)):  # rows' order
                 series = [r for r in rows if r.knob == knob and getattr(r, key) is not None]
                 if not series:
                     continue

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..model.atmosphere import Atmosphere
 from ..model.scene import Scene, Sky
-from ..model.settings import SEED_SETTINGS
+from ..model.settings import SEED_SETTINGS, knob_names, study_label, study_values
 from .gpu_timer import GPUTimer
 
 FACE = 64  # the cube the study bakes: the error is per direction, not per pixel
@@ -140,33 +140,19 @@ class Study:
 
 
 def sweep(quick: bool):
-    """(knob, value, settings, effects, held_to) of every row."""
+    """(knob, value, settings, effects, held_to) of every row: each knob's study values
+    (settings.knob); the multiple-scattering LUT's knobs with that effect on."""
     base = STUDY
     rows = []
-    steps = (8, 16, 32, 48, 64) if quick else (8, 16, 24, 32, 48, 64, 96, 128)
-    for n in steps:
-        rows.append(("atmosphere_steps", str(n), replace(base, atmosphere_steps=n), SINGLE, None))
-    for n in (10, 20, 40, 80) if not quick else (10, 40):
-        rows.append(
-            ("transmittance_steps", str(n), replace(base, transmittance_steps=n), SINGLE, None)
-        )
-    for n in (64, 128, 256, 512) if not quick else (64, 256):
-        rows.append(
-            (
-                "transmittance_size",
-                f"{n}x{n // 4}",
-                replace(base, transmittance_size=n),
-                SINGLE,
-                None,
-            )
-        )
     with_multiple = SINGLE + ("multiple",)
-    for n in (8, 16, 32, 64) if not quick else (8, 32):
-        settings = replace(base, multiscatter_size=n)
-        rows.append(("multiscatter_size", f"{n}x{n}", settings, with_multiple, None))
-    for n in (5, 10, 20, 40) if not quick else (5, 20):
-        settings = replace(base, multiscatter_steps=n)
-        rows.append(("multiscatter_steps", str(n), settings, with_multiple, None))
+    multiple = knob_names("multiple scattering")
+    first = ("atmosphere_steps", "transmittance_steps")  # as the table has shown them
+    others = [n for n in knob_names(("atmosphere", "multiple scattering")) if n not in first]
+    for name in (*first, *others):
+        effects = with_multiple if name in multiple else SINGLE
+        for n in study_values(name, quick):
+            settings = replace(base, **{name: n})
+            rows.append((name, study_label(name, n), settings, effects, None))
     # What leaving multiple scattering out costs in error: single against the full sky.
     rows.append(("multiple", "left out", base, SINGLE, with_multiple))
     rows.append(("multiple", "Hillaire LUT", base, with_multiple, with_multiple))
@@ -221,11 +207,7 @@ def plot_rows(rows, path) -> None:
     from ..outputs.png import write_png
 
     fig, ax = plt.subplots(figsize=(9, 6), dpi=100)
-    single = [
-        r
-        for r in rows
-        if r.knob in ("atmosphere_steps", "transmittance_steps", "transmittance_size")
-    ]
+    single = [r for r in rows if r.knob in knob_names("atmosphere")]
     frontier = pareto_frontier(single)
     ax.step(
         [r.gpu_ms for r in frontier],
@@ -285,13 +267,7 @@ def run_atmosphere_bench(quick=False, json_path=None, plot_path=None) -> list:
         f"float64 integral (500 + 200 steps; orders 2-5 on a {grid} grid); * the default"
     )
     print(format_rows(rows))
-    frontier = pareto_frontier(
-        [
-            r
-            for r in rows
-            if r.knob in ("atmosphere_steps", "transmittance_steps", "transmittance_size")
-        ]
-    )
+    frontier = pareto_frontier([r for r in rows if r.knob in knob_names("atmosphere")])
     print("Pareto frontier: " + ", ".join(f"{r.knob}={r.value}" for r in frontier))
     if json_path:
         data = {"adapter": adapter_summary(), "grid": list(grid), "rows": [asdict(r) for r in rows]}

@@ -7,6 +7,7 @@ from .options import (
     UsageError,
     add_colour_options,
     add_device_options,
+    add_knob_option,
     add_sky_image,
     knobs,
     positive_count,
@@ -14,6 +15,12 @@ from .options import (
 )
 
 NAME = "export-sky"
+# The knob groups (settings.KNOB_GROUPS) that change the sky's images, by the section of
+# --help that offers them: nothing about the frame.
+EXPORT_GROUPS = {
+    "the procedural sky's bake (defaults are the seed's)": ("cube", "sun"),
+    "the atmosphere's integration": ("atmosphere", "multiple scattering"),
+}
 
 
 def add_parser(commands) -> None:
@@ -50,10 +57,7 @@ def _add_export_options(parser) -> None:
     """What changes an exported sky: where it comes from and how it is made, and the
     tone map of an 8-bit file of an HDR sky; nothing about the frame."""
     from ..model.choices import IMAGE_FORMATS
-    from ..model.settings import BAKE_MODES, SEED_SETTINGS
-    from ..skies.texels import QUANTIZE_MODES, SUN_EDGE_MODES, TEXEL_FORMATS
 
-    seed = SEED_SETTINGS
     add_device_options(parser)
     parser.add_argument("--scene", metavar="FILE", help="a TOML scene file (default: the seed's)")
     add_sky_image(parser)
@@ -64,38 +68,11 @@ def _add_export_options(parser) -> None:
         "for a float one); a cross or panorama takes OUT's suffix",
     )
     add_colour_options(parser, "an 8-bit PNG of the sky")
-    sky = parser.add_argument_group("the procedural sky's bake (defaults are the seed's)")
-    sky.add_argument(
-        "--texel-format",
-        choices=TEXEL_FORMATS,
-        help="the cube's texel format; a float one exports as .exr or .hdr, and for "
-        f"HDR images rgba32float keeps values beyond half floats (default {seed.texel_format})",
-    )
-    sky.add_argument(
-        "--quantize",
-        choices=QUANTIZE_MODES,
-        help=f"how the bake rounds to the format (default {seed.quantize})",
-    )
-    sky.add_argument(
-        "--bake",
-        choices=BAKE_MODES,
-        help=f"bake with numpy or a compute shader (default {seed.bake})",
-    )
-    sky.add_argument(
-        "--sun-edge",
-        choices=SUN_EDGE_MODES,
-        help=f"the sun disc's edge as a step, or its share of each texel (default {seed.sun_edge})",
-    )
-    physical = parser.add_argument_group("the atmosphere's integration")
-    for knob in knobs():  # its knobs, declared once in settings.py
-        if knob.name.split("_")[0] in ("atmosphere", "transmittance", "multiscatter"):
-            default = getattr(seed, knob.name)
-            physical.add_argument(
-                "--" + knob.name.replace("_", "-"),
-                type=positive_count,
-                metavar=knob.metadata["metavar"],
-                help=f"{knob.metadata['help']} (default {default})",
-            )
+    for title, groups in EXPORT_GROUPS.items():  # the knobs, declared once in settings.py
+        section = parser.add_argument_group(title)
+        for group in groups:
+            for knob in knobs(NAME, group):
+                add_knob_option(section, knob, knob.metadata["export_help"])
 
 
 def run(args) -> None:

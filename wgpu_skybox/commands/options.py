@@ -180,11 +180,31 @@ def add_colour_options(parser, what: str) -> None:
     )
 
 
-def knobs(command: str | None = None) -> list:
-    """RenderSettings' quality knobs ``command`` offers (settings.quality_knobs)."""
-    from ..model.settings import quality_knobs
+def knobs(command: str | None = None, group=None) -> list:
+    """RenderSettings' quality knobs ``command`` offers, of ``group`` when it is given
+    (settings.knobs)."""
+    from ..model.settings import knobs as declared
 
-    return quality_knobs(command)
+    return declared(group, command=command)
+
+
+def add_knob_option(parser, knob, help: str | None = None) -> None:
+    """The option of a quality knob (a RenderSettings field declared with settings.knob):
+    ``--name``, typed by its field and choices, with its help (or ``help``) and the
+    seed's default."""
+    from ..model.settings import SEED_SETTINGS
+
+    meta = knob.metadata
+    option = "--" + knob.name.replace("_", "-")
+    text = f"{help or meta['help']} (default {getattr(SEED_SETTINGS, knob.name)})"
+    if knob.type in (int, "int") and meta["choices"]:
+        parser.add_argument(
+            option, type=choice_int(meta["choices"]), metavar=meta["metavar"], help=text
+        )
+    elif knob.type in (int, "int"):
+        parser.add_argument(option, type=positive_count, metavar=meta["metavar"], help=text)
+    else:
+        parser.add_argument(option, choices=meta["choices"], help=text)
 
 
 def add_quality_options(parser, command: str) -> None:
@@ -202,18 +222,7 @@ def add_quality_options(parser, command: str) -> None:
         "on a ray-cast sphere, rounded texels; default seed)",
     )
     for knob in knobs(command):
-        meta = knob.metadata
-        option = "--" + knob.name.replace("_", "-")
-        default = getattr(SEED_SETTINGS, knob.name)
-        text = f"{meta['help']} (default {default})"
-        if knob.type in (int, "int") and meta["choices"]:
-            quality.add_argument(
-                option, type=choice_int(meta["choices"]), metavar=meta["metavar"], help=text
-            )
-        elif knob.type in (int, "int"):
-            quality.add_argument(option, type=positive_count, metavar=meta["metavar"], help=text)
-        else:
-            quality.add_argument(option, choices=meta["choices"], help=text)
+        add_knob_option(quality, knob)
     quality.add_argument(
         "--face-size",
         type=positive_count,

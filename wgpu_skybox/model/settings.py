@@ -31,14 +31,52 @@ MAX_PREFILTER_SAMPLES = 65000
 MAX_MULTISCATTER_STEPS = 1000
 
 
-def knob(default, help: str, *, choices=None, metavar=None, only=None, without=None):
+# What each knob changes (a knob's ``group``): export-sky offers the groups that change
+# the sky's images (commands/export_sky.py), the studies sweep theirs (bench/).
+KNOB_GROUPS = {
+    "frame": "how the frame draws the sky and the spheres",
+    "antialiasing": "how a pixel's samples are taken and shaded",
+    "cube": "the cube map's texels: their format and how the bake makes them",
+    "sun": "the sun disc",
+    "prefilter": "the rough metals' GGX-prefiltered mips",
+    "atmosphere": "the atmosphere's single scattering: view rays and transmittance LUT",
+    "multiple scattering": "the atmosphere's multiple-scattering LUT",
+}
+
+
+def knob(
+    default,
+    help: str,
+    *,
+    group: str,
+    choices=None,
+    metavar=None,
+    only=None,
+    without=None,
+    study=None,
+    quick=None,
+    reference=None,
+    row=None,
+    label="{n}",
+    export_help=None,
+):
     """A RenderSettings field that is a quality knob: its ``help`` (the default is
-    appended), its choices, and which commands offer it (``only``: just these;
-    ``without``: all but these). The command line's options and the accuracy study's
-    knobs are made from this metadata (commands/options.py), so a knob is declared here
-    once."""
-    meta = {"help": help, "choices": choices, "metavar": metavar, "only": only}
-    meta["without"] = without
+    appended), its ``group`` (KNOB_GROUPS), its choices, and which commands offer it
+    (``only``: just these; ``without``: all but these). What the accuracy studies sweep
+    (bench/) is here too: ``study``, the values (default its choices), ``quick``, those
+    of a quick study (default all), ``reference``, the exact value a study measures
+    against, ``row``, the study's name for its rows (default the knob's), and ``label``,
+    how a value is written there (``{n}`` the value, ``{quarter}`` a fourth of it).
+    ``export_help`` is export-sky's help when it says more of the sky alone. The command
+    line's options, export-sky's and the studies' rows are made from this metadata
+    (commands/options.py, bench/), so a knob is declared here once."""
+    if group not in KNOB_GROUPS:
+        raise ValueError(f"group must be one of {', '.join(KNOB_GROUPS)}, got {group!r}")
+    study = tuple(choices or ()) if study is None else tuple(study)
+    meta = {"help": help, "group": group, "choices": choices, "metavar": metavar}
+    meta |= {"only": only, "without": without, "export_help": export_help}
+    meta |= {"study": study, "quick": study if quick is None else tuple(quick)}
+    meta |= {"reference": reference, "row": row, "label": label}
     return field(default=default, metadata=meta)
 
 
@@ -49,74 +87,134 @@ class RenderSettings:
     checker: str = knob(
         "sharp",
         "the floor's cells at the pixel centre, or averaged over the pixel",
+        group="antialiasing",
         choices=CHECKER_MODES,
     )
     sun_edge: str = knob(
         "step",
         "the sun disc's edge as a step, or its share of each texel or pixel",
+        group="sun",
         choices=SUN_EDGE_MODES,
+        export_help="the sun disc's edge as a step, or its share of each texel",
     )
     edges: str = knob(
         "aliased",
         "silhouettes (the floor's border, ray-cast spheres) as they fall on pixel "
         "centres, or by their share of each pixel",
+        group="antialiasing",
         choices=EDGE_MODES,
     )
     prefilter_samples: int = knob(  # GGX samples a texel of a rough metal's mip chain
-        64, "GGX samples a texel of the sky's mips for rough metals", metavar="N"
+        64,
+        "GGX samples a texel of the sky's mips for rough metals",
+        group="prefilter",
+        metavar="N",
+        study=(4, 16, 64, 256, 1024),
+        quick=(16, 64, 256),
+        reference=4096,  # a Monte Carlo reference
+        row="prefilter",
+        label="{n} samples",
     )
     msaa_shading: str = knob(
         "sample",
         "with --msaa 4: shade the floor per sample, or once a pixel",
+        group="antialiasing",
         choices=MSAA_SHADING_MODES,
     )
-    sky: str = knob("cube", "cube map, or the sky formula per pixel", choices=SKY_MODES)
+    sky: str = knob(
+        "cube",
+        "cube map, or the sky formula per pixel",
+        group="frame",
+        choices=SKY_MODES,
+        reference="analytic",  # the formula itself
+    )
     sphere: str = knob(
         "analytic",
         "a per-pixel ray cast of the exact sphere, or the seed's UV-sphere mesh",
+        group="frame",
         choices=SPHERE_MODES,
+        reference="analytic",  # the exact sphere
     )
     texel_format: str = knob(
         "rgba8unorm",
         "cube map texel format (for HDR images, rgba32float keeps values beyond half floats)",
+        group="cube",
         choices=TEXEL_FORMATS,
+        row="format",
+        export_help="the cube's texel format; a float one exports as .exr or .hdr, and for "
+        "HDR images rgba32float keeps values beyond half floats",
     )
     quantize: str = knob(
         "truncate",
         "how the bake rounds to the format: floor(255 c) as the seed does, or to nearest",
+        group="cube",
         choices=QUANTIZE_MODES,
+        export_help="how the bake rounds to the format",
     )
     bake: str = knob(  # the page always bakes with the compute shader
         "cpu",
         "bake the cube map with numpy or a compute shader",
+        group="cube",
         choices=BAKE_MODES,
         without=("web", "serve"),
+        export_help="bake with numpy or a compute shader",
     )
     sphere_bands: int = SPHERE_BANDS  # the mesh's tessellation: --tessellation BxS
     sphere_segments: int = SPHERE_SEGMENTS
-    msaa: int = knob(1, "multisample count, 1 or 4", choices=MSAA_COUNTS, metavar="N")
+    msaa: int = knob(
+        1, "multisample count, 1 or 4", group="antialiasing", choices=MSAA_COUNTS, metavar="N"
+    )
     supersample: int = knob(
         1,
         f"render K x K samples per pixel and average (1..{MAX_SUPERSAMPLE})",
+        group="antialiasing",
         metavar="K",
         only=("snapshot",),
+        reference=MAX_SUPERSAMPLE,  # the accuracy study's truth; no rows of its own
     )
     depth_format: str = "depth24plus"
     # The atmosphere's integration (a [sky] model = "atmosphere" only; docs/accuracy.md).
     atmosphere_steps: int = knob(
-        48, "the atmosphere's steps along each view ray of the cube's bake", metavar="N"
+        48,
+        "the atmosphere's steps along each view ray of the cube's bake",
+        group="atmosphere",
+        metavar="N",
+        study=(8, 16, 24, 32, 48, 64, 96, 128),
+        quick=(8, 16, 32, 48, 64),
     )
     transmittance_size: int = knob(
-        256, "the atmosphere's transmittance LUT width (its height a quarter)", metavar="W"
+        256,
+        "the atmosphere's transmittance LUT width (its height a quarter)",
+        group="atmosphere",
+        metavar="W",
+        study=(64, 128, 256, 512),
+        quick=(64, 256),
+        label="{n}x{quarter}",
     )
     transmittance_steps: int = knob(
-        40, "steps to the top of the atmosphere a transmittance LUT texel", metavar="N"
+        40,
+        "steps to the top of the atmosphere a transmittance LUT texel",
+        group="atmosphere",
+        metavar="N",
+        study=(10, 20, 40, 80),
+        quick=(10, 40),
     )
     multiscatter_size: int = knob(
-        32, "the atmosphere's multiple-scattering LUT size (N x N)", metavar="N"
+        32,
+        "the atmosphere's multiple-scattering LUT size (N x N)",
+        group="multiple scattering",
+        metavar="N",
+        study=(8, 16, 32, 64),
+        quick=(8, 32),
+        label="{n}x{n}",
     )
     multiscatter_steps: int = knob(
-        20, "steps along each of the multiple-scattering LUT's 64 directions", metavar="N"
+        20,
+        "steps along each of the multiple-scattering LUT's 64 directions",
+        group="multiple scattering",
+        metavar="N",
+        study=(5, 10, 20, 40),
+        quick=(5, 20),
     )
 
     def __post_init__(self):
@@ -175,6 +273,71 @@ QUALITY_PRESETS = {
 }
 
 
+def knobs(group=None, *, command=None) -> list:
+    """RenderSettings' quality knobs (the fields declared with ``knob``), in their
+    order: those of ``group`` (a KNOB_GROUPS name, or several) when it is given, those
+    ``command`` offers when it is given."""
+    from dataclasses import fields
+
+    groups = (group,) if isinstance(group, str) else group
+    if groups is not None:
+        for name in groups:
+            check_choice(name, "group", tuple(KNOB_GROUPS))
+    offered = []
+    for knob_field in fields(RenderSettings):
+        meta = knob_field.metadata
+        if "help" not in meta:
+            continue
+        if groups is not None and meta["group"] not in groups:
+            continue
+        if command is not None and meta["only"] and command not in meta["only"]:
+            continue
+        if command is not None and meta["without"] and command in meta["without"]:
+            continue
+        offered.append(knob_field)
+    return offered
+
+
+def knob_names(group=None) -> list:
+    """The names of ``knobs(group)``."""
+    return [k.name for k in knobs(group)]
+
+
+def quality_knobs(command: str | None = None) -> list:
+    """The knobs ``command`` offers (every one when it is None): the command line's
+    options and a scene file's [settings] keys are made from them."""
+    return knobs(command=command)
+
+
+def _knob(name: str):
+    for knob_field in knobs():
+        if knob_field.name == name:
+            return knob_field
+    raise ValueError(f"name must be a quality knob ({', '.join(knob_names())}), got {name!r}")
+
+
+def study_values(name: str, quick: bool = False) -> tuple:
+    """The values of knob ``name`` the accuracy studies sweep (a quick study's when
+    ``quick``); () for a knob with no rows of its own."""
+    return _knob(name).metadata["quick" if quick else "study"]
+
+
+def study_reference(name: str):
+    """The exact value of knob ``name`` a study measures against, or None."""
+    return _knob(name).metadata["reference"]
+
+
+def study_row(name: str) -> str:
+    """The study's name for the rows of knob ``name``."""
+    return _knob(name).metadata["row"] or name
+
+
+def study_label(name: str, value) -> str:
+    """How the study's rows write ``value`` of knob ``name`` ("256x64", "16 samples")."""
+    label = _knob(name).metadata["label"]
+    return label.format(n=value, quarter=value // 4 if isinstance(value, int) else value)
+
+
 # Which sky each knob that belongs to a sky applies to, by kind (sky_kind). A kind listed
 # under a knob is one it does not apply to: (the values that say what that sky does
 # anyway, why). Asked for there, any other value is an error naming both (docs/cli.md).
@@ -219,13 +382,7 @@ SKY_KNOBS = {
                 ("none", "this scene has no sky"),
             )
         }
-        for name in (
-            "atmosphere_steps",
-            "transmittance_size",
-            "transmittance_steps",
-            "multiscatter_size",
-            "multiscatter_steps",
-        )
+        for name in knob_names(("atmosphere", "multiple scattering"))
     },
 }
 _KIND_NAMES = {
@@ -309,22 +466,3 @@ def resolve_settings(settings) -> RenderSettings:
             f"({', '.join(QUALITY_PRESETS)}), not {type(settings).__name__}"
         )
     return settings
-
-
-def quality_knobs(command: str | None = None) -> list:
-    """RenderSettings' quality knobs (the fields declared with ``knob``), those
-    ``command`` offers when it is given: the command line's options and a scene file's
-    [settings] keys are made from them."""
-    from dataclasses import fields
-
-    offered = []
-    for knob_field in fields(RenderSettings):
-        meta = knob_field.metadata
-        if "help" not in meta:
-            continue
-        if command is not None and meta["only"] and command not in meta["only"]:
-            continue
-        if command is not None and meta["without"] and command in meta["without"]:
-            continue
-        offered.append(knob_field)
-    return offered
