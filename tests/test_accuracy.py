@@ -180,22 +180,16 @@ def test_the_quick_study_writes_json_and_a_plot(device, tmp_path):
     }
     assert all(keys <= set(r) for r in rows)
     knobs = {r["knob"] for r in rows}
-    assert knobs == {
-        "face_size",
-        "format",
-        "quantize",
-        "bake",
-        "sphere",
-        "msaa",
-        "sky",
-        "checker",
-        "sun_edge",
-        "msaa_shading",
-        "quality",
-        "prefilter",
-        "irradiance",
-        "edges",  # made from the knob's declaration (settings.knob), not by hand
-    }
+    from wgpu_skybox.bench.accuracy import FRAME_GROUPS
+    from wgpu_skybox.model.settings import knobs as declared
+    from wgpu_skybox.model.settings import study_row, study_values
+
+    # A row series a knob of the frame's groups with study values (settings.knob), the
+    # prefilter's, and those of what is not one knob.
+    swept = [k.name for k in declared(FRAME_GROUPS) if study_values(k.name, quick=True)]
+    made = {study_row(name) for name in (*swept, "prefilter_samples")}
+    assert knobs == made | {"face_size", "quality", "irradiance"}
+    assert {"format", "prefilter", "edges", "msaa_shading"} <= knobs
     (fine,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "fine"]
     (seed,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "seed"]
     assert fine["mean"] < seed["mean"] and fine["max"] < seed["max"]

@@ -397,6 +397,89 @@ def test_every_knob_is_an_option_and_a_scene_key(tmp_path):
     assert "checker" in floor["features"] and "checker-filtered" not in floor["features"]
 
 
+def test_every_knob_has_a_group_and_study_values_its_own_check_takes():
+    """A knob's metadata (settings.knob) names what it changes and what the studies
+    sweep: a group of KNOB_GROUPS, and study values (a reference too) that RenderSettings
+    takes, as each knob's own check refuses a value outside its range or choices."""
+    from dataclasses import replace
+
+    from wgpu_skybox.bench.accuracy import FRAME_GROUPS, GROUND_TRUTH, _settings_sweep
+    from wgpu_skybox.model.settings import (
+        KNOB_GROUPS,
+        SEED_SETTINGS,
+        knob,
+        knobs,
+        study_label,
+        study_reference,
+        study_row,
+        study_values,
+    )
+
+    declared = knobs()
+    assert len(declared) >= 17
+    for group in KNOB_GROUPS:  # no group without a knob
+        assert knobs(group), group
+    for declared_knob in declared:
+        name, meta = declared_knob.name, declared_knob.metadata
+        assert meta["group"] in KNOB_GROUPS, name
+        assert set(study_values(name, quick=True)) <= set(study_values(name)), name
+        if meta["choices"]:
+            assert set(study_values(name)) <= set(meta["choices"]), name
+        values = list(study_values(name))
+        if study_reference(name) is not None:
+            values.append(study_reference(name))
+        for value in values:
+            assert getattr(replace(SEED_SETTINGS, **{name: value}), name) == value, name
+        outside = 0 if declared_knob.type in (int, "int") else "no such value"
+        with pytest.raises(ValueError, match=name):
+            replace(SEED_SETTINGS, **{name: outside})
+    with pytest.raises(ValueError, match="group must be one of"):
+        knob(1, "a knob of no group", group="elsewhere")
+    with pytest.raises(ValueError, match="name must be a quality knob"):
+        study_values("prefilter")
+    # The accuracy study: a row a study value of every knob of its groups, and a truth
+    # of each one's reference.
+    for quick in (True, False):
+        rows = _settings_sweep(quick)
+        for declared_knob in knobs(FRAME_GROUPS):
+            name = declared_knob.name
+            for value in study_values(name, quick):
+                label = study_label(name, value)
+                assert any(
+                    r[0] == study_row(name) and label in r[1] and getattr(r[2], name) == value
+                    for r in rows
+                ), (name, value)
+    for declared_knob in knobs(FRAME_GROUPS):
+        reference = study_reference(declared_knob.name)
+        expected = reference if reference is not None else declared_knob.default
+        assert getattr(GROUND_TRUTH, declared_knob.name) == expected
+    assert GROUND_TRUTH.supersample > 1 and study_values("supersample") == ()
+
+
+def test_export_sky_offers_the_knobs_of_its_groups_and_no_other():
+    """export-sky's knob options are those of its groups (export_sky.EXPORT_GROUPS), each
+    in its section of --help: nothing about the frame."""
+    from wgpu_skybox.cli import build_parser
+    from wgpu_skybox.commands.export_sky import EXPORT_GROUPS
+    from wgpu_skybox.model.settings import knobs
+
+    parser = build_parser(["export-sky"])
+    export = parser._subparsers._group_actions[0].choices["export-sky"]
+    option = {"--" + k.name.replace("_", "-"): k for k in knobs()}
+    offered = {o for action in export._actions for o in action.option_strings if o in option}
+    groups = [g for section in EXPORT_GROUPS.values() for g in section]
+    assert offered == {o for o, k in option.items() if k.metadata["group"] in groups}
+    assert {"--texel-format", "--atmosphere-steps"} <= offered
+    for section in export._action_groups:
+        actions = section._group_actions
+        knob_options = [o for a in actions for o in a.option_strings if o in option]
+        if section.title in EXPORT_GROUPS:
+            wanted = [k for g in EXPORT_GROUPS[section.title] for k in knobs(g)]
+            assert knob_options == ["--" + k.name.replace("_", "-") for k in wanted]
+        else:
+            assert not knob_options, section.title
+
+
 def test_without_an_adapter_named_the_primary_backends_are_asked_first(device):
     """A command that names no adapter asks Vulkan, Metal and D3D12 first; naming one
     that only the full listing has (OpenGL) still finds it."""

@@ -8,6 +8,8 @@ from __future__ import annotations
 import pytest
 from test_bad_cli_input import assert_clear_error, run_main
 
+from wgpu_skybox.model.settings import knob_names
+
 # -- 7. bench outputs are checked before the study ------------------------------------------
 
 _BENCHES = {
@@ -309,16 +311,15 @@ def test_the_library_refuses_a_knob_for_another_sky_naming_both():
     assert make_plan(atmosphere, "fine").cubemap.sun_edge == "step"
 
 
+_INTEGRATION = set(knob_names(("atmosphere", "multiple scattering")))  # the atmosphere's
+
+
 @pytest.mark.parametrize(
     "scene, applies, not_applying",
     [
-        (None, {"bake", "quantize", "texel_format", "sun_edge", "sky"}, {"atmosphere_steps"}),
-        (
-            "atmosphere",
-            {"texel_format", "atmosphere_steps", "multiscatter_size"},
-            {"bake", "quantize", "sun_edge", "sky"},
-        ),  # noqa: E501
-        ("night", set(), {"bake", "atmosphere_steps", "sky"}),
+        (None, {*knob_names(("cube", "sun")), "sky"}, _INTEGRATION),
+        ("atmosphere", {"texel_format", *_INTEGRATION}, {"bake", "quantize", "sun_edge", "sky"}),
+        ("night", set(), {"bake", "sky", *_INTEGRATION}),
     ],
 )
 def test_the_plan_says_which_knobs_apply(capsys, monkeypatch, scene, applies, not_applying):
