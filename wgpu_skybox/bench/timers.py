@@ -173,7 +173,8 @@ def irradiance_seconds(device, cube_texture, repeats: int = 5) -> float:
     harmonics of its irradiance (irradiance.py), up to the wait for the result."""
     import wgpu
 
-    from ..gpu.irradiance import IRRADIANCE_BYTES, IrradianceProjection
+    from ..gpu.irradiance import IrradianceProjection
+    from ..plan.irradiance_layout import IRRADIANCE_BYTES
 
     projection = IrradianceProjection(device)
     harmonics = device.create_buffer(
