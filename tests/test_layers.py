@@ -104,3 +104,33 @@ def test_the_model_and_plan_layers_run_without_wgpu():
     )
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip().endswith("ok")
+
+
+@pytest.mark.quick
+def test_every_import_of_the_package_names_what_exists():
+    """Imports inside functions run only when called: each is resolved here."""
+    import importlib
+
+    missing = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        parts = path.relative_to(PACKAGE).with_suffix("").parts
+        package = (
+            ["wgpu_skybox", *parts[:-1]]
+            if parts[-1] != "__init__"
+            else ["wgpu_skybox", *parts[:-1]]
+        )
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not (isinstance(node, ast.ImportFrom) and node.level):
+                continue
+            base = package[: len(package) - (node.level - 1)]
+            name = ".".join(base + ([node.module] if node.module else []))
+            if name.endswith("__main__"):
+                continue
+            module = importlib.import_module(name)
+            for alias in node.names:
+                if not hasattr(module, alias.name):
+                    try:
+                        importlib.import_module(f"{name}.{alias.name}")
+                    except ImportError:
+                        missing.append(f"{path.relative_to(PACKAGE)}: {name}.{alias.name}")
+    assert not missing, "\n".join(missing)
