@@ -11,7 +11,7 @@ import pytest
 from wgpu_skybox import Camera, OffscreenRenderer
 from wgpu_skybox.model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sky, Sphere
 from wgpu_skybox.model.scene_file import SceneFileError, load_scene, parse_scene
-from wgpu_skybox.plan.render_plan import make_plan
+from wgpu_skybox.plan.make import make_plan
 from wgpu_skybox.skies.cache import cache_path
 
 from helpers import raytrace as rt
@@ -102,7 +102,7 @@ def test_no_floor_builds_no_floor_pass(device):
     assert make_plan(scene).pass_named("floor") is None
     image, renderer = render(scene, device=device)
     assert renderer.stats.pipelines_created == 2 and "floor" not in [
-        p.kind.value for p in renderer.passes
+        p.name for p in renderer.passes
     ]
     full, _ = render(SEED_SCENE, device=device)
     _, hit_full = traced(SEED_SCENE)
