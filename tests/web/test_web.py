@@ -655,7 +655,7 @@ def test_the_page_passes_eslint():
             pytest.fail("CI=true and ESLint is missing (make test installs it with npm)")
         pytest.skip("ESLint is not installed: make test installs it (npm install eslint)")
     result = subprocess.run(
-        [str(eslint), "--config", "eslint.config.mjs", "wgpu_skybox/site"],
+        [str(eslint), "--config", "eslint.config.mjs", "wgpu_skybox/web/page"],
         capture_output=True,
         text=True,
         cwd=REPO,
