@@ -13,7 +13,7 @@ from wgpu_skybox import OffscreenRenderer, bake_faces, sky
 from wgpu_skybox.bench.accuracy import GROUND_TRUTH, STUDY_TIME, ground_truth, image_error
 from wgpu_skybox.checks.sky_eval import evaluate_sky
 from wgpu_skybox.gpu.cube_texture import read_cube
-from wgpu_skybox.gpu.sky_bake import GPUBaker
+from wgpu_skybox.gpu.sky_cube import baked_on_gpu
 from wgpu_skybox.model.scene import SEED_SCENE
 from wgpu_skybox.model.settings import SEED_SETTINGS, RenderSettings
 from wgpu_skybox.skies.procedural import SUN_DIRECTION, SUN_DISC_COS
@@ -43,7 +43,7 @@ def test_the_wgsl_sky_follows_a_moved_sun(device):
 @pytest.mark.parametrize("mode", ["truncate", "round"])
 @pytest.mark.parametrize("n", [1, 7, 256])
 def test_cpu_and_gpu_bakes_agree_within_one_level(device, fmt, mode, n):
-    texture, _ = GPUBaker(device, fmt, mode).bake(n, SUN_DIRECTION)
+    texture = baked_on_gpu(device, n, SUN_DIRECTION, fmt, mode)
     gpu = read_cube(device, texture).astype(np.float64)
     cpu = bake_faces(n, SUN_DIRECTION, mode, fmt).astype(np.float64)
     scale = 1.0 if fmt == "rgba8unorm" else 255.0

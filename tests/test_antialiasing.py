@@ -124,10 +124,10 @@ def test_the_covered_bake_mixes_the_disc_by_its_share():
 
 def test_the_gpu_bake_covers_the_edge_as_numpy_does(device):
     from wgpu_skybox.gpu.cube_texture import read_cube
-    from wgpu_skybox.gpu.sky_bake import GPUBaker
+    from wgpu_skybox.gpu.sky_cube import baked_on_gpu
 
     for size in (16, 256):
-        texture, _ = GPUBaker(device, "rgba8unorm", "round", "coverage").bake(size, SUN_DIRECTION)
+        texture = baked_on_gpu(device, size, SUN_DIRECTION, "rgba8unorm", "round", "coverage")
         gpu = read_cube(device, texture).astype(int)
         cpu = bake_faces(size, SUN_DIRECTION, "round", sun_edge="coverage").astype(int)
         assert np.abs(gpu - cpu).max() <= 1

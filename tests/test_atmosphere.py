@@ -587,11 +587,13 @@ def test_a_still_sun_costs_nothing_a_frame_and_a_moved_one_only_its_bake(device)
     renderer = OffscreenRenderer(device, scene)
     before = renderer.render(0.0, (160, 120))
     pipelines = renderer.stats.pipelines_created
-    luts = dict(renderer.scene_renderer.atmosphere.baker.luts)
+    resources = renderer.scene_renderer.sky_cube.builder.resources
+    luts = {name: resources[name] for name in ("transmittance LUT", "multiple-scattering LUT")}
     renderer.scene_renderer.move_sun(9.0, 0.0)
     after = renderer.render(0.0, (160, 120))
     assert renderer.stats.pipelines_created == pipelines
-    assert renderer.scene_renderer.atmosphere.baker.luts == luts
+    assert all(resources[name] is lut for name, lut in luts.items())  # kept, not remade
+    assert renderer.scene_renderer.sky_cube.builder.resources is resources
     moved = scene.with_sky(atmosphere=replace(sky.atmosphere, sun_elevation=9.0))
     assert np.array_equal(after, OffscreenRenderer(device, moved).render(0.0, (160, 120)))
     assert not np.array_equal(before, after)

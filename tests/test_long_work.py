@@ -11,17 +11,20 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from conftest import run_cli
 
-from wgpu_skybox.gpu.atmosphere_bake import WORKGROUP, AtmosphereBaker, tiles
-from wgpu_skybox.gpu.cube_texture import create_cube_texture, read_cube
+from wgpu_skybox.gpu.compute import SkyBuilder, tiles
+from wgpu_skybox.gpu.cube_texture import read_cube
 from wgpu_skybox.model.atmosphere import Atmosphere
 from wgpu_skybox.model.scene import Scene, Sky
 from wgpu_skybox.model.scene_file import load_scene
 from wgpu_skybox.model.settings import RenderSettings
+from wgpu_skybox.plan.changes import steps_to_run_again
+from wgpu_skybox.plan.compute import WORKGROUP
 from wgpu_skybox.plan.make import make_plan
 from wgpu_skybox.plan.memory import HOST_BYTES_PER_DRAW, HOST_BYTES_PER_PROBE, recorded_draws
 
@@ -180,25 +183,30 @@ def test_the_tiles_give_the_bytes_of_one_dispatch(device, budget):
     )
     cube = make_plan(scene, settings).cubemap
     assert all(len(tiles(p.size, p.steps_per_texel, budget)) > 2 for p in cube.atmosphere.passes)
-    whole, tiled = AtmosphereBaker(device, cube), AtmosphereBaker(device, cube)
-    faces = [create_cube_texture(device, cube.size, cube.format) for _ in range(2)]
+    whole, tiled = SkyBuilder(device, cube.build), SkyBuilder(device, cube.build)
+    faces = [builder.texture("sky cube map") for builder in (whole, tiled)]
 
     def dispatched_whole():
         encoder = device.create_command_encoder()
-        whole.encode(encoder, faces[0])
+        whole.encode(encoder)
         device.queue.submit([encoder.finish()])
 
     dispatched_whole()
-    tiled.run(faces[1], budget=budget)
-    for name in whole.luts:
-        assert np.array_equal(_lut(device, whole.luts[name]), _lut(device, tiled.luts[name])), name
+    tiled.run(budget=budget)
+    for name in ("transmittance LUT", "multiple-scattering LUT"):
+        ours, theirs = whole.texture(name), tiled.texture(name)
+        assert np.array_equal(_lut(device, ours), _lut(device, theirs)), name
     first = read_cube(device, faces[0])
     assert np.isfinite(first).all() and first[..., :3].max() > 0
     assert np.array_equal(first, read_cube(device, faces[1]))
-    for baker in (whole, tiled):
-        baker.write_sun_angles(25.0, 40.0)
+    moved_sky = replace(scene.sky.atmosphere, sun_elevation=25.0, sun_azimuth=40.0)
+    moved_cube = make_plan(scene.with_sky(atmosphere=moved_sky), settings).cubemap
+    for builder in (whole, tiled):
+        builder.take(moved_cube.build)
     dispatched_whole()
-    tiled.run(faces[1], tuple(p.name for p in tiled.plan.passes if p.sun), budget=budget)
+    again = steps_to_run_again(cube.build, moved_cube.build)
+    assert again == ("sky bake",)  # the LUTs hold every sun angle
+    tiled.run(again, budget=budget)
     moved = read_cube(device, faces[0])
     assert not np.array_equal(moved, first) and np.array_equal(moved, read_cube(device, faces[1]))
 
@@ -263,9 +271,11 @@ def test_the_most_multiscatter_steps_fit_one_invocation_s_loops(device):
     luts = []
     for steps in (MAX_MULTISCATTER_STEPS // 2, MAX_MULTISCATTER_STEPS):
         settings = RenderSettings(multiscatter_size=8, multiscatter_steps=steps)
-        baker = AtmosphereBaker(device, make_plan(scene, settings).cubemap)
-        baker.run(create_cube_texture(device, 8, "rgba16float"))
-        luts.append(_lut(device, baker.luts["multiscatter"]).view(np.float16).astype(float))
+        builder = SkyBuilder(device, make_plan(scene, settings).cubemap.build)
+        builder.run()
+        luts.append(
+            _lut(device, builder.texture("multiple-scattering LUT")).view(np.float16).astype(float)
+        )
     assert np.allclose(luts[0], luts[1], rtol=2e-3, atol=1e-7)
     with pytest.raises(ValueError, match=f"multiscatter_steps.*{MAX_MULTISCATTER_STEPS}"):
         RenderSettings(multiscatter_steps=MAX_MULTISCATTER_STEPS + 1)

@@ -274,7 +274,7 @@ def irradiance_rows(device, size, frames: int) -> list:
         knob="irradiance",
         value="order-2 harmonics",
         default=True,  # how the diffuse light is always made, when a scene asks for it
-        bake_ms=1000 * irradiance_seconds(device, cube),
+        bake_ms=1000 * irradiance_seconds(device, reference.scene_renderer.sky_cube),
         **measured,
     )
     return [row]

@@ -41,20 +41,19 @@ def pass_gpu_ms(device, scene, settings=SEED_SETTINGS, repeats: int = 9) -> dict
     a pass that follows another in one submission shows some of the first one's time
     (the transmittance LUT's, before the multiple-scattering LUT): the split between
     passes is rough, their sum is not."""
-    from ..gpu.atmosphere_bake import AtmosphereBaker
-    from ..gpu.cube_texture import create_cube_texture
+    from ..gpu.compute import SkyBuilder
     from ..plan.make import make_plan
 
     cube = make_plan(scene, settings).cubemap
-    baker = AtmosphereBaker(device, cube)
-    texture = create_cube_texture(device, cube.size, cube.format)
+    builder = SkyBuilder(device, cube.build)
+    names = tuple(p.name for p in cube.atmosphere.passes)
     timers = [GPUTimer(device, p.name) for p in cube.atmosphere.passes]
     if not timers[0].available:
         return {}
     times = {p.name: [] for p in cube.atmosphere.passes}
     for _ in range(repeats + 1):  # the first round compiles and warms: left out
         encoder = device.create_command_encoder(label="atmosphere timing encoder")
-        baker.encode(encoder, texture, [t.pass_writes() for t in timers])
+        builder.encode(encoder, names, [t.pass_writes() for t in timers])
         for timer in timers:
             timer.encode_resolve(encoder)
         device.queue.submit([encoder.finish()])

@@ -11,9 +11,9 @@ import subprocess
 import sys
 import time
 
-from ..gpu.cube_texture import create_cube_texture, wait_for_texture, write_cube
+from ..gpu.compute import SkyBuilder
+from ..gpu.cube_texture import wait_for_texture
 from ..gpu.offscreen import OffscreenRenderer, Readback
-from ..gpu.sky_bake import GPUBaker
 from ..model.scene import SEED_SCENE
 from ..model.settings import SEED_SETTINGS
 from ..skies.bake import bake_faces
@@ -123,25 +123,33 @@ def interleaved_gpu_ms(renderers, frames: int, size=(640, 480), time=None) -> li
     return [statistics.median(s) if s[0] is not None else float("nan") for s in samples]
 
 
+def _sky_plan(size: int, settings, roughness: float = 0.0):
+    """The procedural sky's cube of face ``size`` as the plan makes it (mips with a
+    rough sphere)."""
+    from ..model.scene import Scene, Sphere
+    from ..plan.make import make_plan
+
+    scene = SEED_SCENE.with_sky(face_size=size)
+    if roughness:
+        scene = Scene(sky=scene.sky, spheres=(Sphere(roughness=roughness),), floor=None)
+    return make_plan(scene, settings).cubemap
+
+
 def bake_seconds(device, size: int, settings=SEED_SETTINGS, repeats: int = 5) -> float:
     """Median wall seconds until a baked cube map is ready on the GPU.
 
     CPU: the numpy bake and its upload; GPU: the compute pass; both up to the wait.
     """
-    texture = create_cube_texture(device, size, settings.texel_format, "bench cube texture")
-    sun = SEED_SCENE.sun
-    baker = GPUBaker(device, settings.texel_format, settings.quantize, settings.sun_edge)
+    cube = _sky_plan(size, settings)
+    builder = SkyBuilder(device, cube.build)
+    texture = builder.texture()
 
     def bake():
         if settings.bake == "gpu":
-            encoder = device.create_command_encoder(label="bench bake encoder")
-            baker.encode(encoder, texture, sun)
-            device.queue.submit([encoder.finish()])
+            builder.run()
         else:
-            faces = bake_faces(
-                size, sun, settings.quantize, settings.texel_format, settings.sun_edge
-            )
-            write_cube(device, texture, faces)
+            faces = bake_faces(size, cube.sun, cube.quantize, cube.format, cube.sun_edge)
+            builder.run(texels={"sky texels": faces})
         wait_for_texture(device, texture)
 
     bake()  # warm up
@@ -152,45 +160,28 @@ def bake_seconds(device, size: int, settings=SEED_SETTINGS, repeats: int = 5) ->
 
 def prefilter_seconds(device, size: int, samples: int, repeats: int = 3) -> float:
     """Median wall seconds of the GGX prefilter of a face-``size`` sky's mip chain."""
-    from ..gpu.cube_texture import wait_for_texture
-    from ..gpu.sky_bake import Prefilter
+    from ..model.settings import RenderSettings
 
-    levels = max(2, size.bit_length() - 3)
-    texture = create_cube_texture(device, size, "rgba8unorm", "bench mip chain", levels)
-    prefilter = Prefilter(device)
+    cube = _sky_plan(size, RenderSettings(prefilter_samples=samples), roughness=0.5)
+    builder = SkyBuilder(device, cube.build)
+    mips = tuple(s.name for s in cube.build.steps if s.name.startswith("prefilter"))
 
     def run():
-        encoder = device.create_command_encoder(label="bench prefilter encoder")
-        prefilter.encode(encoder, texture, samples)
-        device.queue.submit([encoder.finish()])
-        wait_for_texture(device, texture)
+        builder.run(mips)
+        wait_for_texture(device, builder.texture())
 
     return median_seconds(run, repeats)
 
 
-def irradiance_seconds(device, cube_texture, repeats: int = 5) -> float:
-    """Median wall seconds of the projection of a cube's level 0 onto the nine
-    harmonics of its irradiance (irradiance.py), up to the wait for the result."""
-    import wgpu
-
-    from ..gpu.irradiance import IrradianceProjection
-    from ..plan.irradiance_layout import IRRADIANCE_BYTES
-
-    projection = IrradianceProjection(device)
-    harmonics = device.create_buffer(
-        label="bench irradiance",
-        size=IRRADIANCE_BYTES,
-        usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC,
-    )
-    view = cube_texture.create_view(
-        dimension="2d-array", base_mip_level=0, mip_level_count=1, array_layer_count=6
-    )
+def irradiance_seconds(device, sky_cube, repeats: int = 5) -> float:
+    """Median wall seconds of the projection of a sky cube's level 0 (gpu.sky_cube's
+    SkyCube) onto the nine harmonics of its irradiance, up to the wait for the result."""
+    builder = sky_cube.builder
+    steps = tuple(s.name for s in builder.build.steps if s.name.startswith("irradiance"))
 
     def run():
-        encoder = device.create_command_encoder(label="bench irradiance encoder")
-        projection.encode(encoder, view, cube_texture.size[0], harmonics)
-        device.queue.submit([encoder.finish()])
-        device.queue.read_buffer(harmonics)  # waits for the work
+        builder.run(steps)
+        device.queue.read_buffer(builder.resources["irradiance"])  # waits for the work
 
     run()  # warm up
     return median_seconds(run, repeats)

@@ -41,20 +41,19 @@ def atmosphere_view(device, scene, settings, directions) -> np.ndarray:
     """The view ray of shaders/atmosphere_sky.wgsl along unit ``directions`` (..., 3) for
     the atmosphere of ``scene`` (its LUTs built by the plan's passes): radiance per unit
     sun irradiance in xyz, 1 in w where the ray ends on the ground."""
-    from ..gpu.atmosphere_bake import AtmosphereBaker
-    from ..gpu.cube_texture import create_cube_texture
+    from ..gpu.compute import SkyBuilder
     from ..plan.make import make_plan
 
     cube = make_plan(scene, settings).cubemap
-    baker = AtmosphereBaker(device, cube)
-    encoder = device.create_command_encoder(label="atmosphere check LUTs")
-    baker.encode(encoder, create_cube_texture(device, cube.size, cube.format))
-    device.queue.submit([encoder.finish()])
+    builder = SkyBuilder(device, cube.build)
+    luts = tuple(p.name for p in cube.atmosphere.passes if p.target != "cube")
+    builder.run(luts)
     sky = cube.atmosphere.passes[-1]
-    resources = {1: {"buffer": baker.parameters}, 4: baker.sampler}
-    resources[3] = baker.luts["transmittance"].create_view()
-    if "multiscatter" in baker.luts:
-        resources[5] = baker.luts["multiscatter"].create_view()
+    made = builder.resources
+    resources = {1: {"buffer": made["atmosphere parameters"]}, 4: made["LUT sampler"]}
+    resources[3] = made["transmittance LUT"].create_view()
+    if "multiple-scattering LUT" in made:
+        resources[5] = made["multiple-scattering LUT"].create_view()
     shaders = (*sky.shader, "checks/atmosphere_view")
     constants = {k: v for k, v in sky.constants}
     return map_directions(

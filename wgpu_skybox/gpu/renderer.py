@@ -8,7 +8,6 @@ runs the plan's passes and draws, and nothing the plan leaves out exists.
 
 from __future__ import annotations
 
-import time
 from dataclasses import replace
 
 import numpy as np
@@ -38,7 +37,7 @@ from .frame_bindings import FrameBindings, outside_spheres
 from .probe import SceneProbe
 from .render_stats import RenderStats
 from .resources import SharedResources
-from .sky_cube import AtmosphereSky, create_sky_cube
+from .sky_cube import SkyCube
 
 # Colour formats a frame may be drawn into (offscreen, or a window's surface).
 COLOR_FORMATS = ("rgba8unorm", "bgra8unorm", "rgba8unorm-srgb", "bgra8unorm-srgb", "rgba16float")
@@ -89,24 +88,17 @@ class SceneRenderer:
 
         self.resources = SharedResources(device, self.color_format, self.plan, self.stats)
         self.uniform_buffer, self.frame_bind_group = self.resources.frame_binding("frame")
-        self.cube_texture = self.environment_bind_group = self.atmosphere = None
+        self.cube_texture = self.environment_bind_group = self.sky_cube = None
         cube = self.plan.cubemap
-        if cube is not None and cube.layout == "atmosphere" and faces is None:
-            start = time.perf_counter()
-            self.atmosphere = AtmosphereSky(device, cube, self.resources.irradiance_buffer)
-            self.cube_texture, view = self.atmosphere.texture, self.atmosphere.view
-            self.stats.cube_source = "atmosphere"
-            self.stats.bake_seconds = time.perf_counter() - start
-            self.environment_bind_group = self.resources.environment_binding(
-                view, "sky environment"
+        if cube is not None:
+            self.sky_cube = SkyCube(
+                device, cube, faces, use_cache, self.resources.irradiance_buffer
             )
-        elif cube is not None:
-            self.cube_texture, view, source, seconds = create_sky_cube(
-                device, self.plan.cubemap, faces, use_cache, self.resources.irradiance_buffer
-            )
-            self.stats.cube_source, self.stats.bake_seconds = source, seconds
+            self.cube_texture = self.sky_cube.texture
+            self.stats.cube_source = self.sky_cube.source
+            self.stats.bake_seconds = self.sky_cube.seconds
             self.environment_bind_group = self.resources.environment_binding(
-                view, "sky environment"
+                self.sky_cube.view, "sky environment"
             )
         self.passes = self.plan.passes
         for planned in self.plan.scene_passes():  # the usual pipelines, now
@@ -141,6 +133,12 @@ class SceneRenderer:
             raise ValueError("faces must hold finite texels (no NaN or infinity)")
         return faces
 
+    @property
+    def atmosphere(self):
+        """The sky cube an atmosphere's steps build (whose sun moves), or None."""
+        sky = self.sky_cube
+        return sky if sky is not None and sky.source == "atmosphere" else None
+
     def move_sun(self, elevation: float, azimuth: float) -> None:
         """Move the atmosphere's sun (degrees): the moved model makes a new plan, and
         the passes that read the sun run again (its LUTs and pipelines are kept)."""
@@ -161,7 +159,7 @@ class SceneRenderer:
         for probe in self._probe_list:
             probe.write_faces()  # their face uniforms hold the frame's constants
         if again:
-            self.atmosphere.run_again(plan.cubemap, again)
+            self.sky_cube.run_again(plan.cubemap, again)
         self._last_frame = None  # the frame uniforms are written again
         self._probes_stale = True
 

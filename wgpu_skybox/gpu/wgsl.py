@@ -31,21 +31,11 @@ STORAGE_FORMATS = ("rgba8unorm", "rgba16float", "rgba32float")
 
 
 @cache
-def compute_source(shader: str, texel_format: str) -> str:
-    """A compute pass over the cube's faces (``shaders/<shader>.wgsl`` after sky,
-    cube_grid and storage_out), its output storage texture of ``texel_format``: the one
-    place a format is put into a shader's text, since WGSL cannot take it as an override
-    constant (the page does the same, web/page/skybox.js ``computeModule``)."""
-    if texel_format not in STORAGE_FORMATS:
-        raise ValueError(f"no storage texture format {texel_format!r}")
-    storage = shader_source("storage_out").replace("TEXEL_FORMAT", texel_format)
-    return "\n".join((shader_source("sky", "cube_grid"), storage, shader_source(shader)))
-
-
-@cache
 def joined_source(names: tuple, texel_format: str = "rgba16float") -> str:
     """The WGSL files ``names`` joined in order (a plan's ComputePassPlan.shader), the
-    cube's storage format put into storage_out's TEXEL_FORMAT where it is joined."""
+    cube's storage format put into storage_out's TEXEL_FORMAT where it is joined: the one
+    place a format is put into a shader's text, since WGSL cannot take it as an override
+    constant (the page does the same)."""
     if texel_format not in STORAGE_FORMATS:
         raise ValueError(f"no storage texture format {texel_format!r}")
     return "\n".join(

@@ -6,34 +6,12 @@ from dataclasses import dataclass
 
 from ..model.atmosphere import (
     LARGEST,
+    LUT_FORMAT,
     LUT_TEXEL_BYTES,
     MULTISCATTER_DIRECTIONS,
     Atmosphere,
 )
-
-
-@dataclass(frozen=True)
-class ComputePassPlan:
-    """One compute pass that builds the atmosphere's sky: its shader files (joined in
-    order), entry point, override constants, the texture it writes (a LUT, or "cube"),
-    the size it runs over, and whether it depends on the sun (re-run when it moves)."""
-
-    name: str
-    shader: tuple
-    entry: str
-    constants: tuple  # ((name, value), ...)
-    target: str  # "transmittance", "multiscatter" or "cube"
-    size: tuple  # (width, height) of the target (a cube: its face, each of 6 layers)
-    steps: str  # what it integrates with, for the plan's text
-    memory_bytes: int
-    # ((binding, resource), ...) of group 0: "parameters" (the model's uniform block),
-    # "grid" (cube_grid's), "faces" (the cube's layers), "lut out", "transmittance",
-    # "sampler" (linear, for the LUTs), "multiscatter".
-    bindings: tuple = ()
-    sun: bool = False
-    # The integration steps one texel takes (its layers' included): how long the pass
-    # runs, so how it is split into tiles (atmosphere_bake.tiles).
-    steps_per_texel: int = 1
+from .compute import BindingPlan, ComputePassPlan, ResourcePlan
 
 
 @dataclass(frozen=True)
@@ -42,6 +20,7 @@ class AtmospherePlan:
 
     model: Atmosphere
     passes: tuple
+    resources: tuple = ()  # the LUTs' textures
 
     @property
     def luts(self) -> tuple:
@@ -49,7 +28,12 @@ class AtmospherePlan:
         return tuple(p for p in self.passes if p.target != "cube")
 
 
-_READS_TRANSMITTANCE = ((3, "transmittance"), (4, "sampler"))
+_READS_TRANSMITTANCE = (
+    BindingPlan(3, "transmittance LUT", "texture"),
+    BindingPlan(4, "LUT sampler", "sampler"),
+)
+_PARAMETERS = BindingPlan(1, "atmosphere parameters", "uniform")
+_TILED = {"tile_origin": "atmosphere parameters", "storage_format": "rgba16float"}
 
 
 def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: str, cube_bytes: int):
@@ -71,8 +55,9 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
             size=(width, height),
             steps=f"{settings.transmittance_steps} steps a texel",
             memory_bytes=width * height * LUT_TEXEL_BYTES,
-            bindings=((1, "parameters"), (2, "lut out")),
+            bindings=(_PARAMETERS, BindingPlan(2, "transmittance LUT", "storage")),
             steps_per_texel=settings.transmittance_steps,
+            **_TILED,
         )
     ]
     multiple = model.has("multiple")
@@ -90,8 +75,13 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
                     f"{MULTISCATTER_DIRECTIONS} directions x {settings.multiscatter_steps} steps"
                 ),
                 memory_bytes=n * n * LUT_TEXEL_BYTES,
-                bindings=((1, "parameters"), (2, "lut out"), *_READS_TRANSMITTANCE),
+                bindings=(
+                    _PARAMETERS,
+                    BindingPlan(2, "multiple-scattering LUT", "storage"),
+                    *_READS_TRANSMITTANCE,
+                ),
                 steps_per_texel=MULTISCATTER_DIRECTIONS * settings.multiscatter_steps,
+                **_TILED,
             )
         )
     scattering = "atmosphere_multiple" if multiple else "atmosphere_single"
@@ -111,18 +101,23 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
             steps=f"{settings.atmosphere_steps} steps a texel",
             memory_bytes=cube_bytes,
             bindings=(
-                (0, "grid"),
-                (1, "parameters"),
+                BindingPlan(0, "cube grid", "uniform"),
+                _PARAMETERS,
                 *_READS_TRANSMITTANCE,
-                *(((5, "multiscatter"),) if multiple else ()),
-                (9, "faces"),
-                (10, "sun light"),
+                *((BindingPlan(5, "multiple-scattering LUT", "texture"),) if multiple else ()),
+                BindingPlan(9, "sky cube map", "storage", 0),
+                BindingPlan(10, "sun light", "buffer out"),
             ),
-            sun=True,
+            again="sun",
             steps_per_texel=6 * settings.atmosphere_steps,
+            tile_origin="atmosphere parameters",
+            storage_format=cube_format,
         )
     )
-    return AtmospherePlan(model=model, passes=tuple(passes))
+    luts = tuple(
+        ResourcePlan(p.name, "texture", p.size, LUT_FORMAT) for p in passes if p.target != "cube"
+    )
+    return AtmospherePlan(model=model, passes=tuple(passes), resources=luts)
 
 
 # The uniform block of shaders/atmosphere.wgsl (struct Atmosphere), 96 bytes; the sun's

@@ -9,7 +9,9 @@ Nothing after the plan looks at the scene or the settings again.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
+from ..model.atmosphere import parameter_block
 from ..model.geometry import SILHOUETTE_SIDES
 from ..model.scene import SEED_SCENE, Scene
 from ..model.settings import (
@@ -22,6 +24,7 @@ from ..model.settings import (
 from ..runtime.arguments import check_instance
 from ..skies.colour import srgb_to_linear
 from ..skies.texels import TEXEL_BYTES, cube_texels
+from .compute import sky_build
 from .passes import RENDER_PASSES
 from .passes.context import PassContext
 from .types import CubemapPlan, FrameConstants, ProbePlan, RenderPlan
@@ -171,7 +174,7 @@ def _cubemap(sky, settings, mip_levels: int, color: str, irradiance: bool, clamp
             sky.atmosphere, settings, sky.face_size, texel_format, cube_bytes
         )
         images = False
-    return CubemapPlan(
+    cube = CubemapPlan(
         size=sky.face_size,
         format=texel_format,
         bake="gpu"
@@ -190,6 +193,10 @@ def _cubemap(sky, settings, mip_levels: int, color: str, irradiance: bool, clamp
         irradiance=irradiance,
         atmosphere=atmosphere,
     )
+    parameters = None
+    if atmosphere is not None:
+        parameters = tuple(float(v) for v in parameter_block(atmosphere.model))
+    return replace(cube, build=sky_build(cube, atmosphere, parameters))
 
 
 def _probe_cull(scene, sphere) -> str:

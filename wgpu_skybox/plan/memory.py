@@ -25,7 +25,6 @@ import os
 from dataclasses import dataclass
 
 from ..runtime.arguments import check_number
-from ..skies.texels import TEXEL_BYTES
 
 BUDGET_ENV = "WGPU_SKYBOX_MEMORY_BUDGET"
 GPU_DEFAULT_BUDGET = 4 << 30
@@ -78,24 +77,15 @@ def scene_allocations(plan) -> list[Allocation]:
     parts = []
     if plan.cubemap is not None:
         cube = plan.cubemap
-        level_zero = 6 * cube.size**2 * TEXEL_BYTES[cube.format]
-        parts.append(Allocation("sky cube map", cube.memory_bytes))  # mips included
-        if cube.mip_levels > 1:  # level 0 made alone first, then copied into the chain
-            parts.append(Allocation("sky cube level 0", level_zero))
-        if cube.srgb and (cube.bake == "gpu" or cube.layout == "equirect"):
-            # computed into a storage texture, then copied into the sRGB format
-            parts.append(Allocation("sky cube before its sRGB copy", cube.memory_bytes))
-        if cube.layout == "equirect":  # the panorama, on the GPU while it is converted
-            width, height = cube.source_size
-            parts.append(Allocation("sky panorama", width * height * TEXEL_BYTES[cube.format]))
-        if cube.atmosphere is not None:  # its LUTs, kept for when the sun moves
-            for lut in cube.atmosphere.luts:
-                parts.append(Allocation(f"atmosphere {lut.name}", lut.memory_bytes))
-        if cube.irradiance:
-            from .irradiance_layout import IRRADIANCE_BYTES, partial_sum_bytes
+        # What its build makes (plan/compute.py): the cube and its sRGB copy, a
+        # panorama, the atmosphere's LUTs (kept for when the sun moves), the buffers.
+        for resource in cube.build.resources:
+            if resource.memory_bytes:
+                parts.append(Allocation(resource.name, resource.memory_bytes))
+        if cube.irradiance:  # the frame's, which the build writes
+            from .irradiance_layout import IRRADIANCE_BYTES
 
             parts.append(Allocation("sky irradiance", IRRADIANCE_BYTES))
-            parts.append(Allocation("sky irradiance partial sums", partial_sum_bytes(cube.size)))
     for i, size in enumerate(plan.probe_sizes):
         parts.append(Allocation(f"probe {i} cube map", 6 * size * size * COLOUR_BYTES))
         parts += attachments(size, size, plan.msaa, f"probe {i}")

@@ -37,8 +37,10 @@ class CubemapPlan:
     clamped: int = 0  # negative values of HDR images clamped to 0 (lossy codecs)
     # True: the sky's irradiance as order-2 spherical harmonics, for diffuse surfaces.
     irradiance: bool = False
-    # The physical sky's compute passes (atmosphere.AtmospherePlan), or None.
+    # The physical sky's compute passes (atmosphere_passes.AtmospherePlan), or None.
     atmosphere: object = None
+    # What builds it on the GPU: resources and steps in order (compute.SkyBuild).
+    build: object = None
 
     @property
     def memory_bytes(self) -> int:
@@ -177,6 +179,10 @@ class RenderPlan:
         cubemap = None
         if self.cubemap is not None:
             cubemap = asdict(self.cubemap) | {"memory_bytes": self.cubemap.memory_bytes}
+            for entry, step in zip(cubemap["build"]["steps"], self.cubemap.build.steps):
+                entry |= {"reads": list(step.reads), "writes": list(step.writes)}
+                if step.step == "compute":
+                    entry["workgroups"] = list(step.workgroups)
         passes = [
             {
                 "name": p.name,
@@ -245,6 +251,17 @@ class RenderPlan:
             )
             if cached_at is not None:
                 lines.append(f"  (cached: {cached_at}, no bake needed)")
+            atmosphere = {p.name for p in c.atmosphere.passes} if c.atmosphere else set()
+            for step in c.build.steps:  # the atmosphere's passes have lines of their own
+                if step.name not in atmosphere:
+                    again = "again when the sun moves" if step.again == "sun" else "once"
+                    kinds = {r.name: r.kind for r in c.build.resources}
+                    read = [r for r in step.reads if kinds[r] not in ("uniform", "sampler")]
+                    reads = f"reads {', '.join(read)}" if read else "from the host"
+                    lines.append(
+                        f"  {step.step} {step.name}: {reads}; writes "
+                        f"{', '.join(step.writes)}; {again}"
+                    )
             if c.atmosphere is not None:
                 for p in c.atmosphere.passes:
                     width, height = p.size

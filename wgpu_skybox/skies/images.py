@@ -430,3 +430,23 @@ def texels_of(colours: np.ndarray, texel_format: str) -> np.ndarray:
     texels = np.ones(shape, dtype)
     texels[..., :3] = float16_texels(panorama) if dtype == np.float16 else panorama
     return texels
+
+
+def image_texels(cube) -> dict:
+    """An image sky's texels as its cube's build uploads them (its ``source`` ->
+    texels, plan/compute.py): a panorama's as they are (converted on the GPU), faces and
+    crosses cut into the cube's six layers here; in the cube's texel format. ``cube``: a
+    CubemapPlan (its layout, sources, size and format)."""
+    if cube.layout == "equirect":
+        panorama = read_image(cube.sources[0])
+        return {"panorama": texels_of(panorama, cube.format)}
+    if cube.layout == "faces":  # their sizes were checked from their headers (scene.Sky)
+        faces = [read_image(path) for path in cube.sources]
+    else:
+        faces = cross_to_faces(read_image(cube.sources[0]), cube.layout)
+    paths = cube.sources if cube.layout == "faces" else cube.sources * 6  # a cross: one file
+    for path, face in zip(paths, faces):
+        if face.shape[:2] != (cube.size, cube.size):  # changed since it was planned
+            raise SkyImageError(f"{shown(path)}: its size changed since the scene was read")
+    layers = faces_to_layers(faces)
+    return {"sky texels": texels_of(layers, cube.format)}

@@ -213,17 +213,12 @@ def sky_texels_entry(plan) -> dict | None:
 
 
 def sky_texels(plan) -> bytes:
-    """The bytes of SKY_TEXELS: RGBA texels, rows top first, in the cube's format."""
-    from ..skies.images import cross_to_faces, faces_to_layers, read_image, texels_of
+    """The bytes of SKY_TEXELS: RGBA texels, rows top first, in the cube's format (what
+    the cube's upload step takes, skies.images.image_texels)."""
+    from ..skies.images import image_texels
 
-    cube = plan.cubemap
-    if cube.layout == "equirect":
-        return texels_of(read_image(cube.sources[0]), cube.format).tobytes()
-    if cube.layout == "faces":
-        faces = [read_image(path) for path in cube.sources]
-    else:
-        faces = cross_to_faces(read_image(cube.sources[0]), cube.layout)
-    return texels_of(faces_to_layers(faces), cube.format).tobytes()
+    (texels,) = image_texels(plan.cubemap).values()
+    return texels.tobytes()
 
 
 SITE_MARKER = ".wgpu-skybox-site"  # written into every site: what wgpu-skybox wrote there
