@@ -134,3 +134,30 @@ def test_every_import_of_the_package_names_what_exists():
                     except ImportError:
                         missing.append(f"{path.relative_to(PACKAGE)}: {name}.{alias.name}")
     assert not missing, "\n".join(missing)
+
+
+@pytest.mark.quick
+def test_the_plan_decodes_no_image(tmp_path, monkeypatch, capsys):
+    """What the plan needs of a sky's files comes from their headers, or from the sky's
+    loader (skies.images.clamped_in), handed in: the plan and the ``plan`` command of a
+    Radiance panorama never decode it (a Radiance file holds no negative value)."""
+    import numpy as np
+
+    from wgpu_skybox.cli import main
+    from wgpu_skybox.model.scene import Scene, Sky
+    from wgpu_skybox.plan.make import make_plan
+    from wgpu_skybox.skies import hdr_image, images
+
+    path = tmp_path / "sky.hdr"
+    path.write_bytes(hdr_image.encode_radiance(np.ones((64, 128, 3), np.float32)))
+
+    def refused(*args, **kwargs):
+        raise AssertionError("an image was decoded")
+
+    monkeypatch.setattr(hdr_image, "read_radiance", refused)
+    monkeypatch.setattr(hdr_image, "read_exr", refused)
+    scene = Scene(sky=Sky(image=str(path)))
+    assert images.clamped_in(scene.sky) == 0
+    assert make_plan(scene, clamped=images.clamped_in(scene.sky)).cubemap.source_size == (128, 64)
+    main(["plan", "--sky-image", str(path)])
+    assert "converted on the GPU from the 128x64 panorama" in capsys.readouterr().out
