@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ..skies.texels import TEXEL_BYTES, TEXEL_DTYPES
+from ..skies.texels import TEXEL_BYTES, TEXEL_DTYPES, mip_size
 
 SRGB_FORMAT = "rgba8unorm-srgb"  # 8-bit display values, decoded when sampled
 
@@ -45,7 +45,7 @@ def as_srgb(device, texture, label: str = "sky cube texture"):
     srgb = create_cube_texture(device, size, SRGB_FORMAT, label, levels)
     encoder = device.create_command_encoder(label=f"{label} sRGB copy encoder")
     for level in range(levels):
-        n = max(1, size >> level)
+        n = mip_size(size, level)
         encoder.copy_texture_to_texture(
             {"texture": texture, "mip_level": level, "origin": (0, 0, 0)},
             {"texture": srgb, "mip_level": level, "origin": (0, 0, 0)},

@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from ..model.camera import Camera
-from ..model.materials import material_at
+from ..model.materials import sphere_materials
 from ..model.scene import SEED_SCENE, Scene
 from ..model.settings import SEED_SETTINGS, RenderSettings, resolve_settings
 from ..plan.memory import (
@@ -225,12 +225,7 @@ class SceneRenderer:
             self._write_materials(time, material)
 
     def _write_materials(self, time: float, material=None) -> None:
-        # A diffuse sphere's instance holds its albedo and a reflectivity of -1, which
-        # the shader reads as "diffuse" (shaders/sphere.wgsl); no metal overrides it.
-        materials = [
-            (*s.albedo, -1.0) if s.diffuse else material_at(material or s.material, time)
-            for s in self.plan.spheres
-        ]
+        materials = sphere_materials(self.plan.spheres, time, material)
         data = sphere_instances(self.plan.spheres, np.array(materials)).tobytes()
         if data != self._last_materials:
             self.device.queue.write_buffer(self.resources.instance_buffer, 0, data)

@@ -7,6 +7,7 @@ import wgpu
 
 from ..skies.images import texels_of
 from ..skies.procedural import normalize_sun
+from ..skies.texels import mip_size
 from .cube_texture import SRGB_FORMAT, as_srgb, create_cube_texture, cube_view
 from .wgsl import STORAGE_FORMATS, compute_source
 
@@ -206,7 +207,7 @@ class Prefilter:
             mip_level_count=1,
         )
         for level in range(1, levels):
-            n = max(1, size >> level)
+            n = mip_size(size, level)
             params = np.zeros(8, np.float32)
             params[4:5] = np.array([n], np.uint32).view(np.float32)
             grid = self.device.create_buffer_with_data(

@@ -49,3 +49,14 @@ def material_at(material: Material, time: float) -> np.ndarray:
     if np.any(value < 0.0) or np.any(value > 1.0):
         raise ValueError("material components must lie in [0, 1]")
     return value
+
+
+def sphere_materials(spheres, time: float, material: Material | None = None) -> list:
+    """Every sphere's (r, g, b, reflectivity) at ``time``, in the order given; ``material``
+    (a name or "cycle") in place of each metal. A diffuse sphere holds its albedo and a
+    reflectivity of -1, which the shader reads as "diffuse" (shaders/sphere.wgsl); no
+    metal overrides it."""
+    return [
+        (*s.albedo, -1.0) if s.diffuse else tuple(material_at(material or s.material, time))
+        for s in spheres
+    ]

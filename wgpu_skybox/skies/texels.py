@@ -9,3 +9,8 @@ TEXEL_BYTES = {"rgba8unorm": 4, "rgba16float": 8, "rgba32float": 16}
 TEXEL_FORMATS = tuple(TEXEL_DTYPES)
 QUANTIZE_MODES = ("truncate", "round")  # how a float becomes an 8-bit texel
 SUN_EDGE_MODES = ("step", "coverage")  # coverage: the disc's share of each texel/pixel
+
+
+def mip_size(size: int, level: int) -> int:
+    """The side of a cube's mip ``level`` whose level 0 is ``size`` texels."""
+    return max(1, size >> level)
