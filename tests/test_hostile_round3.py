@@ -487,6 +487,7 @@ def test_the_page_keeps_its_status_to_one_line_and_h_hides_it():
     page = (REPO / "wgpu_skybox" / "web" / "page" / "index.html").read_text()
     assert "white-space: nowrap" in page and "text-overflow: ellipsis" in page
     assert "body.quiet #status" in page and "H hide" in page
-    script = (REPO / "wgpu_skybox" / "web" / "page" / "skybox.js").read_text()
+    modules = sorted((REPO / "wgpu_skybox" / "web" / "page").glob("*.js"))
+    script = "\n".join(module.read_text() for module in modules)
     assert "hide status" in script
     assert "requestAnimationFrame never ran" in script

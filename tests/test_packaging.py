@@ -27,7 +27,10 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
     assert len(shaders) >= 10 and "checks/face_table.wgsl" in shaders
     for shader in shaders:
         assert f"wgpu_skybox/shaders/{shader}" in names, shader
-    for page_file in ("index.html", "skybox.js"):  # what `wgpu-skybox web` copies
+    from wgpu_skybox.web.site import PAGE_FILES
+
+    assert "skybox.js" in PAGE_FILES and "maths.js" in PAGE_FILES
+    for page_file in PAGE_FILES:  # what `wgpu-skybox web` copies: the page and its modules
         assert f"wgpu_skybox/web/page/{page_file}" in names, page_file
     (metadata,) = [n for n in names if n.endswith(".dist-info/METADATA")]
     text = zipfile.ZipFile(wheel).read(metadata).decode()
@@ -75,9 +78,10 @@ def test_wheel_ships_the_shaders_and_runs_in_a_fresh_venv(device, tmp_path):
         text=True,
     )
     assert result.returncode == 0, result.stderr
-    assert (site / "skybox.js").read_bytes() == (
-        REPO / "wgpu_skybox/web/page/skybox.js"
-    ).read_bytes()
+    for page_file in PAGE_FILES:
+        assert (site / page_file).read_bytes() == (
+            REPO / "wgpu_skybox/web/page" / page_file
+        ).read_bytes(), page_file
     assert len(list((site / "shaders").glob("*.wgsl"))) >= 8
 
 

@@ -31,7 +31,7 @@ from wgpu_skybox.model.controls import OrbitControl
 from wgpu_skybox.model.materials import material_at
 from wgpu_skybox.model.scene import SEED_SCENE
 from wgpu_skybox.model.settings import SEED_SETTINGS
-from wgpu_skybox.web.site import site_data, write_site
+from wgpu_skybox.web.site import PAGE_FILES, site_data, write_site
 
 # The example scenes the page draws: those with the procedural sky (or none).
 SCENES = [path for path in sorted((REPO / "docs" / "scenes").glob("*.toml"))]
@@ -388,11 +388,23 @@ def test_web_writes_a_site_and_replaces_only_its_own(tmp_path):
     assert result.returncode == 0, result.stderr
     assert sorted(p.name for p in out.iterdir()) == [
         ".wgpu-skybox-site",  # the marker: what wgpu-skybox wrote there
+        "compute.js",  # the page's ES modules, skybox.js the entry
+        "errors.js",
+        "gpu.js",
         "index.html",
+        "maths.js",
+        "mirrors.js",
+        "packing.js",
+        "page.js",
+        "renderer.js",
+        "resources.js",
+        "scene.js",
         "scene.json",
         "shaders",
         "skybox.js",
     ]
+    for name in PAGE_FILES:
+        assert (out / name).read_bytes() == (REPO / "wgpu_skybox/web/page" / name).read_bytes()
     for shader in (REPO / "shaders").glob("*.wgsl"):
         assert (out / "shaders" / shader.name).read_bytes() == shader.read_bytes()
     assert json.loads((out / "scene.json").read_text())["settings"]["msaa"] == 4
@@ -606,6 +618,19 @@ def test_the_wheel_carries_the_page(tmp_path):
     assert data["plan"]["cubemap"]["bake"] == "gpu"  # the page always bakes on its GPU
 
 
+def test_the_page_is_es_modules_of_at_most_400_lines():
+    """The page split by concern, each module short enough to read whole; every module
+    the page imports is one the site copies."""
+    import re
+
+    modules = [name for name in PAGE_FILES if name.endswith(".js")]
+    for name in modules:
+        text = (REPO / "wgpu_skybox/web/page" / name).read_text()
+        assert text.count("\n") <= 400, f"{name}: {text.count(chr(10))} lines"
+        for imported in re.findall(r'from "\./([\w-]+\.js)";', text):
+            assert imported in modules, (name, imported)
+
+
 def test_a_browser_that_never_draws_a_frame_is_told_so(browser, site):
     """Headed Chromium without a usable compositor never ran requestAnimationFrame and
     the page sat at "starting..." for ever: after 10 s it says what is wrong."""
@@ -677,7 +702,7 @@ def test_the_page_passes_eslint():
             pytest.fail("CI=true and ESLint is missing (make test installs it with npm)")
         pytest.skip("ESLint is not installed: make test installs it (npm install eslint)")
     result = subprocess.run(
-        [str(eslint), "--config", "eslint.config.mjs", "wgpu_skybox/site"],
+        [str(eslint), "--config", "eslint.config.mjs", "wgpu_skybox/web/page"],
         capture_output=True,
         text=True,
         cwd=REPO,

@@ -14,7 +14,8 @@ def add_parser(commands) -> None:
         "web",
         help="write the scene as a static web site (WebGPU in the browser)",
         description="Write a static site drawing the scene with the same WGSL in a browser "
-        "with WebGPU: index.html, skybox.js, shaders/*.wgsl and scene.json. Serve the "
+        "with WebGPU: index.html, the page's ES modules (skybox.js and its imports), "
+        "shaders/*.wgsl and scene.json. Serve the "
         "folder with any static web server, or use 'wgpu-skybox serve'.",
     )
     web.add_argument(

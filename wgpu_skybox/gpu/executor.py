@@ -3,7 +3,7 @@
 Every decision was made by the plan (plan.py): each pass's pipeline state, what it
 draws (mesh, instances, environment, where), the spheres' order. This loop only binds
 and draws what the plan lists; the page runs the same loop over the same data
-(web/page/skybox.js, ``drawPasses``). A new pass is added in the plan and its WGSL.
+(web/page/renderer.js, ``drawPasses``). A new pass is added in the plan and its WGSL.
 """
 
 from __future__ import annotations

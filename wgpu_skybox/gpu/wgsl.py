@@ -35,7 +35,7 @@ def compute_source(shader: str, texel_format: str) -> str:
     """A compute pass over the cube's faces (``shaders/<shader>.wgsl`` after sky,
     cube_grid and storage_out), its output storage texture of ``texel_format``: the one
     place a format is put into a shader's text, since WGSL cannot take it as an override
-    constant (the page does the same, web/page/skybox.js ``computeModule``)."""
+    constant (the page does the same, web/page/compute.js ``computeModule``)."""
     if texel_format not in STORAGE_FORMATS:
         raise ValueError(f"no storage texture format {texel_format!r}")
     storage = shader_source("storage_out").replace("TEXEL_FORMAT", texel_format)

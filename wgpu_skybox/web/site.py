@@ -1,6 +1,6 @@
 """The browser version: a static site drawing the same scene with the same WGSL.
 
-``write_site`` writes ``index.html``, the page's one ES module (``skybox.js``), the
+``write_site`` writes ``index.html``, the page's ES modules (``skybox.js`` the entry), the
 ``shaders/*.wgsl`` files as they are and ``scene.json``. The Python code stays the
 one source of truth: scene.json carries the scene, its render plan, every pipeline's
 state, the uniform layouts, the meshes, the metals and the controls' constants, and
@@ -40,8 +40,9 @@ from ..skies.cube_faces import FACE_AXES
 from ..skies.texels import TEXEL_BYTES
 
 SITE_FORMAT = 1  # scene.json's layout; the page refuses others
-PAGE_FILES = ("index.html", "skybox.js")
 _PAGE_SOURCE = Path(__file__).resolve().parent / "page"
+# index.html and the page's ES modules (skybox.js is the entry), copied as they are.
+PAGE_FILES = ("index.html", *sorted(p.name for p in _PAGE_SOURCE.glob("*.js")))
 _GENERATOR = "wgpu-skybox"
 
 

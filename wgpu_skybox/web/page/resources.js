@@ -1,0 +1,120 @@
+// What every drawing of the scene shares (gpu/resources.py): the shader modules, the
+// meshes, the frame's and the environment's bind group layouts, the sampler, the sky's
+// cube (compute.js) and its irradiance; and the atmosphere's sun moves.
+
+import { PageError } from "./errors.js";
+import { checkedModule, Mesh } from "./gpu.js";
+import { SkyCube } from "./compute.js";
+
+export class Shared {
+  static async create(device, data, sources) {
+    const shared = new Shared(device, data);
+    await shared.build(sources);
+    return shared;
+  }
+
+  constructor(device, data) {
+    this.device = device;
+    this.data = data;
+    this.settings = data.settings;
+    this.modules = new Map();
+    this.meshes = Object.fromEntries(Object.entries(data.meshes).map(([name, m]) => [name, new Mesh(device, name, m)]));
+    this.sky = null;
+  }
+
+  // The atmosphere's state (its passes and sun), or null for another sky.
+  get atmosphere() {
+    return this.sky?.atmosphere ?? null;
+  }
+
+  async build(sources) {
+    const { device, data } = this;
+    const source = (files) => files.map((name) => sources[name]).join("\n");
+    for (const pass of data.plan.passes) {
+      const key = pass.shader.join("+");
+      if (!this.modules.has(key)) this.modules.set(key, await checkedModule(device, `${pass.pipeline} shader`, source(pass.shader)));
+    }
+    const frameEntries = [{ binding: 0, visibility: GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT, buffer: { type: "uniform" } }];
+    // The sky's irradiance (nine harmonics), only for a scene with diffuse surfaces.
+    this.irradianceBuffer = null;
+    if (data.plan.cubemap?.irradiance) {
+      this.irradianceBuffer = device.createBuffer({ label: "sky irradiance harmonics", size: this.data.irradiance_bytes, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
+      frameEntries.push({ binding: 1, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "read-only-storage" } });
+    }
+    this.frameLayout = device.createBindGroupLayout({ label: "frame bind group layout", entries: frameEntries });
+    this.environmentLayout = null;
+    if (data.plan.passes.some((p) => p.environment === "cube")) {
+      const format = data.plan.cubemap?.format ?? "rgba8unorm";
+      const filterable = format !== "rgba32float" || device.features.has("float32-filterable");
+      this.environmentLayout = device.createBindGroupLayout({
+        label: "environment bind group layout",
+        entries: [
+          { binding: 0, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: filterable ? "float" : "unfilterable-float", viewDimension: "cube" } },
+          { binding: 1, visibility: GPUShaderStage.FRAGMENT, sampler: { type: filterable ? "filtering" : "non-filtering" } },
+        ],
+      });
+      // Clamp-to-edge on every axis so face edges do not bleed (cube_texture.py).
+      const filter = filterable ? "linear" : "nearest";
+      this.sampler = device.createSampler({
+        label: "sky sampler",
+        magFilter: filter,
+        minFilter: filter,
+        mipmapFilter: filter, // a rough metal's level is fractional
+        addressModeU: "clamp-to-edge",
+        addressModeV: "clamp-to-edge",
+        addressModeW: "clamp-to-edge",
+      });
+    }
+    this.cube = null;
+    if (data.plan.cubemap) {
+      device.pushErrorScope("validation");
+      this.sky = new SkyCube(device, data, sources, this.irradianceBuffer);
+      this.cube = await this.sky.makeCube(data.plan.cubemap);
+      await device.queue.onSubmittedWorkDone();
+      this.sky.freeScratch();
+      const error = await device.popErrorScope();
+      if (error) throw new PageError(`the sky could not be made on this browser's GPU: ${error.message}`);
+      this.bindSky();
+    }
+  }
+
+  bindSky() {
+    this.skyEnvironment = this.environmentBindGroup(this.cube.createView({ dimension: "cube", arrayLayerCount: 6 }), "sky environment");
+  }
+
+  // "sun up" or "sun down" on the atmosphere's sky: false where the sun cannot go further.
+  async moveSun(action) {
+    const sky = this.sky;
+    const moved = await sky.moveSun(action);
+    if (!moved) return false;
+    const replaced = this.cube;
+    this.cube = moved.cube;
+    this.bindSky();
+    await this.device.queue.onSubmittedWorkDone();
+    // The mip chain this move replaced (level 0 is baked in place) and the move's
+    // scratch buffers: frames encoded from now on bind the new chain.
+    if (replaced !== this.cube && replaced !== sky.atmosphere.levelZero) replaced.destroy();
+    sky.freeScratch();
+    sky.atmosphere.elevation = moved.elevation; // said once the sky is there
+    return true;
+  }
+
+  environmentBindGroup(view, label) {
+    return this.device.createBindGroup({
+      label: `${label} bind group`,
+      layout: this.environmentLayout,
+      entries: [
+        { binding: 0, resource: view },
+        { binding: 1, resource: this.sampler },
+      ],
+    });
+  }
+
+  frameBinding(label) {
+    const buffer = this.device.createBuffer({ label: `${label} uniform buffer`, size: this.data.frame_layout.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    const entries = [{ binding: 0, resource: { buffer } }];
+    if (this.irradianceBuffer) entries.push({ binding: 1, resource: { buffer: this.irradianceBuffer } });
+    const bindGroup = this.device.createBindGroup({ label: `${label} bind group`, layout: this.frameLayout, entries });
+    return { buffer, bindGroup };
+  }
+}
