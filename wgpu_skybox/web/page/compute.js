@@ -2,7 +2,7 @@
 // uploaded from the site's texels, converted from its panorama, or the atmosphere's
 // (gpu/atmosphere_bake.py); then its GGX mips and its irradiance where the plan asks.
 
-import { PageError } from "./errors.js";
+import { PageError, fetchSiteFile } from "./errors.js";
 import { mipSize, steppedElevation, sunDirection } from "./maths.js";
 import { fromBase64 } from "./packing.js";
 import { checkedModule } from "./gpu.js";
@@ -61,7 +61,7 @@ export class SkyCube {
     const { sources } = this;
     const passes = [];
     for (const pass of plan.passes) {
-      const code = pass.shader.map((name) => (name === "storage_out" ? sources.storage_out.replaceAll("TEXEL_FORMAT", cubemap.format) : sources[name])).join("\n");
+      const code = pass.shader.map((name) => (name === "storage_out" ? this.storageOut(cubemap.format) : sources[name])).join("\n");
       const module = await checkedModule(device, `atmosphere ${pass.name} shader`, code);
       const pipeline = device.createComputePipeline({
         label: `atmosphere ${pass.name} pipeline`,
@@ -115,9 +115,13 @@ export class SkyCube {
 
   // WGSL names a storage texture's format in its type: the loader puts it in place of
   // TEXEL_FORMAT in storage_out.wgsl, as wgsl.compute_source does.
+  storageOut(format) {
+    return this.sources.storage_out.replaceAll("TEXEL_FORMAT", format);
+  }
+
   async computeModule(shader, format) {
     const { sources } = this;
-    const code = [sources.sky, sources.cube_grid, sources.storage_out.replaceAll("TEXEL_FORMAT", format), sources[shader]].join("\n");
+    const code = [sources.sky, sources.cube_grid, this.storageOut(format), sources[shader]].join("\n");
     return checkedModule(this.device, `${shader} shader (${format})`, code);
   }
 
@@ -150,8 +154,7 @@ export class SkyCube {
   }
 
   async fetchTexels(images) {
-    const response = await fetch(images.file, { cache: "no-store" });
-    if (!response.ok) throw new PageError(`${images.file} could not be loaded (HTTP ${response.status}): serve the whole folder that 'wgpu-skybox web' wrote`);
+    const response = await fetchSiteFile(images.file);
     const bytes = new Uint8Array(await response.arrayBuffer());
     const expected = images.width * images.height * images.layers * this.data.texel_bytes[images.format];
     if (bytes.length !== expected) throw new PageError(`${images.file} holds ${bytes.length} bytes, not ${expected}: write the site again with 'wgpu-skybox web'`);

@@ -151,8 +151,10 @@ export class Page {
     this.listen();
   }
 
-  time() {
-    return this.frames / this.data.clock.frames_per_second;
+  // The time of `frame` (checked: the API's callers give it), or of the page's clock.
+  time(frame = null) {
+    if (frame !== null) checkNumber(frame, "frame", 0, 2 ** 31 - 1);
+    return (frame ?? this.frames) / this.data.clock.frames_per_second;
   }
 
   animated() {
@@ -302,7 +304,7 @@ export class Page {
 
   // What the page draws at `frame` (or now): the camera's matrices and the metals.
   state(frame = null, aspect = null) {
-    const time = frame === null ? this.time() : checkNumber(frame, "frame", 0, 2 ** 31 - 1) / this.data.clock.frames_per_second;
+    const time = this.time(frame);
     const camera = frame === null ? this.control.camera(time) : cameraAt(this.data.scene.camera, time);
     aspect ??= this.renderer.size[1] ? this.renderer.size[0] / this.renderer.size[1] : 4 / 3;
     return {
@@ -325,11 +327,10 @@ export class Page {
   // Frame `frame` of the scene (its own camera and metals) rendered offscreen.
   async snapshot({ frame = 0, width = 640, height = 480 } = {}) {
     const limit = this.device.limits.maxTextureDimension2D;
-    checkNumber(frame, "frame", 0, 2 ** 31 - 1);
+    const time = this.time(frame);
     checkNumber(width, "width", 1, limit);
     checkNumber(height, "height", 1, limit);
     this.offscreen ??= new SceneRenderer(this.shared, "rgba8unorm");
-    const time = frame / this.data.clock.frames_per_second;
     const texture = this.device.createTexture({ label: "snapshot colour", size: [width, height], format: "rgba8unorm", usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
     this.offscreen.resize(width, height);
     this.offscreen.update(cameraAt(this.data.scene.camera, time), sphereMaterials(this.data, time));

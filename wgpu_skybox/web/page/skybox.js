@@ -6,16 +6,12 @@
 // counterpart in mirrors.js. This entry module fetches the scene, asks for the device
 // and starts the page (page.js).
 
-import { PageError } from "./errors.js";
+import { PageError, fetchSiteFile } from "./errors.js";
 import { countResources } from "./gpu.js";
 import { Page, api, canvasPresents, fail, resolveReady } from "./page.js";
 import { Shared } from "./resources.js";
 
-async function fetchText(name) {
-  const response = await fetch(name, { cache: "no-store" });
-  if (!response.ok) throw new PageError(`${name} could not be loaded (HTTP ${response.status}): serve the whole folder that 'wgpu-skybox web' wrote`);
-  return response.text();
-}
+const fetchText = async (name) => (await fetchSiteFile(name)).text();
 
 async function start() {
   if (!navigator.gpu) {
