@@ -28,7 +28,7 @@ from wgpu_skybox.model.camera import Camera, _cross, _unit, look_at, orbit_eye, 
 from wgpu_skybox.model.materials import PRESETS, cycle_material, material_at, sphere_materials
 from wgpu_skybox.model.scene import CameraRig, Floor, Scene, Sky, Sphere
 from wgpu_skybox.model.settings import SEED_SETTINGS
-from wgpu_skybox.plan.render_plan import make_plan
+from wgpu_skybox.plan.make import make_plan
 from wgpu_skybox.plan.uniforms import frame_bytes, sphere_instances
 from wgpu_skybox.skies.texels import mip_size
 from wgpu_skybox.web.site import site_data, web_settings

@@ -12,5 +12,10 @@ SUN_EDGE_MODES = ("step", "coverage")  # coverage: the disc's share of each texe
 
 
 def mip_size(size: int, level: int) -> int:
-    """The side of a cube's mip ``level`` whose level 0 is ``size`` texels."""
+    """The face size of mip ``level`` of a cube whose faces are ``size`` texels."""
     return max(1, size >> level)
+
+
+def cube_texels(size: int, levels: int = 1) -> int:
+    """The texels of one face of a cube of face ``size`` with ``levels`` mips."""
+    return sum(mip_size(size, level) ** 2 for level in range(levels))
