@@ -20,14 +20,16 @@ import numpy as np
 import pytest
 from conftest import IN_CI, REPO
 
+from wgpu_skybox.gpu.compute import uniform_words
 from wgpu_skybox.gpu.executor import drawn
 from wgpu_skybox.gpu.frame_bindings import outside_spheres
 from wgpu_skybox.model import controls
-from wgpu_skybox.model.atmosphere import sun_direction
+from wgpu_skybox.model.atmosphere import EFFECTS, Atmosphere, sun_direction
 from wgpu_skybox.model.camera import Camera, _cross, _unit, look_at, orbit_eye, perspective
 from wgpu_skybox.model.materials import PRESETS, cycle_material, material_at, sphere_materials
 from wgpu_skybox.model.scene import CameraRig, Floor, Scene, Sky, Sphere
-from wgpu_skybox.model.settings import SEED_SETTINGS
+from wgpu_skybox.model.settings import SEED_SETTINGS, RenderSettings
+from wgpu_skybox.plan.changes import steps_reading
 from wgpu_skybox.plan.make import make_plan
 from wgpu_skybox.plan.uniforms import frame_bytes, sphere_instances
 from wgpu_skybox.skies.texels import mip_size
@@ -362,6 +364,40 @@ def _pack_instances(rng):
     return [page, materials.tolist()], expected.tolist()
 
 
+def _build(rng):
+    """The sky's build of a random scene: the atmosphere's (some effects), or a
+    procedural or image-less sky with mips and irradiance."""
+    spheres = (Sphere(roughness=0.5),) if rng.random() < 0.7 else ()
+    floor = Floor(lit="sky") if rng.random() < 0.5 else None
+    if rng.random() < 0.6:
+        effects = tuple(e for e in EFFECTS if rng.random() < 0.7)
+        model = Atmosphere(sun_elevation=float(rng.uniform(-10, 90)), effects=effects)
+        sky = Sky(atmosphere=model, face_size=int(rng.choice([16, 32, 64])))
+    else:
+        sky = Sky(face_size=int(rng.choice([16, 32, 64])))
+    settings = RenderSettings(bake=str(rng.choice(["cpu", "gpu"])) if not sky.atmosphere else "gpu")
+    scene = Scene(sky=sky, spheres=spheres, floor=floor)
+    plan = make_plan(scene, settings)
+    return plan.cubemap.build, plan.to_json()["cubemap"]["build"]
+
+
+def _uniform_words(rng):
+    build, data = _build(rng)
+    uniforms = [i for i, r in enumerate(build.resources) if r.kind == "uniform"]
+    if not uniforms:
+        return _uniform_words(rng)
+    at = int(rng.choice(uniforms))
+    expected = uniform_words(build.resources[at]).view(np.uint32).tolist()
+    return [data["resources"][at]], expected
+
+
+def _steps_reading(rng):
+    build, data = _build(rng)
+    names = [r.name for r in build.resources]
+    changed = [str(n) for n in rng.choice(names, int(rng.integers(0, 4)))]
+    return [data["steps"], changed], list(steps_reading(build.steps, changed))
+
+
 def _vectors(function):
     def case(rng):
         a, b = _vector(rng), _vector(rng)
@@ -405,6 +441,8 @@ CASES = {
     "toBase64": _to_base64,
     "packFrame": _pack_frame,
     "packInstances": _pack_instances,
+    "uniformWords": _uniform_words,
+    "stepsReading": _steps_reading,
 }
 
 

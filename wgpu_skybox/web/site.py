@@ -30,7 +30,7 @@ from ..model.materials import CYCLE_ORDER, PRESETS, SECONDS_PER_METAL
 from ..model.scene import SEED_SCENE, Scene
 from ..model.settings import SEED_SETTINGS, RenderSettings, sky_kind
 from ..model.timeline import FRAMES_PER_SECOND
-from ..plan.irradiance_layout import IRRADIANCE_BYTES, PARTIAL_BYTES, SUN_LIGHT_BYTES
+from ..plan.irradiance_layout import IRRADIANCE_BYTES
 from ..plan.make import make_plan
 from ..plan.uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE
 from ..runtime.atomic_file import check_not_a_mount_point, name_limit, probe_folder
@@ -160,8 +160,6 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         "sky_texels": sky_texels_entry(plan),
         "texel_bytes": TEXEL_BYTES,
         "irradiance_bytes": IRRADIANCE_BYTES,
-        "partial_bytes": PARTIAL_BYTES,
-        "sun_light_bytes": SUN_LIGHT_BYTES,
         "frame_layout": _layout(FRAME_DTYPE),
         "instance_layout": _layout(SPHERE_INSTANCE_DTYPE),
         "probes": probes,
@@ -179,15 +177,14 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
 
 
 def _atmosphere_entry(plan) -> dict | None:
-    """What the page needs beyond the plan to run the atmosphere's passes: the uniform
-    block's bytes, where the sun sits in it, and the LUTs' format."""
-    from ..model.atmosphere import LUT_FORMAT, SUN_OFFSET, parameter_block
+    """What the page needs beyond the plan to move the atmosphere's sun: where the sun's
+    direction sits in the parameters' words."""
+    from ..model.atmosphere import SUN_OFFSET
 
     cube = plan.cubemap
     if cube is None or cube.atmosphere is None:
         return None
-    block = parameter_block(cube.atmosphere.model)
-    return {"parameters": _base64(block), "sun_offset": SUN_OFFSET, "lut_format": LUT_FORMAT}
+    return {"sun_offset": SUN_OFFSET}
 
 
 SKY_TEXELS = "sky/texels.bin"  # an image sky's texels, as the page uploads them

@@ -37,4 +37,6 @@ export const MIRRORS = {
   toBase64: "base64.b64encode",
   packFrame: "wgpu_skybox.plan.uniforms.frame_bytes",
   packInstances: "wgpu_skybox.plan.uniforms.sphere_instances",
+  uniformWords: "wgpu_skybox.gpu.compute.uniform_words",
+  stepsReading: "wgpu_skybox.plan.changes.steps_reading",
 };

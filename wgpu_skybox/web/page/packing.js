@@ -51,3 +51,26 @@ export function packInstances(data, materials) {
   });
   return f;
 }
+
+// A uniform of the sky's build (plan/compute.py ResourcePlan): its float32 words, its
+// u32 words put in; as u32 bits (the words exactly).
+export function uniformWords(resource) {
+  const words = new Float32Array(resource.floats);
+  const bits = new Uint32Array(words.buffer);
+  for (const [index, value] of resource.uints) bits[index] = value;
+  return bits;
+}
+
+// The names of the build's steps that read a resource of `changed`, or what such a step
+// writes, in order, but for those planned to run once.
+export function stepsReading(steps, changed) {
+  const dirty = new Set(changed);
+  const again = [];
+  for (const step of steps) {
+    if (step.again !== "once" && step.reads.some((r) => dirty.has(r))) {
+      again.push(step.name);
+      step.writes.forEach((r) => dirty.add(r));
+    }
+  }
+  return again;
+}

@@ -210,7 +210,7 @@ export class Page {
     let rate = this.fps.value === null ? "…" : `${this.fps.value.toFixed(0)} fps`;
     if (this.paused) rate = "paused";
     else if (!this.animated()) rate = "still (drawn on demand)";
-    const sun = this.shared.atmosphere ? ` · sun ${this.shared.atmosphere.elevation}°` : "";
+    const sun = this.shared.atmosphere ? ` · sun ${this.shared.atmosphere.sun_elevation}°` : "";
     this.status.textContent = `wgpu-skybox · ${rate} · ${metal}${sun} · ${this.canvas.width}×${this.canvas.height}`;
   }
 
@@ -320,7 +320,7 @@ export class Page {
       animated: this.animated(),
       drawn: this.drawn,
       canvas: [this.canvas.width, this.canvas.height],
-      sunElevation: this.shared.atmosphere?.elevation ?? null,
+      sunElevation: this.shared.atmosphere?.sun_elevation ?? null,
     };
   }
 

@@ -22,7 +22,7 @@ export class Shared {
     this.sky = null;
   }
 
-  // The atmosphere's state (its passes and sun), or null for another sky.
+  // The atmosphere's model (its sun, the plan's), or null for another sky.
   get atmosphere() {
     return this.sky?.atmosphere ?? null;
   }
@@ -69,9 +69,8 @@ export class Shared {
     if (data.plan.cubemap) {
       device.pushErrorScope("validation");
       this.sky = new SkyCube(device, data, sources, this.irradianceBuffer);
-      this.cube = await this.sky.makeCube(data.plan.cubemap);
+      this.cube = await this.sky.makeCube();
       await device.queue.onSubmittedWorkDone();
-      this.sky.freeScratch();
       const error = await device.popErrorScope();
       if (error) throw new PageError(`the sky could not be made on this browser's GPU: ${error.message}`);
       this.bindSky();
@@ -82,20 +81,11 @@ export class Shared {
     this.skyEnvironment = this.environmentBindGroup(this.cube.createView({ dimension: "cube", arrayLayerCount: 6 }), "sky environment");
   }
 
-  // "sun up" or "sun down" on the atmosphere's sky: false where the sun cannot go further.
+  // "sun up" or "sun down" on the atmosphere's sky: its steps that read the sun run
+  // again into the same textures (the bind groups stay); false where it cannot go further.
   async moveSun(action) {
-    const sky = this.sky;
-    const moved = await sky.moveSun(action);
-    if (!moved) return false;
-    const replaced = this.cube;
-    this.cube = moved.cube;
-    this.bindSky();
+    if (!(await this.sky.moveSun(action))) return false;
     await this.device.queue.onSubmittedWorkDone();
-    // The mip chain this move replaced (level 0 is baked in place) and the move's
-    // scratch buffers: frames encoded from now on bind the new chain.
-    if (replaced !== this.cube && replaced !== sky.atmosphere.levelZero) replaced.destroy();
-    sky.freeScratch();
-    sky.atmosphere.elevation = moved.elevation; // said once the sky is there
     return true;
   }
 

@@ -55,9 +55,8 @@ async function start() {
   });
   device.addEventListener("uncapturederror", (event) => fail(new PageError(`WebGPU reported an error: ${event.error.message}`)));
 
-  const compute = ["sky", "cube_grid", "bake", "storage_out", "equirect", "prefilter", "irradiance"];
-  const atmosphere = data.plan.cubemap?.atmosphere?.passes ?? [];
-  const names = new Set([...compute, ...data.plan.passes.flatMap((p) => p.shader), ...atmosphere.flatMap((p) => p.shader)]);
+  const steps = data.plan.cubemap?.build.steps.filter((s) => s.step === "compute") ?? [];
+  const names = new Set([...data.plan.passes, ...steps].flatMap((p) => p.shader));
   const sources = {};
   await Promise.all([...names].map(async (name) => (sources[name] = await fetchText(`shaders/${name}.wgsl`))));
 
