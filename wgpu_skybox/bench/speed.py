@@ -190,6 +190,7 @@ def run_speed_bench(frames: int = 200, json_path=None, peer: bool = False) -> li
         gpu_ms = 1000 * bake_seconds(device, n, gpu_bake, repeats)
         rows.append(_row(f"numpy bake, six {n}x{n} faces", frame_ms=numpy_ms))
         rows.append(_row(f"GPU bake, six {n}x{n} faces", frame_ms=gpu_ms, ratio=numpy_ms / gpu_ms))
+    rows += _plan_rows()
     rows += _start_up_rows()
     rows += _video_rows(frames)
     if peer:
@@ -286,6 +287,31 @@ def _sequence_seconds(frames: int, size, repeats: int = 3) -> float:
             end = time.perf_counter()
             samples.append(((end - middle) - (middle - start)) / (frames - short))
     return statistics.median(samples)
+
+
+def _plan_rows(width: int = 8192, height: int = 4096) -> list[dict]:
+    """The plan of a large Radiance panorama reads its header only: its time beside a
+    decoding of the file (what a plan that decoded it would take too)."""
+    import numpy as np
+
+    from ..model.scene import Scene, Sky
+    from ..plan.make import make_plan
+    from ..skies.hdr_image import encode_radiance, read_radiance
+    from ..skies.images import clamped_in
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "panorama.hdr"
+        rows = np.linspace(0.1, 4.0, height, dtype=np.float32)[:, None, None]
+        path.write_bytes(encode_radiance(np.broadcast_to(rows, (height, width, 3))))
+
+        def plan():
+            scene = Scene(sky=Sky(image=str(path)))
+            make_plan(scene, clamped=clamped_in(scene.sky))
+
+        plan_ms = 1000 * median_seconds(plan, 5)
+        decode_ms = 1000 * median_seconds(lambda: read_radiance(path.read_bytes()), 3)
+    name = f"plan, {width}x{height} .hdr panorama"
+    return [_row(name, frame_ms=plan_ms, ratio=decode_ms / plan_ms, note="(ratio: its decoding)")]
 
 
 def _start_up_rows() -> list[dict]:
