@@ -29,7 +29,7 @@ from wgpu_skybox.model.controls import OrbitControl
 from wgpu_skybox.model.materials import material_at
 from wgpu_skybox.model.scene import SEED_SCENE
 from wgpu_skybox.model.settings import SEED_SETTINGS
-from wgpu_skybox.web.site import site_data, write_site
+from wgpu_skybox.web.site import PAGE_FILES, site_data, write_site
 
 from helpers import IN_CI, REPO
 from helpers.browser import launch, open_page, ready, serving, snapshot
@@ -366,11 +366,23 @@ def test_web_writes_a_site_and_replaces_only_its_own(tmp_path):
     assert result.returncode == 0, result.stderr
     assert sorted(p.name for p in out.iterdir()) == [
         ".wgpu-skybox-site",  # the marker: what wgpu-skybox wrote there
+        "compute.js",  # the page's ES modules, skybox.js the entry
+        "errors.js",
+        "gpu.js",
         "index.html",
+        "maths.js",
+        "mirrors.js",
+        "packing.js",
+        "page.js",
+        "renderer.js",
+        "resources.js",
+        "scene.js",
         "scene.json",
         "shaders",
         "skybox.js",
     ]
+    for name in PAGE_FILES:
+        assert (out / name).read_bytes() == (REPO / "wgpu_skybox/web/page" / name).read_bytes()
     for shader in (REPO / "shaders").glob("*.wgsl"):
         assert (out / "shaders" / shader.name).read_bytes() == shader.read_bytes()
     assert json.loads((out / "scene.json").read_text())["settings"]["msaa"] == 4
@@ -582,6 +594,19 @@ def test_the_wheel_carries_the_page(tmp_path):
         assert (web._PAGE_SOURCE / name).is_file()
     data = site_data(SEED_SCENE, replace(SEED_SETTINGS, bake="cpu"))
     assert data["plan"]["cubemap"]["bake"] == "gpu"  # the page always bakes on its GPU
+
+
+def test_the_page_is_es_modules_of_at_most_400_lines():
+    """The page split by concern, each module short enough to read whole; every module
+    the page imports is one the site copies."""
+    import re
+
+    modules = [name for name in PAGE_FILES if name.endswith(".js")]
+    for name in modules:
+        text = (REPO / "wgpu_skybox/web/page" / name).read_text()
+        assert text.count("\n") <= 400, f"{name}: {text.count(chr(10))} lines"
+        for imported in re.findall(r'from "\./([\w-]+\.js)";', text):
+            assert imported in modules, (name, imported)
 
 
 def test_a_browser_that_never_draws_a_frame_is_told_so(browser, site):

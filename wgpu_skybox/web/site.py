@@ -1,6 +1,6 @@
 """The browser version: a static site drawing the same scene with the same WGSL.
 
-``write_site`` writes ``index.html``, the page's one ES module (``skybox.js``), the
+``write_site`` writes ``index.html``, the page's ES modules (``skybox.js`` the entry), the
 ``shaders/*.wgsl`` files as they are and ``scene.json``. The Python code stays the
 one source of truth: scene.json carries the scene, its render plan, every pipeline's
 state, the uniform layouts, the meshes, the metals and the controls' constants, and
@@ -30,7 +30,7 @@ from ..model.materials import CYCLE_ORDER, PRESETS, SECONDS_PER_METAL
 from ..model.scene import SEED_SCENE, Scene
 from ..model.settings import SEED_SETTINGS, RenderSettings, sky_kind
 from ..model.timeline import FRAMES_PER_SECOND
-from ..plan.irradiance_layout import IRRADIANCE_BYTES, PARTIAL_BYTES, SUN_LIGHT_BYTES
+from ..plan.irradiance_layout import IRRADIANCE_BYTES
 from ..plan.make import make_plan
 from ..plan.uniforms import FRAME_DTYPE, SPHERE_INSTANCE_DTYPE
 from ..runtime.atomic_file import check_not_a_mount_point, name_limit, probe_folder
@@ -40,8 +40,9 @@ from ..skies.cube_faces import FACE_AXES
 from ..skies.texels import TEXEL_BYTES
 
 SITE_FORMAT = 1  # scene.json's layout; the page refuses others
-PAGE_FILES = ("index.html", "skybox.js")
 _PAGE_SOURCE = Path(__file__).resolve().parent / "page"
+# index.html and the page's ES modules (skybox.js is the entry), copied as they are.
+PAGE_FILES = ("index.html", *sorted(p.name for p in _PAGE_SOURCE.glob("*.js")))
 _GENERATOR = "wgpu-skybox"
 
 
@@ -159,8 +160,6 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
         "sky_texels": sky_texels_entry(plan),
         "texel_bytes": TEXEL_BYTES,
         "irradiance_bytes": IRRADIANCE_BYTES,
-        "partial_bytes": PARTIAL_BYTES,
-        "sun_light_bytes": SUN_LIGHT_BYTES,
         "frame_layout": _layout(FRAME_DTYPE),
         "instance_layout": _layout(SPHERE_INSTANCE_DTYPE),
         "probes": probes,
@@ -178,15 +177,14 @@ def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTING
 
 
 def _atmosphere_entry(plan) -> dict | None:
-    """What the page needs beyond the plan to run the atmosphere's passes: the uniform
-    block's bytes, where the sun sits in it, and the LUTs' format."""
-    from ..model.atmosphere import LUT_FORMAT, SUN_OFFSET, parameter_block
+    """What the page needs beyond the plan to move the atmosphere's sun: where the sun's
+    direction sits in the parameters' words."""
+    from ..model.atmosphere import SUN_OFFSET
 
     cube = plan.cubemap
     if cube is None or cube.atmosphere is None:
         return None
-    block = parameter_block(cube.atmosphere.model)
-    return {"parameters": _base64(block), "sun_offset": SUN_OFFSET, "lut_format": LUT_FORMAT}
+    return {"sun_offset": SUN_OFFSET}
 
 
 SKY_TEXELS = "sky/texels.bin"  # an image sky's texels, as the page uploads them
@@ -213,17 +211,12 @@ def sky_texels_entry(plan) -> dict | None:
 
 
 def sky_texels(plan) -> bytes:
-    """The bytes of SKY_TEXELS: RGBA texels, rows top first, in the cube's format."""
-    from ..skies.images import cross_to_faces, faces_to_layers, read_image, texels_of
+    """The bytes of SKY_TEXELS: RGBA texels, rows top first, in the cube's format (what
+    the cube's upload step takes, skies.images.image_texels)."""
+    from ..skies.images import image_texels
 
-    cube = plan.cubemap
-    if cube.layout == "equirect":
-        return texels_of(read_image(cube.sources[0]), cube.format).tobytes()
-    if cube.layout == "faces":
-        faces = [read_image(path) for path in cube.sources]
-    else:
-        faces = cross_to_faces(read_image(cube.sources[0]), cube.layout)
-    return texels_of(faces_to_layers(faces), cube.format).tobytes()
+    (texels,) = image_texels(plan.cubemap).values()
+    return texels.tobytes()
 
 
 SITE_MARKER = ".wgpu-skybox-site"  # written into every site: what wgpu-skybox wrote there
