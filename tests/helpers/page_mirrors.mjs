@@ -1,4 +1,4 @@
-// The page's mirrored functions run in node for tests/test_page_mirrors.py.
+// The page's mirrored functions run in node for tests/web/test_page_mirrors.py.
 //   node page_mirrors.mjs PAGE_FOLDER describe   the contract and every mirrored module's exports
 //   node page_mirrors.mjs PAGE_FOLDER < cases    each case's result, as JSON
 // A case: {name, args, bytes: [indices of args given as Uint8Array], calls: [[method, ...args]]}

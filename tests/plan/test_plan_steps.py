@@ -17,7 +17,7 @@ from wgpu_skybox.model.settings import RenderSettings
 from wgpu_skybox.plan import passes
 from wgpu_skybox.plan.make import make_plan
 
-PACKAGE = Path(__file__).resolve().parents[1] / "wgpu_skybox"
+PACKAGE = Path(__file__).resolve().parents[2] / "wgpu_skybox"
 
 
 @pytest.mark.quick

@@ -18,7 +18,6 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from conftest import IN_CI, REPO
 
 from wgpu_skybox.gpu.compute import uniform_words
 from wgpu_skybox.gpu.executor import drawn
@@ -35,8 +34,10 @@ from wgpu_skybox.plan.uniforms import frame_bytes, sphere_instances
 from wgpu_skybox.skies.texels import mip_size
 from wgpu_skybox.web.site import site_data, web_settings
 
+from helpers import IN_CI, REPO
+
 PAGE = REPO / "wgpu_skybox" / "web" / "page"
-RUNNER = REPO / "tests" / "page_mirrors.mjs"
+RUNNER = REPO / "tests" / "helpers" / "page_mirrors.mjs"
 CASES_EACH = 100
 FLOAT32 = 4 * 2.0**-24  # four float32 roundings, relative to the result's scale
 

@@ -3,7 +3,7 @@ control (drag and wheel), its constants and the key map.
 
 Pure Python: ``wgpu-skybox web`` writes the constants and the key map into the page's
 scene.json, and the page's own small orbit control (web/page/maths.js) is held to this one
-by tests/test_page_mirrors.py.
+by tests/web/test_page_mirrors.py.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 // The page's maths in float64, as the Python code does it: vectors, the camera's view and
 // projection (model/camera.py), the orbit control (model/controls.py), the sun's direction
 // (model/atmosphere.py) and the mip sizes (skies/texels.py). Each export is a mirror that
-// mirrors.js names with its Python counterpart, and tests/test_page_mirrors.py holds.
+// mirrors.js names with its Python counterpart, and tests/web/test_page_mirrors.py holds.
 
 import { PageError } from "./errors.js";
 

@@ -1,6 +1,6 @@
 // The mirror contract: what the page computes itself that the Python code computes too.
 // Every export of the mirrored modules is one function here, named with its Python
-// counterpart (module.attribute); tests/test_page_mirrors.py runs each pair over seeded
+// counterpart (module.attribute); tests/web/test_page_mirrors.py runs each pair over seeded
 // random inputs, in node and in Python, and fails on a pair missing from this list.
 
 import * as maths from "./maths.js";
