@@ -114,7 +114,9 @@ export class SkyCube {
     parameters.floats = floats;
     this.device.queue.writeBuffer(this.made[name], 0, uniformWords(parameters));
     await this.run(stepsReading(this.build.steps, [name]));
-    // The plan's data now says the new sun: the model's, and the frame's (scene.sun).
+    await this.device.queue.onSubmittedWorkDone();
+    // The sky is there: the plan's data now says the new sun, the model's and the
+    // frame's (scene.sun), in the task that shows it.
     model.sun_elevation = elevation;
     this.data.scene.sun = sun;
     return true;

@@ -83,10 +83,8 @@ export class Shared {
 
   // "sun up" or "sun down" on the atmosphere's sky: its steps that read the sun run
   // again into the same textures (the bind groups stay); false where it cannot go further.
-  async moveSun(action) {
-    if (!(await this.sky.moveSun(action))) return false;
-    await this.device.queue.onSubmittedWorkDone();
-    return true;
+  moveSun(action) {
+    return this.sky.moveSun(action);
   }
 
   environmentBindGroup(view, label) {
