@@ -20,7 +20,7 @@ struct Atmosphere {
     sun_direction: vec3f,         // unit, towards the sun
     sun_angular_radius: f32,
     // The first texel of this dispatch: a long pass runs in tiles, each submitted on its
-    // own (atmosphere_bake.py); (0, 0) for a pass dispatched whole.
+    // own (gpu/compute.py); (0, 0) for a pass dispatched whole.
     tile_origin: vec2u,
     reserved: vec2f,
 };

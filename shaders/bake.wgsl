@@ -4,7 +4,7 @@
 
 override truncate: bool = true;  // floor(255 c) as the seed does, else round
 // How the format stores a colour: 0 rgba8unorm (quantised here), 1 rgba16float,
-// 2 rgba32float; the loader sets it with the format (wgsl.compute_source).
+// 2 rgba32float; the loader sets it with the format (gpu/wgsl.py, joined_source).
 override texel_kind: u32 = 0u;
 const SUN_SUBSAMPLES: u32 = 16u;
 

@@ -2,7 +2,7 @@
 // Joined after sky.wgsl, cube_grid.wgsl (the face table and the texel grid) and
 // storage_out.wgsl (the cube's storage view, in its format). An 8-bit panorama is
 // sampled through an sRGB view under linear light (decoded before filtering) and
-// stored encoded again. The panorama's convention is three.js's (wgpu_skybox/sky_images.py):
+// stored encoded again. The panorama's convention is three.js's (wgpu_skybox/skies/images.py):
 // column atan2(d.z, d.x) / 2 pi + 1/2, row 1/2 - asin(d.y) / pi, top row first.
 
 @group(0) @binding(4) var panorama: texture_2d<f32>;

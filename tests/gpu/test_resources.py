@@ -53,7 +53,7 @@ def test_probe_re_renders_create_nothing_either(device):
 
 
 def test_writing_a_site_and_making_a_plan_import_no_wgpu():
-    """web.py and plan.py are data: a static site is written without a GPU library."""
+    """web/site.py and the plan are data: a static site is written without a GPU library."""
     import subprocess
     import sys
 

@@ -85,7 +85,7 @@ def look(direction, up=(0.0, 1.0, 0.0), fov=90.0):
 # -- 1. marks: where each image lands, and which way up -------------------------------------
 
 # Looking along each axis (with up +Y for the four around, as three.js does): the image
-# seen there, by the rule in wgpu_skybox/sky_images.py.
+# seen there, by the rule in wgpu_skybox/skies/images.py.
 SEEN = [
     ((1, 0, 0), (0, 1, 0), "nx"),
     ((-1, 0, 0), (0, 1, 0), "px"),

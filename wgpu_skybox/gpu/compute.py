@@ -22,6 +22,7 @@ import wgpu
 
 from ..model.atmosphere import TILE_OFFSET
 from ..plan.compute import WORKGROUP
+from ..skies.texels import mip_size
 from .wgsl import joined_source
 
 # The integration steps one submission may take, so that a signal is answered well
@@ -215,7 +216,7 @@ class SkyBuilder:
             source, target = self.resources[step.source], self.resources[step.target]
             size = source.size[0]
             for level in step.levels:
-                n = max(1, size >> level)
+                n = mip_size(size, level)
                 encoder.copy_texture_to_texture(
                     {"texture": source, "mip_level": level, "origin": (0, 0, 0)},
                     {"texture": target, "mip_level": level, "origin": (0, 0, 0)},

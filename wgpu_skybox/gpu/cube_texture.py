@@ -5,9 +5,7 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ..skies.texels import TEXEL_BYTES, TEXEL_DTYPES, mip_size
-
-SRGB_FORMAT = "rgba8unorm-srgb"  # 8-bit display values, decoded when sampled
+from ..skies.texels import SRGB_FORMAT, TEXEL_BYTES, TEXEL_DTYPES
 
 
 def create_cube_texture(
@@ -35,24 +33,6 @@ def create_cube_texture(
 def cube_view(texture, label: str = "sky cube view"):
     """The ``cube`` view of a 6-layer texture."""
     return texture.create_view(label=label, dimension="cube", array_layer_count=6)
-
-
-def as_srgb(device, texture, label: str = "sky cube texture"):
-    """An rgba8unorm cube texture's copy in rgba8unorm-srgb, every mip level: the same
-    bytes, now decoded to linear light before filtering when sampled (a copy may change
-    only the sRGB-ness of a format); returns (texture, view)."""
-    size, levels = texture.size[0], texture.mip_level_count
-    srgb = create_cube_texture(device, size, SRGB_FORMAT, label, levels)
-    encoder = device.create_command_encoder(label=f"{label} sRGB copy encoder")
-    for level in range(levels):
-        n = mip_size(size, level)
-        encoder.copy_texture_to_texture(
-            {"texture": texture, "mip_level": level, "origin": (0, 0, 0)},
-            {"texture": srgb, "mip_level": level, "origin": (0, 0, 0)},
-            (n, n, 6),
-        )
-    device.queue.submit([encoder.finish()])
-    return srgb, cube_view(srgb, f"{label} cube view")
 
 
 def upload_cube(device, faces: np.ndarray, label: str = "sky cube texture", srgb: bool = False):

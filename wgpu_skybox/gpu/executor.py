@@ -1,6 +1,6 @@
 """The executor: the plan's passes and draws, run by one small loop.
 
-Every decision was made by the plan (plan.py): each pass's pipeline state, what it
+Every decision was made by the plan (plan/passes/): each pass's pipeline state, what it
 draws (mesh, instances, environment, where), the spheres' order. This loop only binds
 and draws what the plan lists; the page runs the same loop over the same data
 (web/page/renderer.js, ``drawPasses``). A new pass is added in the plan and its WGSL.

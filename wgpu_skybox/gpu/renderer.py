@@ -2,7 +2,7 @@
 
 ``SceneRenderer.render(view)`` is the single render path: the window, the snapshot
 command and the tests all call it, only the target view differs. What it builds and
-draws comes from the render plan (``plan.py``) alone: the executor (``executor.py``)
+draws comes from the render plan (``plan/``) alone: the executor (``executor.py``)
 runs the plan's passes and draws, and nothing the plan leaves out exists.
 """
 

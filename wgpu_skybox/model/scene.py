@@ -1,7 +1,7 @@
 """What a scene holds: sky, camera, spheres and floor. The seed's scene is the default.
 
 Scenes are plain frozen dataclasses; ``scene_file.py`` reads them from TOML and
-``plan.py`` derives from one what the renderer builds and runs.
+``plan/make.py`` derives from one what the renderer builds and runs.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """``wgpu-skybox export-sky``: any sky, the procedural one included, as images.
 
 The cube map is made exactly as the renderer makes it (baked, read or converted on the
-GPU) and read back, then written in three.js's orientation (sky_images.py): six face
+GPU) and read back, then written in three.js's orientation (skies/images.py): six face
 images, one horizontal cross, or an equirectangular panorama. A float sky (HDR images,
 or a float texel format) is written with its own values as OpenEXR (``.exr``, half or
 full floats as the cube keeps them) or Radiance (``.hdr``); an 8-bit file of a float

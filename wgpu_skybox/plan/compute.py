@@ -13,11 +13,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..skies.texels import TEXEL_BYTES, mip_size
+from ..skies.texels import SRGB_FORMAT, TEXEL_BYTES, cube_texels, mip_size
 from .irradiance_layout import IRRADIANCE_BYTES, SUN_LIGHT_BYTES, partial_sum_bytes
 
 WORKGROUP = 8  # texels a side of every compute pass's workgroup
-SRGB_FORMAT = "rgba8unorm-srgb"  # storage cannot write it: written by a copy
 # Views a binding takes of its resource, and whether the step writes through it.
 WRITE_VIEWS = ("storage", "buffer out")
 READ_VIEWS = ("uniform", "buffer in", "texture", "cube", "layers", "sampler")
@@ -49,8 +48,7 @@ class ResourcePlan:
         """Bytes of GPU memory it takes (a sampler none; a given buffer is counted by
         its owner)."""
         if self.kind == "cube":
-            texels = sum(mip_size(self.size[0], k) ** 2 for k in range(self.mip_levels))
-            return 6 * texels * _texel_bytes(self.format)
+            return 6 * cube_texels(self.size[0], self.mip_levels) * _texel_bytes(self.format)
         if self.kind == "texture":
             return self.size[0] * self.size[1] * _texel_bytes(self.format)
         if self.kind == "uniform":

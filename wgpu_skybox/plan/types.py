@@ -12,7 +12,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 from ..model.settings import knobs_for
-from ..skies.texels import TEXEL_BYTES
+from ..skies.texels import TEXEL_BYTES, cube_texels
 from .pipeline_state import PipelineSpec
 
 
@@ -45,8 +45,7 @@ class CubemapPlan:
     @property
     def memory_bytes(self) -> int:
         """Bytes of texel memory the cube map takes, its mip chain included."""
-        texels = sum(max(1, self.size >> k) ** 2 for k in range(self.mip_levels))
-        return 6 * texels * TEXEL_BYTES[self.format]
+        return 6 * cube_texels(self.size, self.mip_levels) * TEXEL_BYTES[self.format]
 
 
 @dataclass(frozen=True)

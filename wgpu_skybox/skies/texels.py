@@ -7,6 +7,9 @@ read it at start-up.
 TEXEL_DTYPES = {"rgba8unorm": "uint8", "rgba16float": "float16", "rgba32float": "float32"}
 TEXEL_BYTES = {"rgba8unorm": 4, "rgba16float": 8, "rgba32float": 16}
 TEXEL_FORMATS = tuple(TEXEL_DTYPES)
+# 8-bit display values, decoded to linear light when sampled; storage cannot write it
+# (a compute pass writes rgba8unorm, copied into it).
+SRGB_FORMAT = "rgba8unorm-srgb"
 QUANTIZE_MODES = ("truncate", "round")  # how a float becomes an 8-bit texel
 SUN_EDGE_MODES = ("step", "coverage")  # coverage: the disc's share of each texel/pixel
 

@@ -192,7 +192,7 @@ SKY_TEXELS = "sky/texels.bin"  # an image sky's texels, as the page uploads them
 
 def sky_texels_entry(plan) -> dict | None:
     """How the page gets an image sky: the texels read here (PNG, JPEG, EXR, Radiance,
-    every rule of sky_images.py applied) in the cube's texel format, as the cube's six
+    every rule of skies/images.py applied) in the cube's texel format, as the cube's six
     layers, or as the panorama that the page converts with equirect.wgsl as the desktop
     does; None for the procedural sky, which the page bakes."""
     cube = plan.cubemap

@@ -3,7 +3,7 @@
 // passes, copies into the sRGB format. Nothing here knows which sky it builds.
 
 import { fetchSiteFile, PageError } from "./errors.js";
-import { steppedElevation, sunDirection } from "./maths.js";
+import { mipSize, steppedElevation, sunDirection } from "./maths.js";
 import { stepsReading, uniformWords } from "./packing.js";
 import { checkedModule } from "./gpu.js";
 
@@ -73,7 +73,7 @@ export class SkyCube {
       else if (step.step === "copy") {
         const [source, target] = [this.made[step.source], this.made[step.target]];
         for (const level of step.levels) {
-          const n = Math.max(1, source.width >> level);
+          const n = mipSize(source.width, level);
           encoder.copyTextureToTexture({ texture: source, mipLevel: level }, { texture: target, mipLevel: level }, [n, n, 6]);
         }
       } else {
