@@ -137,6 +137,8 @@ def playwright():
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
+        # As for the device: outside CI a run without `make test`'s extras is told what
+        # to install and its page tests are skipped; CI fails instead.
         if IN_CI:
             pytest.fail("CI=true and Playwright is missing (pip install -e '.[test]')")
         pytest.skip("Playwright is not installed: pip install -e '.[test]' (make test does)")

@@ -45,6 +45,7 @@ FLOAT32 = 4 * 2.0**-24  # four float32 roundings, relative to the result's scale
 def _node(*args, stdin=None):
     node = shutil.which("node")
     if node is None:
+        # Outside CI only (make test installs node for ESLint): told, not failed.
         if IN_CI:
             pytest.fail("CI=true and node is missing (apt-get install nodejs)")
         pytest.skip("node is not installed: the page's mirrors run in node")

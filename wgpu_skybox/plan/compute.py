@@ -11,7 +11,7 @@ the list (gpu/compute.py; the page's compute.js).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..skies.texels import SRGB_FORMAT, TEXEL_BYTES, cube_texels, mip_size
 from .irradiance_layout import IRRADIANCE_BYTES, SUN_LIGHT_BYTES, partial_sum_bytes
@@ -209,14 +209,13 @@ def in_order(steps) -> tuple:
         for resource in step.writes:
             if again != "once":
                 cause_of[resource] = again
-        ordered.append(step if again == step.again else _with_again(step, again))
+        ordered.append(step if again == step.again else replace(step, again=again))
     return tuple(ordered)
 
 
-def _with_again(step, again):
-    from dataclasses import replace
-
-    return replace(step, again=again)
+# The bindings every pass over the cube's level 0 takes: its grid, its storage view.
+CUBE_GRID = BindingPlan(0, "cube grid", "uniform")
+CUBE_OUT = BindingPlan(9, "sky cube map", "storage")
 
 
 def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
@@ -241,10 +240,8 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
             ResourcePlan("sky cube map", "cube", (size,), SRGB_FORMAT if srgb_view else storage)
         )
     sampled = "sky cube map sRGB" if srgb_view and computed else "sky cube map"
-    sources = {
-        "cube": (0, "cube grid", "uniform"),
-        "out": (9, "sky cube map", "storage"),
-    }
+    if cube.layout in ("equirect", "atmosphere") or cube.irradiance:
+        resources.append(grid("cube grid", size))
     if cube.layout == "procedural" and cube.bake == "gpu":
         from ..skies.procedural import normalize_sun
 
@@ -263,7 +260,7 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
                 ),
                 bindings=(
                     BindingPlan(0, "bake parameters", "uniform"),
-                    BindingPlan(*sources["out"]),
+                    CUBE_OUT,
                 ),
                 size=(size, size),  # each invocation: six faces
                 storage_format=storage,
@@ -275,7 +272,6 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
         resources += [
             ResourcePlan("sky panorama", "texture", (width, height), panorama_format),
             ResourcePlan("panorama sampler", "sampler", around="repeat"),  # u: the seam
-            grid("cube grid", size),
         ]
         steps += [
             UploadPlan("panorama", "panorama", "sky panorama"),
@@ -285,8 +281,8 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
                 entry="cs_equirect",
                 constants=(("store_srgb", int(srgb_view)),),
                 bindings=(
-                    BindingPlan(*sources["cube"]),
-                    BindingPlan(*sources["out"]),
+                    CUBE_GRID,
+                    CUBE_OUT,
                     BindingPlan(4, "sky panorama", "texture"),
                     BindingPlan(5, "panorama sampler", "sampler"),
                 ),
@@ -299,7 +295,6 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
             ResourcePlan(
                 "atmosphere parameters", "uniform", floats=parameters, uints=((20, 0), (21, 0))
             ),
-            grid("cube grid", size),
             ResourcePlan("sun light", "buffer", bytes=SUN_LIGHT_BYTES),
             ResourcePlan("LUT sampler", "sampler"),
             *atmosphere.resources,
@@ -311,7 +306,6 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
         steps.append(CopyPlan("sky cube sRGB copy", "sky cube map", "sky cube map sRGB", (0,)))
     if levels > 1:
         resources.append(ResourcePlan("prefilter sampler", "sampler"))
-        source = "sky cube map sRGB" if srgb_view else "sky cube map"
         for level in range(1, levels):
             n = mip_size(size, level)
             resources += [
@@ -334,7 +328,7 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
                         BindingPlan(0, f"mip {level} grid", "uniform"),
                         BindingPlan(9, "sky cube map", "storage", level),
                         BindingPlan(6, f"mip {level} lobe", "uniform"),
-                        BindingPlan(7, source, "cube", 0),
+                        BindingPlan(7, sampled, "cube", 0),  # level 0
                         BindingPlan(8, "prefilter sampler", "sampler"),
                     ),
                     size=(n, n),
@@ -351,8 +345,6 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
         sun_light = "sun light" if cube.layout == "atmosphere" else "no sun light"
         if sun_light == "no sun light":  # the sun light of a sky without one: nothing
             resources.append(ResourcePlan("no sun light", "buffer", bytes=SUN_LIGHT_BYTES))
-        if cube.layout != "atmosphere" and not any(r.name == "cube grid" for r in resources):
-            resources.append(grid("cube grid", size))
         groups = -(-size // WORKGROUP)
         resources += [
             ResourcePlan("irradiance partial sums", "buffer", bytes=partial_sum_bytes(size)),

@@ -251,10 +251,10 @@ class RenderPlan:
             if cached_at is not None:
                 lines.append(f"  (cached: {cached_at}, no bake needed)")
             atmosphere = {p.name for p in c.atmosphere.passes} if c.atmosphere else set()
+            kinds = {r.name: r.kind for r in c.build.resources}
             for step in c.build.steps:  # the atmosphere's passes have lines of their own
                 if step.name not in atmosphere:
                     again = "again when the sun moves" if step.again == "sun" else "once"
-                    kinds = {r.name: r.kind for r in c.build.resources}
                     read = [r for r in step.reads if kinds[r] not in ("uniform", "sampler")]
                     reads = f"reads {', '.join(read)}" if read else "from the host"
                     lines.append(
