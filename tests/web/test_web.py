@@ -756,18 +756,13 @@ def test_a_sky_past_half_float_range_matches_the_desktop(browser, site, irradian
     _check_clean(log, server)
 
 
-def _settled_resources(page, seconds=2.0):
-    """The page's live textures and buffers between frames: the least of reads over
-    ``seconds``, since a frame in flight holds its readback buffer (under load two reads
-    0.2 s apart fell in one slow frame and counted it) and only adds to the count, while
-    what a move leaks stays in every read."""
-    deadline = time.monotonic() + seconds
-    least = page.evaluate("window.skybox.resources()")
-    while time.monotonic() < deadline:
-        time.sleep(0.1)
-        now = page.evaluate("window.skybox.resources()")
-        least = {kind: min(least[kind], now[kind]) for kind in least}
-    return least
+def _held_resources(page):
+    """The textures and buffers the page holds, as its device counts them; the readback
+    buffers in flight (a frame copied to the 2D canvas holds one for most of its time)
+    are counted apart and left out."""
+    live = page.evaluate("window.skybox.resources()")
+    assert live["readbacks"] in (0, 1), f"{live['readbacks']} readbacks in flight at once"
+    return {kind: live[kind] for kind in ("textures", "buffers")}
 
 
 def test_a_sun_move_frees_the_mips_and_buffers_it_replaces(browser, site):
@@ -784,7 +779,7 @@ def test_a_sun_move_frees_the_mips_and_buffers_it_replaces(browser, site):
     page, log = _page(browser, server)
     _compare(snapshot(page, 0, 320, 240), render(0.0, (320, 240), scene=scene), "sun at 10")
     _wait(page, lambda s: s["drawn"] >= 1, "the first frame")
-    before = _settled_resources(page)
+    before = _held_resources(page)
     assert before["textures"] > 0 and before["buffers"] > 0, before
     for _ in range(6):
         page.keyboard.press(".")
@@ -793,7 +788,7 @@ def test_a_sun_move_frees_the_mips_and_buffers_it_replaces(browser, site):
     _wait(page, lambda s: s["sunElevation"] == 15.0, "the sun at 15 degrees", timeout=60)
     drawn = _state(page)["drawn"]
     _wait(page, lambda s: s["drawn"] > drawn, "a frame after the moves")
-    after = _settled_resources(page)
+    after = _held_resources(page)
     assert after == before, f"live after the moves {after}, before {before}"
     moved = scene.with_sky(atmosphere=replace(scene.sky.atmosphere, sun_elevation=15.0))
     _compare(snapshot(page, 0, 320, 240), render(0.0, (320, 240), scene=moved), "sun moved")

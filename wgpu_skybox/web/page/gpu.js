@@ -35,10 +35,14 @@ export class Mesh {
   }
 }
 
+// The label of the buffers a texture is read back through: each lives only while one read
+// waits for the GPU, so the count below keeps them apart from what the page holds.
+const READBACK = "readback buffer";
+
 // Copy `size` texels of a 4-byte-texel (or wider) texture into rows without padding.
 export async function readTexture(device, texture, [width, height, layers], texelBytes) {
   const stride = Math.ceil((width * texelBytes) / 256) * 256;
-  const buffer = device.createBuffer({ label: "readback buffer", size: stride * height * layers, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
+  const buffer = device.createBuffer({ label: READBACK, size: stride * height * layers, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
   const encoder = device.createCommandEncoder({ label: "readback encoder" });
   encoder.copyTextureToBuffer({ texture }, { buffer, bytesPerRow: stride, rowsPerImage: height }, [width, height, layers]);
   device.queue.submit([encoder.finish()]);
@@ -55,8 +59,10 @@ export async function readTexture(device, texture, [width, height, layers], texe
 
 // The textures and buffers the page holds: made minus destroyed, counted where the device
 // makes them (window.skybox.resources()), so a sun move can be seen to free what it replaces.
+// Readback buffers in flight are counted apart: a frame copied to a 2D canvas holds one for
+// most of its time, so whether a read of the count saw one was a matter of timing.
 export function countResources(device) {
-  const live = { textures: 0, buffers: 0 };
+  const live = { textures: 0, buffers: 0, readbacks: 0 };
   for (const [method, kind] of [
     ["createTexture", "textures"],
     ["createBuffer", "buffers"],
@@ -64,11 +70,12 @@ export function countResources(device) {
     const make = device[method].bind(device);
     device[method] = (descriptor) => {
       const made = make(descriptor);
-      live[kind] += 1;
+      const counted = descriptor.label === READBACK ? "readbacks" : kind;
+      live[counted] += 1;
       const destroy = made.destroy.bind(made);
       let destroyed = false;
       made.destroy = () => {
-        if (!destroyed) live[kind] -= 1;
+        if (!destroyed) live[counted] -= 1;
         destroyed = true;
         destroy();
       };
