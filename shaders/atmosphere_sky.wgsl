@@ -5,7 +5,10 @@
 // storage_out, atmosphere and atmosphere_multiple or atmosphere_single.
 
 override view_steps: u32 = 32u;
-override sun_disc: bool = true;
+override sun_disc: bool = true;  // the model has a sun: its light is written
+// true: the disc is baked into the texels too; false: the cube holds the sky alone and the
+// scene's passes draw the disc per pixel (sun.wgsl).
+override disc_in_cube: bool = true;
 override largest: f32 = 65504.0;  // what the cube's format holds (half floats: 65504)
 // Subsamples a texel side when counting the disc's share on the texel: enough that its
 // radius spans 16 of them; a smaller disc is counted on its own points (DISC_POINTS).
@@ -262,7 +265,7 @@ fn texel_radiance(grid: TexelGrid, face: u32, id: vec2u) -> vec3f {
     let d = normalize(face_direction(face, grid.s, grid.t));
     let ray = view_ray(d);
     var light = ray.light * a.sun_irradiance;
-    if sun_disc && !ray.ground {
+    if sun_disc && disc_in_cube && !ray.ground {
         // The texel's points lie within sqrt(2) / N (its half-diagonal) of its centre.
         let reach = a.sun_angular_radius + 1.01 * sqrt(2.0) / f32(params.size);
         let sun = a.sun_direction;

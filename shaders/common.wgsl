@@ -37,6 +37,16 @@ fn cos_between(a: vec3f, b: vec3f) -> f32 {
     return clamp(dot(a, b), 0.0, 1.0);
 }
 
+// Two unit vectors square to the unit vector `axis` and to each other.
+fn plane_basis(axis: vec3f) -> mat2x3f {
+    var helper = vec3f(0.0, 1.0, 0.0);
+    if abs(axis.y) > 0.9 {
+        helper = vec3f(1.0, 0.0, 0.0);
+    }
+    let u = normalize(cross(axis, helper));
+    return mat2x3f(u, cross(axis, u));
+}
+
 fn pow4(x: f32) -> f32 {
     let x2 = x * x;
     return x2 * x2;

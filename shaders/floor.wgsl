@@ -126,7 +126,9 @@ fn shade_floor(world: vec3f) -> vec4f {
     }
     let v = normalize(frame.eye.xyz - world);
     let w = frame.floor_reflection * pow4(1.0 - cos_between(n, v));
-    return vec4f(written(mix(base, environment(reflect(-v, n)), w)), 1.0);
+    let r = reflect(-v, n);
+    let reflected = environment(r) + sun_seen(r);
+    return vec4f(written(mix(base, reflected, w)), 1.0);
 }
 
 @fragment

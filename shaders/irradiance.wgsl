@@ -6,8 +6,8 @@
 // all six faces into one partial; one workgroup then adds the partials and applies each
 // band's cosine-lobe factor (pi, 2 pi / 3, pi / 4), so a shader evaluates E(n) directly.
 //
-// The sun is taken out (its light as the atmosphere's bake wrote it, zero for other
-// skies): a disc of 0.5 degrees rings in nine harmonics, negative for a sixth of all
+// The sun is taken out where the cube holds its disc (its light as the atmosphere's bake
+// wrote it, zero for other skies; sun_in_cube): a disc of 0.5 degrees rings in nine harmonics, negative for a sixth of all
 // normals. It is kept beside them as a light of its own, exact (irradiance_sh.wgsl).
 // What remains is windowed (Hann, as Sloan 2017's deringing) just enough that no normal's
 // irradiance is negative.
@@ -24,6 +24,8 @@ struct SunLight {
 @group(0) @binding(7) var<storage, read> sun: SunLight;
 
 const GROUP: u32 = 64u;
+// false: the cube holds the sky alone (the disc drawn per pixel): nothing to take out.
+override sun_in_cube: bool = true;
 
 var<workgroup> shared_sums: array<array<vec4f, 9>, GROUP>;
 
@@ -160,7 +162,8 @@ fn cs_irradiance_total(@builtin(local_invocation_index) index: u32) {
     let sun_y = basis(sun.direction.xyz);
     var c: array<vec4f, 9>;
     for (var k = 0u; k < 9u; k++) {
-        c[k] = (shared_sums[0][k] - vec4f(sun.light.rgb * sun_y[k], 0.0)) * lobe[k];
+        let baked = select(vec3f(0.0), sun.light.rgb * sun_y[k], sun_in_cube);
+        c[k] = (shared_sums[0][k] - vec4f(baked, 0.0)) * lobe[k];
     }
     // The weakest window that keeps every test normal's irradiance above zero: none where
     // none is needed (t = 0), else by bisection towards t = 1.

@@ -4,10 +4,8 @@
 // so E(n) is the basis evaluated at n against these nine colours, plus the sun's own
 // irradiance, kept out of them: its light times the cosine towards it (exact).
 
-@group(0) @binding(1) var<storage, read> irradiance_sh: array<vec4f, 11>;
-
 fn irradiance(n: vec3f) -> vec3f {
-    let c = irradiance_sh;
+    let c = sky_light;  // sky_light.wgsl
     var e = c[0].rgb * 0.282095;
     e += (c[1].rgb * n.y + c[2].rgb * n.z + c[3].rgb * n.x) * 0.488603;
     e += (c[4].rgb * (n.x * n.y) + c[5].rgb * (n.y * n.z) + c[7].rgb * (n.x * n.z)) * 1.092548;

@@ -18,5 +18,8 @@ fn vs_skybox(@location(0) position: vec3f) -> SkyboxVertex {
 
 @fragment
 fn fs_skybox(in: SkyboxVertex) -> @location(0) vec4f {
-    return vec4f(written(environment(normalize(in.direction))), 1.0);
+    let d = normalize(in.direction);
+    // The sun's disc, where the scene's passes draw it (sun_drawn.wgsl; else nothing).
+    let sun = sun_seen(d);
+    return vec4f(written(environment(d) + sun), 1.0);
 }

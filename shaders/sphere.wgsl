@@ -14,11 +14,19 @@ struct SphereVertex {
     @location(3) @interpolate(flat) roughness: f32,
 };
 
+// The sky's light (the mirror's lookup, or the rough metal's prefiltered mip) and the
+// sun's where the scene's passes draw it (sun_drawn.wgsl): a mirror sees its disc, a
+// rough metal gets GGX over it.
 fn shade_metal(n: vec3f, v: vec3f, material: vec4f, roughness: f32) -> vec3f {
     let c = cos_between(n, v);
     let f0 = display_to_linear(material.rgb) * material.a;
     let fresnel = f0 + (vec3f(1.0) - f0) * pow5(1.0 - c);
-    return environment_rough(reflect(-v, n), roughness) * fresnel;
+    let r = reflect(-v, n);
+    var sun = sun_seen(r) * fresnel;  // derivatives in uniform flow
+    if roughness > 0.0 {
+        sun = sun_reflected(n, v, f0, roughness);
+    }
+    return environment_rough(r, roughness) * fresnel + sun;
 }
 
 // A sphere's colour: a metal, or (reflectivity below 0) a diffuse surface of albedo

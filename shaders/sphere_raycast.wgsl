@@ -21,16 +21,6 @@ struct RaycastFragment {
 // scaled by 1 / cos(pi / 16), its edges surround the circle.
 const SILHOUETTE_WIDEN: f32 = 1.0195911582083184;
 
-// Two unit vectors square to the unit vector `axis` and to each other.
-fn plane_basis(axis: vec3f) -> mat2x3f {
-    var helper = vec3f(0.0, 1.0, 0.0);
-    if abs(axis.y) > 0.9 {
-        helper = vec3f(1.0, 0.0, 0.0);
-    }
-    let u = normalize(cross(axis, helper));
-    return mat2x3f(u, cross(axis, u));
-}
-
 // Where a proxy corner goes: a polygon square to the eye around the sphere's
 // silhouette, or, with the eye near or inside the sphere, one across the whole view.
 // Either way every ray that meets the sphere crosses the polygon exactly once.

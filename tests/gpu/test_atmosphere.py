@@ -25,6 +25,9 @@ EARTH = Atmosphere()
 R, H = EARTH.planet_radius, EARTH.atmosphere_height
 FACE = 64
 FLOAT_CUBE = RenderSettings(texel_format="rgba32float")
+# The disc baked into the cube's texels (by default the scene's passes draw it per pixel
+# and the cube holds the sky alone): the bake's disc is held to its energy here.
+BAKED_DISC = RenderSettings(texel_format="rgba32float", sun_disc="baked")
 
 
 def sky_scene(**keys) -> Scene:
@@ -225,9 +228,12 @@ def test_the_sun_disc_carries_the_sun_s_irradiance_through_the_air(device):
     sun's irradiance times the transmittance towards it."""
     elevation = 30.0
     air = ["rayleigh", "mie", "ozone"]
-    disc = baked(device, sun_elevation=elevation, effects=["sun_disc"])  # nothing else
-    sky_only = baked(device, sun_elevation=elevation, effects=air)
-    with_disc = baked(device, sun_elevation=elevation, effects=[*air, "sun_disc"])
+    disc = baked(device, BAKED_DISC, sun_elevation=elevation, effects=["sun_disc"])  # alone
+    sky_only = baked(device, BAKED_DISC, sun_elevation=elevation, effects=air)
+    with_disc = baked(device, BAKED_DISC, sun_elevation=elevation, effects=[*air, "sun_disc"])
+    # Drawn per pixel (the default), the disc is not in the cube: the sky's alone.
+    drawn = baked(device, sun_elevation=elevation, effects=[*air, "sun_disc"])
+    assert np.array_equal(drawn, sky_only)
     solid = _texel_solid_angles(FACE)
     assert abs((disc[..., 0] * solid).sum() - 1.0) < 0.01  # no air: all of it
     model = Atmosphere(sun_elevation=elevation, effects=air)
@@ -261,7 +267,7 @@ def test_the_sun_disc_keeps_its_energy_at_every_radius_and_face_size(device, rad
         scene = Scene(
             sky=Sky(atmosphere=Atmosphere(**keys), face_size=face), spheres=(), floor=None
         )
-        for settings in (FLOAT_CUBE, RenderSettings()):
+        for settings in (BAKED_DISC, RenderSettings(sun_disc="baked")):
             layers = sky_layers(scene, settings, device)
             energy = float((layers[..., 0] * solid).sum())
             plan = make_plan(scene, settings)
@@ -283,7 +289,7 @@ def test_the_disc_at_the_most_steps_stays_in_lavapipe_s_loop_budget(device):
     for radius in (0.0078125, 0.015625, 0.03125):  # 256, 128 and 64 subsamples at face 16
         model = Atmosphere(sun_angular_radius=radius, sun_elevation=30.0, effects=["sun_disc"])
         scene = Scene(sky=Sky(atmosphere=model, face_size=16), spheres=(), floor=None)
-        settings = RenderSettings(texel_format="rgba32float", atmosphere_steps=4096)
+        settings = replace(BAKED_DISC, atmosphere_steps=4096)
         energy = float((sky_layers(scene, settings, device)[..., 0] * solid).sum())
         assert abs(energy - 1.0) < 0.01, (radius, energy)
 
@@ -611,8 +617,10 @@ def test_a_change_of_state_runs_again_only_the_passes_whose_input_changed():
     assert passes_to_run_again(plan, make_plan(scene)) == ()
     moved = make_plan(scene.with_sky(atmosphere=replace(sky.atmosphere, sun_azimuth=30.0)))
     again = passes_to_run_again(plan, moved)
-    # The cube's bake reads the sun; the LUTs do not (they hold every sun angle).
-    assert again == tuple(p.name for p in plan.cubemap.atmosphere.passes if p.sun)
+    # The cube's bake reads the sun, and the sky's light (the drawn sun's and the
+    # irradiance) reads the cube; the LUTs do not (they hold every sun angle).
+    baked = tuple(p.name for p in plan.cubemap.atmosphere.passes if p.sun)
+    assert again == (*baked, "irradiance partial sums", "irradiance total")
     assert again and "transmittance LUT" not in again
     for other in (
         scene.with_sky(face_size=64),

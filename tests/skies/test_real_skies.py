@@ -422,10 +422,11 @@ def _cube_irradiance(layers: np.ndarray, normals: np.ndarray) -> np.ndarray:
     return total
 
 
-def _irradiance_of(device, scene):
+def _irradiance_of(device, scene, settings=None):
     from wgpu_skybox import OffscreenRenderer
 
-    renderer = OffscreenRenderer(device, scene=scene).scene_renderer
+    extra = {} if settings is None else {"settings": settings}
+    renderer = OffscreenRenderer(device, scene=scene, **extra).scene_renderer
     data = device.queue.read_buffer(renderer.resources.irradiance_buffer)
     return renderer, np.frombuffer(data, np.float32).reshape(11, 4)[:9, :3].astype(np.float64)
 
@@ -481,17 +482,23 @@ def _sun_light_of(device, renderer):
     return values[9, :3], values[10, :3]
 
 
+@pytest.mark.parametrize("disc", ["baked", "drawn"])
 @pytest.mark.parametrize("elevation", [30.0, 70.0, 2.0])
-def test_the_physical_sky_s_irradiance_is_never_negative_and_its_sun_exact(device, elevation):
+def test_the_physical_sky_s_irradiance_is_never_negative_and_its_sun_exact(
+    device, elevation, disc
+):
     """The sun's disc inside the harmonics rang them negative for 88 of these 400 normals
     at 30 degrees (97 at 70, 35 at 2) and put E(n) 8.5-9 % of its largest value off the
     integral. Kept out of them and added back as a light, every normal's harmonic part is
     positive and E(n) (harmonics + sun light x cos) is within 1 % of the largest E of the
-    brute-force integral of the cube, disc included (0.29-0.48 % measured)."""
-    from wgpu_skybox import Atmosphere
+    brute-force integral of the sky's light: the cube's, disc included where it is baked
+    (0.29-0.48 % measured); where the disc is drawn per pixel the cube holds the sky alone,
+    and the disc's irradiance on a surface it lies wholly above is its light x cos."""
+    from wgpu_skybox import Atmosphere, RenderSettings
 
     sky = Sky(atmosphere=Atmosphere(sun_elevation=elevation, sun_azimuth=20.0))
-    renderer, coefficients = _irradiance_of(device, Scene(sky=sky, floor=Floor(lit="sky")))
+    scene = Scene(sky=sky, floor=Floor(lit="sky"))
+    renderer, coefficients = _irradiance_of(device, scene, RenderSettings(sun_disc=disc))
     direction, light = _sun_light_of(device, renderer)
     assert np.allclose(direction, sky.atmosphere.sun, atol=1e-6)
     assert 0 < light[2] < light[1] < light[0] < 1  # reddened by the air, dimmed
@@ -499,8 +506,9 @@ def test_the_physical_sky_s_irradiance_is_never_negative_and_its_sun_exact(devic
     normals = _fibonacci_normals(400)
     harmonic = _evaluate(coefficients, normals)
     assert harmonic.min() > 0, int((harmonic <= 0).any(axis=1).sum())
-    ours = harmonic + light * np.maximum(normals @ direction, 0)[:, None]
-    exact = _cube_irradiance(layers, normals)
+    sun = light * np.maximum(normals @ direction, 0)[:, None]
+    ours = harmonic + sun
+    exact = _cube_irradiance(layers, normals) + (sun if disc == "drawn" else 0.0)
     assert np.abs(ours - exact).max() <= 0.01 * exact.max()
 
 

@@ -206,7 +206,9 @@ def test_the_tiles_give_the_bytes_of_one_dispatch(device, budget):
         builder.take(moved_cube.build)
     dispatched_whole()
     again = steps_to_run_again(cube.build, moved_cube.build)
-    assert again == ("sky bake",)  # the LUTs hold every sun angle
+    # The LUTs hold every sun angle; the sky's light (the drawn sun's, the irradiance)
+    # reads the cube.
+    assert again == ("sky bake", "irradiance partial sums", "irradiance total")
     tiled.run(again, budget=budget)
     moved = read_cube(device, faces[0])
     assert not np.array_equal(moved, first) and np.array_equal(moved, read_cube(device, faces[1]))

@@ -13,7 +13,14 @@ def light_shares(device, points, widths) -> np.ndarray:
     results = map_directions(
         device,
         "checker filter",
-        ("common", "environment_flat", "irradiance_none", "floor", "checks/checker_filter"),
+        (
+            "common",
+            "environment_flat",
+            "irradiance_none",
+            "sun_none",
+            "floor",
+            "checks/checker_filter",
+        ),
         "cs_light_share",
         [],
         inputs,

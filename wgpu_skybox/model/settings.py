@@ -20,6 +20,9 @@ BAKE_MODES = ("cpu", "gpu")
 SKY_MODES = ("cube", "analytic")
 SPHERE_MODES = ("mesh", "analytic")
 MSAA_COUNTS = (1, 4)
+# The physical sky's sun: drawn per pixel wherever the sky is seen (its cube holds the
+# sky alone), or baked into the cube's texels with the sky.
+SUN_DISC_MODES = ("drawn", "baked")
 # Antialiasing by analysis (docs/formulas.md, section 5): each off by default.
 CHECKER_MODES = ("sharp", "filtered")  # filtered: the cells averaged over the pixel
 MSAA_SHADING_MODES = ("sample", "pixel")  # pixel: with MSAA, the floor shaded once a pixel
@@ -96,6 +99,16 @@ class RenderSettings:
         group="sun",
         choices=SUN_EDGE_MODES,
         export_help="the sun disc's edge as a step, or its share of each texel",
+    )
+    sun_disc: str = knob(
+        "drawn",
+        "the physical sky's sun disc drawn per pixel (the cube holds the sky alone), or "
+        "baked into the cube",
+        group="sun",
+        choices=SUN_DISC_MODES,
+        study=(),  # the atmosphere's alone: not a row of the seed frame's study
+        export_help="the physical sky's sun disc left out of the faces (drawn by the "
+        "renderer that reads them), or baked into them",
     )
     edges: str = knob(
         "aliased",
@@ -222,6 +235,7 @@ class RenderSettings:
             ("edges", EDGE_MODES),
             ("checker", CHECKER_MODES),
             ("sun_edge", SUN_EDGE_MODES),
+            ("sun_disc", SUN_DISC_MODES),
             ("msaa_shading", MSAA_SHADING_MODES),
             ("texel_format", TEXEL_FORMATS),
             ("quantize", QUANTIZE_MODES),
@@ -366,6 +380,11 @@ SKY_KNOBS = {
     "sun_edge": {
         "image": ((), "an image sky's sun is in its pixels"),
         "atmosphere": ((), "the atmosphere draws its own sun disc"),
+        "none": ((), "this scene has no sky"),
+    },
+    "sun_disc": {
+        "procedural": ((), "the procedural sky's disc is its formula's"),
+        "image": ((), "an image sky's sun is in its pixels"),
         "none": ((), "this scene has no sky"),
     },
     "sky": {  # the analytic sky is the procedural sky's formula

@@ -21,6 +21,9 @@ class AtmospherePlan:
     model: Atmosphere
     passes: tuple
     resources: tuple = ()  # the LUTs' textures
+    # True: the sun's disc is baked into the cube (settings.sun_disc "baked"); else the
+    # cube holds the sky alone and the scene's passes draw the disc.
+    disc_in_cube: bool = False
 
     @property
     def luts(self) -> tuple:
@@ -85,6 +88,7 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
             )
         )
     scattering = "atmosphere_multiple" if multiple else "atmosphere_single"
+    disc_in_cube = model.has("sun_disc") and settings.sun_disc == "baked"
     passes.append(
         ComputePassPlan(
             name="sky bake",
@@ -93,6 +97,7 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
             constants=(
                 *flags,
                 ("sun_disc", int(model.has("sun_disc"))),
+                ("disc_in_cube", int(disc_in_cube)),
                 ("view_steps", settings.atmosphere_steps),
                 ("largest", LARGEST[cube_format]),
             ),
@@ -117,7 +122,9 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
     luts = tuple(
         ResourcePlan(p.name, "texture", p.size, LUT_FORMAT) for p in passes if p.target != "cube"
     )
-    return AtmospherePlan(model=model, passes=tuple(passes), resources=luts)
+    return AtmospherePlan(
+        model=model, passes=tuple(passes), resources=luts, disc_in_cube=disc_in_cube
+    )
 
 
 # The uniform block of shaders/atmosphere.wgsl (struct Atmosphere), 96 bytes; the sun's

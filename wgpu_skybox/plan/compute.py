@@ -366,6 +366,8 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
                 name="irradiance total",
                 shader=("cube_grid", "irradiance"),
                 entry="cs_irradiance_total",
+                # The disc is taken out of the harmonics only where the cube holds it.
+                constants=(("sun_in_cube", int(bool(atmosphere and atmosphere.disc_in_cube))),),
                 bindings=(
                     BindingPlan(5, "irradiance partial sums", "buffer in"),
                     BindingPlan(6, "irradiance", "buffer out"),

@@ -75,9 +75,19 @@ def make_plan(
     elif color == "srgb":
         tone_map = ("none", 1.0)
 
+    # The physical sky's sun is drawn per pixel, not baked, unless the settings bake it;
+    # its light then comes from the sky's light buffer, which the build always fills.
+    sun = None
+    if environment == "cube" and scene.sky.layout == "atmosphere":
+        model = scene.sky.atmosphere
+        if model.has("sun_disc") and settings.sun_disc == "drawn":
+            sun = (model.sun_angular_radius, _horizon_cos(model))
+
     cubemap = None
     if environment == "cube":  # a sky sampled from a cube: the skybox pass needs it
-        cubemap = _cubemap(scene.sky, settings, mip_levels, color, bool(lit), clamped)
+        light = bool(lit) or sun is not None
+        cubemap = _cubemap(scene.sky, settings, mip_levels, color, light, clamped)
+        cubemap = replace(cubemap, sun_drawn=sun is not None)
 
     raycast = settings.sphere == "analytic"
     sphere_mesh = None
@@ -101,6 +111,7 @@ def make_plan(
         sky_spheres=sky_spheres,
         probe_spheres=probe_spheres,
         sphere_triangles=sphere_mesh[1] if sphere_mesh else 0,
+        sun=sun,
     )
     # Everything after the plan reads these fields only: the pipeline of each pass,
     # what it draws, the spheres in instance order, the probes.
@@ -155,6 +166,13 @@ def make_plan(
         color=color,
         lit=lit,
     )
+
+
+def _horizon_cos(model) -> float:
+    """The cosine from the zenith below which a view ray from the eye meets the planet:
+    -sqrt(1 - (R / (R + h))^2), as sqrt(h (2R + h)) / (R + h) to keep a low eye's."""
+    radius, height = model.planet_radius, model.altitude
+    return -math.sqrt(height * (2.0 * radius + height)) / (radius + height)
 
 
 def _cubemap(sky, settings, mip_levels: int, color: str, irradiance: bool, clamped: int):

@@ -39,6 +39,9 @@ class CubemapPlan:
     irradiance: bool = False
     # The physical sky's compute passes (atmosphere_passes.AtmospherePlan), or None.
     atmosphere: object = None
+    # True: the sun's disc is drawn per pixel where the sky is seen (shaders/sun.wgsl),
+    # and the cube holds the sky alone.
+    sun_drawn: bool = False
     # What builds it on the GPU: resources and steps in order (compute.SkyBuild).
     build: object = None
 
@@ -271,7 +274,9 @@ class RenderPlan:
                         f"{p.memory_bytes / 2**20:.2f} MiB, {again}"
                     )
                 if c.atmosphere.model.has("sun_disc"):
-                    lines.append("  " + _sun_disc_line(c.atmosphere.model, c.size, c.format))
+                    model = c.atmosphere.model
+                    line = _sun_disc_line(model, c.size, c.format, c.sun_drawn)
+                    lines.append("  " + line)
         for p in self.passes:
             per_frame = ", ".join(p.per_frame) or "nothing"
             lines.append(
@@ -323,13 +328,19 @@ class RenderPlan:
         )
 
 
-def _sun_disc_line(model, face_size: int, cube_format: str) -> str:
-    """What the cube keeps of the sun's disc: all its energy while its brightest texel
-    can fit the format, else that it may be clipped and what keeps it."""
+def _sun_disc_line(model, face_size: int, cube_format: str, drawn: bool) -> str:
+    """Where the sun's disc is: drawn per pixel by the scene's passes, or in the cube,
+    all its energy kept while its brightest texel can fit the format, else that it may
+    be clipped and what keeps it."""
     from ..model.atmosphere import LARGEST, sun_disc_peak
 
-    peak = sun_disc_peak(model, face_size)
     across = f"{math.degrees(2 * model.sun_angular_radius):.3g} deg across"
+    if drawn:
+        return (
+            f"sun disc: {across}, drawn per pixel where the sky is seen (limb-darkened, "
+            "box-filtered), not in the cube; its light on the metals by GGX over the disc"
+        )
+    peak = sun_disc_peak(model, face_size)
     if peak <= LARGEST[cube_format]:
         return f"sun disc: {across}, up to {peak:.3g} a texel, its energy kept"
     return (

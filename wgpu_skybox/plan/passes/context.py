@@ -30,6 +30,9 @@ class PassContext:
     sky_spheres: tuple  # the spheres reflecting the sky, then those with a probe
     probe_spheres: tuple
     sphere_triangles: int  # of one sphere's mesh (or silhouette polygon)
+    # The physical sky's sun drawn per pixel (shaders/sun.wgsl): (its angular radius, the
+    # cosine from the zenith below which a view ray meets the planet), or None.
+    sun: tuple | None = None
 
     @property
     def raycast(self) -> bool:
@@ -46,9 +49,13 @@ class PassContext:
         """What a pass drawn from the camera writes each frame."""
         return () if self.scene.camera.fixed else ("camera",)
 
-    def shader(self, environment: str, *files: str) -> tuple:
-        """The WGSL files of a pass that samples ``environment``."""
-        return ("common", *ENVIRONMENT_FILES[environment], *files)
+    def shader(self, environment: str, *files: str, own=False) -> tuple:
+        """The WGSL files of a pass that samples ``environment`` (``own``: a probe's cube,
+        which holds the sun as the probe's faces drew it): the sky's light where it is
+        bound, and the sun's disc where the scene's passes draw it."""
+        light = ("sky_light",) if self.cubemap is not None and self.cubemap.irradiance else ()
+        sun = ("sun", "sun_drawn") if self.sun is not None and not own else ("sun_none",)
+        return ("common", *ENVIRONMENT_FILES[environment], *light, *sun, *files)
 
     def irradiance_file(self, surface: str) -> str:
         """Where a surface's diffuse light comes from: the sky cube's harmonics, the flat
@@ -67,6 +74,9 @@ class PassContext:
         if environment == "analytic":  # the modules that hold sky.wgsl
             constants += (("sun_coverage", int(settings.sun_edge == "coverage")),)
         constants += (("edge_coverage", int(edged)),)
+        if self.sun is not None and not own:
+            radius, horizon = self.sun
+            constants += (("sun_angular_radius", radius), ("horizon_cos", horizon))
         constants += (("linear_light", int(self.color == "srgb")),)
         if environment == "cube" and cubemap is not None:
             # Float texels of display values are decoded after sampling.

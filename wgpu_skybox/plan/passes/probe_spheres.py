@@ -25,7 +25,7 @@ def plan(context) -> PassPlan | None:
         instances=len(probes),
         per_frame=context.sphere_per_frame,
         environment="cube",
-        shader=("common", "environment_cube", *files),
+        shader=context.shader("cube", *files, own=True),
         state=state,
         draws=tuple(
             DrawPlan("sphere", first + k, 1, f"probe {k}", "outside probes")
