@@ -96,11 +96,11 @@ def test_the_disc_keeps_its_energy_at_every_size_on_screen(device, pixels_per_ra
         np.testing.assert_allclose(total, LIGHT, rtol=0.01)
 
 
-def _ggx_times_cosine(n, v, l, f0, a):
+def _ggx_times_cosine(n, v, light, f0, a):
     """GGX with Smith's height-correlated visibility and Schlick's Fresnel, times n.l."""
-    nl = l @ n
+    nl = light @ n
     nv = max(n @ v, 1e-4)
-    h = l + v
+    h = light + v
     h /= np.linalg.norm(h, axis=-1, keepdims=True)
     nh = np.clip(h @ n, 0.0, 1.0)
     a2 = a * a
@@ -243,10 +243,10 @@ def _blobs(mask) -> int:
             for dy in (-1, 0, 1):
                 for dx in (-1, 0, 1):
                     q = (y + dy, x + dx)
-                    if 0 <= q[0] < mask.shape[0] and 0 <= q[1] < mask.shape[1]:
-                        if mask[q] and not seen[q]:
-                            seen[q] = True
-                            stack.append(q)
+                    inside = 0 <= q[0] < mask.shape[0] and 0 <= q[1] < mask.shape[1]
+                    if inside and mask[q] and not seen[q]:
+                        seen[q] = True
+                        stack.append(q)
     return count
 
 
@@ -255,13 +255,13 @@ def test_a_rough_metal_under_a_high_sun_shows_one_highlight(samples):
     """docs/scenes/sunrise.toml with the sun 60 degrees up, 1280x720: the rough gold
     sphere's saturated pixels form at most two blobs (the sun's light by GGX over its
     disc, the prefiltered mips holding the sky alone). With the disc baked into the cube
-    it showed 48 blobs, and more with more prefilter samples."""
+    it showed 36 blobs at 64 samples and 57 at 256."""
     from dataclasses import replace
-
-    from helpers.raytrace import camera_rays, hit_sphere
 
     from wgpu_skybox import RenderSettings, render
     from wgpu_skybox.model.scene_file import load_scene
+
+    from helpers.raytrace import camera_rays, hit_sphere
 
     scene = load_scene("docs/scenes/sunrise.toml")
     moved = replace(scene.sky.atmosphere, sun_elevation=60.0)

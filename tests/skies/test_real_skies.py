@@ -484,9 +484,7 @@ def _sun_light_of(device, renderer):
 
 @pytest.mark.parametrize("disc", ["baked", "drawn"])
 @pytest.mark.parametrize("elevation", [30.0, 70.0, 2.0])
-def test_the_physical_sky_s_irradiance_is_never_negative_and_its_sun_exact(
-    device, elevation, disc
-):
+def test_the_physical_sky_s_irradiance_is_never_negative_and_its_sun_exact(device, elevation, disc):
     """The sun's disc inside the harmonics rang them negative for 88 of these 400 normals
     at 30 degrees (97 at 70, 35 at 2) and put E(n) 8.5-9 % of its largest value off the
     integral. Kept out of them and added back as a light, every normal's harmonic part is
