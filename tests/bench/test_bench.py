@@ -138,8 +138,15 @@ def test_bench_scenes_reports_every_variant(device, tmp_path):
     # The atmosphere's passes, each effect set's: only what the plan builds is timed.
     atmosphere = {r["effects"]: r["passes"] for r in json.loads(out.read_text())["atmosphere"]}
     everything = atmosphere["rayleigh + mie + ozone + multiple + sun_disc"]
-    assert list(everything) == ["transmittance LUT", "multiple-scattering LUT", "sky bake"]
-    assert list(atmosphere["rayleigh"]) == ["transmittance LUT", "sky bake"]
+    luts = ["transmittance LUT", "multiple-scattering LUT", "ground irradiance LUT"]
+    assert list(everything) == [*luts, "sky bake"]
+    assert list(atmosphere["rayleigh"]) == [
+        "transmittance LUT",
+        "ground irradiance LUT",
+        "sky bake",
+    ]
+    black = atmosphere["rayleigh + mie + ozone + multiple + sun_disc, ground_albedo 0"]
+    assert list(black) == ["transmittance LUT", "multiple-scattering LUT", "sky bake"]
     assert all(ms > 0 for ms in everything.values())
 
 

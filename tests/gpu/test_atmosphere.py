@@ -7,13 +7,14 @@ The formulas are in docs/formulas.md, section 13.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import fields, replace
 
 import numpy as np
 import pytest
 
 from wgpu_skybox.checks.atmosphere_functions import atmosphere_function, atmosphere_view
 from wgpu_skybox.checks.atmosphere_reference import AtmosphereReference
+from wgpu_skybox.gpu.compute import SkyBuilder
 from wgpu_skybox.model.atmosphere import EFFECTS, Atmosphere, sun_direction
 from wgpu_skybox.model.scene import Scene, Sky
 from wgpu_skybox.model.settings import RenderSettings
@@ -193,12 +194,14 @@ def test_multiple_scattering_is_held_to_the_orders_of_the_reference(device):
     reference's orders 2-5 (on the grid the CI can afford: finer ones change these
     elevations' figures by under 0.4 %, docs/accuracy.md)."""
     effects = ("rayleigh", "mie", "ozone", "multiple", "sun_disc")
-    solved = AtmosphereReference(Atmosphere(effects=effects))
+    # The air's orders alone, as docs/accuracy.md measures them: a black ground.
+    solved = AtmosphereReference(Atmosphere(effects=effects, ground_albedo=0.0))
     solved.solve_multiple(orders=4, grid=(12, 24, 24, 12))
     errors = {}
     for elevation in MULTIPLE_BOUNDS:
-        model = Atmosphere(sun_elevation=elevation, effects=effects)
-        directions, gpu = _samples(baked(device, sun_elevation=elevation), model.sun)
+        model = Atmosphere(sun_elevation=elevation, effects=effects, ground_albedo=0.0)
+        layers = baked(device, sun_elevation=elevation, ground_albedo=0.0)
+        directions, gpu = _samples(layers, model.sun)
         reference = AtmosphereReference(model)
         reference.adopt_multiple(solved)
         single, _ = reference.sky(directions, model.sun, with_multiple=False)
@@ -207,6 +210,89 @@ def test_multiple_scattering_is_held_to_the_orders_of_the_reference(device):
         # Multiple scattering is a fifth to a third of this sky: leaving it out is far off.
         assert relative_rms(single, full) > 0.15, elevation
     assert all(errors[e] <= bound for e, bound in MULTIPLE_BOUNDS.items()), errors
+
+
+# -- the ground, lit by the sun and the sky ---------------------------------------------------
+
+
+def _ground_lut(device, model) -> tuple:
+    """The GPU's ground irradiance LUT for ``model``: (its texels' sun cosines, the
+    irradiance per unit sun irradiance (N, 3))."""
+    cube = make_plan(sky_scene(**_keys(model)), FLOAT_CUBE).cubemap
+    builder = SkyBuilder(device, cube.build)
+    builder.run(tuple(p.name for p in cube.atmosphere.luts))
+    texture = builder.texture("ground irradiance LUT")
+    width = texture.size[0]
+    data = device.queue.read_texture(
+        {"texture": texture, "origin": (0, 0, 0), "mip_level": 0},
+        {"offset": 0, "bytes_per_row": width * 8, "rows_per_image": 1},
+        (width, 1, 1),
+    )
+    texels = np.frombuffer(data, np.float16).reshape(width, 4)[:, :3].astype(np.float64)
+    return np.linspace(-1.0, 1.0, width), texels  # the first and last texels at -1, 1
+
+
+def _keys(model) -> dict:
+    return {f.name: getattr(model, f.name) for f in fields(model)}
+
+
+def test_the_ground_irradiance_lut_is_the_hemisphere_integral(device):
+    """Each texel of the LUT (its midpoints in mu^2 by azimuths, the bake's march)
+    against the reference's own float64 integral of its radiance seen from the ground
+    (Gauss-Legendre in mu, brute-force marches), the sun from 6 degrees below the
+    horizon to the zenith: within 1.5 % (measured at most 1.2 %)."""
+    model = Atmosphere(effects=AIR)
+    mu_s, lut = _ground_lut(device, model)
+    pick = np.flatnonzero(mu_s > -0.1)[::4]
+    reference = AtmosphereReference(model).ground_integral(mu_s[pick], with_multiple=False)
+    allowed = 0.015 * reference + 1e-3 * reference.max()
+    assert (np.abs(lut[pick] - reference) <= allowed).all(), np.abs(lut[pick] / reference - 1).max()
+    # It is the sky's light: several per cent of the sun's at the zenith, none at night.
+    assert 0.02 < reference[-1, 2] < 0.2 and (lut[mu_s < -0.5] < 1e-4).all()
+
+
+@pytest.mark.slow
+def test_the_reference_s_ground_irradiance_has_converged():
+    """Twice its nodes, azimuths and steps change the reference's hemisphere integral by
+    less than 1e-3 (measured 2e-4)."""
+    model = Atmosphere(effects=AIR)
+    mu_s = np.array([-0.05, 0.01, 0.17, 1.0])
+    coarse = AtmosphereReference(model).ground_integral(mu_s)
+    fine = AtmosphereReference(model, ground_quadrature=(32, 64, 160, 100)).ground_integral(mu_s)
+    assert np.abs(coarse / fine - 1).max() < 1e-3
+
+
+# Measured with the orders of the reference (the ground reflecting each into the next):
+# at most 3.6 % (60), 8.3 % (10) and 20 % (2) off, the GPU's multiple scattering low near
+# the horizon as above it. The issue asks for 25 % at 10 degrees.
+GROUND_BOUNDS = {60.0: 0.05, 10.0: 0.10, 2.0: 0.25}
+
+
+@pytest.mark.slow
+def test_the_ground_below_the_horizon_is_held_to_the_reference(device):
+    """The planet's ground at the default albedo 0.3, lit by the sun and the sky and seen
+    through the air, just below the horizon and down to 37 degrees below it, towards the
+    sun, across and away from it: each ray within GROUND_BOUNDS of the float64 reference
+    (its own ground term and orders), and lit: brighter than at albedo 0."""
+    effects = ("rayleigh", "mie", "ozone", "multiple", "sun_disc")
+    solved = AtmosphereReference(Atmosphere(effects=effects))
+    solved.solve_multiple(orders=4, grid=(12, 24, 24, 12))
+    horizon = -math.sqrt(EARTH.altitude * (2 * R + EARTH.altitude)) / (R + EARTH.altitude)
+    directions = _around(horizon - np.array([0.002, 0.01, 0.05, 0.2, 0.6]))
+    errors = {}
+    for elevation in GROUND_BOUNDS:
+        model = Atmosphere(sun_elevation=elevation, effects=effects)
+        scene = Scene(sky=Sky(atmosphere=model, face_size=8), spheres=(), floor=None)
+        gpu = atmosphere_view(device, scene, FLOAT_CUBE, directions)
+        assert gpu[:, 3].all()  # every one ends on the ground
+        reference = AtmosphereReference(model)
+        reference.adopt_multiple(solved)
+        full, _ = reference.sky(directions, model.sun)
+        errors[elevation] = float(np.abs(gpu[:, :3] / full - 1).max())
+        black = replace(model, ground_albedo=0.0)
+        dark = atmosphere_view(device, scene.with_sky(atmosphere=black), FLOAT_CUBE, directions)
+        assert (gpu[:, :3] > dark[:, :3]).all(), elevation
+    assert all(errors[e] <= bound for e, bound in GROUND_BOUNDS.items()), errors
 
 
 @pytest.mark.slow
@@ -225,11 +311,17 @@ def test_the_sun_disc_carries_the_sun_s_irradiance_through_the_air(device):
     sun's irradiance times the transmittance towards it."""
     elevation = 30.0
     air = ["rayleigh", "mie", "ozone"]
-    disc = baked(device, sun_elevation=elevation, effects=["sun_disc"])  # nothing else
+    # Nothing else: no air, a black ground.
+    disc = baked(device, sun_elevation=elevation, effects=["sun_disc"], ground_albedo=0.0)
     sky_only = baked(device, sun_elevation=elevation, effects=air)
     with_disc = baked(device, sun_elevation=elevation, effects=[*air, "sun_disc"])
     solid = _texel_solid_angles(FACE)
     assert abs((disc[..., 0] * solid).sum() - 1.0) < 0.01  # no air: all of it
+    # And a ground of albedo 0.3 under it, lit by the sun alone: its radiance 0.3 / pi
+    # sin(e) over the lower hemisphere's 2 pi adds 2 x 0.3 sin(e).
+    lit = baked(device, sun_elevation=elevation, effects=["sun_disc"], ground_albedo=0.3)
+    ground = 2 * 0.3 * math.sin(math.radians(elevation))
+    assert abs((lit[..., 0] * solid).sum() - (1.0 + ground)) < 0.01
     model = Atmosphere(sun_elevation=elevation, effects=air)
     mu_s = math.sin(math.radians(elevation))
     through = AtmosphereReference(model).sun_transmittance(model.altitude, mu_s)
@@ -257,6 +349,7 @@ def test_the_sun_disc_keeps_its_energy_at_every_radius_and_face_size(device, rad
             sun_azimuth=azimuth,
             sun_angular_radius=radius,
             effects=["sun_disc"],
+            ground_albedo=0.0,  # the disc's energy alone
         )
         scene = Scene(
             sky=Sky(atmosphere=Atmosphere(**keys), face_size=face), spheres=(), floor=None
@@ -281,7 +374,9 @@ def test_the_disc_at_the_most_steps_stays_in_lavapipe_s_loop_budget(device):
     smaller discs on their own 1024 points) all of it is there."""
     solid = _texel_solid_angles(16)
     for radius in (0.0078125, 0.015625, 0.03125):  # 256, 128 and 64 subsamples at face 16
-        model = Atmosphere(sun_angular_radius=radius, sun_elevation=30.0, effects=["sun_disc"])
+        model = Atmosphere(
+            sun_angular_radius=radius, sun_elevation=30.0, effects=["sun_disc"], ground_albedo=0.0
+        )
         scene = Scene(sky=Sky(atmosphere=model, face_size=16), spheres=(), floor=None)
         settings = RenderSettings(texel_format="rgba32float", atmosphere_steps=4096)
         energy = float((sky_layers(scene, settings, device)[..., 0] * solid).sum())
@@ -401,15 +496,30 @@ def test_plans_build_only_the_effects_asked_for():
         return make_plan(scene).cubemap.atmosphere
 
     everything = plan(EFFECTS)
-    assert [p.target for p in everything.passes] == ["transmittance", "multiscatter", "cube"]
+    targets = ["transmittance", "multiscatter", "ground", "cube"]
+    assert [p.target for p in everything.passes] == targets
+    assert everything.passes[2].reads == (
+        "atmosphere parameters",
+        "transmittance LUT",
+        "LUT sampler",
+        "multiple-scattering LUT",
+    )
+    assert "ground irradiance LUT" in everything.passes[-1].reads
     single = plan(["rayleigh", "mie"])
-    assert [p.target for p in single.passes] == ["transmittance", "cube"]
+    assert [p.target for p in single.passes] == ["transmittance", "ground", "cube"]
     sky = single.passes[-1]
     assert "atmosphere_single" in sky.shader and "atmosphere_multiple" not in sky.shader
     constants = dict(sky.constants)
     assert constants["use_ozone"] == 0 and constants["sun_disc"] == 0
     assert constants["use_rayleigh"] == 1 and constants["use_mie"] == 1
-    assert [p.sun for p in everything.passes] == [False, False, True]
+    assert [p.sun for p in everything.passes] == [False, False, False, True]
+    # A black ground reflects nothing: no ground LUT, nothing of it bound or joined.
+    scene = Scene(sky=Sky(atmosphere=Atmosphere(ground_albedo=0.0)), spheres=(), floor=None)
+    black = make_plan(scene).cubemap.atmosphere
+    assert [p.target for p in black.passes] == ["transmittance", "multiscatter", "cube"]
+    assert "atmosphere_ground_black" in black.passes[-1].shader
+    assert "ground irradiance LUT" not in black.passes[-1].reads
+    assert "atmosphere_ground_lit" in everything.passes[-1].shader
 
 
 @pytest.mark.parametrize(
@@ -520,6 +630,8 @@ def test_the_plan_lists_each_pass_and_leaves_out_what_is_not_asked(cli):
     everything = cli("plan", "--sky-model", "atmosphere").stdout
     assert "atmosphere pass transmittance LUT: 256x64, 40 steps a texel" in everything
     assert "atmosphere pass multiple-scattering LUT: 32x32, 64 directions x 20 steps" in everything
+    ground = "atmosphere pass ground irradiance LUT: 128x1, 1024 directions x 32 steps"
+    assert f"{ground}, 0.00 MiB, once" in everything
     assert (
         "sky bake: 6 x 256x256, 48 steps a texel, 3.00 MiB, re-run when the sun moves" in everything
     )
@@ -583,7 +695,8 @@ def test_a_still_sun_costs_nothing_a_frame_and_a_moved_one_only_its_bake(device)
     before = renderer.render(0.0, (160, 120))
     pipelines = renderer.stats.pipelines_created
     resources = renderer.scene_renderer.sky_cube.builder.resources
-    luts = {name: resources[name] for name in ("transmittance LUT", "multiple-scattering LUT")}
+    names = ("transmittance LUT", "multiple-scattering LUT", "ground irradiance LUT")
+    luts = {name: resources[name] for name in names}
     renderer.scene_renderer.move_sun(9.0, 0.0)
     after = renderer.render(0.0, (160, 120))
     assert renderer.stats.pipelines_created == pipelines

@@ -194,7 +194,7 @@ def test_the_tiles_give_the_bytes_of_one_dispatch(device, budget):
 
     dispatched_whole()
     tiled.run(budget=budget)
-    for name in ("transmittance LUT", "multiple-scattering LUT"):
+    for name in ("transmittance LUT", "multiple-scattering LUT", "ground irradiance LUT"):
         ours, theirs = whole.texture(name), tiled.texture(name)
         assert np.array_equal(_lut(device, ours), _lut(device, theirs)), name
     first = read_cube(device, faces[0])

@@ -109,7 +109,7 @@ def run_scene_bench(frames: int = 100, size=(640, 480), json_path=None) -> list[
     )
     for row in atmosphere:
         passes = ", ".join(f"{name} {ms:.2f}" for name, ms in row["passes"].items())
-        print(f"  {row['effects']:<46} {row['total_ms']:8.2f}  ({passes})")
+        print(f"  {row['effects']:<62} {row['total_ms']:8.2f}  ({passes})")
     if json_path is not None:
         write_json(json_path, records, atmosphere=atmosphere)
     return records
@@ -131,12 +131,18 @@ def atmosphere_pass_rows(device) -> list[dict]:
     from .atmosphere_study import atmosphere_scene, pass_gpu_ms
 
     rows = []
-    for effects in ATMOSPHERE_EFFECTS:
-        scene = atmosphere_scene(Atmosphere(effects=effects), face_size=256)
+    # Each effect set at the default ground (albedo 0.3: its irradiance LUT built), and
+    # every effect over a black ground (albedo 0), which builds no ground LUT.
+    cases = [(effects, None) for effects in ATMOSPHERE_EFFECTS]
+    cases.append((ATMOSPHERE_EFFECTS[0], 0.0))
+    for effects, albedo in cases:
+        ground = {} if albedo is None else {"ground_albedo": albedo}
+        scene = atmosphere_scene(Atmosphere(effects=effects, **ground), face_size=256)
         times = pass_gpu_ms(device, scene)
+        named = " + ".join(effects) + ("" if albedo is None else f", ground_albedo {albedo:g}")
         rows.append(
             {
-                "effects": " + ".join(effects),
+                "effects": named,
                 "passes": times,
                 "total_ms": sum(times.values()),
             }

@@ -54,6 +54,8 @@ def atmosphere_view(device, scene, settings, directions) -> np.ndarray:
     resources[3] = made["transmittance LUT"].create_view()
     if "multiple-scattering LUT" in made:
         resources[5] = made["multiple-scattering LUT"].create_view()
+    if "ground irradiance LUT" in made:
+        resources[6] = made["ground irradiance LUT"].create_view()
     shaders = (*sky.shader, "checks/atmosphere_view")
     constants = {k: v for k, v in sky.constants}
     return map_directions(

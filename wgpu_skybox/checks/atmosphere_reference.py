@@ -8,17 +8,27 @@ scattering (``orders``, from the second up) on a float64 grid of the radiance fi
 which depends only on (altitude, sun cosine, view cosine, azimuth from the sun) for a
 spherical planet: each order's source is the phase-weighted integral of the previous
 order's radiance over the sphere (quadrature rows normalised, so each scattering keeps
-its energy), each order's radiance that source integrated along every grid ray. The
-ground is black for the orders above the first (the tests compare at albedo 0).
+its energy), each order's radiance that source integrated along every grid ray; where
+a grid ray meets the ground, it sees the ground lit by the sun (order 1) and by the
+previous order's light falling on it (each next order). A view ray that meets the ground
+sees it lit by the sun and by the sky: the sky's irradiance there is this reference's
+own radiance seen from the ground, integrated over the hemisphere (``ground_integral``).
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
 OZONE_PEAK, OZONE_HALF_WIDTH = 25e3, 15e3
 CHUNK = 1 << 15  # sample points a batch, so the sun march fits in memory
 _INTEGRALS = {}  # density integrals by geometry and rays: shared by models of one planet
+# The sky's irradiance on the ground is integrated at sun cosines on a grid of this
+# spacing and interpolated between them (cubic, four nodes): it is smooth in the sun's
+# cosine, and a view's ground points each need it at their own.
+GROUND_NODE_SPACING = 1.0 / 256.0
+_GROUND_NODES = {}  # (air, quadrature, multiple) -> (the orders' solution, {node: irradiance})
 
 
 def rayleigh_phase(nu):
@@ -35,9 +45,18 @@ def mie_phase(nu, g):
 class AtmosphereReference:
     """The sky of an atmosphere.Atmosphere, in float64."""
 
-    def __init__(self, model, view_steps: int = 500, sun_steps: int = 200):
+    def __init__(
+        self,
+        model,
+        view_steps: int = 500,
+        sun_steps: int = 200,
+        ground_quadrature: tuple = (16, 32, 80, 50),
+    ):
         self.model = model
         self.view_steps, self.sun_steps = view_steps, sun_steps
+        # The ground's irradiance: Gauss-Legendre nodes in mu, azimuths over [0, pi], and
+        # the view and sun steps of each of those directions' rays.
+        self.ground_quadrature = tuple(ground_quadrature)
         self.R = float(model.planet_radius)
         self.H = float(model.atmosphere_height)
         on = {name: model.has(name) for name in ("rayleigh", "mie", "ozone")}
@@ -173,7 +192,13 @@ class AtmosphereReference:
     def sky(self, directions, sun, with_multiple: bool = True):
         """Radiance (N, 3) seen along each unit direction (N, 3), and the transmittance to
         the ray's end (N, 3), per unit sun irradiance times ``sun_irradiance``; the sun's
-        disc is left out (the tests check its energy apart)."""
+        disc is left out (the tests check its energy apart). A ray that meets the ground
+        sees it lit by the sun and the sky: albedo / pi (T_sun mu_g + E_sky(mu_g))."""
+        light, end = self._sky(directions, sun, with_multiple, lit_ground=True)
+        return light * self.model.sun_irradiance, end
+
+    def _sky(self, directions, sun, with_multiple: bool, lit_ground: bool):
+        """sky()'s radiance per unit sun irradiance; the ground black unless ``lit_ground``."""
         m = self.model
         d = np.asarray(directions, float)
         sun = np.asarray(sun, float)
@@ -205,19 +230,89 @@ class AtmosphereReference:
             source = source + self.multiple_source(points, directions_at, sun, h_t)
         light = np.einsum("pvc,pvc,pv->pc", through, source, dt)
         end = np.exp(-step_depth.sum(axis=1))
-        if m.ground_albedo > 0.0:
-            ground_point = start + t_max[:, None] * d
+        if lit_ground and m.ground_albedo > 0.0 and ground.any():
+            ground_point = start[ground] + t_max[ground, None] * d[ground]
             up = ground_point / np.linalg.norm(ground_point, axis=1, keepdims=True)
-            mu_g = up @ sun
-            lit = self.sun_transmittance(np.zeros(len(d)), mu_g) * np.maximum(mu_g, 0.0)[:, None]
-            light += np.where(ground[:, None], end * lit * m.ground_albedo / np.pi, 0.0)
-        return light * m.sun_irradiance, end
+            mu_g = np.clip(up @ sun, -1.0, 1.0)
+            lit = self.sun_transmittance(np.zeros(len(mu_g)), mu_g) * np.maximum(mu_g, 0.0)[:, None]
+            lit = lit + self.ground_irradiance(mu_g, with_multiple)
+            light[ground] += end[ground] * lit * m.ground_albedo / np.pi
+        return light, end
+
+    # -- the ground, lit by the sky --------------------------------------------------------------
+
+    def ground_irradiance(self, mu_s, with_multiple: bool = True):
+        """The sky's irradiance (N, 3) on the ground (altitude 0), per unit sun
+        irradiance, with the sun at each cosine ``mu_s`` (N,) there: integrated at the
+        grid's sun cosines (GROUND_NODE_SPACING) by ``ground_integral`` and interpolated
+        between the four nearest (Lagrange, cubic)."""
+        mu_s = np.clip(np.asarray(mu_s, float), -1.0, 1.0)
+        x = (mu_s + 1.0) / GROUND_NODE_SPACING
+        last = round(2.0 / GROUND_NODE_SPACING)
+        first = np.clip(np.floor(x).astype(np.int64) - 1, 0, last - 3)
+        nodes = self._ground_nodes(np.unique(first[:, None] + np.arange(4)), with_multiple)
+        out = np.zeros((len(mu_s), 3))
+        for k in range(4):
+            weight = 1.0
+            for j in range(4):
+                if j != k:
+                    weight = weight * (x - (first + j)) / (k - j)
+            out += weight[:, None] * np.array([nodes[i] for i in first + k])
+        return out
+
+    def _ground_nodes(self, indices, with_multiple: bool) -> dict:
+        """The ground's irradiance at grid nodes ``indices``, each integrated once for
+        this air and quadrature (kept across references of the same planet and air)."""
+        m = self.model
+        multiple = with_multiple and m.has("multiple")
+        if multiple and self.multiple is None:
+            self.solve_multiple()
+        air = replace(m, sun_elevation=0.0, sun_azimuth=0.0, altitude=0.0)
+        key = (air, self.ground_quadrature, multiple)
+        solution = self.multiple if multiple else None
+        if key not in _GROUND_NODES or _GROUND_NODES[key][0] is not solution:
+            if len(_GROUND_NODES) >= 8:
+                _GROUND_NODES.pop(next(iter(_GROUND_NODES)))
+            _GROUND_NODES[key] = (solution, {})  # the orders' solution kept with its nodes
+        known = _GROUND_NODES[key][1]
+        wanted = [int(i) for i in indices if int(i) not in known]
+        if wanted:
+            mu = np.array(wanted, float) * GROUND_NODE_SPACING - 1.0
+            for i, e in zip(wanted, self.ground_integral(mu, with_multiple)):
+                known[i] = e
+        return known
+
+    def ground_integral(self, mu_s, with_multiple: bool = True):
+        """The sky's irradiance (N, 3) on the ground per unit sun irradiance for the sun
+        at each cosine ``mu_s`` (N,): 2 x the integral over mu in (0, 1) and the azimuth
+        phi from the sun in [0, pi] of L(mu, phi) mu (the sky is symmetric about the
+        sun's vertical plane), L this reference's radiance seen from the ground, on
+        Gauss-Legendre nodes in mu by midpoints in phi (``ground_quadrature``)."""
+        rows, azimuths, view_steps, sun_steps = self.ground_quadrature
+        below = replace(self.model, altitude=0.0)
+        eye = AtmosphereReference(below, view_steps, sun_steps, self.ground_quadrature)
+        if with_multiple and below.has("multiple"):
+            eye.adopt_multiple(self)
+        nodes, weights = np.polynomial.legendre.leggauss(rows)
+        mu, w_mu = 0.5 * (nodes + 1.0), 0.5 * weights  # on (0, 1)
+        phi = (np.arange(azimuths) + 0.5) * np.pi / azimuths
+        mm, pp = np.meshgrid(mu, phi, indexing="ij")
+        side = np.sqrt(1.0 - mm * mm)
+        directions = np.stack([side * np.cos(pp), mm, side * np.sin(pp)], -1).reshape(-1, 3)
+        weight = 2.0 * w_mu[:, None] * mu[:, None] * np.full(azimuths, np.pi / azimuths)
+        out = []
+        for c in np.atleast_1d(np.asarray(mu_s, float)):
+            sun = np.array([np.sqrt(max(1.0 - c * c, 0.0)), c, 0.0])
+            light, _ = eye._sky(directions, sun, with_multiple, lit_ground=False)
+            out.append(weight.reshape(-1) @ light)
+        return np.array(out).reshape(-1, 3)
 
     # -- multiple scattering by orders, on a grid ----------------------------------------------
 
     def solve_multiple(self, orders: int = 4, grid=(12, 24, 24, 12), ray_steps: int = 48):
         """Solve the orders 2 .. orders + 1 of the radiance field on a grid of (altitude,
-        sun cosine, view cosine, azimuth from the sun); kept for ``multiple_source``."""
+        sun cosine, view cosine, azimuth from the sun), the ground reflecting each order
+        into the next at ``ground_albedo``; kept for ``multiple_source``."""
         n_h, n_s, n_mu, n_phi = grid
         H = self.H
         self.grid_h = H * (np.arange(n_h) / (n_h - 1)) ** 2
@@ -255,12 +350,25 @@ class AtmosphereReference:
             s_r * rayleigh_phase(nu)[..., None] + s_m * mie_phase(nu, self.model.mie_g)[..., None]
         ) * self.sun_transmittance(h_t, mu_s_t)
         radiance = np.einsum("...vc,...vc,...v->...c", through, first, dt)  # order 1
+        albedo = float(self.model.ground_albedo)
+        if albedo > 0.0:
+            # The grid's rays that meet the ground see it lit by the sun in order 1, and
+            # by each order's light falling on it in the next.
+            end = np.exp(-depth.sum(axis=-2))
+            ground_point = origin + t_max[..., None] * w
+            up_g = ground_point / np.linalg.norm(ground_point, axis=-1, keepdims=True)
+            mu_g = np.clip(np.einsum("...c,...c->...", up_g, sun), -1, 1)
+            seen = np.where(ground[..., None], end * albedo / np.pi, 0.0)
+            sunlit = self.sun_transmittance(np.zeros_like(mu_g), mu_g)
+            radiance += seen * sunlit * np.maximum(mu_g, 0.0)[..., None]
         phase_r, phase_m = self._phase_matrices()
         scat_r = self.beta_r * np.exp(-self.grid_h / self.model.rayleigh_scale_height)[:, None]
         scat_m = self.beta_m * np.exp(-self.grid_h / self.model.mie_scale_height)
         total = np.zeros_like(radiance)
         coords = self._grid_coordinates(points, w_b, sun_b, h_t)
         for _ in range(orders):
+            if albedo > 0.0:
+                falling = self._grid_ground_irradiance(radiance)  # (n_s, 3)
             flat = radiance.reshape(n_h, n_s, n_mu * n_phi, 3)
             source = np.einsum("de,hsec->hsdc", phase_r, flat) * scat_r[:, None, None, :]
             source += np.einsum("de,hsec->hsdc", phase_m, flat) * scat_m[:, None, None, None]
@@ -269,7 +377,19 @@ class AtmosphereReference:
             radiance = np.einsum(
                 "...vc,...vc,...v->...c", through, self._interpolate(source, coords), dt
             )
+            if albedo > 0.0:
+                reflected = [np.interp(mu_g, self.grid_s, falling[:, c]) for c in range(3)]
+                radiance += seen * np.stack(reflected, axis=-1)
         self.multiple = total  # the source of orders 2 .. orders + 1, per metre
+
+    def _grid_ground_irradiance(self, radiance):
+        """The irradiance (n_s, 3) on the ground of a radiance field on the grid: its
+        rays at altitude 0 going up, times their cosine and their cells' solid angle
+        (the azimuth's half doubled)."""
+        n_mu, n_phi = len(self.grid_mu), len(self.grid_phi)
+        up = self.grid_mu > 0.0
+        weight = self.grid_mu[up] * (2.0 / n_mu) * (2.0 * np.pi / n_phi)
+        return np.einsum("smpc,m->sc", radiance[0][:, up], weight)
 
     def adopt_multiple(self, other: AtmosphereReference) -> None:
         """Take ``other``'s solution of the orders (the same planet and air: the field

@@ -3,7 +3,8 @@
 ``Atmosphere`` holds the model's keys (Hillaire's Earth by default, SI units), checked
 once; ``atmosphere_plan`` turns it and the settings into the compute passes that build
 the sky (docs/formulas.md, section 13): a transmittance LUT, a multiple-scattering LUT
-when "multiple" is asked, and the bake of the cube's faces. An effect left out removes
+when "multiple" is asked, the ground's irradiance LUT when the ground reflects light
+(``ground_albedo`` > 0), and the bake of the cube's faces. An effect left out removes
 its pass or its term at compile time (override constants), not only its value.
 """
 
@@ -17,7 +18,13 @@ from ..runtime.arguments import check_number, check_vector, excerpt
 EFFECTS = ("rayleigh", "mie", "ozone", "multiple", "sun_disc")
 # The multiple-scattering LUT's directions (an 8 x 8 grid on the sphere).
 MULTISCATTER_DIRECTIONS = 64
-LUT_FORMAT = "rgba16float"  # both LUTs: filterable, a storage format everywhere
+# The ground's irradiance LUT (a lit ground, ground_albedo > 0): its texels over the
+# sun's cosine at the ground, from -1 to 1, and its hemisphere's quadrature, rows of
+# mu^2 by azimuths from the sun over [0, pi], each direction marched in GROUND_STEPS.
+GROUND_IRRADIANCE_SIZE = 128
+GROUND_ROWS, GROUND_AZIMUTHS = 64, 16
+GROUND_STEPS = 32
+LUT_FORMAT = "rgba16float"  # every LUT: filterable, a storage format everywhere
 LUT_TEXEL_BYTES = 8
 MAX_ALTITUDE_FACTOR = 100.0  # the eye may be up to 100 planet radii above the ground
 
@@ -39,7 +46,9 @@ class Atmosphere:
 
     Densities are per metre at the ground (Rayleigh and Mie exponential, ozone a tent
     of peak 1 at 25 km, 0 at 10 and 40 km); ``sun_irradiance`` is the sun's white
-    irradiance at the top of the atmosphere, the unit the radiance comes out in.
+    irradiance at the top of the atmosphere, the unit the radiance comes out in;
+    ``ground_albedo`` the ground's Lambertian albedo (Bevy's Earth: 0.3), lit by the sun
+    and the sky, 0 a black ground.
     ``effects``: any subset of EFFECTS; each one left out is not built.
     """
 
@@ -55,7 +64,7 @@ class Atmosphere:
     mie_scale_height: float = 1200.0
     mie_g: float = 0.8
     ozone_absorption: tuple = (0.650e-6, 1.881e-6, 0.085e-6)
-    ground_albedo: float = 0.0
+    ground_albedo: float = 0.3
     sun_irradiance: float = 1.0
     sun_angular_radius: float = 0.004675
     effects: tuple = field(default=EFFECTS)

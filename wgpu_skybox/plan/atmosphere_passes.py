@@ -5,6 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..model.atmosphere import (
+    GROUND_AZIMUTHS,
+    GROUND_IRRADIANCE_SIZE,
+    GROUND_ROWS,
+    GROUND_STEPS,
     LARGEST,
     LUT_FORMAT,
     LUT_TEXEL_BYTES,
@@ -85,10 +89,54 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
             )
         )
     scattering = "atmosphere_multiple" if multiple else "atmosphere_single"
+    reads_multiple = (BindingPlan(5, "multiple-scattering LUT", "texture"),) if multiple else ()
+    # A black ground reflects nothing: no LUT of its light, nothing bound for it.
+    lit_ground = model.ground_albedo > 0.0
+    if lit_ground:
+        directions = GROUND_ROWS * GROUND_AZIMUTHS
+        passes.append(
+            ComputePassPlan(
+                name="ground irradiance LUT",
+                shader=(
+                    "atmosphere",
+                    scattering,
+                    "atmosphere_march",
+                    "atmosphere_ground_irradiance",
+                ),
+                entry="cs_ground_irradiance",
+                constants=(
+                    *flags,
+                    ("ground_steps", GROUND_STEPS),
+                    ("ground_rows", GROUND_ROWS),
+                    ("ground_azimuths", GROUND_AZIMUTHS),
+                ),
+                target="ground",
+                size=(GROUND_IRRADIANCE_SIZE, 1),
+                steps=f"{directions} directions x {GROUND_STEPS} steps",
+                memory_bytes=GROUND_IRRADIANCE_SIZE * LUT_TEXEL_BYTES,
+                bindings=(
+                    _PARAMETERS,
+                    BindingPlan(2, "ground irradiance LUT", "storage"),
+                    *_READS_TRANSMITTANCE,
+                    *reads_multiple,
+                ),
+                steps_per_texel=directions * GROUND_STEPS,
+                **_TILED,
+            )
+        )
+    ground = "atmosphere_ground_lit" if lit_ground else "atmosphere_ground_black"
     passes.append(
         ComputePassPlan(
             name="sky bake",
-            shader=("cube_grid", "storage_out", "atmosphere", scattering, "atmosphere_sky"),
+            shader=(
+                "cube_grid",
+                "storage_out",
+                "atmosphere",
+                scattering,
+                ground,
+                "atmosphere_march",
+                "atmosphere_sky",
+            ),
             entry="cs_atmosphere",
             constants=(
                 *flags,
@@ -104,7 +152,8 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
                 BindingPlan(0, "cube grid", "uniform"),
                 _PARAMETERS,
                 *_READS_TRANSMITTANCE,
-                *((BindingPlan(5, "multiple-scattering LUT", "texture"),) if multiple else ()),
+                *reads_multiple,
+                *((BindingPlan(6, "ground irradiance LUT", "texture"),) if lit_ground else ()),
                 BindingPlan(9, "sky cube map", "storage", 0),
                 BindingPlan(10, "sun light", "buffer out"),
             ),
