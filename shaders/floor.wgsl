@@ -122,7 +122,8 @@ fn shade_floor(world: vec3f) -> vec4f {
     var base = display_to_linear(shade * frame.floor_tint);
     let n = vec3f(0.0, 1.0, 0.0);
     if sky_lit {  // [floor] lit = "sky": the checker as a diffuse albedo under the sky
-        base *= irradiance(n) / PI;
+        let sky = irradiance_sky(n) * sky_visibility(world, n);
+        base *= (sky + irradiance_sun(n) * sun_visibility(world)) / PI;
     }
     let v = normalize(frame.eye.xyz - world);
     let w = frame.floor_reflection * pow4(1.0 - cos_between(n, v));

@@ -17,24 +17,26 @@ struct SphereVertex {
 // The sky's light (the mirror's lookup, or the rough metal's prefiltered mip) and the
 // sun's where the scene's passes draw it (sun_drawn.wgsl): a mirror sees its disc, a
 // rough metal gets GGX over it.
-fn shade_metal(n: vec3f, v: vec3f, material: vec4f, roughness: f32) -> vec3f {
+fn shade_metal(p: vec3f, n: vec3f, v: vec3f, material: vec4f, roughness: f32) -> vec3f {
     let c = cos_between(n, v);
     let f0 = display_to_linear(material.rgb) * material.a;
     let fresnel = f0 + (vec3f(1.0) - f0) * pow5(1.0 - c);
     let r = reflect(-v, n);
     var sun = sun_seen(r) * fresnel;  // derivatives in uniform flow
     if roughness > 0.0 {
-        sun = sun_reflected(n, v, f0, roughness);
+        sun = sun_reflected(n, v, f0, roughness) * sun_visibility(p);
     }
     return environment_rough(r, roughness) * fresnel + sun;
 }
 
-// A sphere's colour: a metal, or (reflectivity below 0) a diffuse surface of albedo
-// rgb lit by the sky's irradiance, Lambert's albedo / pi times E(n). The metal is
-// always computed: the analytic sky takes derivatives, which need uniform control flow.
-fn shade_sphere(n: vec3f, v: vec3f, material: vec4f, roughness: f32) -> vec3f {
-    let metal = shade_metal(n, v, material, roughness);
-    let diffuse = display_to_linear(material.rgb) * irradiance(n) / PI;
+// A sphere's colour at `p`: a metal, or (reflectivity below 0) a diffuse surface of
+// albedo rgb lit by the sky's irradiance, Lambert's albedo / pi times E(n), the sun's part
+// of it where no other sphere hides it. The metal is always computed: the analytic sky
+// takes derivatives, which need uniform control flow.
+fn shade_sphere(p: vec3f, n: vec3f, v: vec3f, material: vec4f, roughness: f32) -> vec3f {
+    let metal = shade_metal(p, n, v, material, roughness);
+    let light = irradiance_sky(n) + irradiance_sun(n) * sun_visibility(p);
+    let diffuse = display_to_linear(material.rgb) * light / PI;
     return select(metal, diffuse, sky_lit && material.a < 0.0);
 }
 
@@ -55,5 +57,5 @@ fn vs_sphere(@location(0) normal: vec3f, instance: SphereInstance) -> SphereVert
 fn fs_sphere(in: SphereVertex) -> @location(0) vec4f {
     let n = normalize(in.normal);
     let v = normalize(frame.eye.xyz - in.world);
-    return vec4f(written(shade_sphere(n, v, in.material, in.roughness)), 1.0);
+    return vec4f(written(shade_sphere(in.world, n, v, in.material, in.roughness)), 1.0);
 }

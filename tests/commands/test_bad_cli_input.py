@@ -20,7 +20,7 @@ from wgpu_skybox.plan.memory import set_budget
 
 from helpers import REPO
 from helpers.images import read_png
-from helpers.processes import disk_full_after, run_cli
+from helpers.processes import assert_clear_error, disk_full_after, run_cli, run_main
 
 
 @pytest.fixture(autouse=True)
@@ -30,26 +30,6 @@ def _default_budget_and_adapter():
     yield
     set_budget(None)  # --memory-budget and --adapter in-process set process-wide choices
     prefer_adapter(None)
-
-
-def run_main(capsys, *args):
-    """(exit status, stdout, stderr) of the command line run in this process."""
-    try:
-        status = main([str(a) for a in args])
-    except SystemExit as exit:  # argparse's own errors
-        status = exit.code
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
-def assert_clear_error(status, err, *words):
-    assert status == 2, err
-    assert "Traceback" not in err
-    lines = [line for line in err.splitlines() if "error:" in line]
-    assert len(lines) == 1, err
-    assert len(err) < 2000, f"{len(err)} characters on stderr"
-    for word in words:
-        assert word in lines[0], lines[0]
 
 
 # -- sizes and memory ----------------------------------------------------------------------

@@ -278,3 +278,124 @@ def test_a_rough_metal_under_a_high_sun_shows_one_highlight(samples):
     saturated = inside & (image[..., :3].min(-1) >= 250)
     assert inside.sum() > 30_000  # the sphere is about 220 pixels across
     assert _blobs(saturated) <= 2, _blobs(saturated)
+
+
+def _sphere_hits(points, rays, spheres):
+    """True where the ray from each point along each direction meets a sphere."""
+    hit = np.zeros(rays.shape[:-1], bool)
+    for centre, radius in spheres:
+        oc = points[:, None, :] - np.asarray(centre)
+        b = np.einsum("prc,prc->pr", rays, oc)
+        c = np.einsum("prc,prc->pr", oc, oc) - radius * radius
+        disc = b * b - c
+        hit |= (disc >= 0) & (-b - np.sqrt(np.maximum(disc, 0)) > 0)
+    return hit
+
+
+# A unit sphere resting on the floor, another smaller one beside it, the sun 30 degrees up
+# ahead (towards -Z): their shadows fall towards +Z.
+SHADOW_SPHERES = (((0.0, 1.0, 0.0), 1.0), ((2.5, 0.6, -0.5), 0.6))
+SHADOW_SUN = np.array([0.0, np.sin(np.radians(30.0)), -np.cos(np.radians(30.0))])
+
+
+def test_a_sphere_hides_the_share_of_the_sun_a_monte_carlo_count_finds(device):
+    """Points of the floor across the shadows' umbrae, penumbrae and the light beyond: the
+    share of the sun's disc no sphere hides (two circles' overlap on the sky) against rays
+    to 20,000 points of the disc; at the shadow's edge the penumbra is the sun's size
+    widened by the distance to the sphere. The sun's disc is 10 times its size here, so
+    the penumbrae are wide enough to be sampled."""
+    from wgpu_skybox.checks.shadows import shadow_shares
+
+    radius = 10 * RADIUS
+    z = np.linspace(0.5, 5.5, 41)
+    points = np.concatenate(
+        [np.stack([np.zeros_like(z), np.zeros_like(z), z], -1), [[2.5, 0.0, 0.6], [2.9, 0, 1]]]
+    )
+    got = shadow_shares(device, points, SHADOW_SPHERES, SHADOW_SUN, radius)[:, 0]
+    rng = np.random.default_rng(3)
+    u, w = _basis(SHADOW_SUN)
+    rho = radius * np.sqrt(rng.random(20000))
+    turn = rng.random(20000) * 2 * np.pi
+    rays = SHADOW_SUN + np.tan(rho)[:, None] * (
+        np.cos(turn)[:, None] * u + np.sin(turn)[:, None] * w
+    )
+    rays /= np.linalg.norm(rays, axis=1, keepdims=True)
+    rays = np.broadcast_to(rays, (len(points), *rays.shape))
+    counted = 1.0 - _sphere_hits(points, rays, SHADOW_SPHERES).mean(1)
+    assert np.abs(got - counted).max() < 0.015, np.c_[got, counted]
+    assert counted.min() == 0.0 and counted.max() == 1.0  # umbra and light both seen
+    assert ((counted > 0.05) & (counted < 0.95)).sum() >= 3  # and penumbrae
+
+
+def test_a_sphere_on_the_floor_takes_its_form_factor_of_the_sky(device):
+    """The share of a uniform sky's irradiance on the floor that the spheres leave,
+    against cosine-weighted rays over the hemisphere: a sphere resting on the floor takes
+    cos(phi) (r / d)^2 of it, half the sky at its point of contact."""
+    from wgpu_skybox.checks.shadows import shadow_shares
+
+    x = np.array([0.02, 0.3, 0.7, 1.0, 1.5, 2.5, 4.0])
+    points = np.stack([x, np.zeros_like(x), np.zeros_like(x) - 2.0 * (x > 3)], -1)
+    got = shadow_shares(device, points, SHADOW_SPHERES[:1], SHADOW_SUN, RADIUS)[:, 1]
+    rng = np.random.default_rng(5)
+    a, b = rng.random(40000), rng.random(40000) * 2 * np.pi
+    rays = np.stack([np.sqrt(a) * np.cos(b), np.sqrt(1 - a), np.sqrt(a) * np.sin(b)], -1)
+    rays = np.broadcast_to(rays, (len(points), *rays.shape))
+    counted = 1.0 - _sphere_hits(points, rays, SHADOW_SPHERES[:1]).mean(1)
+    assert np.abs(got - counted).max() < 0.01, np.c_[got, counted]
+    assert got[0] < 0.01
+
+
+def test_a_sphere_s_shadow_on_the_floor_is_where_the_geometry_puts_it():
+    """A unit sphere on a plain floor (reflection 0) under the sun 30 degrees up, seen from
+    above at 1280x720: along the line through the shadow's middle, the floor's brightness
+    over that of the lit floor is the share of the sun no sphere hides (plus the sky's
+    light). Where it falls from 90 % to 10 % of the way, and so the penumbra's width, is
+    held to rays from the floor to the sun's disc counted in numpy (within 20 %)."""
+    from wgpu_skybox import CameraRig, Floor, Scene, Sky, Sphere, render
+    from wgpu_skybox.model.atmosphere import Atmosphere
+
+    from helpers.colour_reference import srgb_decode
+    from helpers.raytrace import camera_rays
+
+    sphere = Sphere(center=(0.0, 1.0, 0.0), radius=1.0, material="diffuse")
+    model = Atmosphere(sun_elevation=30.0, sun_azimuth=180.0)  # towards +Z: shadow to -Z
+    floor = Floor(lit="sky", light=0.6, dark=0.6, reflection=0.0)
+    camera = CameraRig(eye=(0.0, 9.0, -2.6), target=(0.0, 0.0, -2.5), fov=60)
+    scene = Scene(
+        sky=Sky(atmosphere=model, face_size=64, exposure=1.0, tone_map="linear"),
+        camera=camera,
+        spheres=(sphere,),
+        floor=floor,
+    )
+    width, height = 1280, 720
+    image = srgb_decode(render(0.0, (width, height), scene=scene)[..., 1] / 255.0)
+    rays = camera_rays(camera.eye, camera.target, camera.fov, width, height)
+    t = -camera.eye[1] / rays[..., 1]
+    hit = np.asarray(camera.eye) + t[..., None] * rays
+    column = np.argmin(np.abs(hit[height // 2, :, 0]))  # the line x = 0
+    z = hit[:, column, 2]
+    profile = image[:, column]
+    # The brightness falls off from the lit floor to the umbra's along z < -1.7.
+    lit = np.median(profile[z < -5.2])
+    dark = profile[(z > -3.0) & (z < -2.0)].min()
+    share = (profile - dark) / (lit - dark)
+    along = (z < -2.5) & (z > -5.0)
+    order = np.argsort(z[along])
+    zs, ss = z[along][order], share[along][order]
+    measured = np.interp(0.1, ss[::-1], zs[::-1]) - np.interp(0.9, ss[::-1], zs[::-1])
+    # The same from rays to the disc, in numpy.
+    sun = np.array(model.sun)
+    u, w = _basis(sun)
+    rng = np.random.default_rng(11)
+    rho = model.sun_angular_radius * np.sqrt(rng.random(4000))
+    turn = rng.random(4000) * 2 * np.pi
+    disc = sun + np.tan(rho)[:, None] * (np.cos(turn)[:, None] * u + np.sin(turn)[:, None] * w)
+    disc /= np.linalg.norm(disc, axis=1, keepdims=True)
+    line = np.linspace(-5.0, -2.5, 400)
+    points = np.stack([np.zeros_like(line), np.zeros_like(line), line], -1)
+    rays_to_sun = np.broadcast_to(disc, (len(points), *disc.shape))
+    seen = 1.0 - _sphere_hits(points, rays_to_sun, ((sphere.center, 1.0),)).mean(1)
+    expected = np.interp(0.1, seen[::-1], line[::-1]) - np.interp(0.9, seen[::-1], line[::-1])
+    middle = np.interp(0.5, seen[::-1], line[::-1])
+    assert abs(np.interp(0.5, ss[::-1], zs[::-1]) - middle) < 0.05  # where: within 5 cm
+    assert measured == pytest.approx(expected, rel=0.2), (measured, expected)

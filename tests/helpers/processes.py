@@ -34,3 +34,26 @@ def run_cli(*args, env=None, cwd=None, timeout=120):
         cwd=cwd,
         timeout=timeout,
     )
+
+
+def run_main(capsys, *args):
+    """(exit status, stdout, stderr) of the command line run in this process."""
+    from wgpu_skybox.cli import main
+
+    try:
+        status = main([str(a) for a in args])
+    except SystemExit as exit:  # argparse's own errors
+        status = exit.code
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def assert_clear_error(status, err, *words):
+    """A clear error: exit 2, no traceback, one short line with ``error:`` naming ``words``."""
+    assert status == 2, err
+    assert "Traceback" not in err
+    lines = [line for line in err.splitlines() if "error:" in line]
+    assert len(lines) == 1, err
+    assert len(err) < 2000, f"{len(err)} characters on stderr"
+    for word in words:
+        assert word in lines[0], lines[0]

@@ -6,9 +6,10 @@ naming the argument in the library)."""
 from __future__ import annotations
 
 import pytest
-from test_bad_cli_input import assert_clear_error, run_main
 
 from wgpu_skybox.model.settings import knob_names
+
+from helpers.processes import assert_clear_error, run_main
 
 # -- 7. bench outputs are checked before the study ------------------------------------------
 
@@ -318,8 +319,17 @@ _INTEGRATION = set(knob_names(("atmosphere", "multiple scattering")))  # the atm
 @pytest.mark.parametrize(
     "scene, applies, not_applying",
     [
-        (None, {*knob_names(("cube", "sun")), "sky"}, _INTEGRATION),
-        ("atmosphere", {"texel_format", *_INTEGRATION}, {"bake", "quantize", "sun_edge", "sky"}),
+        # The sun's disc drawn per pixel or baked: the atmosphere's choice alone.
+        (
+            None,
+            {*knob_names(("cube", "sun"))} - {"sun_disc"} | {"sky"},
+            {*_INTEGRATION, "sun_disc"},
+        ),
+        (
+            "atmosphere",
+            {"texel_format", "sun_disc", *_INTEGRATION},
+            {"bake", "quantize", "sun_edge", "sky"},
+        ),
         ("night", set(), {"bake", "sky", *_INTEGRATION}),
     ],
 )

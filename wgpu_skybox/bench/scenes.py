@@ -7,7 +7,8 @@ from dataclasses import replace
 
 from ..gpu.device import adapter_summary, get_device
 from ..gpu.offscreen import OffscreenRenderer
-from ..model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sphere
+from ..model.atmosphere import EFFECTS, Atmosphere
+from ..model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sky, Sphere
 from .speed import load_average, write_json
 from .timers import frame_seconds, gpu_frame_ms
 
@@ -24,8 +25,26 @@ def scene_variants() -> dict:
         )
         for i in range(16)
     )
+    # The physical sky's sun (face 64: what is timed is the frame, not the bake): drawn
+    # per pixel with the metals' GGX over it and the spheres' shadows, drawn alone, none.
+    model = Atmosphere(sun_elevation=30.0, sun_azimuth=140.0)
+    lit_sky = Sky(atmosphere=model, face_size=64)
+    sunlit = replace(
+        seed,
+        sky=lit_sky,
+        floor=Floor(lit="sky"),
+        spheres=(replace(seed.spheres[0], material="gold", roughness=0.3),),
+    )
+    sunless = replace(
+        sunlit, sky=Sky(atmosphere=replace(model, effects=EFFECTS[:-1]), face_size=64)
+    )
     return {
         "full (the seed)": seed,
+        "physical sky: sun, its light, shadows": sunlit,
+        "physical sky: sun drawn, no shadows": replace(
+            sunlit, floor=Floor(), spheres=(replace(seed.spheres[0], material="chrome"),)
+        ),
+        "physical sky: no sun": sunless,
         "clear only (nothing drawn)": Scene(camera=fixed, sky=None, spheres=(), floor=None),
         "floor + sky (no sphere)": replace(seed, spheres=()),
         "floor without reflection": replace(seed, floor=Floor(reflection=0.0)),

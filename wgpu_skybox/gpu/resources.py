@@ -7,6 +7,7 @@ One ``SharedResources`` belongs to one SceneRenderer. The executor and the probe
 
 from __future__ import annotations
 
+import numpy as np
 import wgpu
 
 from ..model.geometry import mesh_data
@@ -76,6 +77,20 @@ class SharedResources:
                     "buffer": {"type": "read-only-storage"},
                 }
             )
+        # The spheres' centres and radii, for their shadows where the plan has them.
+        self.shadow_buffer = None
+        if plan.shadows:
+            spheres = np.array([(*s.center, s.radius) for s in plan.spheres], np.float32)
+            self.shadow_buffer = device.create_buffer_with_data(
+                label="sphere shadow buffer", data=spheres, usage=wgpu.BufferUsage.STORAGE
+            )
+            frame_entries.append(
+                {
+                    "binding": 2,
+                    "visibility": wgpu.ShaderStage.FRAGMENT,
+                    "buffer": {"type": "read-only-storage"},
+                }
+            )
         self.frame_layout = device.create_bind_group_layout(
             label="frame bind group layout", entries=frame_entries
         )
@@ -106,6 +121,8 @@ class SharedResources:
         entries = [{"binding": 0, "resource": {"buffer": buffer}}]
         if self.irradiance_buffer is not None:
             entries.append({"binding": 1, "resource": {"buffer": self.irradiance_buffer}})
+        if self.shadow_buffer is not None:
+            entries.append({"binding": 2, "resource": {"buffer": self.shadow_buffer}})
         bind_group = self.device.create_bind_group(
             label=f"{label} bind group", layout=self.frame_layout, entries=entries
         )

@@ -83,6 +83,10 @@ def make_plan(
         if model.has("sun_disc") and settings.sun_disc == "drawn":
             sun = (model.sun_angular_radius, _horizon_cos(model))
 
+    # Shadows only where a sphere can hide the drawn sun from something it lights: the
+    # floor or a diffuse sphere lit by the sky, a rough metal's highlight.
+    shadows = sun is not None and bool(scene.spheres) and (bool(lit) or rough)
+
     cubemap = None
     if environment == "cube":  # a sky sampled from a cube: the skybox pass needs it
         light = bool(lit) or sun is not None
@@ -112,6 +116,7 @@ def make_plan(
         probe_spheres=probe_spheres,
         sphere_triangles=sphere_mesh[1] if sphere_mesh else 0,
         sun=sun,
+        shadows=shadows,
     )
     # Everything after the plan reads these fields only: the pipeline of each pass,
     # what it draws, the spheres in instance order, the probes.
@@ -165,6 +170,7 @@ def make_plan(
         tone_map=tone_map,
         color=color,
         lit=lit,
+        shadows=shadows,
     )
 
 

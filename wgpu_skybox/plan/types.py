@@ -133,6 +133,9 @@ class RenderPlan:
     color: str = "seed"  # how colours reach the frame (scene.OUTPUT_COLORS)
     # What is lit by the irradiance (of the sky, or of the background): "floor", "spheres"
     lit: tuple = ()
+    # True: the spheres cast shadows where the drawn sun lights a surface (the passes
+    # bind each sphere's centre and radius, shaders/shadows.wgsl).
+    shadows: bool = False
     # What the executors need beyond the passes, decided here once:
     spheres: tuple = ()  # the scene's spheres in instance order (the sky's mirrors first)
     probes: tuple = ()  # a ProbePlan for each sphere with its own cube
@@ -206,6 +209,7 @@ class RenderPlan:
             "tone_map": list(self.tone_map) if self.tone_map else None,
             "color": self.color,
             "lit": list(self.lit),
+            "shadows": self.shadows,
             "sky_knobs": self.sky_knobs(),
         }
 
@@ -282,6 +286,13 @@ class RenderPlan:
             lines.append(
                 f"pass {p.name}: pipeline {p.pipeline!r}, {p.instances} instance(s), "
                 f"features [{', '.join(p.features)}], per frame: {per_frame}"
+            )
+        if self.shadows:
+            count = len(self.spheres)
+            lines.append(
+                f"shadows: {count} sphere{'s' if count != 1 else ''} hide the drawn sun (its "
+                "disc's share, two circles' overlap) and the sky (its form factor) where they "
+                "light a surface"
             )
         lines.append(
             "each frame writes: " + (", ".join(self.per_frame) or "nothing (drawn on demand)")

@@ -33,6 +33,7 @@ class PassContext:
     # The physical sky's sun drawn per pixel (shaders/sun.wgsl): (its angular radius, the
     # cosine from the zenith below which a view ray meets the planet), or None.
     sun: tuple | None = None
+    shadows: bool = False  # the spheres' shadows where the drawn sun lights a surface
 
     @property
     def raycast(self) -> bool:
@@ -54,8 +55,10 @@ class PassContext:
         which holds the sun as the probe's faces drew it): the sky's light where it is
         bound, and the sun's disc where the scene's passes draw it."""
         light = ("sky_light",) if self.cubemap is not None and self.cubemap.irradiance else ()
-        sun = ("sun", "sun_drawn") if self.sun is not None and not own else ("sun_none",)
-        return ("common", *ENVIRONMENT_FILES[environment], *light, *sun, *files)
+        drawn = self.sun is not None and not own
+        sun = ("sun", "sun_drawn") if drawn else ("sun_none",)
+        shadows = ("shadows",) if drawn and self.shadows else ("shadows_none",)
+        return ("common", *ENVIRONMENT_FILES[environment], *light, *sun, *shadows, *files)
 
     def irradiance_file(self, surface: str) -> str:
         """Where a surface's diffuse light comes from: the sky cube's harmonics, the flat

@@ -41,6 +41,14 @@ export class Shared {
       this.irradianceBuffer = device.createBuffer({ label: "sky irradiance harmonics", size: this.data.irradiance_bytes, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
       frameEntries.push({ binding: 1, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "read-only-storage" } });
     }
+    // The spheres' centres and radii, for their shadows where the plan has them.
+    this.shadowBuffer = null;
+    if (data.plan.shadows) {
+      const spheres = new Float32Array(data.scene.spheres.flatMap((s) => [...s.center, s.radius]));
+      this.shadowBuffer = device.createBuffer({ label: "sphere shadow buffer", size: spheres.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
+      device.queue.writeBuffer(this.shadowBuffer, 0, spheres);
+      frameEntries.push({ binding: 2, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "read-only-storage" } });
+    }
     this.frameLayout = device.createBindGroupLayout({ label: "frame bind group layout", entries: frameEntries });
     this.environmentLayout = null;
     if (data.plan.passes.some((p) => p.environment === "cube")) {
@@ -102,6 +110,7 @@ export class Shared {
     const buffer = this.device.createBuffer({ label: `${label} uniform buffer`, size: this.data.frame_layout.size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     const entries = [{ binding: 0, resource: { buffer } }];
     if (this.irradianceBuffer) entries.push({ binding: 1, resource: { buffer: this.irradianceBuffer } });
+    if (this.shadowBuffer) entries.push({ binding: 2, resource: { buffer: this.shadowBuffer } });
     const bindGroup = this.device.createBindGroup({ label: `${label} bind group`, layout: this.frameLayout, entries });
     return { buffer, bindGroup };
   }
