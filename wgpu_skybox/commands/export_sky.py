@@ -51,6 +51,13 @@ def add_parser(commands) -> None:
         help="the face size (default the sky's own; a panorama is 4N x 2N)",
     )
     _add_export_options(export)
+    export.add_argument(
+        "--with-sun",
+        action="store_true",
+        help="a physical sky: bake its sun's disc into the images (as --sun-disc baked), "
+        "for tools that do not draw it from the sun's record; by default the images hold "
+        "the sky alone and NAME.sun.json (and an .exr's header) records the sun",
+    )
 
 
 def _add_export_options(parser) -> None:
@@ -78,6 +85,11 @@ def _add_export_options(parser) -> None:
 def run(args) -> None:
     from ..outputs.sky_export import export_sky
 
+    if args.with_sun and args.sun_disc == "drawn":  # both said, and they disagree
+        raise UsageError(
+            "--with-sun bakes the sun's disc into the images and --sun-disc drawn leaves it "
+            "out: give one of them"
+        )
     scene, settings = scene_and_settings(args)
     if args.size is not None:
         if scene.sky is None:
@@ -91,5 +103,6 @@ def run(args) -> None:
         image_format=args.image_format,
         tone_map=args.tone_map,
         exposure=args.exposure,
+        with_sun=args.with_sun,
     )
     print(f"wrote {', '.join(map(shown_path, written))}")

@@ -130,6 +130,16 @@ class Atmosphere:
         return effect in self.effects
 
 
+# The sun disc's limb darkening, I(mu) / I(1) = mu^alpha for R, G, B: the power law fitted
+# to Neckel and Labs (1994), as shaders/sun.wgsl's LIMB_ALPHA (held equal by a test).
+SUN_LIMB_ALPHA = (0.397, 0.503, 0.652)
+
+
+def sun_solid_angle(angular_radius: float) -> float:
+    """The sun disc's solid angle 2 pi (1 - cos r), as 4 pi sin^2(r / 2) (no cancellation)."""
+    return 4.0 * math.pi * math.sin(0.5 * angular_radius) ** 2
+
+
 # The largest value each cube format holds: radiance beyond it is clamped, not infinite.
 LARGEST = {"rgba16float": 65504.0, "rgba32float": 3.4e38}
 

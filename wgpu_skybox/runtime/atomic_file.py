@@ -143,6 +143,38 @@ def write_atomically(path, write, through_links: bool = False) -> None:
     and stays; otherwise, as always for the cache, a link is replaced itself, never
     followed. An OSError always names ``path``.
     """
+    write_atomically_together([(path, write)], through_links)
+
+
+def write_atomically_together(writes, through_links: bool = False) -> None:
+    """write_atomically for several files that go together (an image and its record):
+    every ``(path, write)`` is written to its temporary file first, and only once all
+    of them are on the disk are they renamed into place, one after the other with the
+    signals held, so a full disk or a failed write changes none of them and a Ctrl-C
+    cannot fall between two renames."""
+    from .interrupts import signals_blocked
+
+    staged = []
+    try:
+        for path, write in writes:
+            staged.append(_staged(path, write, through_links))
+        with signals_blocked():
+            while staged:
+                temporary, final, named = staged[0]
+                try:
+                    os.replace(temporary, final)
+                except OSError as exc:
+                    raise OSError(exc.errno, exc.strerror or str(exc), named) from None
+                staged.pop(0)
+    finally:
+        for temporary, _, _ in staged:
+            with contextlib.suppress(OSError):
+                os.unlink(temporary)
+
+
+def _staged(path, write, through_links: bool) -> tuple:
+    """``write`` done into a temporary file beside the file ``path`` names, on the disk
+    and given its permission bits: (temporary, final path, the path as named)."""
     path = Path(path)
     named = str(path)  # errors name what the caller gave, not a link's target
     if through_links:
@@ -168,10 +200,10 @@ def write_atomically(path, write, through_links: bool = False) -> None:
             file.flush()
             os.fsync(file.fileno())
         os.chmod(temporary, mode)
-        os.replace(temporary, path)
     except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(temporary)
         if isinstance(exc, OSError):  # named by the user's path, never the temporary's
             raise OSError(exc.errno, exc.strerror or str(exc), named) from None
         raise
+    return temporary, path, named

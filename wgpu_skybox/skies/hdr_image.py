@@ -228,6 +228,18 @@ def _exr_rgb(channels, header, width: int, height: int) -> np.ndarray:
     )
 
 
+def read_exr_attributes(path) -> dict:
+    """An OpenEXR file's header attributes, its pixels unread: name -> value (a string,
+    a number, or a numpy array for a vector)."""
+    OpenEXR = _openexr()
+    said = []
+    try:
+        with _quiet(said), OpenEXR.File(str(path), header_only=True) as file:
+            return dict(file.header())
+    except Exception as exc:  # OpenEXR raises its own kinds
+        raise HDRImageError(f"not a readable OpenEXR file ({_exr_reason(exc, said)})") from None
+
+
 def read_exr(path) -> np.ndarray:
     """An OpenEXR file's colour as HxWx3 float32 (needs the [hdr] extra: OpenEXR)."""
     OpenEXR = _openexr()
@@ -262,17 +274,26 @@ def encode_radiance(image: np.ndarray) -> bytes:
     return header + rgbe.tobytes()
 
 
-def encode_exr(image: np.ndarray, half: bool = True) -> bytes:
-    """HxWx3 float colours as an OpenEXR file (ZIP-compressed, half or full floats)."""
+def encode_exr(image: np.ndarray, half: bool = True, attributes: dict | None = None) -> bytes:
+    """HxWx3 float colours as an OpenEXR file (ZIP-compressed, half or full floats).
+
+    ``attributes``: more header attributes, name -> a str (string), a float (float), an
+    int (int) or three floats (v3f)."""
     import tempfile
 
     OpenEXR = _openexr()
     pixels = np.ascontiguousarray(image, np.float16 if half else np.float32)
+    extra = {}
+    for name, value in (attributes or {}).items():
+        if isinstance(value, (tuple, list, np.ndarray)):
+            value = np.asarray(value, np.float32).reshape(3)  # OpenEXR's binding: v3f
+        extra[name] = value
     with tempfile.TemporaryDirectory() as folder:
         path = os.path.join(folder, "sky.exr")
         said: list = []
         try:
             header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+            header |= extra
             with _quiet(said), OpenEXR.File(header, {"RGB": pixels}) as file:
                 file.write(path)
         except Exception as exc:  # OpenEXR raises its own kinds
