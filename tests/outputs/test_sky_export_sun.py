@@ -19,6 +19,7 @@ from wgpu_skybox.skies.images import FACE_NAMES, faces_to_layers, panorama_direc
 from helpers import REPO
 
 pytest.importorskip("OpenEXR", reason="the [hdr] extra (pip install OpenEXR)")
+pytestmark = pytest.mark.quick
 
 ELEVATION, AZIMUTH = 20.0, 30.0
 SUN = ("--sky-model", "atmosphere", "--sun-elevation", ELEVATION, "--sun-azimuth", AZIMUTH)
