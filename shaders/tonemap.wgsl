@@ -1,8 +1,23 @@
 // The output pass: the scene, drawn in linear float colour, scaled by the exposure,
 // mapped into [0, 1] by three.js's tone mapping of that name and encoded to sRGB
-// before the 8-bit write (docs/formulas.md, sections 8 and 10).
+// before the 8-bit write (docs/formulas.md, sections 8 and 10). Joined after an
+// irradiance file: irradiance_sh.wgsl under exposure = "auto", else irradiance_none.wgsl.
 
 override exposure: f32 = 1.0;
+// exposure = "auto" (docs/formulas.md, section 14): the exposure set from the sky's
+// irradiance harmonics, which the sky's build rewrites when the sun moves, so the frame
+// is exposed anew with no work of the host's. The rule and its constants are
+// skies/exposure.py's: a flat white incident-light meter facing up reads E lux; EV100 =
+// log2(E S / C), clamped; exposure = L_unit / (1.2 x 2^EV100).
+override auto_exposure: bool = false;
+const SUN_LUX: f32 = 128000.0;  // lux of sun_irradiance = 1
+const LUMINANCE_UNIT: f32 = 128000.0;  // cd/m2 per unit of radiance
+const LUMA: vec3f = vec3f(0.2126, 0.7152, 0.0722);  // Y of linear sRGB
+const ISO: f32 = 100.0;
+const INCIDENT_CALIBRATION: f32 = 250.0;  // ISO 2720's C
+const SATURATION_FACTOR: f32 = 1.2;
+const EV100_MIN: f32 = -2.0;
+const EV100_MAX: f32 = 17.0;
 // 0: ACES filmic (three.js), 1: Reinhard, 2: AgX, 3: Khronos PBR Neutral, 4: linear,
 // 5: none (as three.js's NoToneMapping: no exposure, clamped by the 8-bit write)
 override tone_operator: u32 = 0u;
@@ -99,8 +114,17 @@ fn neutral(colour: vec3f) -> vec3f {
     return mix(c * (new_peak / peak), vec3f(new_peak), g);
 }
 
+fn frame_exposure() -> f32 {
+    if !auto_exposure {
+        return exposure;
+    }
+    let lux = dot(irradiance(vec3f(0.0, 1.0, 0.0)), LUMA) * SUN_LUX;
+    let ev100 = clamp(log2(max(lux, 1e-30) * ISO / INCIDENT_CALIBRATION), EV100_MIN, EV100_MAX);
+    return LUMINANCE_UNIT / (SATURATION_FACTOR * exp2(ev100));
+}
+
 fn tone_mapped(colour: vec3f) -> vec3f {
-    let x = colour * exposure;
+    let x = colour * frame_exposure();
     switch tone_operator {
         case 0u: { return aces_filmic(x); }
         case 1u: { return reinhard(x); }

@@ -15,7 +15,7 @@ import pytest
 from wgpu_skybox.checks.atmosphere_functions import atmosphere_function, atmosphere_view
 from wgpu_skybox.checks.atmosphere_reference import AtmosphereReference
 from wgpu_skybox.model.atmosphere import EFFECTS, Atmosphere, sun_direction
-from wgpu_skybox.model.scene import Scene, Sky
+from wgpu_skybox.model.scene import Floor, Scene, Sky
 from wgpu_skybox.model.settings import RenderSettings
 from wgpu_skybox.outputs.sky_export import sky_layers
 from wgpu_skybox.plan.make import make_plan
@@ -605,8 +605,10 @@ def test_a_still_sun_costs_nothing_a_frame_and_a_moved_one_only_its_bake(device)
 def test_a_change_of_state_runs_again_only_the_passes_whose_input_changed():
     from wgpu_skybox.plan.changes import passes_to_run_again
 
-    sky = Sky(atmosphere=Atmosphere(sun_elevation=5.0), face_size=32)
-    scene = Scene(sky=sky)
+    # A fixed exposure and an unlit floor: no irradiance is built, which a moved sun
+    # would run again too.
+    sky = Sky(atmosphere=Atmosphere(sun_elevation=5.0), face_size=32, exposure=10)
+    scene = Scene(sky=sky, floor=Floor(lit="none"))
     plan = make_plan(scene)
     assert passes_to_run_again(plan, make_plan(scene)) == ()
     moved = make_plan(scene.with_sky(atmosphere=replace(sky.atmosphere, sun_azimuth=30.0)))

@@ -134,25 +134,26 @@ def test_an_exposure_that_would_change_nothing_is_an_error(capsys, tmp_path, out
 def test_an_exported_png_of_the_physical_sky_is_exposed_as_the_frame_is(device, tmp_path):
     """Its --help says "default: the scene's", yet the PNG used exposure 1: a mean of 6
     levels where the frame's sky is 34. Each texel is now the float cube's, at the
-    scene's exposure (10 for the atmosphere), through ACES and the scene's encoding."""
+    scene's exposure (here a fixed 10; "auto" has its own test), through ACES and the
+    scene's encoding."""
     from dataclasses import replace
 
     import numpy as np
 
     from wgpu_skybox import Sky
-    from wgpu_skybox.model.scene import ATMOSPHERE_EXPOSURE, SEED_SCENE
+    from wgpu_skybox.model.scene import SEED_SCENE
     from wgpu_skybox.outputs.sky_export import export_sky, sky_layers
     from wgpu_skybox.plan.make import make_plan
 
     from helpers.colour_reference import srgb_encode, tone_map
     from helpers.images import read_png
 
-    scene = replace(SEED_SCENE, sky=Sky(model="atmosphere", face_size=16))
-    assert scene.sky.exposure == ATMOSPHERE_EXPOSURE == 10.0
+    scene = replace(SEED_SCENE, sky=Sky(model="atmosphere", face_size=16, exposure=10))
+    assert scene.sky.exposure == 10.0
     export_sky(tmp_path / "sky.png", "cross", scene, "seed", device, tone_map="aces")
     image = read_png(tmp_path / "sky.png")[..., :3].astype(np.float64)
     layers = sky_layers(scene, "seed", device).astype(np.float64)
-    mapped = tone_map("aces", layers[4, :, ::-1], ATMOSPHERE_EXPOSURE)  # +Z, mirrored
+    mapped = tone_map("aces", layers[4, :, ::-1], 10.0)  # +Z, mirrored
     if make_plan(scene).color == "srgb":
         mapped = srgb_encode(mapped)
     n = 16

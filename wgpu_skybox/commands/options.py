@@ -27,6 +27,26 @@ def finite(text: str) -> float:
     return value
 
 
+def exposure(text: str) -> float | str:
+    """--exposure: "auto" (set from the sky's light) or a finite number in the one range
+    of scene.check_exposure, said as it says it."""
+    from ..model.choices import MAX_EXPOSURE, MIN_EXPOSURE
+
+    if text.strip() == "auto":
+        return "auto"
+    try:
+        value = finite(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(
+            f'expected "auto" or a finite number, got {text!r}'
+        ) from None
+    if not MIN_EXPOSURE <= value <= MAX_EXPOSURE:
+        raise argparse.ArgumentTypeError(
+            f'exposure must lie in {MIN_EXPOSURE:g}..{MAX_EXPOSURE:g} (or be "auto"), not {text!r}'
+        )
+    return value
+
+
 def vector(text: str) -> tuple[float, float, float]:
     parts = text.split(",")
     if len(parts) != 3:
@@ -166,10 +186,11 @@ def add_colour_options(parser, what: str) -> None:
     )
     colour.add_argument(
         "--exposure",
-        type=finite,
+        type=exposure,
         metavar="X",
         help="HDR skies only: the light is multiplied by X (1e-06..1e+06) before the tone "
-        "map (default: the scene's, else 1, and 10 for the atmosphere)",
+        "map, or auto: X set on the GPU from the sky's light, EV100 of an incident meter "
+        "facing up (default: the scene's, else 1, and auto for the atmosphere)",
     )
     colour.add_argument(
         "--color",

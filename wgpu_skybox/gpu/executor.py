@@ -47,7 +47,8 @@ def _environment(name: str, bindings: FrameBindings):
 
 class OutputPass:
     """The output pass: the scene's float colour exposed, tone mapped and encoded into
-    the target (shaders/tonemap.wgsl), with the constants its plan gives."""
+    the target (shaders/tonemap.wgsl), with the constants its plan gives; under
+    ``auto_exposure`` it reads the sky's irradiance buffer too (binding 1)."""
 
     def __init__(self, resources, planned):
         import wgpu
@@ -58,17 +59,27 @@ class OutputPass:
         module = device.create_shader_module(
             label="tone map shader", code=shader_source(*planned.shader)
         )
-        self.layout = device.create_bind_group_layout(
-            label="tone map bind group layout",
-            entries=[
-                {
-                    "binding": 0,
-                    "visibility": wgpu.ShaderStage.FRAGMENT,
-                    "texture": {"sample_type": "unfilterable-float"},
-                }
-            ],
-        )
+        entries = [
+            {
+                "binding": 0,
+                "visibility": wgpu.ShaderStage.FRAGMENT,
+                "texture": {"sample_type": "unfilterable-float"},
+            }
+        ]
         state = planned.state
+        # exposure = "auto": the sky's irradiance, which the exposure is set from.
+        self.irradiance = resources.irradiance_buffer if state.constant("auto_exposure") else None
+        if self.irradiance is not None:
+            entries.append(
+                {
+                    "binding": 1,
+                    "visibility": wgpu.ShaderStage.FRAGMENT,
+                    "buffer": {"type": "read-only-storage"},
+                }
+            )
+        self.layout = device.create_bind_group_layout(
+            label="tone map bind group layout", entries=entries
+        )
         self.pipeline = device.create_render_pipeline(
             label=planned.pipeline,
             layout=device.create_pipeline_layout(bind_group_layouts=[self.layout]),
@@ -86,10 +97,11 @@ class OutputPass:
 
     def bind(self, scene_view) -> None:
         """Read the scene's float colour from ``scene_view`` (after each resize)."""
+        entries = [{"binding": 0, "resource": scene_view}]
+        if self.irradiance is not None:
+            entries.append({"binding": 1, "resource": {"buffer": self.irradiance}})
         self.bind_group = self.device.create_bind_group(
-            label="tone map bind group",
-            layout=self.layout,
-            entries=[{"binding": 0, "resource": scene_view}],
+            label="tone map bind group", layout=self.layout, entries=entries
         )
 
     def draw(self, render_pass) -> None:

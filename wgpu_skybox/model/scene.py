@@ -45,18 +45,26 @@ from .geometry import FLOOR_HALF_SIZE, SPHERE_CENTER, SPHERE_RADIUS
 from .materials import material_at
 
 MAX_FACE_SIZE = 65536  # the device may allow less: the renderer checks
-# The atmosphere's radiance is in units of the sun's irradiance (a clear sky's is about
-# 0.02-0.1 of it): its default exposure brings a day sky to the middle of the range.
-ATMOSPHERE_EXPOSURE = 10.0
+# An exposure set from the sky's light on the GPU, by the rule of skies/exposure.py
+# (docs/formulas.md, section 14), where the sky is built.
+AUTO_EXPOSURE = "auto"
+# The atmosphere's radiance is in units of the sun's irradiance, from noon's to a
+# twilight's a million times less: its default exposure follows the light.
+ATMOSPHERE_EXPOSURE = AUTO_EXPOSURE
 DIFFUSE = "diffuse"  # a sphere material lit by the sky's irradiance, not a metal
 FLOOR_LIGHTING = ("none", "sky")
 MAX_PROBE_SIZE = 2048
 MAX_SPHERES = 4096
 
 
-def check_exposure(value, name: str = "exposure") -> float:
-    """The one rule for exposure wherever it enters (a sky, an export): a real number in
-    MIN_EXPOSURE..MAX_EXPOSURE (choices.py says why the bound keeps every product finite)."""
+def check_exposure(value, name: str = "exposure") -> float | str:
+    """The one rule for exposure wherever it enters (a sky, an export): "auto" (set from
+    the sky's light, AUTO_EXPOSURE), or a real number in MIN_EXPOSURE..MAX_EXPOSURE
+    (choices.py says why the bound keeps every product finite)."""
+    if isinstance(value, str):
+        if value == AUTO_EXPOSURE:
+            return AUTO_EXPOSURE
+        raise TypeError(f'{name} must be "auto" or a number, not {excerpt(value)}')
     return check_number(value, name, MIN_EXPOSURE, MAX_EXPOSURE)
 
 
@@ -73,6 +81,13 @@ def _check_path(value, name: str):
 class _ModelSun(tuple):
     """A sky's sun that its model chose (the seed's, or the atmosphere's), not one given:
     ``replace(sky, ...)`` hands it back, and it must not read as a sun asked for."""
+
+    __slots__ = ()
+
+
+class _SceneLit(str):
+    """A floor's lighting its scene chose (``lit`` left unset: "sky" under a physical
+    sky, else "none"), not one given: a scene with another sky chooses again."""
 
     __slots__ = ()
 
@@ -98,7 +113,8 @@ class Sky:
     faces: tuple | str | None = None
     image: str | None = None
     # HDR skies only (.hdr, .exr): the frame's exposure and tone map (TONE_MAPS).
-    exposure: float | None = None  # None: 1, or 10 for the atmosphere (ATMOSPHERE_EXPOSURE)
+    # "auto": set from the sky's light (AUTO_EXPOSURE). None: 1, or "auto" for the atmosphere.
+    exposure: float | str | None = None
     tone_map: str | None = None
     # "cross", "panorama" or "faces": what the images are, overriding the guess by
     # aspect (a 4:3 or 3:4 image is taken as a cross only when its empty cells are).
@@ -181,8 +197,8 @@ class Sky:
             object.__setattr__(self, "tone_map", check_choice(tone_map, "tone_map", TONE_MAPS))
         elif self.tone_map is not None or exposure != 1.0:
             raise ValueError(
-                "exposure and tone_map apply to HDR skies (.hdr, .exr); an 8-bit sky "
-                "is shown as it is"
+                "exposure and tone_map apply to HDR skies (.hdr, .exr, the atmosphere); an "
+                "8-bit sky is shown as it is"
             )
 
     def _check_model(self) -> None:
@@ -293,7 +309,9 @@ class Floor:
     light: float = 0.85
     dark: float = 0.28
     tint: tuple = (0.72, 0.74, 0.80)
-    lit: str = "none"  # "sky": the checker lit by the sky's irradiance
+    # "sky": the checker lit by the sky's irradiance; "none": the seed's. Left unset,
+    # its scene's choice: "sky" under a physical sky (layout "atmosphere"), else "none".
+    lit: str = _SceneLit("none")
 
     def __post_init__(self):
         check_choice(self.lit, "lit", FLOOR_LIGHTING)
@@ -380,6 +398,10 @@ class Scene:
         check_instance(self.camera, "camera", CameraRig)
         if self.floor is not None:
             check_instance(self.floor, "floor", Floor)
+            if isinstance(self.floor.lit, _SceneLit):  # not given: the sky's choice
+                physical = self.sky is not None and self.sky.layout == "atmosphere"
+                lit = _SceneLit("sky" if physical else "none")
+                object.__setattr__(self, "floor", replace(self.floor, lit=lit))
         if isinstance(self.spheres, (str, bytes)) or not hasattr(self.spheres, "__iter__"):
             raise TypeError("spheres must be a sequence of Sphere")
         spheres = tuple(self.spheres)

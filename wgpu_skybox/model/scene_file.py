@@ -7,7 +7,7 @@ face_size = 256
 faces = "folder"              # or six images [+X, -X, +Y, -Y, +Z, -Z], or instead
 image = "sky.png"             # a cross (4:3, 3:4) or a panorama (2:1); paths from the file
 layout = "cross"              # or "panorama" | "faces": overrides the guess by aspect
-exposure = 1.0                # HDR skies (.hdr, .exr, the atmosphere: 10) only, and
+exposure = 1.0                # HDR skies only, or "auto" (the atmosphere's default), and
                               # tone_map = "aces" | "reinhard" | "agx" | "neutral" |
                               # "linear" | "none"
 model = "atmosphere"          # the physical sky (default "procedural", the seed's), with
@@ -27,7 +27,8 @@ roughness = 0                 # 0: a mirror; up to 1: the sky's GGX-prefiltered 
 [floor]                       # absent: no floor
 half_size = 9
 reflection = 0.4              # and cell_size, light, dark, tint = [r, g, b]
-lit = "sky"                   # the checker lit by the sky's irradiance (default "none")
+lit = "sky"                   # the checker lit by the sky's irradiance, or "none" (the
+                              # default: "sky" under model = "atmosphere", else "none")
 [output]
 color = "srgb"                # or "seed"; default "srgb" for image skies, else "seed"
 [settings]                    # RenderSettings' quality knobs by field name, and quality
@@ -83,6 +84,12 @@ _check_number = _expecting(check_number, "a number", "a finite number")
 _check_integer = _expecting(check_integer, "a whole number")
 
 
+def _check_exposure(value):
+    # Its range is the Sky's to check, and to name.
+    expected = None if value == "auto" else _check_number(value)
+    return expected and f'"auto" or {expected}'
+
+
 def _check_vector(length):
     what = f"a list of {length} finite numbers"
     expect = _expecting(lambda value, name: check_vector(value, name, length), what)
@@ -134,7 +141,7 @@ _SCHEMA = {
         "face_size": (_check_integer, "face_size"),
         "faces": (lambda v: _check_faces(v), "faces"),
         "image": (lambda v: None if isinstance(v, str) and v else "a file path", "image"),
-        "exposure": (_check_number, "exposure"),
+        "exposure": (_check_exposure, "exposure"),
         "tone_map": (_one_of(TONE_MAPS), "tone_map"),
         "layout": (_one_of(IMAGE_LAYOUTS), "image_layout"),
         "model": (_one_of(SKY_MODELS), "model"),

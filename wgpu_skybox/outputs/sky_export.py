@@ -75,18 +75,39 @@ def export_allocations(plan, layout: str) -> list:
 def sky_layers(scene, settings, device=None, layout: str = "faces"):
     """The scene's cube map as the renderer makes it, read back as (6, N, N, 3): uint8
     for an 8-bit sky, float32 for a float one. What cannot fit is refused first."""
+    return sky_layers_and_light(scene, settings, device, layout)[0]
+
+
+def sky_layers_and_light(scene, settings, device=None, layout: str = "faces"):
+    """``sky_layers``, and the sky's irradiance buffer read back (11 x 4 float32: the
+    harmonics and the sun, skies.exposure's input) where the plan builds it, else None."""
+    import wgpu
+
     from ..gpu.cube_texture import read_cube
     from ..gpu.device import get_device
     from ..gpu.sky_cube import create_sky_cube
+    from ..plan.irradiance_layout import IRRADIANCE_BYTES
     from ..plan.memory import check_allocations, check_sky_fits, scene_allocations
 
     plan = export_plan(scene, settings)
     device = device or get_device()
     check_sky_fits(plan, device)
     check_allocations(scene_allocations(plan), device, export_allocations(plan, layout))
-    texture, _, _, _ = create_sky_cube(device, plan.cubemap)
+    harmonics = None
+    if plan.cubemap.irradiance:
+        harmonics = device.create_buffer(
+            label="exported sky irradiance harmonics",
+            size=IRRADIANCE_BYTES,
+            usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC,
+        )
+    texture, _, _, _ = create_sky_cube(device, plan.cubemap, harmonics=harmonics)
     layers = read_cube(device, texture)[..., :3]
-    return layers.astype(np.float32) if layers.dtype.kind == "f" else layers
+    layers = layers.astype(np.float32) if layers.dtype.kind == "f" else layers
+    light = None
+    if harmonics is not None:
+        data = device.queue.read_buffer(harmonics)
+        light = np.frombuffer(data, np.float32).reshape(11, 4).copy()
+    return layers, light
 
 
 def image_format_of(out, layout: str, image_format: str | None, float_sky: bool) -> str:
@@ -121,7 +142,7 @@ def export_sky(
     *,
     image_format: str | None = None,
     tone_map: str | None = None,
-    exposure: float | None = None,
+    exposure: float | str | None = None,
 ) -> list[Path]:
     """Write the scene's sky to ``out`` in ``layout``; returns the files written.
 
@@ -130,11 +151,13 @@ def export_sky(
     file (a 4:3 cross, a 2:1 panorama four faces wide) whose suffix names its format.
     A float sky goes to .exr or .hdr as it is, or to PNG through ``tone_map`` (one of
     scene.TONE_MAPS) and ``exposure`` (None: the scene's, as the frame shows it; the
-    one rule of scene.check_exposure), encoded by the scene's colour rule; an 8-bit sky
-    goes to PNG only. An exposure given for a file that is not tone mapped is an error.
+    one rule of scene.check_exposure; "auto": the frame's rule, from the harmonics the
+    GPU computes), encoded by the scene's colour rule; an 8-bit sky goes to PNG only.
+    An exposure given for a file that is not tone mapped is an error.
     """
-    from ..model.scene import TONE_MAPS, check_exposure
+    from ..model.scene import AUTO_EXPOSURE, TONE_MAPS, check_exposure
     from ..skies.colour import linear_to_srgb, tone_mapped
+    from ..skies.exposure import auto_exposure
 
     check_choice(layout, "layout", EXPORT_LAYOUTS)
     if not isinstance(out, (str, os.PathLike)) or str(out) == "":
@@ -174,15 +197,19 @@ def export_sky(
                 f"--exposure applies to an 8-bit PNG of an HDR sky, with --tone-map; {kept}: "
                 "leave out --exposure"
             )
-    else:  # as the frame shows the sky: the scene's (the atmosphere's 10 by default)
+    else:  # as the frame shows the sky: the scene's (the atmosphere's "auto" by default)
         exposure = scene.sky.exposure
+    if tone_map is not None and exposure == AUTO_EXPOSURE:  # from the sky's harmonics
+        scene = scene.with_sky(exposure=AUTO_EXPOSURE)
     suffix = f".{image_format}"
     if layout == "faces":
         folder = check_faces_folder(out)
     else:
         check_output_path(out, suffix)
-    layers = sky_layers(scene, settings, device, layout)
+    layers, light = sky_layers_and_light(scene, settings, device, layout)
     if tone_map is not None:  # as the frame shows it: mapped, then encoded or not
+        if exposure == AUTO_EXPOSURE:  # the frame's rule, in float64 (skies/exposure.py)
+            exposure = auto_exposure(light)
         mapped = tone_mapped(tone_map, layers, exposure)
         if plan.color == "srgb":
             mapped = linear_to_srgb(mapped)

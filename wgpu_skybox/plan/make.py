@@ -13,7 +13,7 @@ from dataclasses import replace
 
 from ..model.atmosphere import parameter_block
 from ..model.geometry import SILHOUETTE_SIDES
-from ..model.scene import SEED_SCENE, Scene
+from ..model.scene import AUTO_EXPOSURE, SEED_SCENE, Scene
 from ..model.settings import (
     SEED_SETTINGS,
     RenderSettings,
@@ -75,9 +75,12 @@ def make_plan(
     elif color == "srgb":
         tone_map = ("none", 1.0)
 
+    # An exposure set from the light reads the sky's irradiance, lit surface or none.
+    auto_exposure = tone_map is not None and tone_map[1] == AUTO_EXPOSURE
     cubemap = None
     if environment == "cube":  # a sky sampled from a cube: the skybox pass needs it
-        cubemap = _cubemap(scene.sky, settings, mip_levels, color, bool(lit), clamped)
+        irradiance = bool(lit) or auto_exposure
+        cubemap = _cubemap(scene.sky, settings, mip_levels, color, irradiance, clamped)
 
     raycast = settings.sphere == "analytic"
     sphere_mesh = None

@@ -3,7 +3,7 @@ exposed, tone mapped and encoded into the target."""
 
 from __future__ import annotations
 
-from ...model.scene import TONE_MAPS
+from ...model.scene import AUTO_EXPOSURE, TONE_MAPS
 from ..pipeline_state import PipelineSpec
 from ..types import DrawPlan, PassPlan
 
@@ -17,23 +17,27 @@ def plan(context) -> PassPlan | None:
     operator, exposure = context.tone_map
     srgb = context.color == "srgb"
     encoding = "srgb out" if srgb else "linear out"
-    state = PipelineSpec(
-        "vs_tone_map",
-        "fs_tone_map",
-        constants=(
-            ("exposure", exposure),
-            ("tone_operator", TONE_MAPS.index(operator)),
-            ("encode_srgb", int(srgb)),
-        ),
+    constants = (
+        ("exposure", 1.0 if exposure == AUTO_EXPOSURE else exposure),
+        ("tone_operator", TONE_MAPS.index(operator)),
+        ("encode_srgb", int(srgb)),
     )
+    if exposure == AUTO_EXPOSURE:
+        # Read from the sky's irradiance on the GPU, each frame (skies/exposure.py).
+        constants += (("auto_exposure", 1),)
+        exposed = "exposure auto (EV100 from the sky's irradiance facing up)"
+        light = "irradiance_sh"
+    else:
+        exposed, light = f"exposure {exposure:g}", "irradiance_none"
+    state = PipelineSpec("vs_tone_map", "fs_tone_map", constants=constants)
     return PassPlan(
         kind=NAME,
         pipeline=f"tone map ({operator}, {encoding})",
-        features=(operator, f"exposure {exposure:g}", encoding, "rgba16float scene"),
+        features=(operator, exposed, encoding, "rgba16float scene"),
         instances=1,
         per_frame=(),
         environment="flat",
-        shader=("tonemap",),
+        shader=(light, "tonemap"),
         state=state,
         draws=(DrawPlan("fullscreen", 0, 1, None, "output"),),
         triangles=1,

@@ -69,15 +69,16 @@ export class SceneRenderer {
     return pipeline;
   }
 
-  // The output pass (tonemap.wgsl): the float scene exposed, tone mapped and encoded.
+  // The output pass (tonemap.wgsl): the float scene exposed, tone mapped and encoded;
+  // under auto_exposure it reads the sky's irradiance too (executor.py's OutputPass).
   buildToneMap(pass) {
     const device = this.device;
     const module = this.shared.modules.get(pass.shader.join("+"));
-    this.toneLayout = device.createBindGroupLayout({
-      label: "tone map bind group layout",
-      entries: [{ binding: 0, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: "unfilterable-float" } }],
-    });
     const state = pass.pipeline_state;
+    this.toneIrradiance = state.constants.auto_exposure ? this.shared.irradianceBuffer : null;
+    const entries = [{ binding: 0, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: "unfilterable-float" } }];
+    if (this.toneIrradiance) entries.push({ binding: 1, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "read-only-storage" } });
+    this.toneLayout = device.createBindGroupLayout({ label: "tone map bind group layout", entries });
     this.tonePipeline = device.createRenderPipeline({
       label: pass.pipeline,
       layout: device.createPipelineLayout({ bindGroupLayouts: [this.toneLayout] }),
@@ -140,7 +141,9 @@ export class SceneRenderer {
         format: this.format,
         usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING,
       });
-      this.toneBindGroup = this.device.createBindGroup({ layout: this.toneLayout, entries: [{ binding: 0, resource: this.sceneColour.createView() }] });
+      const entries = [{ binding: 0, resource: this.sceneColour.createView() }];
+      if (this.toneIrradiance) entries.push({ binding: 1, resource: { buffer: this.toneIrradiance } });
+      this.toneBindGroup = this.device.createBindGroup({ layout: this.toneLayout, entries });
     }
     this.size = [width, height];
   }
