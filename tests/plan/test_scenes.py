@@ -441,6 +441,11 @@ BAD_SCENES = {
         "background must have components in [0, 1]",
     ),
     "background not a list": ('background = "black"', "background: expected a list of 3"),
+    "exposure a word": (
+        '[sky]\nmodel = "atmosphere"\nexposure = "bright"',
+        '[sky] exposure: expected "auto" or a number',
+    ),
+    "exposure auto on the seed's sky": ('[sky]\nexposure = "auto"', "apply to HDR skies"),
 }
 
 

@@ -113,6 +113,70 @@ def test_a_bad_exposure_on_the_command_line_is_one_error_line(capsys, tmp_path, 
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("value", ["garbage", "AUTO", "auto10", ""])
+@pytest.mark.parametrize("command", ["export-sky", "snapshot", "plan"])
+def test_an_exposure_neither_auto_nor_a_number_is_one_error_line(capsys, tmp_path, command, value):
+    """--exposure takes "auto" or a number: any other word is exit 2, one line naming
+    both, nothing written."""
+    out = [tmp_path / "out.png"]
+    where = ["--layout", "cross", "--size", "4", "--tone-map", "aces"]
+    if command != "export-sky":
+        where = ["--size", "8x6"] if command == "snapshot" else []
+        out = out if command == "snapshot" else []
+    status, _, err = run_main(
+        capsys, command, *out, *where, "--sky-model", "atmosphere", f"--exposure={value}"
+    )
+    assert_clear_error(status, err, "argument --exposure", 'expected "auto" or a finite number')
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("command", ["snapshot", "plan"])
+def test_exposure_auto_on_an_8_bit_sky_is_one_error_line(capsys, tmp_path, command):
+    """The seed's sky is not tone mapped: auto is refused there as a number is."""
+    out = [tmp_path / "out.png"] if command == "snapshot" else []
+    status, _, err = run_main(capsys, command, *out, "--exposure", "auto")
+    assert_clear_error(status, err, "--tone-map and --exposure apply to HDR skies")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_exported_png_under_auto_is_exposed_by_the_frame_s_rule(device, tmp_path):
+    """The physical sky's default "auto" in an 8-bit export: the rule of skies/exposure.py
+    applied to the harmonics the GPU computed for this sky, as the frame applies it."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from wgpu_skybox import Sky
+    from wgpu_skybox.model.atmosphere import Atmosphere
+    from wgpu_skybox.model.scene import SEED_SCENE
+    from wgpu_skybox.outputs.sky_export import export_sky, sky_layers_and_light
+    from wgpu_skybox.plan.make import make_plan
+    from wgpu_skybox.skies.exposure import auto_exposure
+
+    from helpers.colour_reference import srgb_encode, tone_map
+    from helpers.images import read_png
+
+    sky = Sky(atmosphere=Atmosphere(sun_elevation=-6.0), face_size=16)
+    scene = replace(SEED_SCENE, sky=sky)
+    assert scene.sky.exposure == "auto"
+    export_sky(tmp_path / "sky.png", "cross", scene, "seed", device, tone_map="aces")
+    layers, light = sky_layers_and_light(scene, "seed", device)
+    exposure = auto_exposure(light)
+    assert 1e3 < exposure < 1e5  # dusk: thousands of times noon's 2
+    image = read_png(tmp_path / "sky.png")[..., :3].astype(np.float64)
+    n = 16
+    front = image[n : 2 * n, n : 2 * n]
+    mapped = tone_map("aces", layers[4, :, ::-1].astype(np.float64), exposure)  # +Z, mirrored
+    if make_plan(scene).color == "srgb":
+        mapped = srgb_encode(mapped)
+    assert np.abs(front - 255 * mapped).max() <= 1.0
+    export_sky(
+        tmp_path / "given.png", "cross", scene, "seed", device, tone_map="aces", exposure="auto"
+    )
+    assert (tmp_path / "given.png").read_bytes() == (tmp_path / "sky.png").read_bytes()
+    assert front.mean() > 20  # not the black dusk a fixed 10 gives
+
+
 @pytest.mark.parametrize(
     "out, extra, words",
     [

@@ -720,6 +720,36 @@ def test_the_atmosphere_on_the_page_is_the_desktop_s_and_its_sun_keys_move_it(br
     _check_clean(log, server)
 
 
+def test_auto_exposure_on_the_page_is_the_desktop_s_and_follows_the_sun(browser, site):
+    """exposure = "auto" with no surface lit by the sky (a mirror, no floor): the
+    irradiance is built for the tone map alone, which reads it on the browser's GPU from
+    the same WGSL; a sun moved by "." exposes the frame anew there as on the desktop.
+    At -2 degrees (exposure near 800): deeper in twilight the ground's radiance is a few
+    half-float subnormals, which the two GPUs round apart by the exposure's thousands."""
+    from wgpu_skybox import Scene, Sky, Sphere
+    from wgpu_skybox.model.atmosphere import Atmosphere
+
+    sky = Sky(atmosphere=Atmosphere(sun_elevation=-2.0), face_size=64)
+    scene = Scene(sky=sky, spheres=(Sphere(material="chrome"),), floor=None)
+    data = site_data(scene)
+    tone = data["plan"]["passes"][-1]
+    assert tone["pipeline_state"]["constants"]["auto_exposure"] == 1
+    assert data["plan"]["lit"] == [] and data["plan"]["cubemap"]["irradiance"]
+    server = site(scene)
+    page, log = _page(browser, server)
+    desktop = render(1.5, (320, 240), scene=scene)
+    assert desktop[..., :3].mean() >= 20  # dusk, shown
+    _compare(snapshot(page, 90, 320, 240), desktop, "auto exposure")
+    _wait(page, lambda s: s["drawn"] >= 1, "the first frame")
+    page.keyboard.press(",")
+    _wait(page, lambda s: s["sunElevation"] == -3.0, "the sun at -3 degrees", timeout=90)
+    moved = scene.with_sky(atmosphere=replace(sky.atmosphere, sun_elevation=-3.0))
+    moved_frame = render(1.5, (320, 240), scene=moved)
+    assert abs(moved_frame[..., :3].mean() - desktop[..., :3].mean()) < 10  # exposed anew
+    _compare(snapshot(page, 90, 320, 240), moved_frame, "sun moved")
+    _check_clean(log, server)
+
+
 def _sky_in_view(face_size=256, **keys):
     """The physical sky ahead with its sun in view (10 degrees up, ahead along -Z), a
     mirror and a rough gold sphere (the sky's mips), on a floor lit by the sky."""
