@@ -771,8 +771,9 @@ def test_a_sky_past_half_float_range_matches_the_desktop(browser, site, irradian
     than 65504 became infinity there, and the tone map made it NaN, black on the page
     (mean 254.8, 48.4 and 0 where the desktop shows 255). Both sides write at most the
     largest half float."""
-    # Faces of 64: what overflowed was the frame target, whatever the cube's size.
-    scene = _sky_in_view(face_size=64, sun_irradiance=irradiance)
+    # Faces of 64: what overflowed was the frame target, whatever the cube's size. A
+    # fixed exposure: "auto" would stop down for so bright a sun.
+    scene = _sky_in_view(face_size=64, sun_irradiance=irradiance).with_sky(exposure=10.0)
     settings = RenderSettings(texel_format="rgba32float")
     server = site(scene, settings)
     page, log = _page(browser, server)
