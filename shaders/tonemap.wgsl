@@ -1,7 +1,8 @@
 // The output pass: the scene, drawn in linear float colour, scaled by the exposure,
 // mapped into [0, 1] by three.js's tone mapping of that name and encoded to sRGB
 // before the 8-bit write (docs/formulas.md, sections 8 and 10). Joined after an
-// irradiance file: irradiance_sh.wgsl under exposure = "auto", else irradiance_none.wgsl.
+// irradiance file: sky_light.wgsl and irradiance_sh.wgsl under exposure = "auto", else
+// irradiance_none.wgsl.
 
 override exposure: f32 = 1.0;
 // exposure = "auto" (docs/formulas.md, section 14): the exposure set from the sky's

@@ -49,7 +49,7 @@ def test_auto_builds_the_irradiance_and_reads_it_in_the_tone_map():
     assert auto.cubemap.build.step("irradiance total").again == "sun"  # a moved sun
     tone = auto.output_pass
     assert tone.state.constant("auto_exposure") == 1
-    assert tone.shader == ("irradiance_sh", "tonemap")
+    assert tone.shader == ("sky_light", "irradiance_sh", "tonemap")
     feature = "exposure auto (EV100 from the sky's irradiance facing up)"
     assert feature in tone.features
     assert auto.to_json()["tone_map"] == ["aces", "auto"]

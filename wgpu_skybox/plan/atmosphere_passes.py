@@ -5,6 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..model.atmosphere import (
+    GROUND_AZIMUTHS,
+    GROUND_IRRADIANCE_SIZE,
+    GROUND_ROWS,
+    GROUND_STEPS,
     LARGEST,
     LUT_FORMAT,
     LUT_TEXEL_BYTES,
@@ -21,6 +25,9 @@ class AtmospherePlan:
     model: Atmosphere
     passes: tuple
     resources: tuple = ()  # the LUTs' textures
+    # True: the sun's disc is baked into the cube (settings.sun_disc "baked"); else the
+    # cube holds the sky alone and the scene's passes draw the disc.
+    disc_in_cube: bool = False
 
     @property
     def luts(self) -> tuple:
@@ -85,14 +92,60 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
             )
         )
     scattering = "atmosphere_multiple" if multiple else "atmosphere_single"
+    disc_in_cube = model.has("sun_disc") and settings.sun_disc == "baked"
+    reads_multiple = (BindingPlan(5, "multiple-scattering LUT", "texture"),) if multiple else ()
+    # A black ground reflects nothing: no LUT of its light, nothing bound for it.
+    lit_ground = model.ground_albedo > 0.0
+    if lit_ground:
+        directions = GROUND_ROWS * GROUND_AZIMUTHS
+        passes.append(
+            ComputePassPlan(
+                name="ground irradiance LUT",
+                shader=(
+                    "atmosphere",
+                    scattering,
+                    "atmosphere_march",
+                    "atmosphere_ground_irradiance",
+                ),
+                entry="cs_ground_irradiance",
+                constants=(
+                    *flags,
+                    ("ground_steps", GROUND_STEPS),
+                    ("ground_rows", GROUND_ROWS),
+                    ("ground_azimuths", GROUND_AZIMUTHS),
+                ),
+                target="ground",
+                size=(GROUND_IRRADIANCE_SIZE, 1),
+                steps=f"{directions} directions x {GROUND_STEPS} steps",
+                memory_bytes=GROUND_IRRADIANCE_SIZE * LUT_TEXEL_BYTES,
+                bindings=(
+                    _PARAMETERS,
+                    BindingPlan(2, "ground irradiance LUT", "storage"),
+                    *_READS_TRANSMITTANCE,
+                    *reads_multiple,
+                ),
+                steps_per_texel=directions * GROUND_STEPS,
+                **_TILED,
+            )
+        )
+    ground = "atmosphere_ground_lit" if lit_ground else "atmosphere_ground_black"
     passes.append(
         ComputePassPlan(
             name="sky bake",
-            shader=("cube_grid", "storage_out", "atmosphere", scattering, "atmosphere_sky"),
+            shader=(
+                "cube_grid",
+                "storage_out",
+                "atmosphere",
+                scattering,
+                ground,
+                "atmosphere_march",
+                "atmosphere_sky",
+            ),
             entry="cs_atmosphere",
             constants=(
                 *flags,
                 ("sun_disc", int(model.has("sun_disc"))),
+                ("disc_in_cube", int(disc_in_cube)),
                 ("view_steps", settings.atmosphere_steps),
                 ("largest", LARGEST[cube_format]),
             ),
@@ -104,7 +157,8 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
                 BindingPlan(0, "cube grid", "uniform"),
                 _PARAMETERS,
                 *_READS_TRANSMITTANCE,
-                *((BindingPlan(5, "multiple-scattering LUT", "texture"),) if multiple else ()),
+                *reads_multiple,
+                *((BindingPlan(6, "ground irradiance LUT", "texture"),) if lit_ground else ()),
                 BindingPlan(9, "sky cube map", "storage", 0),
                 BindingPlan(10, "sun light", "buffer out"),
             ),
@@ -117,7 +171,9 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
     luts = tuple(
         ResourcePlan(p.name, "texture", p.size, LUT_FORMAT) for p in passes if p.target != "cube"
     )
-    return AtmospherePlan(model=model, passes=tuple(passes), resources=luts)
+    return AtmospherePlan(
+        model=model, passes=tuple(passes), resources=luts, disc_in_cube=disc_in_cube
+    )
 
 
 # The uniform block of shaders/atmosphere.wgsl (struct Atmosphere), 96 bytes; the sun's

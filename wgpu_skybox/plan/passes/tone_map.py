@@ -26,9 +26,9 @@ def plan(context) -> PassPlan | None:
         # Read from the sky's irradiance on the GPU, each frame (skies/exposure.py).
         constants += (("auto_exposure", 1),)
         exposed = "exposure auto (EV100 from the sky's irradiance facing up)"
-        light = "irradiance_sh"
+        light = ("sky_light", "irradiance_sh")  # the buffer, then E(n) of it
     else:
-        exposed, light = f"exposure {exposure:g}", "irradiance_none"
+        exposed, light = f"exposure {exposure:g}", ("irradiance_none",)
     state = PipelineSpec("vs_tone_map", "fs_tone_map", constants=constants)
     return PassPlan(
         kind=NAME,
@@ -37,7 +37,7 @@ def plan(context) -> PassPlan | None:
         instances=1,
         per_frame=(),
         environment="flat",
-        shader=(light, "tonemap"),
+        shader=(*light, "tonemap"),
         state=state,
         draws=(DrawPlan("fullscreen", 0, 1, None, "output"),),
         triangles=1,
