@@ -11,6 +11,7 @@ import pytest
 from wgpu_skybox.model.atmosphere import Atmosphere
 from wgpu_skybox.model.scene import SEED_SCENE, Floor, Scene, Sky, Sphere
 from wgpu_skybox.model.scene_file import parse_scene
+from wgpu_skybox.model.settings import RenderSettings
 from wgpu_skybox.plan.make import make_plan
 
 PHYSICAL = Sky(atmosphere=Atmosphere(sun_elevation=-6.0), face_size=32)
@@ -43,8 +44,10 @@ def test_a_word_other_than_auto_is_no_exposure(value):
 @pytest.mark.quick
 def test_auto_builds_the_irradiance_and_reads_it_in_the_tone_map():
     """No surface is lit, yet the irradiance is built: the exposure reads it. A fixed
-    exposure builds none, and its tone map is the one of before (binding nothing)."""
-    auto = make_plan(Scene(sky=PHYSICAL, **UNLIT))
+    exposure builds none, and its tone map is the one of before (binding nothing). The
+    sun baked into the cube: a drawn one reads the sky's light buffer for itself."""
+    baked = RenderSettings(sun_disc="baked")
+    auto = make_plan(Scene(sky=PHYSICAL, **UNLIT), baked)
     assert auto.lit == () and auto.cubemap.irradiance
     assert auto.cubemap.build.step("irradiance total").again == "sun"  # a moved sun
     tone = auto.output_pass
@@ -55,7 +58,7 @@ def test_auto_builds_the_irradiance_and_reads_it_in_the_tone_map():
     assert auto.to_json()["tone_map"] == ["aces", "auto"]
     assert feature in auto.to_json()["passes"][-1]["features"]
     assert feature in auto.describe()
-    fixed = make_plan(Scene(sky=replace(PHYSICAL, exposure=10.0), **UNLIT))
+    fixed = make_plan(Scene(sky=replace(PHYSICAL, exposure=10.0), **UNLIT), baked)
     assert not fixed.cubemap.irradiance
     assert fixed.output_pass.state.constant("auto_exposure") is None
     assert fixed.output_pass.state.constant("exposure") == 10.0

@@ -21,10 +21,11 @@ INCIDENT_CALIBRATION = 250.0  # C: ISO 2720's constant for flat incident-light m
 # Saturation-based exposure (Filament's camera): 78 / (S q) with q = 0.65 at S = 100.
 SATURATION_FACTOR = 1.2
 # The range a camera opens and stops down over, as an eye adapts. Noon (the model's
-# EV100 15.5) and civil twilight (-6 degrees: 8 lux, EV100 1.8) lie inside it and are
+# EV100 15.6) and civil twilight (-6 degrees: 8 lux, EV100 1.7) lie inside it and are
 # metered to the same grey; below EV100 -2 it opens no further, so deeper twilight
 # shows darker, as it is: at -12 degrees (0.02 lux, EV100 -6.8) 4.8 stops under that
-# grey, a dark blue sky and not black. 17 stops down a sun up to twice the model's.
+# grey, a dark blue sky and not black. Up to 17 a sun 2.6 times the model's is metered; the
+# bounds keep the exposure (0.81..4.3e5) inside the range a number may take.
 EV100_MIN = -2.0
 EV100_MAX = 17.0
 UP = (0.0, 1.0, 0.0)  # the meter faces the world's up (the floor's normal)
