@@ -87,10 +87,18 @@ def sky_layers(scene, settings, device=None, layout: str = "faces"):
     return _read_sky(export_plan(scene, settings), device, layout)[0]
 
 
+def sky_layers_and_light(scene, settings, device=None, layout: str = "faces"):
+    """``sky_layers``, and the sky's light read back (11 x 4 float32: the harmonics and
+    the sun, skies.exposure's input) where the plan builds it, else None."""
+    layers, _, harmonics = _read_sky(export_plan(scene, settings), device, layout)
+    return layers, harmonics
+
+
 def _read_sky(plan, device, layout: str):
-    """The plan's cube map read back (sky_layers), and the sun light its build wrote:
-    (2, 4) float32, the direction towards the sun and its irradiance through the air
-    (shaders/atmosphere_sky.wgsl), or None for a sky without one."""
+    """The plan's cube map read back (sky_layers), the sun light its build wrote: (2, 4)
+    float32, the direction towards the sun and its irradiance through the air
+    (shaders/atmosphere_sky.wgsl), and the sky's light, (11, 4) float32, the harmonics
+    and the sun (skies.exposure's input); each None where the build makes none."""
     from ..gpu.cube_texture import read_cube
     from ..gpu.device import get_device
     from ..gpu.sky_cube import SkyCube
@@ -102,11 +110,13 @@ def _read_sky(plan, device, layout: str):
     sky = SkyCube(device, plan.cubemap)
     layers = read_cube(device, sky.texture)[..., :3]
     layers = layers.astype(np.float32) if layers.dtype.kind == "f" else layers
-    buffer = sky.builder.resources.get("sun light")
-    light = None
-    if buffer is not None:
-        light = np.frombuffer(device.queue.read_buffer(buffer), np.float32).reshape(2, 4)
-    return layers, light
+    read = {"sun light": (2, 4), "irradiance": (11, 4)}
+    found = {name: sky.builder.resources.get(name) for name in read}
+    light, harmonics = (
+        None if b is None else np.frombuffer(device.queue.read_buffer(b), np.float32).reshape(shape)
+        for b, shape in zip(found.values(), read.values())
+    )
+    return layers, light, harmonics
 
 
 def has_sun_record(plan) -> bool:
@@ -243,7 +253,7 @@ def export_sky(
     *,
     image_format: str | None = None,
     tone_map: str | None = None,
-    exposure: float | None = None,
+    exposure: float | str | None = None,
     with_sun: bool = False,
 ) -> list[Path]:
     """Write the scene's sky to ``out`` in ``layout``; returns the files written.
@@ -253,8 +263,9 @@ def export_sky(
     file (a 4:3 cross, a 2:1 panorama four faces wide) whose suffix names its format.
     A float sky goes to .exr or .hdr as it is, or to PNG through ``tone_map`` (one of
     scene.TONE_MAPS) and ``exposure`` (None: the scene's, as the frame shows it; the
-    one rule of scene.check_exposure), encoded by the scene's colour rule; an 8-bit sky
-    goes to PNG only. An exposure given for a file that is not tone mapped is an error.
+    one rule of scene.check_exposure; "auto": the frame's rule, from the harmonics the
+    GPU computes), encoded by the scene's colour rule; an 8-bit sky goes to PNG only.
+    An exposure given for a file that is not tone mapped is an error.
 
     A physical sky is written without its sun's disc (settings.sun_disc "drawn", the
     default) or with it (``with_sun``, which sets sun_disc "baked"; "baked" in the
@@ -264,19 +275,22 @@ def export_sky(
     faces), written together with the images. Other skies have their sun, if any, in
     their pixels: they get no record, and ``with_sun`` is an error.
     """
-    from ..model.scene import TONE_MAPS, check_exposure
+    from ..model.scene import AUTO_EXPOSURE, TONE_MAPS, check_exposure
     from ..model.settings import resolve_settings, sky_kind
     from ..skies.colour import linear_to_srgb, tone_mapped
+    from ..skies.exposure import auto_exposure
 
     check_choice(layout, "layout", EXPORT_LAYOUTS)
     if not isinstance(out, (str, os.PathLike)) or str(out) == "":
         raise TypeError(f"out must be a file or folder path, not {type(out).__name__}")
     if not isinstance(with_sun, bool):
         raise TypeError(f"with_sun must be True or False, not {type(with_sun).__name__}")
-    plan = export_plan(scene, settings)
+    plan_settings = settings
+    plan = export_plan(scene, plan_settings)
     if with_sun:
         _check_with_sun(sky_kind(scene.sky), plan)
-        plan = export_plan(scene, replace(resolve_settings(settings), sun_disc="baked"))
+        plan_settings = replace(resolve_settings(settings), sun_disc="baked")
+        plan = export_plan(scene, plan_settings)
     float_sky = _float_sky(plan)
     image_format = image_format_of(out, layout, image_format, float_sky)
     if tone_map is not None:
@@ -311,8 +325,11 @@ def export_sky(
                 f"--exposure applies to an 8-bit PNG of an HDR sky, with --tone-map; {kept}: "
                 "leave out --exposure"
             )
-    else:  # as the frame shows the sky: the scene's (the atmosphere's 10 by default)
+    else:  # as the frame shows the sky: the scene's (the atmosphere's "auto" by default)
         exposure = scene.sky.exposure
+    if tone_map is not None and exposure == AUTO_EXPOSURE:  # from the sky's harmonics
+        scene = scene.with_sky(exposure=AUTO_EXPOSURE)
+        plan = export_plan(scene, plan_settings)  # the harmonics built for it
     suffix = f".{image_format}"
     recorded = has_sun_record(plan)
     record_path = sun_record_path(out, layout)
@@ -322,8 +339,10 @@ def export_sky(
         check_output_path(out, suffix)
         if recorded:
             check_output_path(record_path, ".json")
-    layers, light = _read_sky(plan, device, layout)
+    layers, light, harmonics = _read_sky(plan, device, layout)
     if tone_map is not None:  # as the frame shows it: mapped, then encoded or not
+        if exposure == AUTO_EXPOSURE:  # the frame's rule, in float64 (skies/exposure.py)
+            exposure = auto_exposure(harmonics)
         mapped = tone_mapped(tone_map, layers, exposure)
         if plan.color == "srgb":
             mapped = linear_to_srgb(mapped)

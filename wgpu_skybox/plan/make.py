@@ -13,7 +13,7 @@ from dataclasses import replace
 
 from ..model.atmosphere import parameter_block
 from ..model.geometry import SILHOUETTE_SIDES
-from ..model.scene import SEED_SCENE, Scene
+from ..model.scene import AUTO_EXPOSURE, SEED_SCENE, Scene
 from ..model.settings import (
     SEED_SETTINGS,
     RenderSettings,
@@ -86,10 +86,12 @@ def make_plan(
     # Shadows only where a sphere can hide the drawn sun from something it lights: the
     # floor or a diffuse sphere lit by the sky, a rough metal's highlight.
     shadows = sun is not None and bool(scene.spheres) and (bool(lit) or rough)
+    # An exposure set from the light reads the sky's irradiance, lit surface or none.
+    auto_exposure = tone_map is not None and tone_map[1] == AUTO_EXPOSURE
 
     cubemap = None
     if environment == "cube":  # a sky sampled from a cube: the skybox pass needs it
-        light = bool(lit) or sun is not None
+        light = bool(lit) or sun is not None or auto_exposure
         cubemap = _cubemap(scene.sky, settings, mip_levels, color, light, clamped)
         cubemap = replace(cubemap, sun_drawn=sun is not None)
 
