@@ -12,3 +12,7 @@ fn irradiance_sun(n: vec3f) -> vec3f {
 fn irradiance(n: vec3f) -> vec3f {
     return irradiance_sky(n);
 }
+
+fn sky_mean_radiance() -> vec3f {
+    return display_to_linear(frame.background.rgb);
+}

@@ -11,3 +11,7 @@ fn irradiance_sun(n: vec3f) -> vec3f {
 fn irradiance(n: vec3f) -> vec3f {
     return vec3f(0.0);
 }
+
+fn sky_mean_radiance() -> vec3f {
+    return vec3f(0.0);
+}

@@ -24,3 +24,9 @@ fn irradiance_sun(n: vec3f) -> vec3f {
 fn irradiance(n: vec3f) -> vec3f {
     return irradiance_sky(n) + irradiance_sun(n);
 }
+
+// The sky's mean radiance over every direction, the sun's drawn disc out: band 0 (stored
+// with its lobe factor pi) times Y00 / pi, 0.282095 / pi.
+fn sky_mean_radiance() -> vec3f {
+    return sky_light[0].rgb * 0.0897936273;
+}

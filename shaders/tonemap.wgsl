@@ -6,16 +6,16 @@
 
 override exposure: f32 = 1.0;
 // exposure = "auto" (docs/formulas.md, section 15): the exposure set from the sky's
-// irradiance harmonics, which the sky's build rewrites when the sun moves, so the frame
+// light (sky_light.wgsl), which the sky's build rewrites when the sun moves, so the frame
 // is exposed anew with no work of the host's. The rule and its constants are
-// skies/exposure.py's: a flat white incident-light meter facing up reads E lux; EV100 =
-// log2(E S / C), clamped; exposure = L_unit / (1.2 x 2^EV100).
+// skies/exposure.py's: the camera's average metering of the sky's mean luminance L
+// (band 0 of its harmonics); EV100 = log2(L S / K), clamped; exposure = L_unit / (1.2 x
+// 2^EV100).
 override auto_exposure: bool = false;
-const SUN_LUX: f32 = 128000.0;  // lux of sun_irradiance = 1
 const LUMINANCE_UNIT: f32 = 128000.0;  // cd/m2 per unit of radiance
 const LUMA: vec3f = vec3f(0.2126, 0.7152, 0.0722);  // Y of linear sRGB
 const ISO: f32 = 100.0;
-const INCIDENT_CALIBRATION: f32 = 250.0;  // ISO 2720's C
+const REFLECTED_CALIBRATION: f32 = 12.5;  // ISO 2720's K
 const SATURATION_FACTOR: f32 = 1.2;
 const EV100_MIN: f32 = -2.0;
 const EV100_MAX: f32 = 17.0;
@@ -119,8 +119,8 @@ fn frame_exposure() -> f32 {
     if !auto_exposure {
         return exposure;
     }
-    let lux = dot(irradiance(vec3f(0.0, 1.0, 0.0)), LUMA) * SUN_LUX;
-    let ev100 = clamp(log2(max(lux, 1e-30) * ISO / INCIDENT_CALIBRATION), EV100_MIN, EV100_MAX);
+    let luminance = dot(sky_mean_radiance(), LUMA) * LUMINANCE_UNIT;
+    let ev100 = clamp(log2(max(luminance, 1e-30) * ISO / REFLECTED_CALIBRATION), EV100_MIN, EV100_MAX);
     return LUMINANCE_UNIT / (SATURATION_FACTOR * exp2(ev100));
 }
 

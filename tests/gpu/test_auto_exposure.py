@@ -1,5 +1,5 @@
-"""exposure = "auto": the frame exposed by EV100 of an incident meter facing up, read on
-the GPU from the sky's irradiance harmonics (shaders/tonemap.wgsl, skies/exposure.py,
+"""exposure = "auto": the frame exposed by EV100 of the sky's mean luminance (the camera's
+average metering), read on the GPU from the sky's irradiance harmonics (shaders/tonemap.wgsl, skies/exposure.py,
 docs/formulas.md, section 15)."""
 
 from __future__ import annotations
@@ -47,10 +47,12 @@ def test_the_shader_states_the_rule_s_constants():
     def constant(name):
         return float(re.search(rf"const {name}: f32 = ([-0-9.e]+);", text)[1])
 
-    assert constant("SUN_LUX") == rule.SUN_LUX == 128000.0
     assert constant("LUMINANCE_UNIT") == rule.LUMINANCE_UNIT == 128000.0
     assert constant("ISO") == rule.ISO == 100.0
-    assert constant("INCIDENT_CALIBRATION") == rule.INCIDENT_CALIBRATION == 250.0
+    assert constant("REFLECTED_CALIBRATION") == rule.REFLECTED_CALIBRATION == 12.5
+    mean = (SHADERS / "irradiance_sh.wgsl").read_text()
+    factor = float(re.search(r"sky_light\[0\]\.rgb \* ([0-9.]+);", mean)[1])
+    assert factor == pytest.approx(0.282095 / np.pi, rel=1e-8)
     assert constant("SATURATION_FACTOR") == rule.SATURATION_FACTOR == 1.2
     assert constant("EV100_MIN") == rule.EV100_MIN
     assert constant("EV100_MAX") == rule.EV100_MAX
@@ -58,18 +60,23 @@ def test_the_shader_states_the_rule_s_constants():
     assert tuple(float(v) for v in luma.split(",")) == rule.LUMA
 
 
-def test_the_rule_at_noon_is_about_two():
-    """E = 1 sun (128,000 lux): EV100 = log2(128000 x 100 / 250) = 15.64, exposure =
-    128000 / (1.2 x 2^15.64) = 250 / 120 = 2.08; a white sun of any colour at the zenith."""
+def test_the_rule_for_a_sky_of_mean_luminance_one_twentieth():
+    """A sky whose mean radiance is 0.05 of the sun's irradiance (6,400 cd/m2, about the
+    model's noon): EV100 = log2(6400 x 100 / 12.5) = 15.64, exposure = 128000 / (1.2 x
+    2^15.64) = 12.5 / (120 x 0.05) = 2.08. The sun's own light, kept beside the
+    harmonics, is not metered: a camera's average metering leaves out a disc that small."""
     harmonics = np.zeros((11, 4))
-    harmonics[9, :3] = (0.0, 1.0, 0.0)  # the sun straight up
+    harmonics[0, :3] = 0.05 * np.pi / 0.282095  # band 0 with its lobe factor pi
+    harmonics[9, :3] = (0.0, 1.0, 0.0)
     harmonics[10, :3] = 1.0
-    assert rule.ev100(harmonics) == pytest.approx(np.log2(128000 * 100 / 250))
-    assert rule.auto_exposure(harmonics) == pytest.approx(250 / 120)
-    # Clamped at both ends: no light at all, and a thousand suns.
-    harmonics[10, :3] = 0.0
+    assert rule.ev100(harmonics) == pytest.approx(np.log2(6400 * 100 / 12.5))
+    assert rule.auto_exposure(harmonics) == pytest.approx(12.5 / (120 * 0.05))
+    harmonics[10, :3] = 1000.0  # a thousand suns beside it change nothing
+    assert rule.auto_exposure(harmonics) == pytest.approx(12.5 / (120 * 0.05))
+    # Clamped at both ends: no light at all, and a sky a thousand times brighter.
+    harmonics[0, :3] = 0.0
     assert rule.ev100(harmonics) == rule.EV100_MIN
-    harmonics[10, :3] = 1000.0
+    harmonics[0, :3] = 50.0 * np.pi / 0.282095
     assert rule.ev100(harmonics) == rule.EV100_MAX
 
 
@@ -95,19 +102,19 @@ def _uniform_sky(folder, value):
 
 
 @pytest.mark.parametrize("level", [1e-3, 1e-7])
-def test_a_uniform_sky_is_exposed_by_its_irradiance(device, tmp_path, level):
-    """A sky of radiance L on every side lights a meter facing up with E = pi L: the
-    frame is ACES of L x 128000 / (1.2 x 2^EV100), EV100 = log2(pi Y(L) 128000 x 100 /
-    250) (a sky of 1e-7 below the range: clamped at EV100_MIN)."""
+def test_a_uniform_sky_is_exposed_by_its_luminance(device, tmp_path, level):
+    """A sky of radiance L on every side has the mean luminance Y(L): the frame is ACES
+    of L x 128000 / (1.2 x 2^EV100), EV100 = log2(Y(L) 128000 x 100 / 12.5) (a sky of
+    1e-7 below the range: clamped at EV100_MIN)."""
     value = np.array([3.0, 1.5, 0.25]) * level
     faces = _uniform_sky(tmp_path / "sky", value)
     stored = read_radiance((faces / "px.hdr").read_bytes())[0, 0].astype(np.float16)
     scene = Scene(sky=Sky(faces=faces, exposure="auto"), spheres=(), floor=None)
     image, harmonics = _frame_and_harmonics(device, scene)
-    lux = np.pi * float(np.dot(stored.astype(np.float64), rule.LUMA)) * rule.SUN_LUX
-    ev = np.clip(np.log2(lux * 100 / 250), rule.EV100_MIN, rule.EV100_MAX)
+    luminance = float(np.dot(stored.astype(np.float64), rule.LUMA)) * 128000
+    ev = np.clip(np.log2(luminance * 100 / 12.5), rule.EV100_MIN, rule.EV100_MAX)
     exposure = 128000 / (1.2 * 2.0**ev)
-    # The projection of a uniform cube is pi L within its texel sums' rounding.
+    # The projection of a uniform cube gives L back within its texel sums' rounding.
     assert rule.auto_exposure(harmonics) == pytest.approx(exposure, rel=2e-3)
     mapped = colour_reference.tone_map("aces", stored, exposure)
     expected = 255.0 * colour_reference.srgb_encode(mapped)

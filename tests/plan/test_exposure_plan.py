@@ -53,7 +53,7 @@ def test_auto_builds_the_irradiance_and_reads_it_in_the_tone_map():
     tone = auto.output_pass
     assert tone.state.constant("auto_exposure") == 1
     assert tone.shader == ("sky_light", "irradiance_sh", "tonemap")
-    feature = "exposure auto (EV100 from the sky's irradiance facing up)"
+    feature = "exposure auto (EV100 of the sky's mean luminance)"
     assert feature in tone.features
     assert auto.to_json()["tone_map"] == ["aces", "auto"]
     assert feature in auto.to_json()["passes"][-1]["features"]

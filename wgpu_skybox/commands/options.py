@@ -189,8 +189,8 @@ def add_colour_options(parser, what: str) -> None:
         type=exposure,
         metavar="X",
         help="HDR skies only: the light is multiplied by X (1e-06..1e+06) before the tone "
-        "map, or auto: X set on the GPU from the sky's light, EV100 of an incident meter "
-        "facing up (default: the scene's, else 1, and auto for the atmosphere)",
+        "map, or auto: X set on the GPU from the sky's light, EV100 of its mean luminance "
+        "(default: the scene's, else 1, and auto for the atmosphere)",
     )
     colour.add_argument(
         "--color",

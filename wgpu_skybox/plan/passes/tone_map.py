@@ -23,10 +23,10 @@ def plan(context) -> PassPlan | None:
         ("encode_srgb", int(srgb)),
     )
     if exposure == AUTO_EXPOSURE:
-        # Read from the sky's irradiance on the GPU, each frame (skies/exposure.py).
+        # Read from the sky's light on the GPU, each frame (skies/exposure.py).
         constants += (("auto_exposure", 1),)
-        exposed = "exposure auto (EV100 from the sky's irradiance facing up)"
-        light = ("sky_light", "irradiance_sh")  # the buffer, then E(n) of it
+        exposed = "exposure auto (EV100 of the sky's mean luminance)"
+        light = ("sky_light", "irradiance_sh")  # the buffer, then its mean of it
     else:
         exposed, light = f"exposure {exposure:g}", ("irradiance_none",)
     state = PipelineSpec("vs_tone_map", "fs_tone_map", constants=constants)
