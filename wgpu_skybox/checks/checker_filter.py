@@ -18,6 +18,7 @@ def light_shares(device, points, widths) -> np.ndarray:
             "environment_flat",
             "irradiance_none",
             "sun_none",
+            "shadows_none",
             "floor",
             "checks/checker_filter",
         ),
