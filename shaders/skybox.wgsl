@@ -18,8 +18,6 @@ fn vs_skybox(@location(0) position: vec3f) -> SkyboxVertex {
 
 @fragment
 fn fs_skybox(in: SkyboxVertex) -> @location(0) vec4f {
-    let d = normalize(in.direction);
-    // The sun's disc, where the scene's passes draw it (sun_drawn.wgsl; else nothing).
-    let sun = sun_seen(d);
-    return vec4f(written(environment(d) + sun), 1.0);
+    // The physical sky's disc is the sun pass's (sun_pass.wgsl), drawn over this.
+    return vec4f(written(environment(normalize(in.direction))), 1.0);
 }

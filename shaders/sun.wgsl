@@ -83,13 +83,13 @@ fn asin_span(s0: f32, s1: f32) -> f32 {
 fn disc_in_pixel(c: vec2f, r: f32) -> vec3f {
     let s0 = clamp((-0.5 - c.x) / r, -1.0, 1.0);
     let s1 = clamp((0.5 - c.x) / r, -1.0, 1.0);
-    if s1 <= s0 {
-        return vec3f(0.0);
-    }
+    // Loops with a count of 0 where nothing is covered: a software rasteriser runs the
+    // lanes of a branch not taken, but leaves a loop once no lane has work.
+    let outer = select(0u, 12u, s1 > s0);
     let psi0 = asin(s0);
     let psi_half = 0.5 * asin_span(s0, s1);
     var sum = vec3f(0.0);
-    for (var k = 0u; k < 12u; k++) {
+    for (var k = 0u; k < outer; k++) {
         let psi = psi0 + psi_half * (1.0 + gauss12_node(k));
         let cos_psi = max(cos(psi), 1e-7);
         let h = r * cos_psi;
@@ -118,14 +118,17 @@ fn disc_in_pixel(c: vec2f, r: f32) -> vec3f {
 // towards its centre; `light`: its irradiance through the air.
 fn sun_disc_radiance(d: vec3f, dx: vec3f, dy: vec3f, sun: vec3f, light: vec3f) -> vec3f {
     let r = sun_angular_radius;
-    let gamma = angle_between(d, sun);
     // The pixel's side as an angle: the root of its solid angle (not a number beside a
     // discarded neighbour, a sphere's rim: then as if it were the disc's size).
     let area = length(cross(dx, dy));
     let side = select(r, sqrt(area), area == area && area > 0.0);
-    if gamma >= r + 2.0 * side {
+    // Nothing of the disc within two pixels: most of the frame, told by one dot product
+    // (cos x >= 1 - x^2 / 2, so this never drops a pixel the disc reaches).
+    let reach = r + 2.0 * side;
+    if dot(d, sun) < 1.0 - 0.5 * reach * reach {
         return vec3f(0.0);
     }
+    let gamma = angle_between(d, sun);
     // The sun's centre in pixels from this one's: its offset on the tangent plane, solved
     // on the screen's axes.
     let offset = sun / dot(sun, d) - d;
@@ -159,22 +162,26 @@ fn ggx_times_cosine(n: vec3f, v: vec3f, l: vec3f, f0: vec3f, a: f32) -> vec3f {
     return fresnel * (distribution * visibility * nl);
 }
 
-// The light a metal of `roughness` reflects from the sun's disc towards v: the BRDF summed
-// over SUN_POINTS points of the disc, each carrying its share of the limb-darkened
-// irradiance. A lobe narrower than the disc (a < its radius) is widened to it, which keeps
-// its energy (GGX is normalised for every width) and spreads it over the disc's image.
+// The light a metal of `roughness` reflects from the sun's disc towards v: where the lobe
+// is narrow enough to change over the disc, the BRDF summed over SUN_POINTS points of it,
+// each carrying its share of the limb-darkened irradiance; else the BRDF at its centre
+// times all of it. A lobe narrower than the disc (a < its radius) is widened to it, which
+// keeps its energy (GGX is normalised for every width) and spreads it over the disc.
 fn sun_specular(n: vec3f, v: vec3f, f0: vec3f, roughness: f32, sun: vec3f, light: vec3f) -> vec3f {
     let r = sun_angular_radius;
     let a = max(roughness * roughness, r);
+    // A lobe wider than eight disc radii barely changes over the disc (a relative error
+    // under (r / 2a)^2, 0.4 %): the disc's centre carries all its light.
+    let narrow = a < 8.0 * r;
     let frame = plane_basis(sun);
     let centre = sun_centre_radiance(light) * (sun_solid_angle() / f32(SUN_POINTS));
     var sum = vec3f(0.0);
-    for (var i = 0u; i < SUN_POINTS; i++) {
+    for (var i = 0u; i < select(0u, SUN_POINTS, narrow); i++) {
         let x = sqrt((f32(i) + 0.5) / f32(SUN_POINTS));  // equal areas: radius ~ sqrt
         let turn = f32(i) * GOLDEN_ANGLE;
         let offset = tan(r * x) * (cos(turn) * frame[0] + sin(turn) * frame[1]);
         let l = normalize(sun + offset);
         sum += ggx_times_cosine(n, v, l, f0, a) * limb(x);
     }
-    return sum * centre;
+    return select(ggx_times_cosine(n, v, sun, f0, a) * light, sum * centre, narrow);
 }

@@ -190,7 +190,12 @@ def test_the_quick_study_writes_json_and_a_plot(device, tmp_path):
     # prefilter's, and those of what is not one knob.
     swept = [k.name for k in declared(FRAME_GROUPS) if study_values(k.name, quick=True)]
     made = {study_row(name) for name in (*swept, "prefilter_samples")}
-    assert knobs == made | {"face_size", "quality", "irradiance"}
+    assert knobs == made | {"face_size", "quality", "irradiance", "sun_disc"}
+    # The physical sky's sun: drawn per pixel, nearer its own 4 x 4 render than baked.
+    drawn, baked = (
+        [r for r in rows if r["knob"] == "sun_disc" and r["value"] == v] for v in ("drawn", "baked")
+    )
+    assert drawn[0]["mean"] < baked[0]["mean"] and drawn[0]["default"]
     assert {"format", "prefilter", "edges", "msaa_shading"} <= knobs
     (fine,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "fine"]
     (seed,) = [r for r in rows if r["knob"] == "quality" and r["value"] == "seed"]

@@ -16,10 +16,12 @@ import numpy as np
 
 from ..gpu.device import adapter_summary, get_device
 from ..gpu.offscreen import OffscreenRenderer
-from ..model.scene import SEED_SCENE
+from ..model.atmosphere import Atmosphere
+from ..model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sky, Sphere
 from ..model.settings import (
     QUALITY_PRESETS,
     SEED_SETTINGS,
+    SUN_DISC_MODES,
     RenderSettings,
     knobs,
     study_label,
@@ -232,9 +234,8 @@ def run_study(quick: bool = False, size=(320, 240), frames: int | None = None, p
         rows.append(Row(knob=knob, value=value, default=is_default, bake_ms=bake_ms, **measured))
         if bar:
             bar.step(f"{knob}={value}")
-    return (
-        rows + prefilter_rows(device, quick, size, frames) + irradiance_rows(device, size, frames)
-    )
+    rows += prefilter_rows(device, quick, size, frames) + irradiance_rows(device, size, frames)
+    return rows + sun_rows(device, size, frames)
 
 
 def exact_irradiance_up(layers: np.ndarray) -> np.ndarray:
@@ -300,6 +301,33 @@ def prefilter_rows(device, quick: bool, size, frames: int) -> list:
                 **measured,
             )
         )
+    return rows
+
+
+# The sun rows: the physical sky with its sun in view, a rough gold sphere and the floor it
+# lights (faces of 64: what is measured is the frame), its disc drawn per pixel or baked
+# into the cube, against the drawn sun at 4 x 4 samples a pixel (what is left is aliasing,
+# and for the baked disc its size, its square and the metal's flecks).
+SUN_SCENE = Scene(
+    sky=Sky(atmosphere=Atmosphere(sun_elevation=12.0, sun_azimuth=0.0), face_size=64),
+    camera=CameraRig(eye=(0.0, 1.4, 5.6), target=(0.0, 1.9, -1.0), fov=40),
+    spheres=(Sphere(center=(1.1, 0.9, 0.4), radius=0.9, material="gold", roughness=0.3),),
+    floor=Floor(lit="sky"),
+)
+
+
+def sun_rows(device, size, frames: int) -> list:
+    """Rows of the physical sky's sun, drawn per pixel (the default) or baked into the
+    cube, against the drawn sun at 4 x 4 samples a pixel."""
+    reference = replace(SEED_SETTINGS, supersample=4)
+    truth = OffscreenRenderer(device, SUN_SCENE, reference).render(STUDY_TIME, size)
+    rows = []
+    for mode in SUN_DISC_MODES:
+        settings = replace(SEED_SETTINGS, sun_disc=mode)
+        measured = measure(device, SUN_SCENE, settings, size, truth, frames)
+        measured |= {"interior_mean": measured["mean"], "interior_max": measured["max"]}
+        default = mode == SEED_SETTINGS.sun_disc
+        rows.append(Row(knob="sun_disc", value=mode, default=default, bake_ms=None, **measured))
     return rows
 
 
@@ -381,9 +409,10 @@ def plot_rows(rows, path) -> None:
         ):
             ax = axes[row][column]
             if key == "frame_ms":  # the cheapest setting for each error level
-                # The prefilter and irradiance rows have references of their own: not
-                # on the frontier.
-                same_truth = [r for r in rows if r.knob not in (PREFILTER_ROW, "irradiance")]
+                # The prefilter, irradiance and sun rows have references of their own:
+                # not on the frontier.
+                own = (PREFILTER_ROW, "irradiance", "sun_disc")
+                same_truth = [r for r in rows if r.knob not in own]
                 frontier = pareto_frontier(same_truth, key, metric)
                 ax.step(
                     [r.frame_ms for r in frontier],

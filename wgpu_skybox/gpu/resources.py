@@ -73,7 +73,8 @@ class SharedResources:
             frame_entries.append(
                 {
                     "binding": 1,
-                    "visibility": wgpu.ShaderStage.FRAGMENT,
+                    # the sun pass places its triangle by the sun these words hold
+                    "visibility": wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT,
                     "buffer": {"type": "read-only-storage"},
                 }
             )

@@ -89,11 +89,21 @@ def floor_border(inner: float = BORDER_INNER, outer: float = BORDER_OUTER):
     return corners, np.array(indices, np.uint32)
 
 
+def sun_triangle() -> tuple[np.ndarray, np.ndarray]:
+    """The equilateral triangle around the unit circle (its corners 2 from the centre, at
+    90, 210 and 330 degrees, z = 0; float32 (3, 3)) and its 3 uint32 indices: the sun
+    pass scales it around the sun's disc."""
+    half = math.sqrt(3.0)
+    corners = np.array([[0.0, 2.0, 0.0], [-half, -1.0, 0.0], [half, -1.0, 0.0]], np.float32)
+    return corners, np.array([0, 1, 2], np.uint32)
+
+
 def mesh_data(name: str, plan) -> tuple:
     """(vertices, indices) of a mesh a render plan's draws name: "skybox", "floor",
-    "floor border", or "sphere" (the plan's sphere_shape: the ray-cast sphere's proxy
+    "floor border", "sun", or "sphere" (the plan's sphere_shape: the ray-cast sphere's proxy
     polygon, or a UV sphere of that tessellation)."""
     if name == "sphere":
         shape = plan.sphere_shape
         return silhouette_polygon() if shape[0] == "silhouette" else unit_sphere(*shape[1:])
-    return {"skybox": skybox_cube, "floor": floor_quad, "floor border": floor_border}[name]()
+    meshes = {"skybox": skybox_cube, "floor": floor_quad, "floor border": floor_border}
+    return (meshes | {"sun": sun_triangle})[name]()

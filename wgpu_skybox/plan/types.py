@@ -59,7 +59,7 @@ class DrawPlan:
     "inside probes" (the probe faces of every other sphere's probe), or "output" (the
     output pass, after the scene)."""
 
-    mesh: str  # "skybox", "floor", "floor border", "sphere" or "fullscreen"
+    mesh: str  # "skybox", "floor", "floor border", "sun", "sphere" or "fullscreen"
     first: int = 0
     count: int = 1
     environment: str | None = None

@@ -6,6 +6,26 @@ which returns its PassPlan or None when the scene has nothing for it to draw.
 module here, its line in the table, and its WGSL (docs/design.md).
 """
 
-from . import floor, floor_edges, probe_spheres, probes, skybox, sphere_edges, spheres, tone_map
+from . import (
+    floor,
+    floor_edges,
+    probe_spheres,
+    probes,
+    skybox,
+    sphere_edges,
+    spheres,
+    sun,
+    tone_map,
+)
 
-RENDER_PASSES = (spheres, probes, probe_spheres, floor, skybox, floor_edges, sphere_edges, tone_map)
+RENDER_PASSES = (
+    spheres,
+    probes,
+    probe_spheres,
+    floor,
+    skybox,
+    sun,
+    floor_edges,
+    sphere_edges,
+    tone_map,
+)

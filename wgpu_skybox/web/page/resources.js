@@ -39,7 +39,7 @@ export class Shared {
     this.irradianceBuffer = null;
     if (data.plan.cubemap?.irradiance) {
       this.irradianceBuffer = device.createBuffer({ label: "sky irradiance harmonics", size: this.data.irradiance_bytes, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
-      frameEntries.push({ binding: 1, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "read-only-storage" } });
+      frameEntries.push({ binding: 1, visibility: GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT, buffer: { type: "read-only-storage" } });
     }
     // The spheres' centres and radii, for their shadows where the plan has them.
     this.shadowBuffer = null;
