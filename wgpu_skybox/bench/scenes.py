@@ -26,7 +26,8 @@ def scene_variants() -> dict:
         for i in range(16)
     )
     # The physical sky's sun (face 64: what is timed is the frame, not the bake): drawn
-    # per pixel with the metals' GGX over it and the spheres' shadows, drawn alone, none.
+    # per pixel with the metal's GGX over it and the sphere's shadow; the same scene with
+    # no sun; and the disc alone (a mirror, an unlit floor: no shadow is built).
     model = Atmosphere(sun_elevation=30.0, sun_azimuth=140.0)
     lit_sky = Sky(atmosphere=model, face_size=64)
     sunlit = replace(
@@ -41,10 +42,10 @@ def scene_variants() -> dict:
     return {
         "full (the seed)": seed,
         "physical sky: sun, its light, shadows": sunlit,
-        "physical sky: sun drawn, no shadows": replace(
-            sunlit, floor=Floor(), spheres=(replace(seed.spheres[0], material="chrome"),)
+        "physical sky: the same, no sun": sunless,
+        "physical sky: sun drawn, a mirror on an unlit floor": replace(
+            sunlit, floor=Floor(lit="none"), spheres=(replace(seed.spheres[0], material="chrome"),)
         ),
-        "physical sky: no sun": sunless,
         "clear only (nothing drawn)": Scene(camera=fixed, sky=None, spheres=(), floor=None),
         "floor + sky (no sphere)": replace(seed, spheres=()),
         "floor without reflection": replace(seed, floor=Floor(reflection=0.0)),
@@ -69,6 +70,9 @@ def run_scene_bench(frames: int = 100, size=(640, 480), json_path=None) -> list[
     "main pass" is the GPU time of the scene pass alone, from timestamps.
     """
     device = get_device()
+    # The atmosphere's passes first: once a render pass has been timed in the process,
+    # lavapipe's compute timestamps read about 0.1 ms for a sky bake of 290 ms.
+    atmosphere = atmosphere_pass_rows(device)
     renderers = {
         name: OffscreenRenderer(device, scene=scene) for name, scene in scene_variants().items()
     }
@@ -121,7 +125,6 @@ def run_scene_bench(frames: int = 100, size=(640, 480), json_path=None) -> list[
             f"  {name:<{width}}  {wall:8.2f}  ({low:.2f}-{high:.2f})  {gpu:12.2f}  {pipelines:9d}"
             f"  {passes:6d}  {wall / base:11.2f}x"
         )
-    atmosphere = atmosphere_pass_rows(device)
     print(
         "the atmosphere's passes, GPU ms (timestamps, median of 9; face 256, its default "
         "settings): what each effect left out saves"
