@@ -1,6 +1,6 @@
 """exposure = "auto": the frame exposed by EV100 of the sky's mean luminance (the camera's
-average metering), read on the GPU from the sky's irradiance harmonics (shaders/tonemap.wgsl, skies/exposure.py,
-docs/formulas.md, section 15)."""
+average metering), read on the GPU from the sky's irradiance harmonics
+(shaders/tonemap.wgsl, skies/exposure.py, docs/formulas.md, section 15)."""
 
 from __future__ import annotations
 
