@@ -11,7 +11,12 @@ from __future__ import annotations
 
 import sys
 
-from .runtime.interrupts import Interrupted, ignore_late_signals, install_signal_handlers
+from .runtime.interrupts import (
+    Interrupted,
+    ignore_late_signals,
+    install_signal_handlers,
+    signal_behind,
+)
 
 
 def run() -> None:
@@ -27,6 +32,11 @@ def run() -> None:
         status = 130
     except Interrupted as stop:
         status = 128 + stop.signum
+    except Exception as error:  # a signal's exception that Python wrapped on its way out
+        signum = signal_behind(error)
+        if signum is None:
+            raise
+        status = 128 + signum
     else:
         sys.exit(status)
     ignore_late_signals()

@@ -453,6 +453,40 @@ def _before_the_handlers(text: str) -> bool:
     return early and text.strip().endswith("KeyboardInterrupt")
 
 
+_SIGNAL_IN_SET_NAME = """
+import os, signal, sys, time
+import wgpu_skybox.cli as cli
+import wgpu_skybox.entry as entry
+
+class Field:
+    def __set_name__(self, owner, name):  # as a dataclass's fields are named
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(2)
+
+def main():
+    class Camera:
+        up = Field()
+    return 0
+
+cli.main = main
+entry.run()
+"""
+
+
+@pytest.mark.quick
+def test_a_signal_inside_a_class_body_s_set_name_exits_quietly():
+    """The sweep below once caught SIGINT while a dataclass was being made during an
+    import: Python 3.11 wraps an exception raised in ``__set_name__`` in a RuntimeError,
+    which went past the interrupt's handler and printed both tracebacks. A signal's
+    exception behind another is the signal's: 130 and nothing printed."""
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    done = subprocess.run(
+        [sys.executable, "-c", _SIGNAL_IN_SET_NAME], capture_output=True, timeout=60, env=env
+    )
+    assert done.returncode == 130, done.stderr.decode()
+    assert done.stderr == b"", done.stderr.decode()
+
+
 @pytest.mark.slow
 def test_a_signal_swept_over_start_up_under_load_never_prints_a_traceback(device, tmp_path):
     """SIGINT every 5 ms over the first 0.6 s of a snapshot, two CPU burners beside it."""

@@ -64,6 +64,20 @@ def _raise(signum: int):
     raise error
 
 
+def signal_behind(error: BaseException | None) -> int | None:
+    """The signal whose exception ``error`` is, or was raised from (Python 3.11 wraps
+    one raised inside a class body's ``__set_name__``, as a dataclass is made during an
+    import, in a RuntimeError), or None."""
+    seen = set()
+    while error is not None and id(error) not in seen:
+        seen.add(id(error))
+        signum = getattr(error, "from_signal", None)
+        if signum is not None:
+            return signum
+        error = error.__cause__ or error.__context__
+    return None
+
+
 def _hold(signum: int) -> None:
     _held.append(signum)
     signal.setitimer(signal.ITIMER_REAL, _RETRY_SECONDS)
