@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..pipeline_state import SPHERE_BUFFERS, PipelineSpec
+from ..pipeline_state import POSITION_LAYOUT, SPHERE_BUFFERS, PipelineSpec
 
 # The WGSL files that give a shader its environment: the sky cube, the procedural
 # formula itself, or the flat background.
@@ -91,6 +91,18 @@ class PassContext:
         if sky_mips and mips and environment == "cube":
             constants += (("sky_mip_levels", float(cubemap.mip_levels)),)
         return constants
+
+    def sky_state(self, vertex: str, fragment: str) -> PipelineSpec:
+        """A pipeline of the sky's, drawn after the opaque passes at depth 1.0 (the
+        skybox, the sun), from a mesh of positions."""
+        return PipelineSpec(
+            vertex,
+            fragment,
+            (POSITION_LAYOUT,),
+            overlay="sky",
+            constants=self.constants(self.environment),
+            depth_format=self.settings.depth_format,
+        )
 
     def sphere_state(self, constants: tuple, cull="front") -> PipelineSpec:
         """A sphere pipeline: the ray-cast polygon, or the mesh culled on ``cull``."""

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from ..pipeline_state import POSITION_LAYOUT, PipelineSpec
 from ..types import DrawPlan, PassPlan
 from .context import environment_feature, sky_binding
 
@@ -14,14 +13,7 @@ def plan(context) -> PassPlan | None:
     if context.scene.sky is None:
         return None
     environment = context.environment
-    state = PipelineSpec(
-        "vs_skybox",
-        "fs_skybox",
-        (POSITION_LAYOUT,),
-        overlay="sky",
-        constants=context.constants(environment),
-        depth_format=context.settings.depth_format,
-    )
+    state = context.sky_state("vs_skybox", "fs_skybox")
     return PassPlan(
         kind=NAME,
         pipeline="skybox",

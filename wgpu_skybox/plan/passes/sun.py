@@ -4,7 +4,6 @@ integral (shaders/sun_pass.wgsl; the disc's formulas in docs/formulas.md, sectio
 
 from __future__ import annotations
 
-from ..pipeline_state import POSITION_LAYOUT, PipelineSpec
 from ..types import DrawPlan, PassPlan
 from .context import environment_feature, sky_binding
 
@@ -17,14 +16,7 @@ def plan(context) -> PassPlan | None:
     if context.sun is None:
         return None
     environment = context.environment
-    state = PipelineSpec(
-        "vs_sun",
-        "fs_sun",
-        (POSITION_LAYOUT,),
-        overlay="sky",
-        constants=context.constants(environment),
-        depth_format=context.settings.depth_format,
-    )
+    state = context.sky_state("vs_sun", "fs_sun")
     return PassPlan(
         kind=NAME,
         pipeline="sun",
