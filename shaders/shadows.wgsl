@@ -1,4 +1,4 @@
-// The spheres' shadows where the sun lights a surface (docs/formulas.md, section 16.4):
+// The spheres' shadows where the sun lights a surface (docs/formulas.md, section 14.4):
 // the share of the sun's disc each sphere leaves uncovered, two circles' overlap on the
 // sky, and the share of the sky's light it leaves on the floor, its form factor. Joined
 // with sun.wgsl (the disc's radius, circles_overlap) and sky_light.wgsl (the sun).
@@ -6,21 +6,28 @@
 // Each sphere's centre (xyz) and radius (w), in instance order.
 @group(0) @binding(2) var<storage, read> shadow_spheres: array<vec4f>;
 
-// The share of the sun's disc that no sphere hides from `p`. A sphere `p` lies on (or in)
-// is passed over: its own side away from the sun is the cosine's.
+// Sphere k seen from `p`: the unit direction to its centre and the sine of its angular
+// radius (radius / distance), or w = 0 where `p` lies on (or in) it: its own side away
+// from the sun is the cosine's, and the floor under it is hidden anyway.
+fn sphere_from(p: vec3f, k: u32) -> vec4f {
+    let sphere = shadow_spheres[k];
+    let to = sphere.xyz - p;
+    let d = length(to);
+    return select(vec4f(to / d, sphere.w / d), vec4f(0.0), d <= sphere.w * 1.0001);
+}
+
+// The share of the sun's disc that no sphere hides from `p`.
 fn sun_visibility(p: vec3f) -> f32 {
     let sun = sky_light[9].xyz;
     let r = sun_angular_radius;
     var seen = 1.0;
     for (var k = 0u; k < arrayLength(&shadow_spheres); k++) {
-        let sphere = shadow_spheres[k];
-        let to = sphere.xyz - p;
-        let d = length(to);
-        if d <= sphere.w * 1.0001 {
+        let sphere = sphere_from(p, k);
+        if sphere.w <= 0.0 {
             continue;
         }
-        let beta = asin(min(sphere.w / d, 1.0));  // the sphere's angular radius from p
-        let delta = angle_between(to / d, sun);
+        let beta = asin(min(sphere.w, 1.0));  // the sphere's angular radius from p
+        let delta = angle_between(sphere.xyz, sun);
         if delta < beta + r {
             seen *= 1.0 - circles_overlap(r, beta, delta) / (PI * r * r);
         }
@@ -34,16 +41,10 @@ fn sun_visibility(p: vec3f) -> f32 {
 fn sky_visibility(p: vec3f, n: vec3f) -> f32 {
     var seen = 1.0;
     for (var k = 0u; k < arrayLength(&shadow_spheres); k++) {
-        let sphere = shadow_spheres[k];
-        let to = sphere.xyz - p;
-        let d = length(to);
-        if d <= sphere.w * 1.0001 {
-            continue;
-        }
-        let cosine = dot(n, to) / d;
-        if cosine > 0.0 {
-            let ratio = sphere.w / d;
-            seen *= 1.0 - min(cosine * ratio * ratio, 1.0);
+        let sphere = sphere_from(p, k);
+        let cosine = dot(n, sphere.xyz);
+        if sphere.w > 0.0 && cosine > 0.0 {
+            seen *= 1.0 - min(cosine * sphere.w * sphere.w, 1.0);
         }
     }
     return seen;

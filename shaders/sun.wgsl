@@ -1,4 +1,4 @@
-// The sun as a light of its own (docs/formulas.md, section 16): a disc of the model's
+// The sun as a light of its own (docs/formulas.md, section 14): a disc of the model's
 // angular radius, drawn per pixel wherever the sky is seen, and the light it gives the
 // metals. Functions of their arguments only, so checks can map them over directions.
 

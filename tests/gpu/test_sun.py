@@ -1,4 +1,4 @@
-"""The sun as a light of its own (shaders/sun.wgsl, docs/formulas.md section 16): its disc
+"""The sun as a light of its own (shaders/sun.wgsl, docs/formulas.md section 14): its disc
 drawn per pixel and its light on the metals, each held against an integral over the disc
 computed here in numpy, independently of the shader's own quadrature."""
 
