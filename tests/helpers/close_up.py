@@ -232,6 +232,10 @@ GOLD = {"sun 60": 1, "sunset": 1}  # the rough gold sphere's index in each
 GLOW_SCENE = "sunrise"
 GLOW_FOV = 5.0
 GLOW_OFFSET = 3.0  # degrees above the sun: its glow fills the frame, its disc just below
+# 40 vertical lines through the glow, 16 pixels apart: a band is as long on any of them,
+# while a dithered run's longest grows with the pixels looked at (a white dither's
+# longest of 640 x 480 is a few pixels longer than of 40 lines).
+GLOW_COLUMNS = range(8, 640, 16)
 
 
 def load(name: str) -> Scene:

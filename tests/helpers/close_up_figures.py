@@ -87,7 +87,8 @@ def main(argv) -> int:
             f"rough gold {name}: " + _row("64 vs 16384 samples", cu.region_errors(few, many, mask))
         )
     glow = ws.render(scene=cu.load(cu.GLOW_SCENE), camera=cu.glow_camera())
-    print(f"glow at 5 degrees: longest run {cu.longest_equal_run(glow)}")
+    lines = cu.longest_equal_run(glow, cu.GLOW_COLUMNS)
+    print(f"glow at 5 degrees: longest run {lines} (40 lines), {cu.longest_equal_run(glow)} (all)")
     seed = ws.render(time=1.0)
     import hashlib
 

@@ -18,10 +18,6 @@ import wgpu_skybox as ws
 from helpers import close_up as cu
 
 SEED_FRAME_MD5 = "8d11331849b24717f98d48173f30031b"  # render(time=1.0), the seed's bytes
-# 40 vertical lines through the glow, 16 pixels apart: a band is as long on any of them,
-# while a dithered run's longest grows with the pixels looked at (a white dither's
-# longest of 640 x 480 is a few pixels longer than of 40 lines).
-GLOW_COLUMNS = range(8, 640, 16)
 SPHERES = [
     (name, index)
     for name, count in (("compass", 2), ("sunrise", 2), ("sunset", 3))
@@ -74,7 +70,7 @@ def test_the_sun_glow_at_5_degrees_has_no_band_longer_than_8_pixels(device):
     scene, camera = cu.load(cu.GLOW_SCENE), cu.glow_camera()
     assert (cu.first_hits(scene, cu.SIZE, camera)[0] == -1).all()  # the sky alone
     frame = ws.render(scene=scene, camera=camera)
-    run = cu.longest_equal_run(frame, columns=GLOW_COLUMNS)
+    run = cu.longest_equal_run(frame, columns=cu.GLOW_COLUMNS)
     assert run <= 8, f"a run of {run} identical pixels down a column of the glow"
 
 
