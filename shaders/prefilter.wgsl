@@ -1,10 +1,13 @@
-// The sky's GGX-prefiltered mip chain for rough metals (docs/formulas.md, section 11):
-// each texel of a level is the environment seen through a GGX lobe of that level's
+// The sky's GGX-prefiltered mip chain for rough metals (docs/formulas.md, sections 11 and
+// 16.2): each texel of a level is the environment seen through a GGX lobe of that level's
 // roughness around its direction (N = V = R, the split-sum approximation), estimated
-// with `samples` Hammersley points. Joined after sky.wgsl, cube_grid.wgsl (the face table and
-// the texel grid of `params.size`, here the level's) and storage_out.wgsl (the level's
-// storage view). Under linear light an 8-bit cube is read through an sRGB view, so the
-// lobe averages linear light, and stored encoded again.
+// with `samples` Hammersley points by filtered importance sampling (Krivanek and Colbert
+// 2008): each sample reads the sky's radiance mip chain at the level whose texels cover
+// the solid angle its density gives it, so a bright sun is spread over the lobe instead
+// of landing on a few samples whole. Joined after sky.wgsl, cube_grid.wgsl (the face
+// table and the texel grid of `params.size`, here the level's) and storage_out.wgsl (the
+// level's storage view). The chain holds linear light under linear light, so the lobe
+// averages it; an 8-bit cube stores it encoded again.
 
 struct PrefilterParams {
     roughness: f32,
@@ -12,7 +15,7 @@ struct PrefilterParams {
 };
 
 @group(0) @binding(6) var<uniform> prefilter: PrefilterParams;
-@group(0) @binding(7) var source_cube: texture_cube<f32>;  // level 0: the mirror's sky
+@group(0) @binding(7) var source_cube: texture_cube<f32>;  // the radiance chain, every level
 @group(0) @binding(8) var source_sampler: sampler;
 
 const PI: f32 = 3.141592653589793;
@@ -34,16 +37,35 @@ fn ggx_half_vector(xi: vec2f, n: vec3f, a: f32) -> vec3f {
     return normalize(tangent * h.x + bitangent * h.y + n * h.z);
 }
 
+// The mip level a sample of density `pdf` (per steradian) reads: the one whose texels'
+// solid angle is the sample's, 1 / (samples pdf), against a texel's of level 0,
+// 4 pi / (6 N^2): half the log2 of their ratio. Krivanek and Colbert add a bias of one
+// level; measured against 16,384 samples on a 40,000 sun, none is closer at every count
+// (docs/accuracy.md).
+fn sample_level(pdf: f32, samples: u32) -> f32 {
+    let size = f32(textureDimensions(source_cube).x);
+    let texel = 4.0 * PI / (6.0 * size * size);
+    let sample = 1.0 / (f32(samples) * pdf);
+    let top = f32(textureNumLevels(source_cube) - 1u);
+    return clamp(0.5 * log2(sample / texel), 0.0, top);
+}
+
 fn prefiltered(n: vec3f) -> vec3f {
     let a = prefilter.roughness * prefilter.roughness;
+    let a2 = a * a;
     var total = vec3f(0.0);
     var weight = 0.0;
     for (var i = 0u; i < prefilter.samples; i++) {
         let h = ggx_half_vector(hammersley(i, prefilter.samples), n, a);
-        let l = 2.0 * dot(n, h) * h - n;  // the view is the normal: V = N
+        let n_dot_h = clamp(dot(n, h), 0.0, 1.0);
+        let l = 2.0 * n_dot_h * h - n;  // the view is the normal: V = N
         let n_dot_l = dot(n, l);
         if n_dot_l > 0.0 {
-            total += textureSampleLevel(source_cube, source_sampler, l, 0.0).rgb * n_dot_l;
+            // The density of l: D(h) (n.h) / (4 v.h), with v = n: D(h) / 4.
+            let q = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+            let pdf = a2 / (PI * q * q) / 4.0;
+            let level = sample_level(pdf, prefilter.samples);
+            total += textureSampleLevel(source_cube, source_sampler, l, level).rgb * n_dot_l;
             weight += n_dot_l;
         }
     }

@@ -151,6 +151,8 @@ class SkyBuilder:
             return {"buffer": value}
         if view == "sampler" or resource.kind == "texture":
             return value if view == "sampler" else value.create_view()
+        if view == "cube mips":
+            return value.create_view(dimension="cube", array_layer_count=6)
         one_level = {"base_mip_level": binding.level, "mip_level_count": 1}
         if view == "cube":
             return value.create_view(dimension="cube", array_layer_count=6, **one_level)

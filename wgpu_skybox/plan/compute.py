@@ -19,7 +19,8 @@ from .irradiance_layout import IRRADIANCE_BYTES, SUN_LIGHT_BYTES, partial_sum_by
 WORKGROUP = 8  # texels a side of every compute pass's workgroup
 # Views a binding takes of its resource, and whether the step writes through it.
 WRITE_VIEWS = ("storage", "buffer out")
-READ_VIEWS = ("uniform", "buffer in", "texture", "cube", "layers", "sampler")
+# "cube": one level (``level``) of a cube; "cube mips": all its levels.
+READ_VIEWS = ("uniform", "buffer in", "texture", "cube", "cube mips", "layers", "sampler")
 
 
 @dataclass(frozen=True)
@@ -218,6 +219,62 @@ CUBE_GRID = BindingPlan(0, "cube grid", "uniform")
 CUBE_OUT = BindingPlan(9, "sky cube map", "storage")
 
 
+# The resources the scene's passes bind beside the sampled cube (group 1).
+RADIANCE_MIPS = "sky radiance mips"
+DFG_TABLE = "DFG table"
+
+
+def level_samples(samples: int, level: int) -> int:
+    """The GGX samples a texel of prefiltered mip ``level`` takes: ``samples`` at level
+    1, four times as many each level after it (a level has a quarter of the texels of
+    the one before, so each costs the same), at most MAX_PREFILTER_SAMPLES. A wide lobe
+    reads coarse levels of the radiance chain, whose bright texels (a sun) carry much of
+    the lobe each: more samples there is where the error falls fastest."""
+    from ..model.settings import MAX_PREFILTER_SAMPLES
+
+    return min(samples * 4 ** (level - 1), MAX_PREFILTER_SAMPLES)
+
+
+def radiance_format(cube) -> str:
+    """The radiance chain's texels: the cube's float format, or half floats for an 8-bit
+    cube (what sampling it gives, linear light through an sRGB view, kept unrounded)."""
+    return cube.format if cube.format != "rgba8unorm" else "rgba16float"
+
+
+def _radiance_mips(cube, sampled: str, resources: list) -> list:
+    """The passes of the radiance chain: level 0 the sampled cube's texels as sampling
+    gives them, each level after it the mean of four texels of the one before (one
+    bilinear lookup at their shared corner)."""
+    levels = cube.radiance_levels
+    resources.append(
+        ResourcePlan(RADIANCE_MIPS, "cube", (cube.size,), radiance_format(cube), levels)
+    )
+    steps = []
+    for level in range(levels):
+        n = mip_size(cube.size, level)
+        resources.append(grid(f"radiance {level} grid", n))
+        source = BindingPlan(7, sampled, "cube", 0)
+        if level:
+            source = BindingPlan(7, RADIANCE_MIPS, "cube", level - 1)
+        steps.append(
+            ComputePassPlan(
+                name=f"radiance mip {level}",
+                shader=("cube_grid", "storage_out", "radiance_mips"),
+                entry="cs_radiance_mip",
+                bindings=(
+                    BindingPlan(0, f"radiance {level} grid", "uniform"),
+                    BindingPlan(9, RADIANCE_MIPS, "storage", level),
+                    source,
+                    BindingPlan(8, "mip sampler", "sampler"),
+                ),
+                size=(n, n),
+                layers=6,
+                storage_format=radiance_format(cube),
+            )
+        )
+    return steps
+
+
 def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
     """The steps that build ``cube`` (a CubemapPlan; ``atmosphere``: its AtmospherePlan's
     passes' resources and ``parameters``, the model's uniform words, when it has one)."""
@@ -304,8 +361,10 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
         steps.append(UploadPlan("sky texels", "sky texels", "sky cube map"))
     if srgb_view and computed:
         steps.append(CopyPlan("sky cube sRGB copy", "sky cube map", "sky cube map sRGB", (0,)))
+    if cube.radiance_levels:
+        resources.append(ResourcePlan("mip sampler", "sampler"))
+        steps += _radiance_mips(cube, sampled, resources)
     if levels > 1:
-        resources.append(ResourcePlan("prefilter sampler", "sampler"))
         for level in range(1, levels):
             n = mip_size(size, level)
             resources += [
@@ -314,7 +373,7 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
                     f"mip {level} lobe",
                     "uniform",
                     floats=(level / (levels - 1), 0.0, 0.0, 0.0),
-                    uints=((1, cube.prefilter_samples),),
+                    uints=((1, level_samples(cube.prefilter_samples, level)),),
                 ),
             ]
             steps.append(
@@ -328,8 +387,9 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
                         BindingPlan(0, f"mip {level} grid", "uniform"),
                         BindingPlan(9, "sky cube map", "storage", level),
                         BindingPlan(6, f"mip {level} lobe", "uniform"),
-                        BindingPlan(7, sampled, "cube", 0),  # level 0
-                        BindingPlan(8, "prefilter sampler", "sampler"),
+                        # Each sample reads the level its density implies.
+                        BindingPlan(7, RADIANCE_MIPS, "cube mips"),
+                        BindingPlan(8, "mip sampler", "sampler"),
                     ),
                     size=(n, n),
                     layers=6,  # z: the face
@@ -341,6 +401,24 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
             steps.append(
                 CopyPlan("sky mips sRGB copy", "sky cube map", "sky cube map sRGB", copied)
             )
+    if cube.dfg_size:
+        n = cube.dfg_size
+        resources += [
+            ResourcePlan("DFG table grid", "uniform", floats=(0.0,) * 4, uints=((0, n),)),
+            ResourcePlan(DFG_TABLE, "texture", (n, n), "rgba16float"),
+        ]
+        steps.append(
+            ComputePassPlan(
+                name="DFG table",
+                shader=("dfg_table",),
+                entry="cs_dfg_table",
+                bindings=(
+                    BindingPlan(0, "DFG table grid", "uniform"),
+                    BindingPlan(1, DFG_TABLE, "storage"),
+                ),
+                size=(n, n),
+            )
+        )
     if cube.irradiance:
         sun_light = "sun light" if cube.layout == "atmosphere" else "no sun light"
         if sun_light == "no sun light":  # the sun light of a sky without one: nothing

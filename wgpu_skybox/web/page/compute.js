@@ -61,6 +61,7 @@ export class SkyCube {
     const made = this.made[b.resource];
     if (["uniform", "buffer in", "buffer out"].includes(b.view)) return { buffer: made };
     if (b.view === "sampler" || this.resource(b.resource).kind === "texture") return b.view === "sampler" ? made : made.createView();
+    if (b.view === "cube mips") return made.createView({ dimension: "cube", arrayLayerCount: 6 });
     const level = { baseMipLevel: b.level, mipLevelCount: 1, arrayLayerCount: 6 };
     return made.createView({ dimension: b.view === "cube" ? "cube" : "2d-array", ...level });
   }
