@@ -19,9 +19,11 @@ fn environment(direction: vec3f) -> vec3f {
 
 // The sky's GGX-prefiltered mip chain: level k holds roughness k / (levels - 1). One
 // level (the plan builds no mips when no material is rough): the mirror's lookup.
+// `finest`: the roughness whose lobe is as wide as the reflection's footprint
+// (footprint.wgsl), below which the lookup never goes.
 override sky_mip_levels: f32 = 1.0;
 
-fn environment_rough(direction: vec3f, roughness: f32) -> vec3f {
-    let level = roughness * (sky_mip_levels - 1.0);
+fn environment_rough(direction: vec3f, roughness: f32, finest: f32) -> vec3f {
+    let level = max(roughness, finest) * (sky_mip_levels - 1.0);
     return environment_light(textureSampleLevel(sky_cube, sky_sampler, direction, level).rgb);
 }

@@ -128,7 +128,9 @@ fn shade_floor(world: vec3f) -> vec4f {
     let v = normalize(frame.eye.xyz - world);
     let w = frame.floor_reflection * pow4(1.0 - cos_between(n, v));
     let r = reflect(-v, n);
-    let reflected = environment(r) + sun_seen(r);
+    // A flat mirror turns the view ray's spread without widening it (footprint.wgsl).
+    let footprint = surface_footprint(world, n, 0.0);
+    let reflected = environment_mirror(r, footprint.reflected) + sun_seen(r);
     return vec4f(written(mix(base, reflected, w)), 1.0);
 }
 

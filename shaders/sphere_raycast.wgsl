@@ -120,7 +120,7 @@ fn fs_sphere_raycast(in: RaycastVertex) -> RaycastFragment {
     let n = (traced.point - in.center_radius.xyz) / in.center_radius.w;
     let ray = normalize(traced.point - frame.eye.xyz);
     var out: RaycastFragment;
-    let colour = shade_sphere(traced.point, n, -ray, in.material, in.roughness);
+    let colour = shade_sphere(traced.point, n, -ray, in.material, in.roughness, in.center_radius.w);
     out.colour = vec4f(written(colour), 1.0);
     out.depth = raycast_depth(traced.point);
     return out;
@@ -149,7 +149,7 @@ fn fs_sphere_raycast_edge(in: RaycastVertex) -> RaycastFragment {
     let point = centre + r * n;
     let v = normalize(eye - point);
     var out: RaycastFragment;
-    out.colour = vec4f(written(shade_sphere(point, n, v, in.material, in.roughness)), traced.share);
+    out.colour = vec4f(written(shade_sphere(point, n, v, in.material, in.roughness, in.center_radius.w)), traced.share);
     out.depth = raycast_depth(point);
     return out;
 }

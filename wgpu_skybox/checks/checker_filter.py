@@ -16,6 +16,9 @@ def light_shares(device, points, widths) -> np.ndarray:
         (
             "common",
             "environment_flat",
+            "reflections_sharp",
+            "dfg_none",
+            "footprint",
             "irradiance_none",
             "sun_none",
             "shadows_none",

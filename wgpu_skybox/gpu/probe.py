@@ -44,7 +44,7 @@ class SceneProbe:
         cube = self.texture.create_view(
             label=f"sphere {instance} probe cube view", dimension="cube", array_layer_count=6
         )
-        self.bind_group = resources.environment_binding(cube, f"sphere {instance} probe")
+        self.bind_group = resources.environment_binding(cube, f"sphere {instance} probe", own=True)
         self.depth_view, self.msaa_view = resources.attachments(
             size, size, f"sphere {instance} probe"
         )

@@ -15,7 +15,7 @@ import numpy as np
 from ..model.camera import Camera
 from ..model.materials import sphere_materials
 from ..model.scene import SEED_SCENE, Scene
-from ..model.settings import SEED_SETTINGS, RenderSettings, resolve_settings
+from ..model.settings import RenderSettings, resolve_settings
 from ..plan.changes import passes_to_run_again
 from ..plan.make import make_plan
 from ..plan.memory import (
@@ -58,7 +58,7 @@ class SceneRenderer:
         device,
         color_format: str = "rgba8unorm",
         scene: Scene = SEED_SCENE,
-        settings: RenderSettings = SEED_SETTINGS,
+        settings: RenderSettings | None = None,
         *,
         faces: np.ndarray | None = None,
         use_cache: bool = True,
@@ -74,7 +74,7 @@ class SceneRenderer:
         else:
             check_instance(plan, "plan", RenderPlan)
         self.scene = scene
-        self.settings = resolve_settings(settings)
+        self.settings = resolve_settings(settings, scene)
         self.plan = plan
         self.stats = RenderStats()
         self.draw_skybox = True
@@ -97,6 +97,7 @@ class SceneRenderer:
             self.cube_texture = self.sky_cube.texture
             self.stats.cube_source = self.sky_cube.source
             self.stats.bake_seconds = self.sky_cube.seconds
+            self.resources.take_sky_build(self.sky_cube.builder)
             self.environment_bind_group = self.resources.environment_binding(
                 self.sky_cube.view, "sky environment"
             )

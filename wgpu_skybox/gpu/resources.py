@@ -19,26 +19,31 @@ from .render_stats import RenderStats
 from .wgsl import shader_source
 
 
-def create_environment_layout(device, filterable: bool = True):
-    """Group 1: a cube texture and its sampler (the sky, or a sphere's probe)."""
-    return device.create_bind_group_layout(
-        label="environment bind group layout",
-        entries=[
+def create_environment_layout(device, filterable: bool = True, beside=()):
+    """Group 1: a cube texture and its sampler (the sky, or a sphere's probe), and the
+    textures ``beside`` it (plan.environment_beside: (binding, resource, dimension))."""
+    sample_type = "float" if filterable else "unfilterable-float"
+    entries = [
+        {
+            "binding": 0,
+            "visibility": wgpu.ShaderStage.FRAGMENT,
+            "texture": {"sample_type": sample_type, "view_dimension": "cube"},
+        },
+        {
+            "binding": 1,
+            "visibility": wgpu.ShaderStage.FRAGMENT,
+            "sampler": {"type": "filtering" if filterable else "non-filtering"},
+        },
+    ]
+    for binding, _, dimension in beside:
+        entries.append(
             {
-                "binding": 0,
+                "binding": binding,
                 "visibility": wgpu.ShaderStage.FRAGMENT,
-                "texture": {
-                    "sample_type": "float" if filterable else "unfilterable-float",
-                    "view_dimension": "cube",
-                },
-            },
-            {
-                "binding": 1,
-                "visibility": wgpu.ShaderStage.FRAGMENT,
-                "sampler": {"type": "filtering" if filterable else "non-filtering"},
-            },
-        ],
-    )
+                "texture": {"sample_type": sample_type, "view_dimension": dimension},
+            }
+        )
+    return device.create_bind_group_layout(label="environment bind group layout", entries=entries)
 
 
 class SharedResources:
@@ -96,10 +101,13 @@ class SharedResources:
             label="frame bind group layout", entries=frame_entries
         )
         self.environment_layout = self.sampler = None
+        self.beside_views: dict = {}
         if any(p.environment == "cube" for p in plan.passes):
             fmt = plan.cubemap.format if plan.cubemap else "rgba8unorm"
             filterable = fmt != "rgba32float" or "float32-filterable" in device.features
-            self.environment_layout = create_environment_layout(device, filterable)
+            self.environment_layout = create_environment_layout(
+                device, filterable, plan.environment_beside
+            )
             self.sampler = create_sky_sampler(device, linear=filterable)
         self.instance_buffer = None
         if plan.spheres:
@@ -129,15 +137,29 @@ class SharedResources:
         )
         return buffer, bind_group
 
-    def environment_binding(self, cube_view, label: str):
-        """A group-1 bind group sampling ``cube_view``."""
+    def take_sky_build(self, builder) -> None:
+        """Views of what group 1 binds beside the sampled cube, from the sky's build."""
+        for _, name, dimension in self.plan.environment_beside:
+            texture = builder.texture(name)
+            if dimension == "cube":
+                view = texture.create_view(label=name, dimension="cube", array_layer_count=6)
+            else:
+                view = texture.create_view(label=name)
+            self.beside_views[name] = view
+
+    def environment_binding(self, cube_view, label: str, own: bool = False):
+        """A group-1 bind group sampling ``cube_view``, and the views beside it
+        (take_sky_build); a probe's cube (``own``), whose shaders read no radiance chain,
+        binds itself in the chain's place."""
+        entries = [
+            {"binding": 0, "resource": cube_view},
+            {"binding": 1, "resource": self.sampler},
+        ]
+        for binding, resource, dimension in self.plan.environment_beside:
+            view = cube_view if own and dimension == "cube" else self.beside_views[resource]
+            entries.append({"binding": binding, "resource": view})
         return self.device.create_bind_group(
-            label=f"{label} bind group",
-            layout=self.environment_layout,
-            entries=[
-                {"binding": 0, "resource": cube_view},
-                {"binding": 1, "resource": self.sampler},
-            ],
+            label=f"{label} bind group", layout=self.environment_layout, entries=entries
         )
 
     def pipeline(self, plan, cull: str | None = None):

@@ -27,6 +27,10 @@ SUN_DISC_MODES = ("drawn", "baked")
 CHECKER_MODES = ("sharp", "filtered")  # filtered: the cells averaged over the pixel
 MSAA_SHADING_MODES = ("sample", "pixel")  # pixel: with MSAA, the floor shaded once a pixel
 EDGE_MODES = ("aliased", "analytic")  # analytic: silhouettes by their share of each pixel
+# Reflections and rough metals (docs/formulas.md, section 16): each off by default.
+REFLECTION_MODES = ("sharp", "footprint")  # footprint: the sky's mips at the pixel's spread
+METAL_FRESNEL_MODES = ("schlick", "split-sum")  # split-sum: Karis's DFG table, rough metals
+SPECULAR_AA_MODES = ("off", "variance")  # variance: roughness widened by the normal's spread
 DEPTH_FORMATS = ("depth24plus", "depth32float")
 MAX_SUPERSAMPLE = 8
 # What one GPU invocation can loop over on lavapipe (65,535 iterations in all).
@@ -42,6 +46,7 @@ KNOB_GROUPS = {
     "cube": "the cube map's texels: their format and how the bake makes them",
     "sun": "the sun disc",
     "prefilter": "the rough metals' GGX-prefiltered mips",
+    "metals": "how mirrors and rough metals reflect: footprint, Fresnel, antialiasing",
     "atmosphere": "the atmosphere's single scattering: view rays and transmittance LUT",
     "multiple scattering": "the atmosphere's multiple-scattering LUT",
 }
@@ -117,9 +122,30 @@ class RenderSettings:
         group="antialiasing",
         choices=EDGE_MODES,
     )
+    reflections: str = knob(
+        "sharp",
+        "mirror reflections (spheres, the floor) read at the sky cube's finest level, or "
+        "at their footprint in its filtered mip chain",
+        group="metals",
+        choices=REFLECTION_MODES,
+    )
+    metal_fresnel: str = knob(
+        "schlick",
+        "rough metals' Fresnel: Schlick's at the view angle, or the split sum's GGX-"
+        "averaged table (a mirror keeps Schlick's)",
+        group="metals",
+        choices=METAL_FRESNEL_MODES,
+    )
+    specular_aa: str = knob(
+        "off",
+        "rough metals' roughness as given, or widened by the normal's spread over the pixel",
+        group="metals",
+        choices=SPECULAR_AA_MODES,
+    )
     prefilter_samples: int = knob(  # GGX samples a texel of a rough metal's mip chain
         64,
-        "GGX samples a texel of the sky's mips for rough metals",
+        "GGX samples a texel of the sky's first mip for rough metals (each coarser mip "
+        "four times as many, at most 65000)",
         group="prefilter",
         metavar="N",
         study=(4, 16, 64, 256, 1024),
@@ -236,6 +262,9 @@ class RenderSettings:
             ("checker", CHECKER_MODES),
             ("sun_edge", SUN_EDGE_MODES),
             ("sun_disc", SUN_DISC_MODES),
+            ("reflections", REFLECTION_MODES),
+            ("metal_fresnel", METAL_FRESNEL_MODES),
+            ("specular_aa", SPECULAR_AA_MODES),
             ("msaa_shading", MSAA_SHADING_MODES),
             ("texel_format", TEXEL_FORMATS),
             ("quantize", QUANTIZE_MODES),
@@ -283,6 +312,9 @@ QUALITY_PRESETS = {
         sun_edge="coverage",
         sphere="analytic",
         edges="analytic",
+        reflections="footprint",
+        metal_fresnel="split-sum",
+        specular_aa="variance",
     ),
 }
 
@@ -387,6 +419,14 @@ SKY_KNOBS = {
         "image": ((), "an image sky's sun is in its pixels"),
         "none": ((), "this scene has no sky"),
     },
+    **{  # reflections of a sky cube: with no sky there is nothing to filter
+        name: {"none": (choices, "this scene has no sky")}
+        for name, choices in (
+            ("reflections", REFLECTION_MODES),
+            ("metal_fresnel", METAL_FRESNEL_MODES),
+            ("specular_aa", SPECULAR_AA_MODES),
+        )
+    },
     "sky": {  # the analytic sky is the procedural sky's formula
         "image": (("cube",), "an image sky is sampled from its cube"),
         "atmosphere": (("cube",), "the atmosphere is baked into a cube"),
@@ -475,8 +515,19 @@ def check_knobs_apply(sky, settings: RenderSettings) -> None:
         raise ValueError(f"{name}={value!r} applies to {knob_applies_to(name)}; {why}: {fix}")
 
 
-def resolve_settings(settings) -> RenderSettings:
-    """RenderSettings as given, or the preset of that name ("seed", "fine")."""
+def default_quality(scene=None) -> str:
+    """The preset a scene is drawn with when none is asked for: the seed's for the seed's
+    own scene (whose frames stay the seed's bytes), "fine" for every other."""
+    from .scene import SEED_SCENE
+
+    return "seed" if scene is None or scene == SEED_SCENE else "fine"
+
+
+def resolve_settings(settings, scene=None) -> RenderSettings:
+    """RenderSettings as given, or the preset of that name ("seed", "fine"); None: the
+    preset ``scene`` is drawn with by default (default_quality)."""
+    if settings is None:
+        return QUALITY_PRESETS[default_quality(scene)]
     if isinstance(settings, str):
         return QUALITY_PRESETS[check_choice(settings, "settings", tuple(QUALITY_PRESETS))]
     if not isinstance(settings, RenderSettings):

@@ -15,7 +15,6 @@ from ..model.atmosphere import parameter_block
 from ..model.geometry import SILHOUETTE_SIDES
 from ..model.scene import AUTO_EXPOSURE, SEED_SCENE, Scene
 from ..model.settings import (
-    SEED_SETTINGS,
     RenderSettings,
     check_knobs_apply,
     resolve_settings,
@@ -31,13 +30,14 @@ from .types import CubemapPlan, FrameConstants, ProbePlan, RenderPlan
 
 
 def make_plan(
-    scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS, clamped: int = 0
+    scene: Scene = SEED_SCENE, settings: RenderSettings | None = None, clamped: int = 0
 ) -> RenderPlan:
-    """Derive the render plan of ``scene`` under ``settings``. ``clamped``: how many
+    """Derive the render plan of ``scene`` under ``settings`` (None: the scene's default,
+    settings.default_quality). ``clamped``: how many
     negative values the sky's HDR images hold (skies.images.clamped_values, read by
     whoever decodes them), said in the plan; the plan itself never decodes an image."""
     check_instance(scene, "scene", Scene)
-    settings = resolve_settings(settings)
+    settings = resolve_settings(settings, scene)
     check_knobs_apply(scene.sky, settings)  # each knob does what it says for this sky
     has_sky = scene.sky is not None
     if not has_sky:
@@ -89,10 +89,18 @@ def make_plan(
     # An exposure set from the light reads the sky's irradiance, lit surface or none.
     auto_exposure = tone_map is not None and tone_map[1] == AUTO_EXPOSURE
 
+    # Mirrors read the sky at their footprint where the settings ask and something
+    # reflects it (a sphere, the floor); the prefilter reads the same chain.
+    reflecting = any(s.reflects == "sky" and not s.diffuse for s in scene.spheres) or (
+        scene.floor is not None and scene.floor.reflection > 0.0
+    )
+    footprint = settings.reflections == "footprint" and reflecting
+
     cubemap = None
     if environment == "cube":  # a sky sampled from a cube: the skybox pass needs it
         light = bool(lit) or sun is not None or auto_exposure
-        cubemap = _cubemap(scene.sky, settings, mip_levels, color, light, clamped)
+        reflections = (footprint, rough and settings.metal_fresnel == "split-sum")
+        cubemap = _cubemap(scene.sky, settings, mip_levels, color, light, clamped, reflections)
         cubemap = replace(cubemap, sun_drawn=sun is not None)
 
     raycast = settings.sphere == "analytic"
@@ -183,9 +191,19 @@ def _horizon_cos(model) -> float:
     return -math.sqrt(height * (2.0 * radius + height)) / (radius + height)
 
 
-def _cubemap(sky, settings, mip_levels: int, color: str, irradiance: bool, clamped: int):
+# The split sum's DFG table: texels a side (n.v by roughness; both smooth, so a small
+# table holds them to half-float precision under bilinear lookup).
+DFG_SIZE = 64
+
+
+def _cubemap(
+    sky, settings, mip_levels: int, color: str, irradiance: bool, clamped: int, reflections
+):
     """The sky's cube map: its format, and how it is made (baked, cut from images,
-    converted from a panorama, or computed from the atmosphere)."""
+    converted from a panorama, or computed from the atmosphere). ``reflections``:
+    (whether mirrors read it at their footprint, whether rough metals take the DFG
+    table)."""
+    footprint, dfg = reflections
     images = not sky.procedural
     if sky.hdr:  # float images: half floats, or full ones when the settings ask
         texel_format = "rgba32float" if settings.texel_format == "rgba32float" else "rgba16float"
@@ -218,6 +236,10 @@ def _cubemap(sky, settings, mip_levels: int, color: str, irradiance: bool, clamp
         clamped=clamped if sky.hdr else 0,
         irradiance=irradiance,
         atmosphere=atmosphere,
+        # The radiance chain down to one texel: the footprint's and the prefilter's.
+        radiance_levels=sky.face_size.bit_length() if footprint or mip_levels > 1 else 0,
+        footprint=footprint,
+        dfg_size=DFG_SIZE if dfg else 0,
     )
     parameters = None
     if atmosphere is not None:

@@ -31,6 +31,13 @@ class CubemapPlan:
     source_size: tuple = ()  # a panorama's (width, height), converted on the GPU
     mip_levels: int = 1  # above 1: a GGX-prefiltered chain for rough metals
     prefilter_samples: int = 0
+    # Above 0: the sky's radiance in a box-filtered mip chain of these levels (float
+    # texels), which the prefilter reads by each sample's density and mirrors by their
+    # footprint (``footprint``: the scene's passes bind it).
+    radiance_levels: int = 0
+    footprint: bool = False
+    # Above 0: the split sum's DFG table of rough metals, dfg_size x dfg_size texels.
+    dfg_size: int = 0
     # True: the texels are display (sRGB-encoded) values, decoded to linear light when
     # sampled (8-bit: through an sRGB view, before filtering; float: in the shader).
     srgb: bool = False
@@ -210,8 +217,23 @@ class RenderPlan:
             "color": self.color,
             "lit": list(self.lit),
             "shadows": self.shadows,
+            "environment_beside": [list(entry) for entry in self.environment_beside],
             "sky_knobs": self.sky_knobs(),
         }
+
+    @property
+    def environment_beside(self) -> tuple:
+        """What group 1 binds beside the sampled cube and its sampler: (binding, the sky
+        build's resource, view dimension), the radiance chain of mirrors read at their
+        footprint and the DFG table of rough metals. A probe's bind group puts its own
+        cube in the chain's place (its shaders read neither)."""
+        from .compute import DFG_TABLE, RADIANCE_MIPS
+
+        c = self.cubemap
+        if c is None:
+            return ()
+        beside = ((2, RADIANCE_MIPS, "cube"),) if c.footprint else ()
+        return beside + (((3, DFG_TABLE, "2d"),) if c.dfg_size else ())
 
     def sky_knobs(self) -> dict:
         """Which of the knobs that belong to a sky apply to this one and which do not
@@ -247,8 +269,20 @@ class RenderPlan:
                 made += f", clamped {c.clamped:,} negative values"
             if c.srgb:
                 made += ", sRGB texels decoded to linear light"
+            if c.radiance_levels:
+                from .compute import RADIANCE_MIPS
+
+                use = "mirrors by their footprint" if c.footprint else "the prefilter"
+                mib = c.build.resource(RADIANCE_MIPS).memory_bytes / 2**20
+                made += f", a {c.radiance_levels}-level radiance mip chain ({use}, {mib:.2f} MiB)"
             if c.mip_levels > 1:
-                made += f", {c.mip_levels - 1} GGX-prefiltered mips ({c.prefilter_samples} samples)"
+                made += (
+                    f", {c.mip_levels - 1} GGX-prefiltered mips ({c.prefilter_samples} "
+                    "samples a texel of the first, 4x as many each mip after it, filtered "
+                    "importance sampling)"
+                )
+            if c.dfg_size:
+                made += f", a {c.dfg_size}x{c.dfg_size} DFG table"
             if c.irradiance:
                 made += ", irradiance as order-2 spherical harmonics (on the GPU)"
             lines.append(

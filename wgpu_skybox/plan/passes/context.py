@@ -58,7 +58,30 @@ class PassContext:
         drawn = self.sun is not None and not own
         sun = ("sun", "sun_drawn") if drawn else ("sun_none",)
         shadows = ("shadows",) if drawn and self.shadows else ("shadows_none",)
-        return ("common", *ENVIRONMENT_FILES[environment], *light, *sun, *shadows, *files)
+        sky = environment == "cube" and not own  # the sky's cube, with what it binds beside
+        mirror = "reflections_filtered" if sky and self.footprint else "reflections_sharp"
+        fresnel = "dfg" if sky and self.dfg else "dfg_none"
+        return (
+            "common",
+            *ENVIRONMENT_FILES[environment],
+            mirror,
+            fresnel,
+            "footprint",
+            *light,
+            *sun,
+            *shadows,
+            *files,
+        )
+
+    @property
+    def footprint(self) -> bool:
+        """True: mirrors read the sky's radiance mips at their footprint."""
+        return self.cubemap is not None and self.cubemap.footprint
+
+    @property
+    def dfg(self) -> bool:
+        """True: rough metals take the split sum's DFG table."""
+        return self.cubemap is not None and self.cubemap.dfg_size > 0
 
     def irradiance_file(self, surface: str) -> str:
         """Where a surface's diffuse light comes from: the sky cube's harmonics, the flat
@@ -67,11 +90,15 @@ class PassContext:
             return "irradiance_none"
         return "irradiance_sh" if self.scene.sky is not None else "irradiance_flat"
 
-    def constants(self, environment: str, edged=False, lit=False, sky_mips=False, own=False):
+    def constants(
+        self, environment: str, edged=False, lit=False, sky_mips=False, own=False, reflects=False
+    ):
         """The override constants every scene pass sets, in one order: the sun's edge
         (the formula's), whether an edge pass follows, the colour path, how the cube's
         texels are decoded (``own``: a probe's cube holds linear light already), the
-        diffuse light, the rough metals' mips."""
+        diffuse light, the rough metals' mips (``sky_mips``: a sphere pass), and for a
+        pass that reflects the sky (a sphere's, ``reflects``: the floor's) the footprint's
+        chain and the rough metals' widening."""
         settings, cubemap = self.settings, self.cubemap
         constants = ()
         if environment == "analytic":  # the modules that hold sky.wgsl
@@ -90,6 +117,14 @@ class PassContext:
         mips = cubemap is not None and cubemap.mip_levels > 1
         if sky_mips and mips and environment == "cube":
             constants += (("sky_mip_levels", float(cubemap.mip_levels)),)
+        if (sky_mips or reflects) and environment == "cube" and self.footprint and not own:
+            constants += (
+                ("reflection_footprint", 1),
+                ("footprint_size", float(cubemap.size)),
+                ("footprint_levels", float(cubemap.radiance_levels)),
+            )
+        if sky_mips and mips and self.settings.specular_aa == "variance":
+            constants += (("specular_aa", 1),)
         return constants
 
     def sky_state(self, vertex: str, fragment: str) -> PipelineSpec:

@@ -18,7 +18,7 @@ def constants(context, edged: bool) -> tuple:
     """The floor's override constants (its edge pass's too)."""
     checker = (("checker_filtered", int(context.settings.checker == "filtered")),)
     lit = "floor" in context.lit
-    return context.constants(environment(context), edged=edged, lit=lit) + checker
+    return context.constants(environment(context), edged=edged, lit=lit, reflects=True) + checker
 
 
 def plan(context) -> PassPlan | None:

@@ -124,7 +124,7 @@ export class SceneRenderer {
       instance: probe.instance,
       cull: probe.cull,
       faces,
-      bindGroup: this.shared.environmentBindGroup(cube, `sphere ${probe.instance} probe`),
+      bindGroup: this.shared.environmentBindGroup(cube, `sphere ${probe.instance} probe`, true),
       ...this.attachments(size, size, `sphere ${probe.instance} probe`),
     };
   }

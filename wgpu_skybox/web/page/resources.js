@@ -59,6 +59,8 @@ export class Shared {
         entries: [
           { binding: 0, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: filterable ? "float" : "unfilterable-float", viewDimension: "cube" } },
           { binding: 1, visibility: GPUShaderStage.FRAGMENT, sampler: { type: filterable ? "filtering" : "non-filtering" } },
+          // What the plan binds beside the cube: the radiance chain, the DFG table.
+          ...data.plan.environment_beside.map(([binding, , dimension]) => ({ binding, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: filterable ? "float" : "unfilterable-float", viewDimension: dimension } })),
         ],
       });
       // Clamp-to-edge on every axis so face edges do not bleed (cube_texture.py).
@@ -95,14 +97,17 @@ export class Shared {
     return this.sky.moveSun(action);
   }
 
-  environmentBindGroup(view, label) {
+  // A probe's cube (own) binds itself in the radiance chain's place: its shaders read none.
+  environmentBindGroup(view, label, own = false) {
+    const beside = this.data.plan.environment_beside.map(([binding, name, dimension]) => {
+      const texture = this.sky.made[name];
+      const resource = own && dimension === "cube" ? view : texture.createView(dimension === "cube" ? { dimension, arrayLayerCount: 6 } : {});
+      return { binding, resource };
+    });
     return this.device.createBindGroup({
       label: `${label} bind group`,
       layout: this.environmentLayout,
-      entries: [
-        { binding: 0, resource: view },
-        { binding: 1, resource: this.sampler },
-      ],
+      entries: [{ binding: 0, resource: view }, { binding: 1, resource: this.sampler }, ...beside],
     });
   }
 
