@@ -31,12 +31,29 @@ def _render(scene: Scene, settings, size, camera=None, time: float = 0.0) -> np.
     return ws.render(time, size, camera, scene=scene, **extra)
 
 
-def box_downsample(image: np.ndarray, factor: int) -> np.ndarray:
+def _light(encoded):
+    """sRGB-encoded values in [0, 1] as light (IEC 61966-2-1)."""
+    return np.where(encoded <= 0.04045, encoded / 12.92, ((encoded + 0.055) / 1.055) ** 2.4)
+
+
+def _encoded(light):
+    light = np.clip(light, 0.0, 1.0)
+    return np.where(light <= 0.0031308, light * 12.92, 1.055 * light ** (1 / 2.4) - 0.055)
+
+
+def box_downsample(image: np.ndarray, factor: int, linear: bool = False) -> np.ndarray:
     """An HxWxC uint8 image averaged over factor x factor blocks, rounded half up
-    (the renderer's own rounding for ``supersample``, gpu/offscreen.downsample)."""
+    (the renderer's own rounding for ``supersample``, gpu/offscreen.downsample).
+    ``linear``: the colours are sRGB-encoded light (a scene of color = "srgb"), and a
+    pixel's mean is the mean of its light, encoded again to the nearest code."""
     h, w, c = image.shape[0] // factor, image.shape[1] // factor, image.shape[2]
-    blocks = image.reshape(h, factor, w, factor, c).astype(np.uint32).sum(axis=(1, 3))
     n = factor * factor
+    if linear:
+        light = _light(image[..., :3] / 255.0).reshape(h, factor, w, factor, 3).mean(axis=(1, 3))
+        rgb = np.floor(255.0 * _encoded(light) + 0.5)
+        rest = box_downsample(image[..., 3:], factor) if c > 3 else np.zeros((h, w, 0))
+        return np.concatenate([rgb, rest], axis=-1).astype(np.uint8)
+    blocks = image.reshape(h, factor, w, factor, c).astype(np.uint32).sum(axis=(1, 3))
     return ((blocks + n // 2) // n).astype(np.uint8)
 
 
@@ -48,12 +65,14 @@ def against_own_4x(scene: Scene, settings=None, size=(640, 480), camera=None, ti
     average is taken here, not through ``supersample=4``: the two give the same pixels
     (the supersampled path renders that larger frame and averages it the same way),
     but this one needs no copy of the settings to change, so ``settings=None`` (the
-    library's default for the scene, whatever it is) is held against itself.
+    library's default for the scene, whatever it is) is held against itself. Under
+    color = "srgb" a pixel's mean is that of its light (a thin bright line averaged as
+    encoded values comes out darker than the light it sends).
     """
     width, height = size
     frame = _render(scene, settings, (width, height), camera, time)
     big = _render(scene, settings, (SCALE * width, SCALE * height), camera, time)
-    return frame, box_downsample(big, SCALE)
+    return frame, box_downsample(big, SCALE, scene.output_color == "srgb")
 
 
 def region_errors(a: np.ndarray, b: np.ndarray, mask: np.ndarray) -> dict:

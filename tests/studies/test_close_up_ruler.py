@@ -28,6 +28,14 @@ def test_box_downsample_averages_blocks_rounding_half_up():
     assert out[0, 0].tolist() == [1, 2, 3, 255] and out[0, 1, 0] == 1
 
 
+def test_box_downsample_of_srgb_frames_averages_their_light():
+    # One white sample of four: a quarter of white's light, 0.25, encodes to
+    # 1.055 * 0.25^(1/2.4) - 0.055 = 0.5371, code 137 (not 64, the encoded values' mean).
+    image = grey(np.array([[255, 0], [0, 0]]))
+    assert cu.box_downsample(image, 2, linear=True)[0, 0].tolist() == [137, 137, 137, 255]
+    assert cu.box_downsample(image, 2)[0, 0, 0] == 64
+
+
 def test_the_4x_self_is_the_renderers_own_supersampled_frame(device):
     from dataclasses import replace
 

@@ -12,7 +12,7 @@ import wgpu
 from ..model.camera import Camera
 from ..model.materials import material_at
 from ..model.scene import SEED_SCENE, Scene
-from ..model.settings import SEED_SETTINGS, RenderSettings, resolve_settings
+from ..model.settings import RenderSettings, resolve_settings
 from ..model.timeline import check_time
 from ..plan.make import make_plan
 from ..runtime.arguments import Material, Size, check_instance
@@ -105,14 +105,32 @@ class OffscreenTarget:
         return self.readback.read()
 
 
-def downsample(image: np.ndarray, factor: int) -> np.ndarray:
-    """Box-filter an HxWx4 uint8 image by ``factor`` in each direction (rounded)."""
+def downsample(image: np.ndarray, factor: int, linear: bool = False) -> np.ndarray:
+    """Box-filter an HxWx4 uint8 image by ``factor`` in each direction (rounded).
+    ``linear``: its colours are sRGB-encoded light (the scene's color = "srgb"), averaged
+    as light, decoded and encoded again; else as the values they are (the seed's)."""
     if factor == 1:
         return image
     h, w = image.shape[0] // factor, image.shape[1] // factor
-    blocks = image.reshape(h, factor, w, factor, 4).astype(np.uint32).sum(axis=(1, 3))
     n = factor * factor
+    if linear:
+        light = _SRGB_DECODED[image[..., :3]].reshape(h, factor, w, factor, 3).mean(axis=(1, 3))
+        alpha = image[..., 3:].reshape(h, factor, w, factor, 1).astype(np.uint32).sum(axis=(1, 3))
+        encoded = np.searchsorted(_SRGB_MIDPOINTS, light).astype(np.uint8)
+        return np.concatenate([encoded, ((alpha + n // 2) // n).astype(np.uint8)], axis=-1)
+    blocks = image.reshape(h, factor, w, factor, 4).astype(np.uint32).sum(axis=(1, 3))
     return ((blocks + n // 2) // n).astype(np.uint8)
+
+
+def _srgb_light(encoded: np.ndarray) -> np.ndarray:
+    """The light of sRGB-encoded values in [0, 1] (IEC 61966-2-1)."""
+    return np.where(encoded <= 0.04045, encoded / 12.92, ((encoded + 0.055) / 1.055) ** 2.4)
+
+
+# Each 8-bit sRGB code's light, and the light halfway between neighbouring codes: a mean
+# of light is encoded to the nearest code in encoded value (the light of code + 1/2).
+_SRGB_DECODED = _srgb_light(np.arange(256) / 255.0)
+_SRGB_MIDPOINTS = _srgb_light((np.arange(255) + 0.5) / 255.0)
 
 
 class OffscreenRenderer:
@@ -126,7 +144,7 @@ class OffscreenRenderer:
         self,
         device=None,
         scene: Scene = SEED_SCENE,
-        settings: RenderSettings = SEED_SETTINGS,
+        settings: RenderSettings | None = None,
         **scene_changes,
     ):
         if device is not None:
@@ -197,7 +215,7 @@ class OffscreenRenderer:
             target.encode_copy(encoder)
             self.device.queue.submit([encoder.finish()])
             image = target.read()
-        return downsample(image, self.plan.supersample)
+        return downsample(image, self.plan.supersample, self.plan.color == "srgb")
 
     def render_sequence(
         self, shots: Iterable[tuple[float, Camera | None]], size: Size, material=None
@@ -235,7 +253,7 @@ class OffscreenRenderer:
     def _finish(self, target: OffscreenTarget, mapping) -> np.ndarray:
         with device_lock(self.device):
             image = target.readback.read(mapping)
-        return downsample(image, self.plan.supersample)
+        return downsample(image, self.plan.supersample, self.plan.color == "srgb")
 
 
 _renderers: dict[tuple, OffscreenRenderer] = {}
@@ -261,7 +279,7 @@ def render(
     material: Material | None = None,
     *,
     scene: Scene = SEED_SCENE,
-    settings: RenderSettings = SEED_SETTINGS,
+    settings: RenderSettings | None = None,
     **sky_changes,
 ) -> np.ndarray:
     """Render a scene offscreen and return an HxWx4 uint8 RGBA image.
@@ -274,9 +292,9 @@ def render(
     (calls are serialised).
     """
     check_instance(scene, "scene", Scene)
-    settings = resolve_settings(settings)
     if sky_changes:
         scene = _with_sky_changes(scene, sky_changes)
+    settings = resolve_settings(settings, scene)
     device = get_device()  # the adapter chosen now (prefer_adapter, the environment)
     key = (id(device), scene, settings)
     with _renderers_lock:
