@@ -234,13 +234,15 @@ def add_quality_options(parser, command: str) -> None:
     from ..model.choices import DEFAULT_FACE_SIZE
     from ..model.settings import QUALITY_PRESETS, SEED_SETTINGS
 
-    quality = parser.add_argument_group("quality (defaults are the seed's)")
+    quality = parser.add_argument_group("quality (the defaults shown are the seed preset's)")
     quality.add_argument(
         "--quality",
         choices=tuple(QUALITY_PRESETS),
-        help="a preset the options below then change: seed (the default look) or fine "
+        help="a preset the options below then change: seed (the seed's look) or fine "
         "(antialiased by analysis: filtered checker, covered sun edge, analytic edges "
-        "on a ray-cast sphere, rounded texels; default seed)",
+        "on a ray-cast sphere, rounded texels, reflections at their footprint, rough "
+        "metals by the split sum with specular antialiasing; default: seed for the "
+        "seed's own scene, fine for every other)",
     )
     for knob in knobs(command):
         add_knob_option(quality, knob)
@@ -277,7 +279,7 @@ def scene_and_settings(args):
 
     from ..model.scene import SEED_SCENE
     from ..model.scene_file import load_scene, load_settings
-    from ..model.settings import QUALITY_PRESETS
+    from ..model.settings import QUALITY_PRESETS, default_quality
 
     scene = load_scene(args.scene) if args.scene is not None else SEED_SCENE
     file_settings = load_settings(args.scene) if args.scene is not None else {}
@@ -314,7 +316,8 @@ def scene_and_settings(args):
         changes["sphere"] = "mesh"
         changes["sphere_bands"], changes["sphere_segments"] = args.tessellation
     # The preset (the option's, else the file's), then the file's knobs, then the options.
-    preset = getattr(args, "quality", None) or file_settings.pop("quality", None) or "seed"
+    preset = getattr(args, "quality", None) or file_settings.pop("quality", None)
+    preset = preset or default_quality(scene)  # "fine" for every scene but the seed's
     file_settings.pop("quality", None)
     base = replace(QUALITY_PRESETS[preset], **file_settings)
     settings = replace(base, **changes)

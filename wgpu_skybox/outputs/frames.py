@@ -22,7 +22,7 @@ import numpy as np
 from ..gpu.offscreen import OffscreenRenderer
 from ..model.camera import Camera
 from ..model.scene import SEED_SCENE, Scene
-from ..model.settings import SEED_SETTINGS, RenderSettings
+from ..model.settings import RenderSettings
 from ..model.timeline import MAX_FRAME, frame_time
 from ..runtime.arguments import Material, Size, check_instance
 from .png import SEQUENCE_LEVEL, check_output_path, encode_png
@@ -108,7 +108,7 @@ def render_frames(
     material: Material | None = None,
     *,
     scene: Scene = SEED_SCENE,
-    settings: RenderSettings = SEED_SETTINGS,
+    settings: RenderSettings | None = None,
 ) -> Iterator[tuple[int, np.ndarray]]:
     """Yield (frame, HxWx4 image) for each frame of ``frames``, one renderer for all.
 

@@ -17,7 +17,6 @@ from ..gpu.device import get_device, quiet_driver_environment
 from ..gpu.renderer import SceneRenderer
 from ..model.controls import KEYS, OrbitControl, stepped_elevation
 from ..model.scene import SEED_SCENE
-from ..model.settings import SEED_SETTINGS
 from ..model.timeline import FrameClock, check_time
 from ..plan.make import make_plan
 
@@ -79,7 +78,7 @@ class SkyboxWindow:
         realtime=False,
         screenshot=None,
         scene=SEED_SCENE,
-        settings=SEED_SETTINGS,
+        settings=None,
     ):
         from rendercanvas.glfw import RenderCanvas
 

@@ -28,7 +28,7 @@ from ..model import controls
 from ..model.geometry import mesh_data
 from ..model.materials import CYCLE_ORDER, PRESETS, SECONDS_PER_METAL
 from ..model.scene import SEED_SCENE, Scene
-from ..model.settings import SEED_SETTINGS, RenderSettings, sky_kind
+from ..model.settings import RenderSettings, resolve_settings, sky_kind
 from ..model.timeline import FRAMES_PER_SECOND
 from ..plan.irradiance_layout import IRRADIANCE_BYTES
 from ..plan.make import make_plan
@@ -72,15 +72,16 @@ def _layout(dtype: np.dtype) -> dict:
     return {"size": dtype.itemsize, "offsets": {n: dtype.fields[n][1] for n in dtype.names}}
 
 
-def web_settings(settings: RenderSettings, scene: Scene = SEED_SCENE) -> RenderSettings:
+def web_settings(settings: RenderSettings | None, scene: Scene = SEED_SCENE) -> RenderSettings:
     """The settings as the page runs them: a sky that is baked is baked on the GPU (an
-    image sky is read from its files, as on the desktop)."""
+    image sky is read from its files, as on the desktop; None: the scene's default)."""
+    settings = resolve_settings(settings, scene)
     if sky_kind(scene.sky) != "procedural":  # bake is the procedural sky's knob alone
         return replace(settings, supersample=1)
     return replace(settings, bake="gpu", supersample=1)
 
 
-def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> dict:
+def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings | None = None) -> dict:
     """The contents of scene.json: everything the page builds and animates from."""
     settings = web_settings(settings, scene)
     plan = make_plan(scene, settings)
@@ -284,7 +285,7 @@ def check_site_folder(folder) -> Path:
     return folder
 
 
-def write_site(folder, scene: Scene = SEED_SCENE, settings: RenderSettings = SEED_SETTINGS) -> Path:
+def write_site(folder, scene: Scene = SEED_SCENE, settings: RenderSettings | None = None) -> Path:
     """Write the static site for ``scene`` into ``folder``; returns the folder.
 
     The site is built beside the folder and moved into place at once: an
