@@ -23,8 +23,21 @@ const EV100_MAX: f32 = 17.0;
 // 5: none (as three.js's NoToneMapping: no exposure, clamped by the 8-bit write)
 override tone_operator: u32 = 0u;
 override encode_srgb: bool = true;  // false: the tone-mapped values written as they are
+// The dither (docs/formulas.md, section 16): triangular noise of one level either way
+// added to the encoded value before an 8-bit target rounds it, so that a smooth gradient
+// leaves no bands; off for a float target, which rounds nothing.
+override dither: bool = false;
+// supersample K, dithered: the scene is drawn K x K times larger and this pass averages
+// each pixel's K x K encoded values in float before the dither, so the 8-bit frame is
+// rounded once (a box downsample of rounded, dithered bytes would band again).
+override downsample: u32 = 1u;
+const LEVELS: f32 = 255.0;  // of an 8-bit target
 
 @group(0) @binding(0) var scene_colour: texture_2d<f32>;
+// x: the frame's key (the bits of its time as f32, plan/uniforms.py tone_map_bytes), which
+// the dither's noise hashes with the pixel, so a frame is the same bytes each time it is
+// drawn.
+@group(0) @binding(2) var<uniform> tone_frame: vec4u;
 
 @vertex
 fn vs_tone_map(@builtin(vertex_index) index: u32) -> @builtin(position) vec4f {
@@ -143,8 +156,54 @@ fn srgb_encode(linear: vec3f) -> vec3f {
     return select(curve, c * 12.92, c <= vec3f(0.0031308));
 }
 
+fn encoded(texel: vec2i) -> vec3f {
+    let linear = tone_mapped(textureLoad(scene_colour, texel, 0).rgb);
+    return select(linear, srgb_encode(linear), encode_srgb);
+}
+
+// Jarzynski and Olano's pcg3d (JCGT 9(3), 2020): three well-mixed 32-bit words from
+// three, in integer arithmetic alone, so every GPU (and the page's) gives the same.
+fn pcg3d(seed: vec3u) -> vec3u {
+    var v = seed * 1664525u + 1013904223u;
+    v.x += v.y * v.z;
+    v.y += v.z * v.x;
+    v.z += v.x * v.y;
+    v ^= v >> vec3u(16u);
+    v.x += v.y * v.z;
+    v.y += v.z * v.x;
+    v.z += v.x * v.y;
+    return v;
+}
+
+// Uniform in (0, 1): the top 24 bits, centred in their step (exact in f32).
+fn unit_interval(words: vec3u) -> vec3f {
+    return (vec3f(words >> vec3u(8u)) + 0.5) / 16777216.0;
+}
+
+// The triangular (TPDF) noise of a pixel and frame, in levels, one value a channel: the
+// sum of two uniforms minus one, in (-1, 1), peaked at 0.
+fn dither_noise(pixel: vec2u) -> vec3f {
+    let first = pcg3d(vec3u(pixel, tone_frame.x));
+    let second = pcg3d(first);
+    return unit_interval(first) + unit_interval(second) - 1.0;
+}
+
 @fragment
 fn fs_tone_map(@builtin(position) position: vec4f) -> @location(0) vec4f {
-    let linear = tone_mapped(textureLoad(scene_colour, vec2i(position.xy), 0).rgb);
-    return vec4f(select(linear, srgb_encode(linear), encode_srgb), 1.0);
+    let pixel = vec2i(position.xy);
+    if !dither {
+        return vec4f(encoded(pixel), 1.0);
+    }
+    var value = vec3f(0.0);
+    let k = i32(downsample);
+    for (var j = 0; j < k; j++) {
+        for (var i = 0; i < k; i++) {
+            value += encoded(pixel * k + vec2i(i, j));
+        }
+    }
+    value /= f32(k * k);
+    // Black and white stay exact: clamped there, noise could only lift or lower them.
+    let inside = (value > vec3f(0.0)) & (value < vec3f(1.0));
+    let noisy = value + dither_noise(vec2u(pixel)) / LEVELS;
+    return vec4f(select(value, noisy, inside), 1.0);
 }

@@ -174,7 +174,7 @@ def add_sky_image(parser) -> None:
         )
 
 
-def add_colour_options(parser, what: str) -> None:
+def add_colour_options(parser, what: str, frame: bool = False) -> None:
     from ..model.choices import OUTPUT_COLORS, TONE_MAPS
 
     colour = parser.add_argument_group("colour")
@@ -199,6 +199,14 @@ def add_colour_options(parser, what: str) -> None:
         "three.js shows it; seed: the formula's values written as they are (default: "
         "the scene's [output] color, else srgb for image skies and seed otherwise)",
     )
+    if frame:  # a frame drawn through the tone map (not export-sky's faces)
+        colour.add_argument(
+            "--dither",
+            choices=("on", "off"),
+            help="on: triangular noise of one level either way added before the tone "
+            "map's 8-bit write, so smooth gradients show no bands (default: the scene's "
+            "[output] dither, else on under --color srgb and off under seed)",
+        )
 
 
 def knobs(command: str | None = None, group=None) -> list:
@@ -267,7 +275,7 @@ def add_scene_options(parser, command: str) -> None:
         "--scene", metavar="FILE", help="a TOML scene file (default: the seed's scene)"
     )
     add_sky_image(parser)
-    add_colour_options(parser, "the frame shows")
+    add_colour_options(parser, "the frame shows", frame=True)
     add_quality_options(parser, command)
 
 
@@ -286,6 +294,8 @@ def scene_and_settings(args):
     scene = with_atmosphere_options(scene, args)
     if getattr(args, "color", None) is not None:
         scene = replace(scene, color=args.color)
+    if getattr(args, "dither", None) is not None:
+        scene = replace(scene, dither=args.dither == "on")
     if getattr(args, "command", None) != "export-sky":  # there it makes the 8-bit file
         sky_changes = {
             key: getattr(args, key)

@@ -8,6 +8,7 @@ and draws what the plan lists; the page runs the same loop over the same data
 
 from __future__ import annotations
 
+from ..plan.uniforms import TONE_MAP_FRAME_BYTES
 from .frame_bindings import FrameBindings
 
 
@@ -67,6 +68,10 @@ class OutputPass:
             }
         ]
         state = planned.state
+        constants = dict(state.constants)
+        if resources.target_format == "rgba16float":  # a float target rounds nothing
+            constants.pop("dither", None)
+            constants.pop("downsample", None)
         # exposure = "auto": the sky's irradiance, which the exposure is set from.
         self.irradiance = resources.irradiance_buffer if state.constant("auto_exposure") else None
         if self.irradiance is not None:
@@ -77,6 +82,16 @@ class OutputPass:
                     "buffer": {"type": "read-only-storage"},
                 }
             )
+        # The frame's key, which the dither's noise hashes (plan/uniforms.py).
+        entries.append(
+            {"binding": 2, "visibility": wgpu.ShaderStage.FRAGMENT, "buffer": {"type": "uniform"}}
+        )
+        self.frame_buffer = device.create_buffer(
+            label="tone map frame uniform buffer",
+            size=TONE_MAP_FRAME_BYTES,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
+        )
+        self._frame = None
         self.layout = device.create_bind_group_layout(
             label="tone map bind group layout", entries=entries
         )
@@ -88,7 +103,7 @@ class OutputPass:
             fragment={
                 "module": module,
                 "entry_point": state.fragment,
-                "constants": dict(state.constants),
+                "constants": constants,
                 "targets": [{"format": resources.target_format}],
             },
         )
@@ -100,9 +115,18 @@ class OutputPass:
         entries = [{"binding": 0, "resource": scene_view}]
         if self.irradiance is not None:
             entries.append({"binding": 1, "resource": {"buffer": self.irradiance}})
+        entries.append({"binding": 2, "resource": {"buffer": self.frame_buffer}})
         self.bind_group = self.device.create_bind_group(
             label="tone map bind group", layout=self.layout, entries=entries
         )
+
+    def write_frame(self, data: bytes) -> bool:
+        """Write the frame's uniform (tone_map_bytes) when it changed; True if written."""
+        if data == self._frame:
+            return False
+        self.device.queue.write_buffer(self.frame_buffer, 0, data)
+        self._frame = data
+        return True
 
     def draw(self, render_pass) -> None:
         """The full-screen triangle, into the target."""

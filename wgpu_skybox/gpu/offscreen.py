@@ -177,7 +177,10 @@ class OffscreenRenderer:
         check_instance(camera, "camera", Camera)
         if material is not None:
             material_at(material, time)  # validates: a preset name, "cycle" or 4 numbers
-        target = target or self.target(width * k, height * k)
+        # Dithered, the tone map averages the K x K samples itself and writes the frame's
+        # own size; else the K-times-larger frame is box-downsampled once read back.
+        t = self._host_downsample
+        target = target or self.target(width * t, height * t)
         self.scene_renderer.resize(width * k, height * k)
         self.scene_renderer.update(camera, time, material)
         encoder = self.device.create_command_encoder(label="offscreen frame encoder")
@@ -197,7 +200,7 @@ class OffscreenRenderer:
             target.encode_copy(encoder)
             self.device.queue.submit([encoder.finish()])
             image = target.read()
-        return downsample(image, self.plan.supersample)
+        return downsample(image, self._host_downsample)
 
     def render_sequence(
         self, shots: Iterable[tuple[float, Camera | None]], size: Size, material=None
@@ -211,7 +214,8 @@ class OffscreenRenderer:
         """
         k = self.plan.supersample
         width, height = check_size(size, self.device, k)
-        targets = [OffscreenTarget(self.device, width * k, height * k) for _ in range(2)]
+        t = self._host_downsample
+        targets = [OffscreenTarget(self.device, width * t, height * t) for _ in range(2)]
         in_flight = None  # (target, mapping) of the frame submitted last
         try:
             for index, (time, camera) in enumerate(shots):
@@ -235,7 +239,12 @@ class OffscreenRenderer:
     def _finish(self, target: OffscreenTarget, mapping) -> np.ndarray:
         with device_lock(self.device):
             image = target.readback.read(mapping)
-        return downsample(image, self.plan.supersample)
+        return downsample(image, self._host_downsample)
+
+    @property
+    def _host_downsample(self) -> int:
+        """The factor of the box downsample left to the host (1: the GPU did it)."""
+        return self.plan.supersample // self.plan.output_downsample
 
 
 _renderers: dict[tuple, OffscreenRenderer] = {}

@@ -27,7 +27,7 @@ from ..plan.memory import (
     scene_allocations,
 )
 from ..plan.types import RenderPlan
-from ..plan.uniforms import frame_bytes, sphere_instances
+from ..plan.uniforms import frame_bytes, sphere_instances, tone_map_bytes
 from ..runtime.arguments import check_choice, check_instance, check_integer
 from ..skies.images import clamped_in
 from ..skies.texels import TEXEL_DTYPES
@@ -240,6 +240,10 @@ class SceneRenderer:
             self.stats.uniform_writes += 1
         if plan.spheres and (material is not None or "materials" in plan.per_frame):
             self._write_materials(time, material)
+        if self._tone_map is not None and self._tone_map.write_frame(
+            tone_map_bytes(time, plan.static)
+        ):
+            self.stats.uniform_writes += 1
 
     def _write_materials(self, time: float, material=None) -> None:
         materials = sphere_materials(self.plan.spheres, time, material)

@@ -387,6 +387,8 @@ class Scene:
     floor: Floor | None = field(default_factory=Floor)
     # OUTPUT_COLORS; None: "srgb" for a sky from images, else "seed" (the seed's bytes).
     color: str | None = None
+    # The tone map's dither before the 8-bit write; None: on under "srgb", off under "seed".
+    dither: bool | None = None
 
     def __post_init__(self):
         background = check_vector(self.background, "the background")
@@ -412,6 +414,17 @@ class Scene:
         object.__setattr__(self, "spheres", spheres)
         if self.color is not None:
             check_choice(self.color, "color", OUTPUT_COLORS)
+        if self.dither is not None and not isinstance(self.dither, bool):
+            raise TypeError(
+                "dither must be True, False or None (on under the srgb colour rule), "
+                f"not {excerpt(self.dither)}"
+            )
+
+    @property
+    def output_dither(self) -> bool:
+        """Whether the tone map dithers before an 8-bit write: the scene's ``dither``, or
+        by default under the "srgb" rule (the "seed" rule keeps the seed's bytes)."""
+        return self.output_color == "srgb" if self.dither is None else self.dither
 
     @property
     def output_color(self) -> str:

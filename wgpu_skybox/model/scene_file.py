@@ -31,6 +31,8 @@ lit = "sky"                   # the checker lit by the sky's irradiance, or "non
                               # default: "sky" under model = "atmosphere", else "none")
 [output]
 color = "srgb"                # or "seed"; default "srgb" for image skies, else "seed"
+dither = false                # the tone map's dither before the 8-bit write (default:
+                              # on under "srgb", off under "seed")
 [settings]                    # RenderSettings' quality knobs by field name, and quality
 quality = "fine"              # = "seed" | "fine" (a preset they change); load_settings
 """
@@ -116,6 +118,10 @@ def _one_of(choices):
     return check
 
 
+def _check_bool(value):
+    return None if isinstance(value, bool) else "true or false"
+
+
 def _check_faces(value):
     if isinstance(value, str) and value:
         return None
@@ -199,7 +205,10 @@ _SCHEMA = {
         "tint": (_check_vector(3), "tint"),
         "lit": (_one_of(FLOOR_LIGHTING), "lit"),
     },
-    "output": {"color": (_one_of(OUTPUT_COLORS), "color")},
+    "output": {
+        "color": (_one_of(OUTPUT_COLORS), "color"),
+        "dither": (_check_bool, "dither"),
+    },
 }
 _CLASSES = {
     "sky": Sky,
@@ -285,18 +294,22 @@ def _section(path, name: str, table, where: str, **given):
 
 
 def _output(path, table):
-    """The [output] table's colour rule (None: the default for the sky)."""
+    """The [output] table's colour rule and dither, as Scene's fields (those left out
+    take the defaults: the sky's colour rule, the dither under "srgb")."""
     if not isinstance(table, dict):
         raise SceneFileError(f"{path}: [output] must be a table ([output])")
     for key, value in table.items():
         if key not in _SCHEMA["output"]:
-            raise SceneFileError(f"{path}: [output]: unknown key {excerpt(key)}; expected color")
+            raise SceneFileError(
+                f"{path}: [output]: unknown key {excerpt(key)}; expected one of "
+                f"{', '.join(_SCHEMA['output'])}"
+            )
         expected = _SCHEMA["output"][key][0](value)
         if expected:
             raise SceneFileError(
                 f"{path}: [output] {key}: expected {expected}, got {excerpt(value)}"
             )
-    return table.get("color")
+    return {key: table[key] for key in _SCHEMA["output"] if key in table}
 
 
 def parse_scene(text: str, path: str = "<scene>", folder=None) -> Scene:
@@ -345,7 +358,7 @@ def parse_scene(text: str, path: str = "<scene>", folder=None) -> Scene:
                 _section(path, "sphere", s, f"[[sphere]] #{i + 1}") for i, s in enumerate(spheres)
             ),
             floor=_section(path, "floor", data["floor"], "[floor]") if "floor" in data else None,
-            color=_output(path, data.get("output", {})),
+            **_output(path, data.get("output", {})),
         )
     except SceneFileError:
         raise

@@ -74,6 +74,14 @@ def make_plan(
         tone_map = (scene.sky.tone_map, scene.sky.exposure)
     elif color == "srgb":
         tone_map = ("none", 1.0)
+    # The tone map dithers before the 8-bit write (docs/formulas.md, section 16); without
+    # a tone map (the seed's rule, the procedural sky) there is no pass to do it in.
+    dither = scene.output_dither
+    if dither and tone_map is None:
+        raise ValueError(
+            "the dither is the tone map's, and the seed's colours are written as they "
+            'are: set [output] color = "srgb" (--color srgb), or leave the dither out'
+        )
 
     # The physical sky's sun is drawn per pixel, not baked, unless the settings bake it;
     # its light then comes from the sky's light buffer, which the build always fills.
@@ -114,6 +122,7 @@ def make_plan(
         lit=lit,
         cubemap=cubemap,
         tone_map=tone_map,
+        dither=dither,
         sky_spheres=sky_spheres,
         probe_spheres=probe_spheres,
         sphere_triangles=sphere_mesh[1] if sphere_mesh else 0,
@@ -170,6 +179,7 @@ def make_plan(
         msaa=settings.msaa,
         supersample=settings.supersample,
         tone_map=tone_map,
+        dither=dither,
         color=color,
         lit=lit,
         shadows=shadows,

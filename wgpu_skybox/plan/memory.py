@@ -136,7 +136,9 @@ def frame_allocations(
     parts = attachments(w, h, plan.msaa, "frame")
     if plan.scene_format is not None:  # the float scene colour a tone map reads
         parts.append(Allocation("frame scene colour", w * h * 8))
-    if readback:
+    if readback:  # the frame's own size where the tone map downsamples it itself
+        d = plan.output_downsample
+        w, h = w // d, h // d
         parts.append(Allocation("offscreen colour", w * h * COLOUR_BYTES))
         parts.append(Allocation("readback buffer", (w * 4 + 255) // 256 * 256 * h))
     return parts

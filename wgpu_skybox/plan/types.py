@@ -130,6 +130,9 @@ class RenderPlan:
     msaa: int = 1
     supersample: int = 1
     tone_map: tuple | None = None  # (operator, exposure) of the output pass, if any
+    # True: the output pass dithers before an 8-bit write, and under supersampling it
+    # averages the K x K samples itself, before the dither (shaders/tonemap.wgsl).
+    dither: bool = False
     color: str = "seed"  # how colours reach the frame (scene.OUTPUT_COLORS)
     # What is lit by the irradiance (of the sky, or of the background): "floor", "spheres"
     lit: tuple = ()
@@ -165,6 +168,14 @@ class RenderPlan:
     def pass_named(self, name: str) -> PassPlan | None:
         """The pass of that name, or None when the plan leaves it out."""
         return next((p for p in self.passes if p.kind == name), None)
+
+    @property
+    def output_downsample(self) -> int:
+        """The supersampling factor the output pass averages itself before its dither
+        (into an 8-bit target of the frame's own size), or 1: the host box-downsamples
+        the K-times-larger 8-bit frame (outputs' ``downsample``)."""
+        pass_ = self.output_pass
+        return pass_.state.constant("downsample", 1) if pass_ is not None else 1
 
     @property
     def output_pass(self) -> PassPlan | None:
@@ -207,6 +218,7 @@ class RenderPlan:
             "static": self.static,
             "triangles_per_frame": self.triangles_per_frame,
             "tone_map": list(self.tone_map) if self.tone_map else None,
+            "dither": self.dither,
             "color": self.color,
             "lit": list(self.lit),
             "shadows": self.shadows,
@@ -302,6 +314,19 @@ class RenderPlan:
             lines.append("colour: lit in linear light, encoded to sRGB on output")
         else:
             lines.append("colour: the seed's (the formula's values written as they are)")
+        if self.dither:
+            downsampled = (
+                f"; the {self.supersample} x {self.supersample} samples averaged in float first"
+                if self.supersample > 1
+                else ""
+            )
+            lines.append(
+                "dither: triangular noise of one level either way added to the encoded "
+                "value before an 8-bit target rounds it, keyed by the pixel and the frame's "
+                f"time (none on a float target){downsampled}"
+            )
+        elif self.tone_map is not None:
+            lines.append("dither: none (the tone map's values rounded as they are)")
         knobs = self.sky_knobs()
         applies = [
             name if values is None else f"{name} ({' or '.join(values)})"

@@ -133,3 +133,15 @@ def sphere_instances(spheres, materials) -> np.ndarray:
     instances["material"] = materials
     instances["roughness"] = [s.roughness for s in spheres]
     return instances
+
+
+TONE_MAP_FRAME_BYTES = 16  # the tone map's vec4u (shaders/tonemap.wgsl tone_frame)
+
+
+def tone_map_bytes(time: float, still: bool = False) -> bytes:
+    """The tone map's uniform for the frame at ``time``: its key, the bits of the time as
+    float32, which the dither's noise hashes with each pixel (the same frame, the same
+    noise; ``still``, a plan drawn on demand: 0, one noise whatever the time), then three
+    zero words."""
+    key = 0 if still else struct.unpack("<I", struct.pack("<f", time))[0]
+    return struct.pack("<4I", key, 0, 0, 0)

@@ -27,6 +27,7 @@ class PassContext:
     lit: tuple  # what the irradiance lights: "floor", "spheres"
     cubemap: object  # the CubemapPlan, or None
     tone_map: tuple | None  # (operator, exposure) of the output stage, or None
+    dither: bool  # the output stage dithers before an 8-bit write
     sky_spheres: tuple  # the spheres reflecting the sky, then those with a probe
     probe_spheres: tuple
     sphere_triangles: int  # of one sphere's mesh (or silhouette polygon)

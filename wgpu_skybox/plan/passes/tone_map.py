@@ -29,11 +29,20 @@ def plan(context) -> PassPlan | None:
         light = ("sky_light", "irradiance_sh")  # the buffer, then its mean of it
     else:
         exposed, light = f"exposure {exposure:g}", ("irradiance_none",)
+    dithered = ()
+    if context.dither:
+        # The executor clears it for a float target, which rounds nothing.
+        constants += (("dither", 1),)
+        dithered = ("dither",)
+        k = context.settings.supersample
+        if k > 1:  # the K x K samples averaged here, in float, before the dither
+            constants += (("downsample", k),)
+            dithered = (f"dither after a {k}x{k} box downsample",)
     state = PipelineSpec("vs_tone_map", "fs_tone_map", constants=constants)
     return PassPlan(
         kind=NAME,
         pipeline=f"tone map ({operator}, {encoding})",
-        features=(operator, exposed, encoding, "rgba16float scene"),
+        features=(operator, exposed, encoding, *dithered, "rgba16float scene"),
         instances=1,
         per_frame=(),
         environment="flat",
