@@ -30,7 +30,7 @@ from wgpu_skybox.model.scene import CameraRig, Floor, Scene, Sky, Sphere
 from wgpu_skybox.model.settings import SEED_SETTINGS, RenderSettings
 from wgpu_skybox.plan.changes import steps_reading
 from wgpu_skybox.plan.make import make_plan
-from wgpu_skybox.plan.uniforms import frame_bytes, sphere_instances
+from wgpu_skybox.plan.uniforms import frame_bytes, sphere_instances, tone_map_bytes
 from wgpu_skybox.skies.texels import mip_size
 from wgpu_skybox.web.site import site_data, web_settings
 
@@ -366,13 +366,20 @@ def _pack_instances(rng):
     return [page, materials.tolist()], expected.tolist()
 
 
+def _pack_tone_map(rng):
+    # The key's bits are the hash's input: a time float32 cannot hold exactly rounds alike.
+    time = float(rng.choice([0.0, -0.0, rng.uniform(0, 1e5), rng.integers(0, 10**6) / 60]))
+    still = bool(rng.random() < 0.2)
+    return [time, still], np.frombuffer(tone_map_bytes(time, still), np.uint32).tolist()
+
+
 def _build(rng):
     """The sky's build of a random scene: the atmosphere's (some effects), or a
     procedural or image-less sky with mips and irradiance."""
     spheres = (Sphere(roughness=0.5),) if rng.random() < 0.7 else ()
     floor = Floor(lit="sky") if rng.random() < 0.5 else None
     if rng.random() < 0.6:
-        effects = tuple(e for e in EFFECTS if rng.random() < 0.7)
+        effects = tuple(e for e in EFFECTS if rng.random() < 0.7) or ("rayleigh",)  # one at least
         model = Atmosphere(sun_elevation=float(rng.uniform(-10, 90)), effects=effects)
         sky = Sky(atmosphere=model, face_size=int(rng.choice([16, 32, 64])))
     else:
@@ -443,6 +450,7 @@ CASES = {
     "toBase64": _to_base64,
     "packFrame": _pack_frame,
     "packInstances": _pack_instances,
+    "packToneMap": _pack_tone_map,
     "uniformWords": _uniform_words,
     "stepsReading": _steps_reading,
 }
@@ -476,6 +484,8 @@ def _scale(value) -> float:
 def _same(js, py, scale, where) -> None:
     if isinstance(py, bool) or py is None or isinstance(py, str):
         assert js == py, where
+    elif isinstance(py, int):  # words and counts: exactly
+        assert js == py and isinstance(js, int) and not isinstance(js, bool), (where, js, py)
     elif isinstance(py, (int, float)):
         assert isinstance(js, (int, float)) and not isinstance(js, bool), (where, js)
         assert abs(js - py) <= FLOAT32 * max(scale, 1.0), (where, js, py)

@@ -37,6 +37,7 @@ export const MIRRORS = {
   toBase64: "base64.b64encode",
   packFrame: "wgpu_skybox.plan.uniforms.frame_bytes",
   packInstances: "wgpu_skybox.plan.uniforms.sphere_instances",
+  packToneMap: "wgpu_skybox.plan.uniforms.tone_map_bytes",
   uniformWords: "wgpu_skybox.gpu.compute.uniform_words",
   stepsReading: "wgpu_skybox.plan.changes.steps_reading",
 };

@@ -52,6 +52,14 @@ export function packInstances(data, materials) {
   return f;
 }
 
+// The tone map's uniform (plan/uniforms.py tone_map_bytes): the frame's key, the bits of
+// its time as float32 (0 for a still scene), which the dither hashes with each pixel.
+export function packToneMap(time, still) {
+  const words = new Uint32Array(4);
+  if (!still) words[0] = new Uint32Array(Float32Array.of(time).buffer)[0];
+  return words;
+}
+
 // A uniform of the sky's build (plan/compute.py ResourcePlan): its float32 words, its
 // u32 words put in; as u32 bits (the words exactly).
 export function uniformWords(resource) {

@@ -189,7 +189,7 @@ export class Page {
     const time = this.time();
     const camera = this.control.camera(time);
     this.renderer.resize(width, height);
-    this.renderer.update(camera, sphereMaterials(this.data, time, this.material));
+    this.renderer.update(camera, sphereMaterials(this.data, time, this.material), time);
     const encoder = this.device.createCommandEncoder({ label: "frame encoder" });
     this.renderer.encode(encoder, this.presenter.view(width, height));
     this.device.queue.submit([encoder.finish()]);
@@ -333,7 +333,7 @@ export class Page {
     this.offscreen ??= new SceneRenderer(this.shared, "rgba8unorm");
     const texture = this.device.createTexture({ label: "snapshot colour", size: [width, height], format: "rgba8unorm", usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
     this.offscreen.resize(width, height);
-    this.offscreen.update(cameraAt(this.data.scene.camera, time), sphereMaterials(this.data, time));
+    this.offscreen.update(cameraAt(this.data.scene.camera, time), sphereMaterials(this.data, time), time);
     const encoder = this.device.createCommandEncoder({ label: "snapshot encoder" });
     this.offscreen.encode(encoder, texture.createView());
     this.device.queue.submit([encoder.finish()]);

@@ -3,7 +3,7 @@
 // loop of gpu/executor.py (drawPasses), then the tone map where the plan has one.
 
 import { cameraMatrices } from "./maths.js";
-import { fromBase64, packFrame, packInstances } from "./packing.js";
+import { fromBase64, packFrame, packInstances, packToneMap } from "./packing.js";
 import { drawn, outsideSpheres } from "./scene.js";
 
 export class SceneRenderer {
@@ -78,13 +78,19 @@ export class SceneRenderer {
     this.toneIrradiance = state.constants.auto_exposure ? this.shared.irradianceBuffer : null;
     const entries = [{ binding: 0, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: "unfilterable-float" } }];
     if (this.toneIrradiance) entries.push({ binding: 1, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "read-only-storage" } });
+    // The frame's key, which the dither hashes; a float target rounds nothing: no dither.
+    entries.push({ binding: 2, visibility: GPUShaderStage.FRAGMENT, buffer: { type: "uniform" } });
+    this.toneFrame = device.createBuffer({ label: "tone map frame uniform buffer", size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    this.lastToneFrame = null;
+    const constants = { ...state.constants };
+    if (this.targetFormat === "rgba16float") for (const name of ["dither", "downsample"]) delete constants[name];
     this.toneLayout = device.createBindGroupLayout({ label: "tone map bind group layout", entries });
     this.tonePipeline = device.createRenderPipeline({
       label: pass.pipeline,
       layout: device.createPipelineLayout({ bindGroupLayouts: [this.toneLayout] }),
       vertex: { module, entryPoint: state.vertex, buffers: [] },
       primitive: { topology: "triangle-list" },
-      fragment: { module, entryPoint: state.fragment, constants: state.constants, targets: [{ format: this.targetFormat }] },
+      fragment: { module, entryPoint: state.fragment, constants, targets: [{ format: this.targetFormat }] },
     });
   }
 
@@ -143,13 +149,14 @@ export class SceneRenderer {
       });
       const entries = [{ binding: 0, resource: this.sceneColour.createView() }];
       if (this.toneIrradiance) entries.push({ binding: 1, resource: { buffer: this.toneIrradiance } });
+      entries.push({ binding: 2, resource: { buffer: this.toneFrame } });
       this.toneBindGroup = this.device.createBindGroup({ layout: this.toneLayout, entries });
     }
     this.size = [width, height];
   }
 
-  // This frame's uniforms; the materials only when they change.
-  update(camera, materials) {
+  // This frame's uniforms (at `time`); the materials only when they change.
+  update(camera, materials, time) {
     const [width, height] = this.size;
     const matrices = cameraMatrices(camera, width / Math.max(height, 1));
     const spheres = this.data.scene.spheres;
@@ -165,6 +172,13 @@ export class SceneRenderer {
         this.device.queue.writeBuffer(this.instanceBuffer, 0, instances);
         this.lastMaterials = instances;
         this.probesStale = true; // what the probes see has changed
+      }
+    }
+    if (this.toneMap) {
+      const key = packToneMap(time, this.data.plan.static);
+      if (!sameValues(key, this.lastToneFrame)) {
+        this.device.queue.writeBuffer(this.toneFrame, 0, key);
+        this.lastToneFrame = key;
       }
     }
   }
