@@ -109,7 +109,8 @@ def test_a_uniform_sky_is_exposed_by_its_luminance(device, tmp_path, level):
     value = np.array([3.0, 1.5, 0.25]) * level
     faces = _uniform_sky(tmp_path / "sky", value)
     stored = read_radiance((faces / "px.hdr").read_bytes())[0, 0].astype(np.float16)
-    scene = Scene(sky=Sky(faces=faces, exposure="auto"), spheres=(), floor=None)
+    # Undithered: the frame is held to the formula (test_dither.py holds the dither).
+    scene = Scene(sky=Sky(faces=faces, exposure="auto"), spheres=(), floor=None, dither=False)
     image, harmonics = _frame_and_harmonics(device, scene)
     luminance = float(np.dot(stored.astype(np.float64), rule.LUMA)) * 128000
     ev = np.clip(np.log2(luminance * 100 / 12.5), rule.EV100_MIN, rule.EV100_MAX)

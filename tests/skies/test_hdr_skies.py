@@ -143,7 +143,8 @@ def test_the_frame_is_exposed_tone_mapped_and_encoded(device, tmp_path, tone_map
     image = render(
         camera=Camera(eye=(0, 0, 0), target=(1, 0.2, 0.3)),
         size=(32, 24),
-        scene=Scene(sky=sky, spheres=(), floor=None, color=color),
+        # Undithered: the frame is held to the formula (test_dither.py holds the dither).
+        scene=Scene(sky=sky, spheres=(), floor=None, color=color, dither=False),
     )
     stored = read_radiance((faces / "px.hdr").read_bytes())[0, 0]  # RGBE's own rounding
     mapped = colour_reference.tone_map(tone_map, stored.astype(np.float16), exposure)

@@ -620,7 +620,8 @@ def test_the_seed_sky_lights_the_floor_in_linear_light(device):
 
     from helpers.colour_reference import srgb_encode
 
-    scene = Scene(floor=Floor(lit="sky", reflection=0.0), spheres=(), color="srgb")
+    # Undithered: the pixel is held to the formula (test_dither.py holds the dither).
+    scene = Scene(floor=Floor(lit="sky", reflection=0.0), spheres=(), color="srgb", dither=False)
     renderer, coefficients = _irradiance_of(device, scene)
     # The device decodes sRGB texels itself, lavapipe within 0.75 % of the exact curve
     # above level 50 (2.5 % below): the projection is held to the values it decodes.
@@ -645,6 +646,7 @@ def test_a_diffuse_sphere_and_a_night_sky(device, tmp_path):
         sky=Sky(image=str(tmp_path / "night.exr"), tone_map="linear"),
         spheres=(sphere,),
         floor=Floor(lit="sky"),
+        dither=False,  # held to the formula (test_dither.py holds the dither)
     )
     frame = render(time=0.0, size=(64, 48), scene=scene)
     # A uniform sky of radiance L: E = pi L everywhere, a diffuse surface shows albedo L.
