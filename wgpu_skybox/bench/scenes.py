@@ -42,6 +42,8 @@ def scene_variants() -> dict:
     return {
         "full (the seed)": seed,
         "physical sky: sun, its light, shadows": sunlit,
+        # The tone map's dither (on under srgb), timed beside the frame without it.
+        "physical sky: the same, undithered": replace(sunlit, dither=False),
         "physical sky: the same, no sun": sunless,
         "physical sky: sun drawn, a mirror on an unlit floor": replace(
             sunlit, floor=Floor(lit="none"), spheres=(replace(seed.spheres[0], material="chrome"),)
