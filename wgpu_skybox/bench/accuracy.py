@@ -30,6 +30,7 @@ from ..model.settings import (
     study_values,
 )
 from ..runtime.atomic_file import write_atomically
+from .close_up import CLOSE_UP_ROWS, close_up_rows
 from .timers import (
     bake_seconds,
     gpu_frame_ms,
@@ -235,7 +236,8 @@ def run_study(quick: bool = False, size=(320, 240), frames: int | None = None, p
         if bar:
             bar.step(f"{knob}={value}")
     rows += prefilter_rows(device, quick, size, frames) + irradiance_rows(device, size, frames)
-    return rows + sun_rows(device, size, frames)
+    rows += sun_rows(device, size, frames)
+    return rows + close_up_rows(device, quick, size, frames, measure, Row)
 
 
 def exact_irradiance_up(layers: np.ndarray) -> np.ndarray:
@@ -411,7 +413,7 @@ def plot_rows(rows, path) -> None:
             if key == "frame_ms":  # the cheapest setting for each error level
                 # The prefilter, irradiance and sun rows have references of their own:
                 # not on the frontier.
-                own = (PREFILTER_ROW, "irradiance", "sun_disc")
+                own = (PREFILTER_ROW, "irradiance", "sun_disc", *CLOSE_UP_ROWS)
                 same_truth = [r for r in rows if r.knob not in own]
                 frontier = pareto_frontier(same_truth, key, metric)
                 ax.step(

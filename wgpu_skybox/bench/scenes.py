@@ -14,7 +14,8 @@ from .timers import frame_seconds, gpu_frame_ms
 
 
 def scene_variants() -> dict:
-    """The scenes whose frame times show what each effect costs."""
+    """The scenes whose frame times show what each effect costs: name -> scene (drawn at
+    its default quality: "fine" for every scene but the seed's) or (scene, settings)."""
     fixed = CameraRig(eye=(4.5, 2.2, 0.0))
     seed = replace(SEED_SCENE, camera=fixed)
     grid = tuple(
@@ -44,6 +45,8 @@ def scene_variants() -> dict:
         "physical sky: sun, its light, shadows": sunlit,
         # The tone map's dither (on under srgb), timed beside the frame without it.
         "physical sky: the same, undithered": replace(sunlit, dither=False),
+        # The default quality beside the seed's preset, the old default.
+        "physical sky: the same, quality seed": (sunlit, "seed"),
         "physical sky: the same, no sun": sunless,
         "physical sky: sun drawn, a mirror on an unlit floor": replace(
             sunlit, floor=Floor(lit="none"), spheres=(replace(seed.spheres[0], material="chrome"),)
@@ -55,6 +58,7 @@ def scene_variants() -> dict:
         "sky only": Scene(camera=fixed, spheres=(), floor=None),
         "spheres only (no sky, no floor)": replace(seed, sky=None, floor=None),
         "16 spheres": replace(seed, spheres=grid),
+        "16 spheres, quality seed": (replace(seed, spheres=grid), "seed"),
         "one reflects = scene sphere": replace(
             seed,
             spheres=(
@@ -75,9 +79,10 @@ def run_scene_bench(frames: int = 100, size=(640, 480), json_path=None) -> list[
     # The atmosphere's passes first: once a render pass has been timed in the process,
     # lavapipe's compute timestamps read about 0.1 ms for a sky bake of 290 ms.
     atmosphere = atmosphere_pass_rows(device)
-    renderers = {
-        name: OffscreenRenderer(device, scene=scene) for name, scene in scene_variants().items()
-    }
+    renderers = {}
+    for name, variant in scene_variants().items():
+        scene, settings = variant if isinstance(variant, tuple) else (variant, None)
+        renderers[name] = OffscreenRenderer(device, scene=scene, settings=settings)
     walls = {name: [] for name in renderers}
     gpus = {name: [] for name in renderers}
     for _ in range(5):  # rounds interleave the variants, so load drifts hit all alike

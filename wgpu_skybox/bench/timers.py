@@ -159,12 +159,14 @@ def bake_seconds(device, size: int, settings=SEED_SETTINGS, repeats: int = 5) ->
 
 
 def prefilter_seconds(device, size: int, samples: int, repeats: int = 3) -> float:
-    """Median wall seconds of the GGX prefilter of a face-``size`` sky's mip chain."""
+    """Median wall seconds of the GGX prefilter of a face-``size`` sky's mip chain, the
+    radiance chain it reads included."""
     from ..model.settings import RenderSettings
 
     cube = _sky_plan(size, RenderSettings(prefilter_samples=samples), roughness=0.5)
     builder = SkyBuilder(device, cube.build)
-    mips = tuple(s.name for s in cube.build.steps if s.name.startswith("prefilter"))
+    # The radiance chain it reads, then its mips.
+    mips = tuple(s.name for s in cube.build.steps if s.name.startswith(("radiance", "prefilter")))
 
     def run():
         builder.run(mips)

@@ -144,8 +144,7 @@ class RenderSettings:
     )
     prefilter_samples: int = knob(  # GGX samples a texel of a rough metal's mip chain
         64,
-        "GGX samples a texel of the sky's first mip for rough metals (each coarser mip "
-        "four times as many, at most 65000)",
+        "GGX samples a texel of the sky's mips for rough metals",
         group="prefilter",
         metavar="N",
         study=(4, 16, 64, 256, 1024),

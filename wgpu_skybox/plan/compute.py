@@ -224,17 +224,6 @@ RADIANCE_MIPS = "sky radiance mips"
 DFG_TABLE = "DFG table"
 
 
-def level_samples(samples: int, level: int) -> int:
-    """The GGX samples a texel of prefiltered mip ``level`` takes: ``samples`` at level
-    1, four times as many each level after it (a level has a quarter of the texels of
-    the one before, so each costs the same), at most MAX_PREFILTER_SAMPLES. A wide lobe
-    reads coarse levels of the radiance chain, whose bright texels (a sun) carry much of
-    the lobe each: more samples there is where the error falls fastest."""
-    from ..model.settings import MAX_PREFILTER_SAMPLES
-
-    return min(samples * 4 ** (level - 1), MAX_PREFILTER_SAMPLES)
-
-
 def radiance_format(cube) -> str:
     """The radiance chain's texels: the cube's float format, or half floats for an 8-bit
     cube (what sampling it gives, linear light through an sRGB view, kept unrounded)."""
@@ -373,7 +362,7 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
                     f"mip {level} lobe",
                     "uniform",
                     floats=(level / (levels - 1), 0.0, 0.0, 0.0),
-                    uints=((1, level_samples(cube.prefilter_samples, level)),),
+                    uints=((1, cube.prefilter_samples),),
                 ),
             ]
             steps.append(

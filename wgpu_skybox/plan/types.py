@@ -290,8 +290,7 @@ class RenderPlan:
             if c.mip_levels > 1:
                 made += (
                     f", {c.mip_levels - 1} GGX-prefiltered mips ({c.prefilter_samples} "
-                    "samples a texel of the first, 4x as many each mip after it, filtered "
-                    "importance sampling)"
+                    "samples, filtered importance sampling)"
                 )
             if c.dfg_size:
                 made += f", a {c.dfg_size}x{c.dfg_size} DFG table"
