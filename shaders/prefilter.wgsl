@@ -40,8 +40,8 @@ fn ggx_half_vector(xi: vec2f, n: vec3f, a: f32) -> vec3f {
 // The mip level a sample of density `pdf` (per steradian) reads: the one whose texels'
 // solid angle is the sample's, 1 / (samples pdf), against a texel's of level 0,
 // 4 pi / (6 N^2): half the log2 of their ratio. Krivanek and Colbert add a bias of one
-// level; measured against 16,384 samples on a 40,000 sun, none is closer at every count
-// (docs/accuracy.md).
+// level; measured against 16,384 samples on a sun of 10^4 and more, none is closer at
+// every count (+1 and +2 are further everywhere, -1/2 at 1024 samples; docs/formulas.md 11).
 fn sample_level(pdf: f32, samples: u32) -> f32 {
     let size = f32(textureDimensions(source_cube).x);
     let texel = 4.0 * PI / (6.0 * size * size);

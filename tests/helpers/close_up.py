@@ -273,10 +273,14 @@ def sun_at_60() -> Scene:
     return replace(scene, sky=replace(scene.sky, atmosphere=atmosphere, sun=None))
 
 
-def prefilter(samples: int):
-    """RenderSettings with the rough metals' mips prefiltered with ``samples`` samples
-    (the other knobs the library's defaults: only the prefilter differs)."""
-    return ws.RenderSettings(prefilter_samples=samples)
+def prefilter(scene: Scene, samples: int):
+    """The settings ``scene`` is drawn with by default, its rough metals' mips
+    prefiltered with ``samples`` samples: only the prefilter differs."""
+    from dataclasses import replace
+
+    from wgpu_skybox.model.settings import resolve_settings
+
+    return replace(resolve_settings(None, scene), prefilter_samples=samples)
 
 
 def glow_camera():

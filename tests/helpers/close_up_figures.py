@@ -82,7 +82,7 @@ def main(argv) -> int:
                 print(f"[{label}] compass " + _row("floor border", cu.region_errors(a, b, border)))
     for name, scene in (("sun 60", cu.sun_at_60()), ("sunset", cu.load("sunset"))):
         mask = cu.sphere_mask(scene, size, cu.GOLD[name])
-        few, many = (ws.render(scene=scene, settings=cu.prefilter(n)) for n in (64, 16384))
+        few, many = (ws.render(scene=scene, settings=cu.prefilter(scene, n)) for n in (64, 16384))
         print(
             f"rough gold {name}: " + _row("64 vs 16384 samples", cu.region_errors(few, many, mask))
         )

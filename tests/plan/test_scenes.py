@@ -22,9 +22,11 @@ CAMERA = Camera(eye=(4.0, 2.5, 3.5), target=(0.0, 0.8, 0.0))
 SIZE = (120, 90)
 
 
-def render(scene, camera=CAMERA, time=0.0, size=SIZE, device=None, **kwargs):
-    """The image and the SceneRenderer that drew it."""
-    offscreen = OffscreenRenderer(device, scene=scene, **kwargs)
+def render(scene, camera=CAMERA, time=0.0, size=SIZE, device=None, settings="seed"):
+    """The image and the SceneRenderer that drew it: by the seed's preset, as the ray
+    tracer's formulas are (every scene here is a variant of the seed's, whose default
+    would otherwise be "fine")."""
+    offscreen = OffscreenRenderer(device, scene=scene, settings=settings)
     return offscreen.render(time, size, camera), offscreen.scene_renderer
 
 
@@ -44,7 +46,7 @@ def smooth(scene, camera=CAMERA, size=SIZE):
 
 
 def test_the_seed_plan_has_every_pass(device):
-    plan = make_plan(SEED_SCENE)
+    plan = make_plan(SEED_SCENE, "seed")
     assert [p.name for p in plan.passes] == ["sphere", "floor", "skybox"]
     assert plan.cubemap.size == 256 and plan.cubemap.format == "rgba8unorm"
     assert all("env" in p.features for p in plan.passes)
@@ -55,7 +57,7 @@ def test_the_seed_plan_has_every_pass(device):
 def test_no_sky_builds_no_cube_map_and_no_skybox(device):
     background = (0.2, 0.3, 0.4)
     scene = replace(SEED_SCENE, sky=None, background=background)
-    plan = make_plan(scene)
+    plan = make_plan(scene, "seed")
     assert plan.cubemap is None and plan.pass_named("skybox") is None
     assert not any("env" in p.features for p in plan.passes)
     image, renderer = render(scene, device=device)
@@ -70,7 +72,7 @@ def test_no_sky_builds_no_cube_map_and_no_skybox(device):
 
 def test_a_floor_without_reflection_samples_nothing_and_equals_weight_zero(device):
     matte = replace(SEED_SCENE, floor=Floor(reflection=0.0))
-    plan = make_plan(matte)
+    plan = make_plan(matte, "seed")
     floor = plan.pass_named("floor")
     assert floor.pipeline == "floor matte" and "env" not in floor.features
     assert floor.environment == "flat" and "environment_cube" not in floor.shader
@@ -99,7 +101,7 @@ def test_a_floor_without_reflection_samples_nothing_and_equals_weight_zero(devic
 
 def test_no_floor_builds_no_floor_pass(device):
     scene = replace(SEED_SCENE, floor=None)
-    assert make_plan(scene).pass_named("floor") is None
+    assert make_plan(scene, "seed").pass_named("floor") is None
     image, renderer = render(scene, device=device)
     assert renderer.stats.pipelines_created == 2 and "floor" not in [
         p.name for p in renderer.passes
@@ -116,7 +118,7 @@ def test_no_floor_builds_no_floor_pass(device):
 
 def test_no_spheres_builds_no_sphere_pass_or_buffers(device):
     scene = replace(SEED_SCENE, spheres=())
-    plan = make_plan(scene)
+    plan = make_plan(scene, "seed")
     assert not any("sphere" in p.name for p in plan.passes)
     image, renderer = render(scene, device=device)
     assert renderer.stats.pipelines_created == 2 and renderer.resources.instance_buffer is None
@@ -128,7 +130,7 @@ def test_no_spheres_builds_no_sphere_pass_or_buffers(device):
 
 def test_sky_only(device):
     scene = Scene(spheres=(), floor=None)
-    plan = make_plan(scene)
+    plan = make_plan(scene, "seed")
     assert [p.name for p in plan.passes] == ["skybox"]
     image, renderer = render(scene, device=device)
     assert renderer.stats.pipelines_created == 1
@@ -166,7 +168,7 @@ def test_scenes_of_many_spheres_match_the_ray_tracer_with_one_draw(device, count
     scene = grid_of_spheres(count)
     camera = Camera(eye=(5.0, 4.0, 6.0), target=(0.0, 0.3, 0.0))
     image, renderer = render(scene, camera, time=1.0, device=device)
-    plan = make_plan(scene)
+    plan = make_plan(scene, "seed")
     spheres = [p for p in plan.passes if p.name == "sphere"]
     assert len(spheres) == (1 if count else 0)
     if count:
@@ -184,7 +186,7 @@ def test_a_scene_reflecting_sphere_shows_the_floor(device, count):
     camera = Camera(eye=tuple(eye), target=mirror_sphere.center)
     size = (160, 120)
     image, renderer = render(scene, camera, time=1.0, size=size, device=device)
-    plan = make_plan(scene)
+    plan = make_plan(scene, "seed")
     assert plan.pass_named("sphere probe").instances == 1
     assert plan.pass_named("sphere scene-reflection").instances == 1
     expected, hit = traced(scene, camera, time=1.0, size=size)
@@ -214,11 +216,11 @@ def test_probes_render_once_for_a_still_scene_and_again_when_a_metal_changes(dev
     for t in (0.0, 1.0, 2.0):
         renderer.render(t, (32, 24))
     assert renderer.stats.probe_renders == 1
-    assert make_plan(still).pass_named("sphere probe").per_frame == ()
+    assert make_plan(still, "seed").pass_named("sphere probe").per_frame == ()
     cycling = replace(
         still, spheres=(still.spheres[0], replace(still.spheres[1], material="cycle"))
     )
-    assert make_plan(cycling).pass_named("sphere probe").per_frame == ("re-render",)
+    assert make_plan(cycling, "seed").pass_named("sphere probe").per_frame == ("re-render",)
     renderer = OffscreenRenderer(device, scene=cycling)
     for t in (0.0, 1.0, 2.0):
         renderer.render(t, (32, 24))
@@ -227,14 +229,16 @@ def test_probes_render_once_for_a_still_scene_and_again_when_a_metal_changes(dev
 
 def test_spheres_without_probes_cost_no_probe(device):
     _, renderer = render(SEED_SCENE, device=device)
-    assert renderer.probes == [] and make_plan(SEED_SCENE).pass_named("sphere probe") is None
+    assert (
+        renderer.probes == [] and make_plan(SEED_SCENE, "seed").pass_named("sphere probe") is None
+    )
 
 
 def test_a_still_scene_writes_its_uniforms_once(device):
     still = replace(
         SEED_SCENE, camera=CameraRig(eye=(4.0, 2.0, 3.0)), spheres=(Sphere(material="gold"),)
     )
-    plan = make_plan(still)
+    plan = make_plan(still, "seed")
     assert plan.static and plan.per_frame == ()
     renderer = OffscreenRenderer(device, scene=still)
     for t in range(20):
@@ -485,7 +489,9 @@ def test_the_plan_command_prints_json(tmp_path, cli):
     plan = json.loads(result.stdout)
     assert plan["cubemap"] is None
     names = [p["name"] for p in plan["passes"]]
-    assert names == ["sphere", "sphere probe", "sphere scene-reflection", "floor"]
+    # A scene file's default quality is "fine": its analytic edges draw edge passes.
+    assert names[:4] == ["sphere", "sphere probe", "sphere scene-reflection", "floor"]
+    assert names[4:] == ["floor edges", "sphere edges"]
     for p in plan["passes"]:
         assert {"name", "features", "instances", "per_frame"} <= set(p)
         assert any(word in p["name"] for word in ("sky", "sphere", "floor"))

@@ -61,7 +61,7 @@ def test_the_rough_gold_at_64_samples_is_within_1_level_of_16384(device, sky):
     scene = cu.sun_at_60() if sky == "sun 60" else cu.load("sunset")
     mask = cu.sphere_mask(scene, cu.SIZE, cu.GOLD[sky])
     assert scene.spheres[cu.GOLD[sky]].material == "gold"
-    few, reference = (ws.render(scene=scene, settings=cu.prefilter(n)) for n in (64, 16384))
+    few, reference = (ws.render(scene=scene, settings=cu.prefilter(scene, n)) for n in (64, 16384))
     errors = cu.region_errors(few, reference, mask)
     assert errors["mean"] <= 1.0, errors
 

@@ -181,8 +181,11 @@ class SceneRenderer:
 
     @property
     def texture_memory_bytes(self) -> int:
-        """Bytes held by the cube maps and the size-dependent attachments."""
+        """Bytes held by the cube maps (with what group 1 binds beside the sky's: its
+        radiance chain, the DFG table) and the size-dependent attachments."""
         total = texture_bytes(self.cube_texture) if self.cube_texture is not None else 0
+        for _, name, _ in self.plan.environment_beside:
+            total += texture_bytes(self.sky_cube.builder.texture(name))
         for view in (self._depth_view, self._msaa_view):
             if view is not None:
                 total += texture_bytes(view.texture)
