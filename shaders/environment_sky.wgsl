@@ -2,10 +2,14 @@
 
 fn environment(direction: vec3f) -> vec3f {
     let d = normalize(direction);
+    // Derivatives: the sky is called where control flow is uniform (the skybox, the floor).
+    return sky_with_edge(d, fwidth(dot(d, frame.sun.xyz)));
+}
+
+// The sky at unit `d`, the sun's cosine changing by `width` across the pixel.
+fn sky_with_edge(d: vec3f, width: f32) -> vec3f {
     let sun = frame.sun.xyz;
-    // Derivatives in every case: the sky is called where control flow is uniform.
     let s = dot(d, sun);
-    let width = fwidth(s);
     if sun_coverage {
         // A straight edge across the pixel: its share ramps from 0 to 1 over the
         // footprint's extent along the cosine's gradient.
@@ -18,8 +22,8 @@ fn environment(direction: vec3f) -> vec3f {
     return display_to_linear(sky(d, sun));
 }
 
-// No mips here: a rough metal reflects the same as a mirror (the plan refuses rough
-// metals under the analytic sky).
+// No mips here: a rough metal reflects the sky without the sun's covered edge (the plan
+// refuses rough metals under the analytic sky; this keeps derivatives out of their branch).
 fn environment_rough(direction: vec3f, roughness: f32, finest: f32) -> vec3f {
-    return environment(direction);
+    return sky_with_edge(normalize(direction), 0.0);
 }

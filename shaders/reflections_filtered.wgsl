@@ -1,4 +1,4 @@
-// Mirrors read the sky at their footprint (docs/formulas.md, section 16.1): the pixel's
+// Mirrors read the sky at their footprint (docs/formulas.md, section 17.1): the pixel's
 // footprint on the sky, a parallelogram spanned by the reflection's differentials, is
 // cut into a grid of pieces about as long as they are wide (two across its shorter side,
 // up to MIRROR_TAPS / 2 along its longer one), and each piece read from the radiance mip
@@ -9,8 +9,8 @@
 @group(1) @binding(2) var radiance_mips: texture_cube<f32>;
 
 const MIRROR_TAPS: u32 = 16u;
-// Bilinear lookups at a level spread over about twice its texels: a piece is read that
-// much finer, half a level.
+// A bilinear lookup at a level spreads over about twice its texels along each side: a
+// piece is read that much finer, one level.
 const PIECE_BIAS: f32 = 1.0;
 
 fn environment_mirror(direction: vec3f, reflected: mat2x3f) -> vec3f {

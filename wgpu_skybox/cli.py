@@ -43,6 +43,18 @@ class _Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NUMBER_WORD
 
+    def error(self, message):
+        """A usage error: one short usage line (the options are too many to list on
+        every mistake; ``--help`` lists them) and the ``error:`` line; exit 2."""
+        positionals = [
+            action.metavar or action.dest
+            for action in self._get_positional_actions()
+            if action.help is not argparse.SUPPRESS
+        ]
+        usage = " ".join([f"usage: {self.prog} [options]", *positionals])
+        self._print_message(f"{usage}  ({self.prog} --help lists them)\n", sys.stderr)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
     def _print_message(self, message, file=None):
         if file is None or file is sys.stderr:  # nowhere else to say it: argparse's way
             return super()._print_message(message, file)

@@ -118,19 +118,23 @@ def test_bench_scenes_reports_every_variant(device, tmp_path):
         assert row["frame_spread"][0] <= row["frame_ms"] <= row["frame_spread"][1]
     table = result.stdout.split("the atmosphere's passes")[0].splitlines()[2:]
     lines = {line.split("  ")[1].strip(): line for line in table}
+    # The default quality ("fine": these are not the seed's own scene) draws an edge
+    # pass beside each sphere and floor pass; the seed's preset does not.
     expected_pipelines = {
-        "full (the seed)": 3,
+        "full (the seed)": 5,
         "clear only (nothing drawn)": 0,
-        "floor + sky (no sphere)": 2,
-        "floor without reflection": 3,
-        "no floor": 2,
+        "floor + sky (no sphere)": 3,
+        "floor without reflection": 5,
+        "no floor": 3,
         "sky only": 1,
-        "spheres only (no sky, no floor)": 1,
-        "16 spheres": 3,
-        # Both spheres share the ray-cast pipeline (the probe's cube is bound in its
-        # place) and its proxy is never culled, so the probe's mirrored face views need
-        # no pipeline of their own (the mesh's would: it culls the other way there).
-        "one reflects = scene sphere": 3,
+        "spheres only (no sky, no floor)": 2,
+        "16 spheres": 5,
+        "16 spheres, quality seed": 3,
+        # The probe sphere reads its own cube with the sharp lookup (the probe's cube
+        # has no radiance chain): a pipeline of its own, where the seed's preset shares
+        # the other sphere's; the proxy is never culled, so mirrored face views need
+        # no pipeline of their own.
+        "one reflects = scene sphere": 7,
     }
     for name, pipelines in expected_pipelines.items():
         columns = lines[name].split()

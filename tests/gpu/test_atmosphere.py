@@ -735,10 +735,13 @@ def test_a_change_of_state_runs_again_only_the_passes_whose_input_changed():
     assert passes_to_run_again(plan, make_plan(scene)) == ()
     moved = make_plan(scene.with_sky(atmosphere=replace(sky.atmosphere, sun_azimuth=30.0)))
     again = passes_to_run_again(plan, moved)
-    # The cube's bake reads the sun, and the sky's light (the drawn sun's and the
-    # irradiance) reads the cube; the LUTs do not (they hold every sun angle).
+    # The cube's bake reads the sun, and the mirrors' radiance chain (the default
+    # quality's) and the sky's light (the drawn sun's and the irradiance) read the cube;
+    # the LUTs do not (they hold every sun angle).
     baked = tuple(p.name for p in plan.cubemap.atmosphere.passes if p.sun)
-    assert again == (*baked, "irradiance partial sums", "irradiance total")
+    chain = tuple(f"radiance mip {k}" for k in range(plan.cubemap.radiance_levels))
+    assert len(chain) == 6  # faces of 32 down to 1
+    assert again == (*baked, *chain, "irradiance partial sums", "irradiance total")
     assert again and "transmittance LUT" not in again
     for other in (
         scene.with_sky(face_size=64),

@@ -241,13 +241,13 @@ def test_the_prefilter_converges_on_a_bright_sun(device, sky):
 def test_the_seed_scene_keeps_the_seed_preset_and_every_other_takes_fine():
     """The seed's own scene is planned with the seed's settings (its bytes); a scene of
     any other kind (a rough metal, a scene file's) with "fine": footprint reflections,
-    the split sum and specular antialiasing."""
+    the split sum (specular antialiasing stays off: docs/accuracy.md)."""
     assert ws.make_plan().cubemap.footprint is False
     assert ws.make_plan().cubemap.radiance_levels == 0
     rough = ws.make_plan(ROUGH)
     assert rough.cubemap.footprint and rough.cubemap.dfg_size == 64
     sphere = rough.pass_named("sphere").state
-    assert sphere.constant("reflection_footprint") and sphere.constant("specular_aa")
+    assert sphere.constant("reflection_footprint") and not sphere.constant("specular_aa")
     assert "dfg" in rough.pass_named("sphere").shader
     seed = ws.make_plan(ROUGH, "seed")
     assert not seed.cubemap.footprint and seed.cubemap.dfg_size == 0

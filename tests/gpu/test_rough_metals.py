@@ -43,7 +43,7 @@ def test_only_a_rough_material_builds_mips(tmp_path, cli):
     assert rough.cubemap.mip_levels == 6  # 256, 128, ..., 8
     assert "rough" in rough.pass_named("sphere").features
     assert rough.cubemap.memory_bytes > mirror.cubemap.memory_bytes * 4 / 3 * 0.99
-    assert "5 GGX-prefiltered mips (64 samples)" in rough.describe()
+    assert "5 GGX-prefiltered mips (64 samples, filtered importance sampling)" in rough.describe()
     with pytest.raises(ValueError, match="leave out --sky analytic"):
         make_plan(ROUGH, RenderSettings(sky="analytic"))
     with pytest.raises(ValueError, match="roughness"):
@@ -51,7 +51,7 @@ def test_only_a_rough_material_builds_mips(tmp_path, cli):
     scene = tmp_path / "rough.toml"
     scene.write_text("[sky]\n[[sphere]]\nroughness = 0.3\n")
     result = cli("plan", "--scene", scene, "--prefilter-samples", 256)
-    assert result.returncode == 0 and "GGX-prefiltered mips (256 samples)" in result.stdout
+    assert result.returncode == 0 and "GGX-prefiltered mips (256 samples," in result.stdout
     assert cli("plan", "--prefilter-samples", 0).returncode == 2
     scene.write_text("[sky]\n[[sphere]]\nroughness = -1\n")
     bad = cli("plan", "--scene", scene)

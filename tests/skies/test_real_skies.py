@@ -622,7 +622,8 @@ def test_the_seed_sky_lights_the_floor_in_linear_light(device):
 
     # Undithered: the pixel is held to the formula (test_dither.py holds the dither).
     scene = Scene(floor=Floor(lit="sky", reflection=0.0), spheres=(), color="srgb", dither=False)
-    renderer, coefficients = _irradiance_of(device, scene)
+    # The seed's preset: its truncating bake is bake_faces' (fine rounds, covers the sun).
+    renderer, coefficients = _irradiance_of(device, scene, "seed")
     # The device decodes sRGB texels itself, lavapipe within 0.75 % of the exact curve
     # above level 50 (2.5 % below): the projection is held to the values it decodes.
     decoded = _device_srgb_decode(device)
@@ -632,7 +633,7 @@ def test_the_seed_sky_lights_the_floor_in_linear_light(device):
     up = np.array([[0.0, 1.0, 0.0]])
     irradiance = _evaluate(coefficients, up)[0]
     camera = Camera(eye=(0.3, 3.0, 0.2), target=(0.3, 0.0, 0.0), fov=30)
-    frame = render(camera=camera, size=(64, 48), scene=scene)
+    frame = render(camera=camera, size=(64, 48), scene=scene, settings="seed")
     light_cell = srgb_decode(0.85 * np.array([0.72, 0.74, 0.80]))  # x, z in [0, 2): even
     expected = 255 * srgb_encode(light_cell * irradiance / np.pi)
     assert np.abs(frame[24, 32, :3] - expected).max() <= 1

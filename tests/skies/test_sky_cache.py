@@ -21,7 +21,8 @@ from wgpu_skybox.skies.cache import (
 
 SCENE = SEED_SCENE.with_sky(face_size=16, sun=(0.3, 0.8, 0.1))
 CUBE = make_plan(SCENE).cubemap
-TRUE_FACES = bake_faces(16, CUBE.sun)
+# The bake the plan asks for (the default quality rounds and covers the sun's edge).
+TRUE_FACES = bake_faces(16, CUBE.sun, CUBE.quantize, CUBE.format, CUBE.sun_edge)
 
 
 def _npz(path):

@@ -187,11 +187,14 @@ def test_export_then_load_gives_the_same_frame(device, tmp_path, layout, cli):
     result = cli("export-sky", out, "--layout", layout, "--size", 128)
     assert result.returncode == 0, result.stderr
     camera = Camera.orbit(1.0)
-    original = render(camera=camera, size=(160, 120), scene=Scene().with_sky(face_size=128))
+    # Both drawn with the seed's preset: the export's (of the seed's scene, by default),
+    # so the loaded texels are the original's.
+    scene = Scene().with_sky(face_size=128)
+    original = render(camera=camera, size=(160, 120), scene=scene, settings="seed")
     sky = Sky(faces=out) if layout == "faces" else Sky(image=str(out))
     loaded = Scene(sky=sky, color="seed")  # the seed's own colour rule, as exported
     assert loaded.sky.face_size == 128
-    image = render(camera=camera, size=(160, 120), scene=loaded)
+    image = render(camera=camera, size=(160, 120), scene=loaded, settings="seed")
     diff = np.abs(image.astype(int) - original.astype(int))
     if layout == "equirect":  # resampled twice: cube -> panorama -> cube
         assert diff.mean() <= 0.1 and np.percentile(diff, 99) <= 1, (diff.mean(), diff.max())
@@ -333,7 +336,8 @@ THREE_VIEWS = [
 
 def _compare_with_three(frames, sky, fov, width, height, color=None):
     worst = []
-    scene = replace(sky_only(sky), color=color)
+    # Undithered: three.js's default output rounds each pixel without a dither.
+    scene = replace(sky_only(sky), color=color, dither=False)
     for (direction, up), three in zip(THREE_VIEWS, frames):
         ours = render(camera=look(direction, up, fov), size=(width, height), scene=scene)
         diff = np.abs(ours[..., :3].astype(int) - three[..., :3].astype(int))

@@ -182,15 +182,17 @@ def test_the_quick_study_writes_json_and_a_plot(device, tmp_path):
     }
     assert all(keys <= set(r) for r in rows)
     knobs = {r["knob"] for r in rows}
-    from wgpu_skybox.bench.accuracy import FRAME_GROUPS
+    from wgpu_skybox.bench.accuracy import FRAME_GROUPS, OWN_REFERENCE_ROWS
+    from wgpu_skybox.bench.close_up import CLOSE_UP_ROWS
     from wgpu_skybox.model.settings import knobs as declared
     from wgpu_skybox.model.settings import study_row, study_values
 
     # A row series a knob of the frame's groups with study values (settings.knob), the
-    # prefilter's, and those of what is not one knob.
+    # prefilter's, those of what is not one knob, and the close-up rows (each scene's
+    # 4x self).
     swept = [k.name for k in declared(FRAME_GROUPS) if study_values(k.name, quick=True)]
     made = {study_row(name) for name in (*swept, "prefilter_samples")}
-    assert knobs == made | {"face_size", "quality", "irradiance", "sun_disc"}
+    assert knobs == made | {"face_size", "quality", "irradiance", "sun_disc", *CLOSE_UP_ROWS}
     # The physical sky's sun: drawn per pixel, nearer its own 4 x 4 render than baked.
     drawn, baked = (
         [r for r in rows if r["knob"] == "sun_disc" and r["value"] == v] for v in ("drawn", "baked")
@@ -202,15 +204,22 @@ def test_the_quick_study_writes_json_and_a_plot(device, tmp_path):
     assert fine["mean"] < seed["mean"] and fine["max"] < seed["max"]
     from wgpu_skybox.bench.accuracy import Row, pareto_frontier
 
-    frontier = pareto_frontier([Row(**r) for r in rows if r["knob"] != "prefilter"])
+    same_truth = [r for r in rows if r["knob"] not in OWN_REFERENCE_ROWS]
+    frontier = pareto_frontier([Row(**r) for r in same_truth])
     costs, errors = [r.frame_ms for r in frontier], [r.mean for r in frontier]
     assert costs == sorted(costs) and errors == sorted(errors, reverse=True)
-    same_truth = [r for r in rows if r["knob"] != "prefilter"]
     assert frontier[0].frame_ms == min(r["frame_ms"] for r in same_truth)
     assert frontier[-1].mean == min(r["mean"] for r in same_truth)
     prefilter = [r for r in rows if r["knob"] == "prefilter"]  # error falls with samples
     assert [r["mean"] for r in prefilter] == sorted((r["mean"] for r in prefilter), reverse=True)
     assert len([r for r in rows if r["knob"] == "face_size"]) >= 4
+    # Up close (each against its own 4x self): the footprint and the fine preset are
+    # nearer it than the seed's lookups, and the prefilter's error falls with samples.
+    close = {(r["knob"], r["value"]): r["mean"] for r in rows if r["knob"] in CLOSE_UP_ROWS}
+    assert close["reflections", "footprint"] < close["reflections", "sharp"]
+    assert close["quality (mirrors)", "fine"] < close["quality (mirrors)", "seed"]
+    bright = [r["mean"] for r in rows if r["knob"] == "prefilter (bright sun)"]
+    assert len(bright) >= 2 and bright == sorted(bright, reverse=True)
     for knob in knobs:  # every knob marks exactly one seed default
         assert sum(r["default"] for r in rows if r["knob"] == knob) == 1, knob
     assert all(r["frame_ms"] > 0 and r["mean"] >= 0 for r in rows)

@@ -31,7 +31,9 @@ from wgpu_skybox.runtime.arguments import excerpt
 WRONG_TYPES = {
     "camera as a string": (lambda: render(camera="front", size=(8, 8)), "camera"),
     "scene None": (lambda: render(scene=None, size=(8, 8)), "scene"),
-    "settings None": (lambda: render(settings=None, size=(8, 8)), "settings"),
+    # (settings=None is the default: the scene's own quality.)
+    "settings as a number": (lambda: render(settings=3, size=(8, 8)), "settings"),
+    "settings as a dict": (lambda: render(settings={"msaa": 4}, size=(8, 8)), "settings"),
     "parse_scene(None)": (lambda: parse_scene(None), "text"),
     "size as bytes": (lambda: render(size=b"\x10\x10"), "size"),
     "size as a set": (lambda: render(size={16, 17}), "size"),

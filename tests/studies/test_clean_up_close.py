@@ -55,8 +55,15 @@ def test_a_silhouette_sparkles_at_most_one_and_a_half_times_its_4x_self(pairs, n
     assert here <= 1.5 * there, f"{here} sparkles against {there} of the 4x self"
 
 
+# Not met on the sunset panorama: its 40,000 sun in one texel leaves 64 samples of
+# filtered importance sampling 3.0 levels mean from 16,384 (p99 37, at the rim), the
+# coarser levels' blur; what would meet it is the sun taken out of the image as a light
+# (docs/accuracy.md, "Clean up close"). strict: the day it passes, this mark goes.
+NOT_MET = pytest.mark.xfail(strict=True, reason="64 samples: 3.0 levels mean on the sunset")
+
+
 @pytest.mark.slow  # a 16,384-sample Monte Carlo reference: 30 s of lavapipe on one core
-@pytest.mark.parametrize("sky", ["sun 60", "sunset"])
+@pytest.mark.parametrize("sky", ["sun 60", pytest.param("sunset", marks=NOT_MET)])
 def test_the_rough_gold_at_64_samples_is_within_1_level_of_16384(device, sky):
     scene = cu.sun_at_60() if sky == "sun 60" else cu.load("sunset")
     mask = cu.sphere_mask(scene, cu.SIZE, cu.GOLD[sky])

@@ -39,7 +39,8 @@ def test_box_downsample_of_srgb_frames_averages_their_light():
 def test_the_4x_self_is_the_renderers_own_supersampled_frame(device):
     from dataclasses import replace
 
-    scene = cu.load("compass")
+    # Undithered: a dithered 4x frame averaged is not the average dithered once.
+    scene = replace(cu.load("compass"), dither=False)
     frame, converged = cu.against_own_4x(scene, ws.SEED_SETTINGS, (64, 48))
     assert np.array_equal(frame, ws.render(scene=scene, size=(64, 48), settings=ws.SEED_SETTINGS))
     supersampled = ws.render(

@@ -7,6 +7,7 @@ tests/helpers/raytrace.py), not only that a run finished.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -18,7 +19,7 @@ from wgpu_skybox.checks.cube_lookup import sample_cube
 from wgpu_skybox.gpu.cube_texture import upload_cube
 from wgpu_skybox.model.camera import orbit_eye
 from wgpu_skybox.model.materials import cycle_material
-from wgpu_skybox.model.settings import RenderSettings
+from wgpu_skybox.model.settings import QUALITY_PRESETS, RenderSettings
 from wgpu_skybox.model.timeline import FrameClock
 from wgpu_skybox.skies.cube_faces import cube_directions
 from wgpu_skybox.skies.procedural import SUN_DISC_COS, normalize_sun, sky
@@ -196,7 +197,11 @@ def test_the_ray_cast_proxy_lets_every_ray_that_meets_the_sphere_in(device, dist
     target = centre - camera_axis + np.array([0.3, 0.1, 0.0])
     camera = Camera(eye=tuple(eye), target=tuple(target), near=near, far=far)
     size = (160, 120)
-    for quality in (RenderSettings(sphere="analytic"), "fine"):
+    # fine's edges, but the mirror read along its ray at the pixel's centre, as the ray
+    # tracer does (the footprint's box filter is held to the 4x self in
+    # test_clean_up_close.py).
+    fine = replace(QUALITY_PRESETS["fine"], reflections="sharp")
+    for quality in (RenderSettings(sphere="analytic"), fine):
         image = OffscreenRenderer(device, settings=quality).render(0.0, size, camera, "gold")
         # Not clipped by the near plane: the ray cast draws hits nearer than it too.
         expected, kind = rt.trace(eye, target, camera.fov, *size, ref.MATERIALS["gold"])
@@ -378,7 +383,8 @@ def test_the_baked_sun_disc_keeps_its_solid_angle(sun):
     ids=["face edge", "cube corner", "zenith"],
 )
 def test_the_rendered_sun_disc_is_round_across_seams(device, sun):
-    renderer = OffscreenRenderer(device, sun=sun)
+    # The seed's preset: its truncated disc colour, its edge a step (no coverage).
+    renderer = OffscreenRenderer(device, sun=sun, settings="seed")
     s = normalize_sun(sun)
     camera = Camera(eye=(0.0, 30.0, 0.0), target=tuple(np.array([0.0, 30.0, 0.0]) + s), fov=20.0)
     size = (121, 121)

@@ -96,7 +96,10 @@ def test_440_probe_spheres_are_refused_under_32_mib_before_any_work(tmp_path):
     lines = done.stderr.strip().splitlines()
     assert done.returncode == 2 and len(lines) == 1, done.stderr
     assert "error:" in lines[0] and "recorded draws" in lines[0] and "32.0 MiB" in lines[0]
-    assert "1,164,682 recorded draws" in lines[0]  # 6 x 440 x 439 of them between probes
+    # 6 x 440 x 439 of them between probes; the default quality's edge passes add one
+    # draw a probe face and one for the frame (the seed's preset: 1,164,682).
+    assert "1,167,323 recorded draws" in lines[0]
+    assert recorded_draws(make_plan(load_scene(scene), "seed")) == 1_164_682
     assert not out.exists() and seconds < 15  # the render takes 21 s and 1 GiB
 
 

@@ -46,7 +46,8 @@ def site(tmp_path):
     """Write a site and serve it: ``site(scene, settings)`` gives the server."""
     servers = []
 
-    def make(scene=SEED_SCENE, settings=SEED_SETTINGS, folder="site"):
+    def make(scene=SEED_SCENE, settings=None, folder="site"):
+        # settings None: the scene's default quality, as web and render(scene=) take it
         path = write_site(tmp_path / folder, scene, settings)
         context = serving(path)
         server = context.__enter__()
@@ -774,6 +775,7 @@ def test_a_sky_past_half_float_range_matches_the_desktop(browser, site, irradian
     # Faces of 64: what overflowed was the frame target, whatever the cube's size. A
     # fixed exposure: "auto" would stop down for so bright a sun.
     scene = _sky_in_view(face_size=64, sun_irradiance=irradiance).with_sky(exposure=10.0)
+    scene = replace(scene, dither=False)  # saturated is 255 exactly, not 255 dithered
     settings = RenderSettings(texel_format="rgba32float")
     server = site(scene, settings)
     page, log = _page(browser, server)

@@ -60,6 +60,8 @@ ROUGH_SCENE = replace(
 )
 PREFILTER_REFERENCE = study_reference("prefilter_samples")
 PREFILTER_ROW = study_row("prefilter_samples")
+# Rows held to references of their own (not the seed frame's truth): never on its frontier.
+OWN_REFERENCE_ROWS = (PREFILTER_ROW, "irradiance", "sun_disc", *CLOSE_UP_ROWS)
 # The irradiance row: the seed's floor lit by the sky (in linear light), against the
 # same frame lit by the exact integral of the cube.
 LIT_SCENE = replace(SEED_SCENE, floor=replace(SEED_SCENE.floor, lit="sky"), color="srgb")
@@ -411,10 +413,7 @@ def plot_rows(rows, path) -> None:
         ):
             ax = axes[row][column]
             if key == "frame_ms":  # the cheapest setting for each error level
-                # The prefilter, irradiance and sun rows have references of their own:
-                # not on the frontier.
-                own = (PREFILTER_ROW, "irradiance", "sun_disc", *CLOSE_UP_ROWS)
-                same_truth = [r for r in rows if r.knob not in own]
+                same_truth = [r for r in rows if r.knob not in OWN_REFERENCE_ROWS]
                 frontier = pareto_frontier(same_truth, key, metric)
                 ax.step(
                     [r.frame_ms for r in frontier],

@@ -313,7 +313,8 @@ QUALITY_PRESETS = {
         edges="analytic",
         reflections="footprint",
         metal_fresnel="split-sum",
-        specular_aa="variance",
+        # specular_aa stays "off": on smooth spheres (no normal maps) it made rims
+        # brighter than their 4x self (docs/accuracy.md, "Clean up close").
     ),
 }
 

@@ -61,6 +61,8 @@ class PassContext:
         shadows = ("shadows",) if drawn and self.shadows else ("shadows_none",)
         sky = environment == "cube" and not own  # the sky's cube, with what it binds beside
         mirror = "reflections_filtered" if sky and self.footprint else "reflections_sharp"
+        if environment == "analytic":  # the analytic sky: its sun's edge from the differentials
+            mirror = "reflections_analytic"
         fresnel = "dfg" if sky and self.dfg else "dfg_none"
         return (
             "common",
