@@ -37,6 +37,12 @@ fn texel_grid(id: vec3u) -> TexelGrid {
     return TexelGrid(s, t, inverseSqrt(1.0 + s * s + t * t));
 }
 
+// The unit direction through the centre of texel (x, y) of face z.
+fn texel_direction(id: vec3u) -> vec3f {
+    let grid = texel_grid(id);
+    return face_direction(id.z, grid.s, grid.t) * grid.k;
+}
+
 fn in_face(id: vec3u) -> bool {
     return id.x < params.size && id.y < params.size;
 }

@@ -1,4 +1,4 @@
-// Rough metals by the split sum (Karis 2013; docs/formulas.md, section 16.3): the
+// Rough metals by the split sum (Karis 2013; docs/formulas.md, section 17.2): the
 // prefiltered light times f0 A + B, (A, B) read from the DFG table (dfg_table.wgsl) at
 // (n.v, roughness). Joined after environment_cube.wgsl (its sampler).
 

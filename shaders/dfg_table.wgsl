@@ -1,4 +1,4 @@
-// The split sum's DFG table (Karis 2013; docs/formulas.md, section 16.3): for a GGX metal
+// The split sum's DFG table (Karis 2013; docs/formulas.md, section 17.2): for a GGX metal
 // of perceptual roughness rho seen at n.v = c, the scale A and bias B of f0 in
 //   integral of f_GGX(v, l) (n.l) dl = f0 A + B  (Schlick's Fresnel inside the integral),
 // with the height-correlated Smith visibility, by DFG_SAMPLES importance-sampled half

@@ -1,4 +1,4 @@
-// A reflection's footprint (docs/formulas.md, section 16.1): how far the mirror direction
+// A reflection's footprint (docs/formulas.md, section 17.1): how far the mirror direction
 // and the normal turn across one pixel, from the view ray's spread carried to the surface
 // and reflected (Igehy 1999's ray differentials). Analytic (the camera's pixel and the
 // surface's curvature), so it holds in any control flow and beside a discarded neighbour.

@@ -79,7 +79,5 @@ fn cs_prefilter(@builtin(global_invocation_id) id: vec3u) {
     if !in_face(id) || id.z >= 6u {
         return;
     }
-    let grid = texel_grid(id);
-    let n = face_direction(id.z, grid.s, grid.t) * grid.k;
-    textureStore(faces_out, id.xy, id.z, vec4f(stored(prefiltered(n)), 1.0));
+    textureStore(faces_out, id.xy, id.z, vec4f(stored(prefiltered(texel_direction(id))), 1.0));
 }

@@ -1,4 +1,4 @@
-// The sky's radiance mip chain (docs/formulas.md, section 16.1): level 0 holds the sampled
+// The sky's radiance mip chain (docs/formulas.md, section 17.1): level 0 holds the sampled
 // cube's texels as sampling gives them (linear light through an sRGB view), each level
 // after it the mean of the four texels of the level before, read by one bilinear lookup
 // at their shared corner (a texel centre of level k lies on a corner of level k - 1).
@@ -13,7 +13,6 @@ fn cs_radiance_mip(@builtin(global_invocation_id) id: vec3u) {
     if !in_face(id) || id.z >= 6u {
         return;
     }
-    let grid = texel_grid(id);
-    let d = face_direction(id.z, grid.s, grid.t) * grid.k;
+    let d = texel_direction(id);
     textureStore(faces_out, id.xy, id.z, vec4f(textureSampleLevel(source_cube, source_sampler, d, 0.0).rgb, 1.0));
 }

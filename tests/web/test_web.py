@@ -23,7 +23,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from wgpu_skybox import PRESETS, QUALITY_PRESETS, RenderSettings, load_scene, render
+from wgpu_skybox import PRESETS, QUALITY_PRESETS, RenderSettings, load_scene
+from wgpu_skybox import render as render_frame
 from wgpu_skybox.model.camera import perspective
 from wgpu_skybox.model.controls import OrbitControl
 from wgpu_skybox.model.materials import material_at
@@ -39,6 +40,18 @@ from helpers.processes import disk_full_after, run_cli
 SCENES = [path for path in sorted((REPO / "docs" / "scenes").glob("*.toml"))]
 # The page against the desktop, in 8-bit levels over every channel of every pixel.
 MEAN_LEVELS, P99_LEVELS = 0.5, 2.0
+# At the scene files' default quality ("fine") the edges are antialiased: a pixel an edge
+# crosses takes its covered share, continuous in where the edge lies, and SwiftShader
+# and lavapipe interpolate positions a little differently. Measured on the example
+# scenes: mean 0.08-0.25, p99 3-4, the differences on the cells' and silhouettes' edges
+# (on the floor of noon.toml p99 7 with the filtered checker, 1 with the sharp one).
+FINE_P99_LEVELS = 4.0
+
+
+def render(*args, settings=SEED_SETTINGS, **kwargs):
+    """The desktop's frame, with the seed's preset unless told: the preset site() gives
+    the page by default, so that a comparison is of one preset on both sides."""
+    return render_frame(*args, settings=settings, **kwargs)
 
 
 @pytest.fixture
@@ -46,8 +59,7 @@ def site(tmp_path):
     """Write a site and serve it: ``site(scene, settings)`` gives the server."""
     servers = []
 
-    def make(scene=SEED_SCENE, settings=None, folder="site"):
-        # settings None: the scene's default quality, as web and render(scene=) take it
+    def make(scene=SEED_SCENE, settings=SEED_SETTINGS, folder="site"):
         path = write_site(tmp_path / folder, scene, settings)
         context = serving(path)
         server = context.__enter__()
@@ -74,12 +86,12 @@ def _check_clean(log, server):
     assert not foreign, f"requests to other hosts: {foreign}"
 
 
-def _compare(page_image, desktop_image, name):
+def _compare(page_image, desktop_image, name, p99_levels=P99_LEVELS):
     diff = np.abs(page_image[..., :3].astype(int) - desktop_image[..., :3].astype(int))
     mean, p99 = float(diff.mean()), float(np.percentile(diff, 99))
-    assert mean <= MEAN_LEVELS and p99 <= P99_LEVELS, (
+    assert mean <= MEAN_LEVELS and p99 <= p99_levels, (
         f"{name}: the page differs from the desktop by mean {mean:.3f} levels "
-        f"(allowed {MEAN_LEVELS}), p99 {p99} (allowed {P99_LEVELS}), max {diff.max()}"
+        f"(allowed {MEAN_LEVELS}), p99 {p99} (allowed {p99_levels}), max {diff.max()}"
     )
     return mean, p99
 
@@ -106,6 +118,18 @@ def test_example_scenes_match_the_desktop(browser, site, path):
     image = snapshot(page, 90, 320, 240)
     desktop = render(time=1.5, size=(320, 240), scene=scene)
     _compare(image, desktop, path.stem)
+    _check_clean(log, server)
+
+
+@pytest.mark.parametrize("path", SCENES, ids=lambda p: p.stem)
+def test_example_scenes_at_their_default_quality_match_the_desktop(browser, site, path):
+    """What `web --scene` serves: the scene's own default quality on both sides."""
+    scene = load_scene(path)
+    server = site(scene, None)
+    page, log = _page(browser, server)
+    image = snapshot(page, 90, 320, 240)
+    desktop = render(time=1.5, size=(320, 240), scene=scene, settings=None)
+    _compare(image, desktop, f"{path.stem} (default quality)", FINE_P99_LEVELS)
     _check_clean(log, server)
 
 

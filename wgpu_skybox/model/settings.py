@@ -27,7 +27,7 @@ SUN_DISC_MODES = ("drawn", "baked")
 CHECKER_MODES = ("sharp", "filtered")  # filtered: the cells averaged over the pixel
 MSAA_SHADING_MODES = ("sample", "pixel")  # pixel: with MSAA, the floor shaded once a pixel
 EDGE_MODES = ("aliased", "analytic")  # analytic: silhouettes by their share of each pixel
-# Reflections and rough metals (docs/formulas.md, section 16): each off by default.
+# Reflections and rough metals (docs/formulas.md, section 17): each off by default.
 REFLECTION_MODES = ("sharp", "footprint")  # footprint: the sky's mips at the pixel's spread
 METAL_FRESNEL_MODES = ("schlick", "split-sum")  # split-sum: Karis's DFG table, rough metals
 SPECULAR_AA_MODES = ("off", "variance")  # variance: roughness widened by the normal's spread
