@@ -20,6 +20,11 @@ fn environment_mirror(direction: vec3f, reflected: mat2x3f) -> vec3f {
     let short = select(reflected[0], reflected[1], long_is_x);
     let long_side = max(sides.x, sides.y);
     let short_side = min(sides.x, sides.y);
+    if long_side <= 1.0 {
+        // Within one texel of level 0 (most of a flat mirror, a sphere's middle): one
+        // bilinear lookup spans the footprint already.
+        return environment_light(textureSampleLevel(radiance_mips, sky_sampler, direction, 0.0).rgb);
+    }
     let along = u32(clamp(ceil(2.0 * long_side / max(short_side, 1e-12)), 2.0, f32(MIRROR_TAPS / 2u)));
     let piece = max(long_side / f32(along), 0.5 * short_side);
     let level = clamp(log2(max(piece, 1e-12)) - PIECE_BIAS, 0.0, footprint_levels - 1.0);

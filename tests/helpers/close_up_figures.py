@@ -3,7 +3,7 @@ side-by-side crops: ``python tests/helpers/close_up_figures.py [SHOTS_FOLDER]``.
 
 Run from the checkout's root with it on PYTHONPATH (LP_NUM_THREADS=1 keeps lavapipe to
 one core). The figures are those tests/studies/test_clean_up_close.py holds to the
-issue's targets, and the ones it does not (the default against --quality fine, the
+issue's targets, and the ones it does not (the default against the seed's preset, the
 floor), so a change can be measured before and after.
 """
 
@@ -49,7 +49,7 @@ def main(argv) -> int:
     shots = Path(argv[0]) if argv else None
     size = cu.SIZE
     start = time.perf_counter()
-    for quality in (None, "fine"):
+    for quality in (None, "seed"):  # the default ("fine" for these scenes), the old one
         label = quality or "default"
         for name in cu.SPHERE_SCENES:
             scene = cu.load(name)

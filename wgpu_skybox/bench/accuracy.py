@@ -374,8 +374,10 @@ def format_table(rows) -> str:
     ]
     out.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(out) + (
-        "\n(* = the seed's setting; errors in 8-bit levels against the 8x8-supersampled"
-        " analytic frame;\n inner = pixels away from geometric edges, i.e. without aliasing)"
+        "\n(* = the seed's setting, in the close-up rows the default's; errors in 8-bit"
+        " levels against the 8x8-supersampled analytic frame, in the close-up rows against"
+        " their own reference;\n inner = pixels away from geometric edges, i.e. without"
+        " aliasing)"
     )
 
 
