@@ -405,7 +405,7 @@ def plot_rows(rows, path) -> None:
 
     from ..outputs.png import write_png
 
-    fig, axes = plt.subplots(2, 2, figsize=(12, 9), dpi=100)
+    fig, axes = plt.subplots(2, 2, figsize=(14, 9), dpi=100)
     markers = "osD^vP*XhdH"
     for column, (key, xlabel) in enumerate(
         (("frame_ms", "GPU frame time (ms)"), ("bake_ms", "cube map bake + upload (ms)"))
@@ -444,12 +444,15 @@ def plot_rows(rows, path) -> None:
             ax.set_xlabel(xlabel)
             ax.set_ylabel(f"{ylabel} (8-bit levels)")
             ax.grid(True, which="both", alpha=0.3)
-            ax.legend(fontsize=8)
+    # One legend beside the panels (the frame-time panel has every series), not over them.
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="center right", fontsize=8)
     fig.suptitle(
         f"wgpu-skybox: accuracy against time on {adapter_summary()}\n"
-        "against the analytic frame at 8x8 supersampling; ringed: the seed's setting"
+        "against the analytic frame at 8x8 supersampling (the close-up rows against their "
+        "own references); ringed: the seed's setting (close-up rows: the default's)"
     )
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 0.85, 1.0))
     fig.canvas.draw()
     image = np.asarray(fig.canvas.buffer_rgba())
     plt.close(fig)
