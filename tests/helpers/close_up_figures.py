@@ -49,8 +49,12 @@ def main(argv) -> int:
     shots = Path(argv[0]) if argv else None
     size = cu.SIZE
     start = time.perf_counter()
-    for quality in (None, "seed"):  # the default ("fine" for these scenes), the old one
-        label = quality or "default"
+    from dataclasses import replace
+
+    # The default ("fine" for these scenes), the old one, and fine with specular
+    # antialiasing (off in every preset: these figures are why).
+    variance = replace(ws.QUALITY_PRESETS["fine"], specular_aa="variance")
+    for label, quality in (("default", None), ("seed", "seed"), ("specular aa", variance)):
         for name in cu.SPHERE_SCENES:
             scene = cu.load(name)
             a, b = cu.against_own_4x(scene, quality, size)
