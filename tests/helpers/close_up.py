@@ -27,8 +27,7 @@ LUMA = np.array([0.2126, 0.7152, 0.0722])
 
 
 def _render(scene: Scene, settings, size, camera=None, time: float = 0.0) -> np.ndarray:
-    extra = {} if settings is None else {"settings": settings}
-    return ws.render(time, size, camera, scene=scene, **extra)
+    return ws.render(time, size, camera, scene=scene, settings=settings)
 
 
 def _light(encoded):

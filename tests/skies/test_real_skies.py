@@ -425,8 +425,7 @@ def _cube_irradiance(layers: np.ndarray, normals: np.ndarray) -> np.ndarray:
 def _irradiance_of(device, scene, settings=None):
     from wgpu_skybox import OffscreenRenderer
 
-    extra = {} if settings is None else {"settings": settings}
-    renderer = OffscreenRenderer(device, scene=scene, **extra).scene_renderer
+    renderer = OffscreenRenderer(device, scene=scene, settings=settings).scene_renderer
     data = device.queue.read_buffer(renderer.resources.irradiance_buffer)
     return renderer, np.frombuffer(data, np.float32).reshape(11, 4)[:9, :3].astype(np.float64)
 

@@ -202,6 +202,21 @@ def test_export_then_load_gives_the_same_frame(device, tmp_path, layout, cli):
         assert diff.max() == 0
 
 
+def test_the_library_exports_a_scene_at_the_quality_it_is_drawn_with():
+    """export_sky's settings left out are the scene's default quality, as render()'s:
+    the seed's preset for the seed's own scene, "fine" (rounded, the sun's edge
+    covered) for any other."""
+    from wgpu_skybox.model.scene import SEED_SCENE
+    from wgpu_skybox.outputs.sky_export import export_plan
+    from wgpu_skybox.plan.make import make_plan
+
+    other = SEED_SCENE.with_sky(face_size=64)
+    for scene in (SEED_SCENE, other):
+        assert export_plan(scene, None).cubemap == make_plan(scene).cubemap
+    assert export_plan(other, None).cubemap.quantize == "round"
+    assert export_plan(SEED_SCENE, None).cubemap.quantize == "truncate"
+
+
 def test_layers_and_faces_are_inverse():
     layers = np.random.default_rng(3).integers(0, 256, (6, 8, 8, 3), np.uint8)
     assert np.array_equal(faces_to_layers(layers_to_faces(layers)), layers)

@@ -52,7 +52,7 @@ def export_plan(scene, settings):
     from ..runtime.arguments import check_instance
 
     check_instance(scene, "scene", Scene)
-    settings = resolve_settings(settings)
+    settings = resolve_settings(settings, scene)  # the scene's default, as render()'s
     if scene.sky is None:
         raise ValueError("this scene has no sky to export")
     plan = make_plan(scene, settings)
@@ -289,7 +289,7 @@ def export_sky(
     plan = export_plan(scene, plan_settings)
     if with_sun:
         _check_with_sun(sky_kind(scene.sky), plan)
-        plan_settings = replace(resolve_settings(settings), sun_disc="baked")
+        plan_settings = replace(resolve_settings(settings, scene), sun_disc="baked")
         plan = export_plan(scene, plan_settings)
     float_sky = _float_sky(plan)
     image_format = image_format_of(out, layout, image_format, float_sky)
