@@ -13,6 +13,7 @@ import sys
 
 from .runtime.interrupts import (
     Interrupted,
+    exit_now,
     ignore_late_signals,
     install_signal_handlers,
     signal_behind,
@@ -38,6 +39,8 @@ def run() -> None:
             raise
         status = 128 + signum
     else:
+        if status >= 128:  # 128 + a signal (or a closed stdout): cut short, see exit_now
+            exit_now(status)
         sys.exit(status)
     ignore_late_signals()
-    sys.exit(status)
+    exit_now(status)

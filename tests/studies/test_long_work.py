@@ -266,6 +266,43 @@ def test_a_signal_during_an_hour_long_bake_ends_it_at_once(tmp_path, command, si
     assert list(out.parent.iterdir()) == []  # no file, no temporary
 
 
+_CUT_SHORT_WAIT = """
+import json, os, signal, sys, threading
+from wgpu_skybox.cli import main
+from wgpu_skybox.gpu.device import get_device
+from wgpu_skybox.runtime import interrupts
+
+threading.Timer(4.0, os.kill, (os.getpid(), signal.SIGTERM)).start()
+status = main(["export-sky", "--layout", "cross", "--transmittance-size", "4096",
+               "--transmittance-steps", "4096", "--sky-model", "atmosphere", sys.argv[1]])
+kept = list(interrupts._interrupted_waits)
+get_device().queue.on_submitted_work_done_sync()  # polls until the cut-short work is done
+print(status, json.dumps([promise._state for promise in kept]))
+"""
+
+
+def test_a_gpu_wait_cut_short_by_a_signal_keeps_what_its_callback_reaches(tmp_path):
+    """A signal during a wait for the GPU (a tile of the transmittance LUT) leaves
+    wgpu-native a callback to call when the work ends, whose promise nothing else owns.
+    The promise is kept, and the callback reaches it: pending when the wait was cut
+    short, settled once the work is done. Freed instead, that late call crashed the
+    program (SIGSEGV) after it had unwound cleanly; the program then ends without the
+    interpreter's teardown (interrupts.exit_now), so no late call meets it half gone."""
+    result = subprocess.run(
+        [sys.executable, "-c", _CUT_SHORT_WAIT, str(tmp_path / "sky.exr")],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, LP_NUM_THREADS="1"),
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    status, states = result.stdout.split(" ", 1)
+    assert status == str(128 + signal.SIGTERM)
+    states = json.loads(states)
+    assert states and all(state in ("pending-fulfilled", "fulfilled") for state in states)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_the_most_multiscatter_steps_fit_one_invocation_s_loops(device):
     """lavapipe ends an invocation's loops silently after 65,535 iterations in all, and a
     multiple-scattering texel marches 64 directions: at 4096 steps (64 x 4096) the later

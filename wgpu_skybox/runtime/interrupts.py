@@ -17,6 +17,14 @@ core turns into an ImportError of its own ("PyCapsule_Import could not import mo
 datetime") with a traceback. So the heavy packages are imported with the three signals
 blocked (``pthread_sigmask``); one that arrives meanwhile waits, and is delivered the
 moment the import is done.
+
+A signal that cuts short a wait for the GPU (``sync_wait``: a queue's work done, a
+buffer's map) leaves wgpu-native a callback it will still call, from wgpu-py's polling
+thread, once the work ends; the promise the wait was for is that callback's only owner.
+So the promise is kept for the rest of the process, and the program, once it has
+unwound, ends without the interpreter's teardown (``exit_now``): work still running on
+the GPU must not end while the interpreter is half gone, which crashed the process
+(SIGSEGV) after a clean unwind.
 """
 
 from __future__ import annotations
@@ -28,6 +36,7 @@ import sys
 
 _RETRY_SECONDS = 0.005
 _held: list[int] = []
+_interrupted_waits: list = []  # promises whose callbacks wgpu-native may still call
 
 
 class Interrupted(BaseException):
@@ -38,15 +47,19 @@ class Interrupted(BaseException):
         self.signum = signum
 
 
+def _wgpu_folder() -> str | None:
+    """wgpu-py's own folder (not wgpu_skybox's), or None while it is not loaded."""
+    file = getattr(sys.modules.get("wgpu"), "__file__", None)
+    return os.path.dirname(file) + os.sep if file else None
+
+
 def _inside_wgpu(frame) -> bool:
     """Inside one of wgpu-py's callbacks (native code called it) or constructors (an
     exception there leaves a half-made object, whose ``__del__`` then fails: "GPUDevice
     object has no attribute _poller", printed as an ignored exception)."""
-    module = sys.modules.get("wgpu")
-    file = getattr(module, "__file__", None)
-    if not file:
+    folder = _wgpu_folder()
+    if folder is None:
         return False  # wgpu not loaded: none of its code can be running
-    folder = os.path.dirname(file) + os.sep  # the package's own folder, not wgpu_skybox's
     while frame is not None:
         code = frame.f_code
         name = code.co_name
@@ -58,7 +71,20 @@ def _inside_wgpu(frame) -> bool:
     return False
 
 
-def _raise(signum: int):
+def _keep_interrupted_waits(frame) -> None:
+    """Keep the promise of each GPU wait the exception is about to leave (see above)."""
+    folder = _wgpu_folder()
+    while folder is not None and frame is not None:
+        code = frame.f_code
+        if code.co_name == "sync_wait" and code.co_filename.startswith(folder):
+            promise = frame.f_locals.get("self")
+            if promise is not None:
+                _interrupted_waits.append(promise)
+        frame = frame.f_back
+
+
+def _raise(signum: int, frame):
+    _keep_interrupted_waits(frame)
     error = KeyboardInterrupt() if signum == signal.SIGINT else Interrupted(signum)
     error.from_signal = signum  # how the unraisable hook knows it for a signal's
     raise error
@@ -100,7 +126,7 @@ def _on_signal(signum, frame):
     if _inside_wgpu(frame):
         _hold(signum)
         return
-    _raise(signum)
+    _raise(signum, frame)
 
 
 def _on_retry(signum, frame):
@@ -109,7 +135,7 @@ def _on_retry(signum, frame):
     if _inside_wgpu(frame):
         signal.setitimer(signal.ITIMER_REAL, _RETRY_SECONDS)
         return
-    _raise(_held.pop(0))
+    _raise(_held.pop(0), frame)
 
 
 _SIGNALS = tuple(
@@ -196,3 +222,13 @@ def ignore_late_signals() -> None:
         number = getattr(signal, name, None)
         if number is not None:
             signal.signal(number, signal.SIG_IGN)
+
+
+def exit_now(status: int) -> None:
+    """End the program with ``status`` once its output is out, without the interpreter's
+    teardown: after a signal, GPU work may still be running (see the module's text)."""
+    for stream in (sys.stdout, sys.stderr):
+        if stream is not None:
+            with contextlib.suppress(Exception):  # a closed pipe, a full disk: said already
+                stream.flush()
+    os._exit(status)
