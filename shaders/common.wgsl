@@ -75,13 +75,7 @@ fn written(colour: vec3f) -> vec3f {
     return min(colour, vec3f(LARGEST_HALF));
 }
 
-// The sRGB transfer function's inverse (IEC 61966-2-1), as three.js's sRGBTransferEOTF.
-fn srgb_to_linear(c: vec3f) -> vec3f {
-    let curve = pow(c * 0.9478672986 + vec3f(0.0521327014), vec3f(2.4));
-    return select(curve, c * 0.0773993808, c <= vec3f(0.04045));
-}
-
-// A display colour in the light the frame is computed in.
+// A display colour in the light the frame is computed in (srgb.wgsl, joined before).
 fn display_to_linear(c: vec3f) -> vec3f {
     return select(c, srgb_to_linear(max(c, vec3f(0.0))), linear_light);
 }

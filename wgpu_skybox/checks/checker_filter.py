@@ -14,6 +14,7 @@ def light_shares(device, points, widths) -> np.ndarray:
         device,
         "checker filter",
         (
+            "srgb",
             "common",
             "environment_flat",
             "reflections_sharp",

@@ -29,7 +29,7 @@ def footprints(device, camera, size, points, curvatures, output: str) -> np.ndar
     out = map_directions(
         device,
         "footprint",
-        ("common", "footprint", "checks/footprint"),
+        ("srgb", "common", "footprint", "checks/footprint"),
         "cs_footprint",
         [{"buffer": buffer}],
         inputs,

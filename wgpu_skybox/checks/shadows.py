@@ -25,7 +25,7 @@ def shadow_shares(device, points, spheres, sun, radius) -> np.ndarray:
     out = map_directions(
         device,
         "shadows",
-        ("common", "sky_light", "sun", "shadows", "checks/shadows"),
+        ("srgb", "common", "sky_light", "sun", "shadows", "checks/shadows"),
         "cs_shadows",
         resources,
         points,

@@ -7,7 +7,7 @@ import numpy as np
 
 from .direction_pass import map_directions
 
-_SHADERS = ("common", "sun", "checks/sun_light")
+_SHADERS = ("srgb", "common", "sun", "checks/sun_light")
 
 
 def _constants(radius, sun, light, view=(0.0, 0.0, 1.0), f0=(1.0, 1.0, 1.0)) -> dict:

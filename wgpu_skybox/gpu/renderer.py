@@ -46,6 +46,10 @@ COLOR_FORMATS = ("rgba8unorm", "bgra8unorm", "rgba8unorm-srgb", "bgra8unorm-srgb
 class SceneRenderer:
     """Draws a scene into any view of ``color_format``, as its render plan says.
 
+    Any format a canvas prefers gives the same picture: an -srgb one (which encodes what
+    it is given) gets the light of the bytes a plain one holds, so the two targets hold
+    the same bytes (the plan's output pass, plan/passes/tone_map.py).
+
     ``stats`` counts what it has done (pipelines, uniform writes, probe renders, the
     cube map's source and bake time). Set ``draw_skybox = False`` to leave the sky
     out of later frames (a check that the skybox covers only the background), and
@@ -68,11 +72,18 @@ class SceneRenderer:
         self.color_format = check_choice(color_format, "color_format", COLOR_FORMATS)
         # The plan decides everything from here on; ``plan`` given: already made (the
         # scene and settings it was made from are then taken as they are).
+        srgb_target = self.color_format.endswith("-srgb")
         if plan is None:
             check_instance(scene, "scene", Scene)
-            plan = make_plan(scene, settings, clamped_in(scene.sky))
+            plan = make_plan(scene, settings, clamped_in(scene.sky), srgb_target=srgb_target)
         else:
             check_instance(plan, "plan", RenderPlan)
+            if plan.srgb_target != srgb_target:
+                raise ValueError(
+                    f"the plan was made for {'an -srgb' if plan.srgb_target else 'a plain'} "
+                    f"target, not {color_format}: make it with "
+                    f"make_plan(..., srgb_target={srgb_target})"
+                )
         self.scene = scene
         self.settings = resolve_settings(settings, scene)
         self.plan = plan
@@ -153,7 +164,9 @@ class SceneRenderer:
         sun (plan.changes): the compute passes whose input changed run again, and the
         frame's constants are the new plan's. Anything else needs a new renderer."""
         check_instance(scene, "scene", Scene)
-        plan = make_plan(scene, self.settings, clamped_in(scene.sky))
+        plan = make_plan(
+            scene, self.settings, clamped_in(scene.sky), srgb_target=self.plan.srgb_target
+        )
         again = passes_to_run_again(self.plan, plan)
         self.scene, self.plan = scene, plan
         self.resources.plan = plan

@@ -30,12 +30,18 @@ from .types import CubemapPlan, FrameConstants, ProbePlan, RenderPlan
 
 
 def make_plan(
-    scene: Scene = SEED_SCENE, settings: RenderSettings | None = None, clamped: int = 0
+    scene: Scene = SEED_SCENE,
+    settings: RenderSettings | None = None,
+    clamped: int = 0,
+    *,
+    srgb_target: bool = False,
 ) -> RenderPlan:
     """Derive the render plan of ``scene`` under ``settings`` (None: the scene's default,
     settings.default_quality). ``clamped``: how many
     negative values the sky's HDR images hold (skies.images.clamped_values, read by
-    whoever decodes them), said in the plan; the plan itself never decodes an image."""
+    whoever decodes them), said in the plan; the plan itself never decodes an image.
+    ``srgb_target``: the frame is drawn into an -srgb format (a canvas's preferred one),
+    which gets the same bytes as a plain target through the output pass."""
     check_instance(scene, "scene", Scene)
     settings = resolve_settings(settings, scene)
     check_knobs_apply(scene.sky, settings)  # each knob does what it says for this sky
@@ -131,6 +137,7 @@ def make_plan(
         cubemap=cubemap,
         tone_map=tone_map,
         dither=dither,
+        srgb_target=bool(srgb_target),
         sky_spheres=sky_spheres,
         probe_spheres=probe_spheres,
         sphere_triangles=sphere_mesh[1] if sphere_mesh else 0,
@@ -189,6 +196,7 @@ def make_plan(
         tone_map=tone_map,
         dither=dither,
         color=color,
+        srgb_target=bool(srgb_target),
         lit=lit,
         shadows=shadows,
     )

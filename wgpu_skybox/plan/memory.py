@@ -134,8 +134,9 @@ def frame_allocations(
     k = 1 if supersampled else plan.supersample
     w, h = width * k, height * k
     parts = attachments(w, h, plan.msaa, "frame")
-    if plan.scene_format is not None:  # the float scene colour a tone map reads
-        parts.append(Allocation("frame scene colour", w * h * 8))
+    if plan.scene_format is not None:  # the scene colour the output pass reads
+        texel = 8 if plan.scene_format == "rgba16float" else 4
+        parts.append(Allocation("frame scene colour", w * h * texel))
     if readback:  # the frame's own size where the tone map downsamples it itself
         d = plan.output_downsample
         w, h = w // d, h // d

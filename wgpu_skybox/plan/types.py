@@ -141,6 +141,9 @@ class RenderPlan:
     # averages the K x K samples itself, before the dither (shaders/tonemap.wgsl).
     dither: bool = False
     color: str = "seed"  # how colours reach the frame (scene.OUTPUT_COLORS)
+    # True: the target is an -srgb format (as a canvas may prefer), which encodes what it
+    # is given; the output pass hands it the light of the bytes a plain target holds.
+    srgb_target: bool = False
     # What is lit by the irradiance (of the sky, or of the background): "floor", "spheres"
     lit: tuple = ()
     # True: the spheres cast shadows where the drawn sun lights a surface (the passes
@@ -158,9 +161,12 @@ class RenderPlan:
 
     @property
     def scene_format(self) -> str | None:
-        """The colour format the scene is drawn in before the target: float for an HDR
-        sky's tone map, else None (the target's own)."""
-        return "rgba16float" if self.tone_map is not None else None
+        """The colour format the scene is drawn in before the target: float for a tone
+        map; 8-bit, as a plain target holds it, for the output pass of an -srgb target;
+        else None (the target's own)."""
+        if self.tone_map is not None:
+            return "rgba16float"
+        return "rgba8unorm" if self.srgb_target else None
 
     def memory_bytes(self, size=(640, 480)) -> dict:
         """GPU memory in bytes: ``scene`` (any frame size) and ``frame`` at ``size``;
@@ -227,6 +233,7 @@ class RenderPlan:
             "tone_map": list(self.tone_map) if self.tone_map else None,
             "dither": self.dither,
             "color": self.color,
+            "srgb_target": self.srgb_target,
             "lit": list(self.lit),
             "shadows": self.shadows,
             "environment_beside": [list(entry) for entry in self.environment_beside],
@@ -347,6 +354,11 @@ class RenderPlan:
             lines.append("colour: lit in linear light, encoded to sRGB on output")
         else:
             lines.append("colour: the seed's (the formula's values written as they are)")
+        if self.srgb_target:
+            lines.append(
+                "target: an -srgb format, given the light of the bytes a plain one holds "
+                "(the same bytes)"
+            )
         if self.dither:
             downsampled = (
                 f"; the {self.supersample} x {self.supersample} samples averaged in float first"

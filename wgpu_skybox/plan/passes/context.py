@@ -28,6 +28,7 @@ class PassContext:
     cubemap: object  # the CubemapPlan, or None
     tone_map: tuple | None  # (operator, exposure) of the output stage, or None
     dither: bool  # the output stage dithers before an 8-bit write
+    srgb_target: bool  # the target encodes what it is given (an -srgb format)
     sky_spheres: tuple  # the spheres reflecting the sky, then those with a probe
     probe_spheres: tuple
     sphere_triangles: int  # of one sphere's mesh (or silhouette polygon)
@@ -65,6 +66,7 @@ class PassContext:
             mirror = "reflections_analytic"
         fresnel = "dfg" if sky and self.dfg else "dfg_none"
         return (
+            "srgb",
             "common",
             *ENVIRONMENT_FILES[environment],
             mirror,
