@@ -23,10 +23,6 @@ const EV100_MAX: f32 = 17.0;
 // 5: none (as three.js's NoToneMapping: no exposure, clamped by the 8-bit write)
 override tone_operator: u32 = 0u;
 override encode_srgb: bool = true;  // false: the tone-mapped values written as they are
-// true: the target is an -srgb format, which encodes what it is given: the pass hands it
-// the light of the byte a plain 8-bit target would hold (the value rounded to its level,
-// then decoded), which it encodes back to that same byte.
-override target_srgb: bool = false;
 // The dither (docs/formulas.md, section 16): triangular noise of one level either way
 // added to the encoded value before an 8-bit target rounds it, so that a smooth gradient
 // leaves no bands; off for a float target, which rounds nothing.
@@ -189,21 +185,11 @@ fn dither_noise(pixel: vec2u) -> vec3f {
     return unit_interval(first) + unit_interval(second) - 1.0;
 }
 
-// What the target is given for ``value``, the encoded value a plain target rounds.
-fn for_target(value: vec3f) -> vec4f {
-    if !target_srgb {
-        return vec4f(value, 1.0);
-    }
-    // The level as a unorm write rounds it (to nearest), so both targets hold one byte.
-    let level = floor(clamp(value, vec3f(0.0), vec3f(1.0)) * LEVELS + 0.5) / LEVELS;
-    return vec4f(srgb_to_linear(level), 1.0);
-}
-
 @fragment
 fn fs_tone_map(@builtin(position) position: vec4f) -> @location(0) vec4f {
     let pixel = vec2i(position.xy);
     if !dither {
-        return for_target(encoded(pixel));
+        return vec4f(encoded(pixel), 1.0);
     }
     // The pixel's mean light, encoded (as the host's downsample of an sRGB frame).
     var light = vec3f(0.0);
@@ -217,5 +203,5 @@ fn fs_tone_map(@builtin(position) position: vec4f) -> @location(0) vec4f {
     // Black and white stay exact: clamped there, noise could only lift or lower them.
     let inside = (value > vec3f(0.0)) & (value < vec3f(1.0));
     let noisy = value + dither_noise(vec2u(pixel)) / LEVELS;
-    return for_target(select(value, noisy, inside));
+    return vec4f(select(value, noisy, inside), 1.0);
 }

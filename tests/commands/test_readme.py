@@ -132,6 +132,35 @@ def test_the_library_example_runs_as_written(device, tmp_path):
     assert len(list(tmp_path.glob("out_*.png"))) == 120  # write_frames' files
 
 
+def test_the_canvas_loop_example_shows_the_snapshot_s_bytes(device, tmp_path):
+    """The README's loop on a canvas of one's own, run as written on rendercanvas's
+    offscreen canvas (its automatic backend, told so by rendercanvas's own variable; its
+    stub loop returns at once): the frame the canvas then draws, in the format it
+    prefers (an -srgb one), is ``render``'s."""
+    block = re.search(r"The whole loop on a canvas.*?```python\n(.*?)```", README, re.S)
+    assert block, "the README's canvas loop is missing"
+    check = (
+        "\nimport numpy as np\n"
+        "assert fmt.endswith('-srgb'), fmt\n"
+        "shown = np.asarray(canvas.draw())\n"
+        "expected = np.asarray(ws.render(scene=scene, time=0.0, size=(640, 480)))\n"
+        "assert np.array_equal(shown, expected), np.abs(shown - expected.astype(int)).max()\n"
+        "print('the same bytes')\n"
+    )
+    (tmp_path / "docs").symlink_to(REPO / "docs")
+    (tmp_path / "canvas_loop.py").write_text(block[1] + check)
+    result = subprocess.run(
+        [sys.executable, "canvas_loop.py"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+        env={**os.environ, "RENDERCANVAS_FORCE_OFFSCREEN": "1"},
+    )
+    assert result.returncode == 0, result.stderr
+    assert "the same bytes" in result.stdout
+
+
 def _pictures() -> dict[str, list[str]]:
     """Each committed picture's caption command (``*`wgpu-skybox snapshot docs/X.png ...`*``)
     in the README and docs/, by picture."""

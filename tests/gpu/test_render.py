@@ -131,19 +131,22 @@ def test_library_render_returns_an_rgba_image(device):
         render(time=float("nan"))
 
 
-def test_a_rendercanvas_offscreen_canvas_draws_the_same_frame(device):
+@pytest.mark.parametrize("preferred", [True, False], ids=["preferred-srgb", "plain"])
+def test_a_rendercanvas_offscreen_canvas_draws_the_same_frame(device, preferred):
     # The same SceneRenderer drawing into rendercanvas's offscreen canvas (imported
-    # directly: rendercanvas.auto would pick glfw) gives the library's bytes exactly.
+    # directly: rendercanvas.auto would pick glfw) gives the library's bytes exactly, in
+    # the format the canvas prefers (an -srgb one) and in the plain one alike.
     from rendercanvas.offscreen import RenderCanvas
 
     from wgpu_skybox import SceneRenderer
 
     canvas = RenderCanvas(size=(160, 120), pixel_ratio=1)
     context = canvas.get_context("wgpu")
-    # The canvas prefers rgba8unorm-srgb; the seed's look is the non-sRGB format.
-    assert context.get_preferred_format(device.adapter).endswith("-srgb")
-    context.configure(device=device, format="rgba8unorm")
-    renderer = SceneRenderer(device, "rgba8unorm")
+    fmt = context.get_preferred_format(device.adapter)
+    assert fmt.endswith("-srgb")
+    fmt = fmt if preferred else fmt.removesuffix("-srgb")
+    context.configure(device=device, format=fmt)
+    renderer = SceneRenderer(device, fmt)
 
     def draw():
         texture = context.get_current_texture()

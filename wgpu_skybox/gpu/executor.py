@@ -47,18 +47,21 @@ def _environment(name: str, bindings: FrameBindings):
 
 
 class OutputPass:
-    """The output pass: the scene's float colour exposed, tone mapped and encoded into
-    the target (shaders/tonemap.wgsl), with the constants its plan gives; under
-    ``auto_exposure`` it reads the sky's irradiance buffer too (binding 1)."""
+    """An output pass, drawn into ``target_format`` from the texture before it (binding
+    0): the tone map (the scene's float colour exposed, tone mapped and encoded,
+    shaders/tonemap.wgsl; under ``auto_exposure`` it reads the sky's irradiance buffer
+    too, binding 1), or an -srgb target's (shaders/srgb_target.wgsl), with the constants
+    its plan gives. Binding 2 holds the frame's key, which the dither hashes."""
 
-    def __init__(self, resources, planned):
+    def __init__(self, resources, planned, target_format: str):
         import wgpu
 
         from .wgsl import shader_source
 
         device = resources.device
+        self.name = planned.name
         module = device.create_shader_module(
-            label="tone map shader", code=shader_source(*planned.shader)
+            label=f"{planned.name} shader", code=shader_source(*planned.shader)
         )
         entries = [
             {
@@ -69,7 +72,7 @@ class OutputPass:
         ]
         state = planned.state
         constants = dict(state.constants)
-        if resources.target_format == "rgba16float":  # a float target rounds nothing
+        if target_format == "rgba16float":  # a float target rounds nothing
             constants.pop("dither", None)
             constants.pop("downsample", None)
         # exposure = "auto": the sky's irradiance, which the exposure is set from.
@@ -87,13 +90,13 @@ class OutputPass:
             {"binding": 2, "visibility": wgpu.ShaderStage.FRAGMENT, "buffer": {"type": "uniform"}}
         )
         self.frame_buffer = device.create_buffer(
-            label="tone map frame uniform buffer",
+            label=f"{planned.name} frame uniform buffer",
             size=TONE_MAP_FRAME_BYTES,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
         )
         self._frame = None
         self.layout = device.create_bind_group_layout(
-            label="tone map bind group layout", entries=entries
+            label=f"{planned.name} bind group layout", entries=entries
         )
         self.pipeline = device.create_render_pipeline(
             label=planned.pipeline,
@@ -104,7 +107,7 @@ class OutputPass:
                 "module": module,
                 "entry_point": state.fragment,
                 "constants": constants,
-                "targets": [{"format": resources.target_format}],
+                "targets": [{"format": target_format}],
             },
         )
         resources.stats.pipelines_created += 1
@@ -117,7 +120,7 @@ class OutputPass:
             entries.append({"binding": 1, "resource": {"buffer": self.irradiance}})
         entries.append({"binding": 2, "resource": {"buffer": self.frame_buffer}})
         self.bind_group = self.device.create_bind_group(
-            label="tone map bind group", layout=self.layout, entries=entries
+            label=f"{self.name} bind group", layout=self.layout, entries=entries
         )
 
     def write_frame(self, data: bytes) -> bool:

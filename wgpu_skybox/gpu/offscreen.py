@@ -12,6 +12,7 @@ import wgpu
 from ..model.camera import Camera
 from ..model.materials import material_at
 from ..model.scene import SEED_SCENE, Scene
+from ..model.scene_keys import with_shortcuts
 from ..model.settings import RenderSettings, resolve_settings
 from ..model.timeline import check_time
 from ..plan.make import make_plan
@@ -150,9 +151,9 @@ class OffscreenRenderer:
         if device is not None:
             check_instance(device, "device", wgpu.GPUDevice)
         self.device = device or get_device()
-        if scene_changes:  # sun=..., face_size=...: shorthands for the sky's fields
+        if scene_changes:  # sun_elevation=..., fov=...: the keys changed most
             check_instance(scene, "scene", Scene)
-            scene = _with_sky_changes(scene, scene_changes)
+            scene = with_shortcuts(scene, scene_changes, "OffscreenRenderer()")
         check_instance(scene, "scene", Scene)
         # checks the scene and resolves the settings; the sky's files counted once
         plan = make_plan(scene, settings, clamped_in(scene.sky))
@@ -289,20 +290,22 @@ def render(
     *,
     scene: Scene = SEED_SCENE,
     settings: RenderSettings | None = None,
-    **sky_changes,
+    **scene_changes,
 ) -> np.ndarray:
     """Render a scene offscreen and return an HxWx4 uint8 RGBA image.
 
     ``time`` is in seconds (frame N of the seed is N / 60); ``camera=None`` is the
     scene's camera (the seed's orbit); ``material`` (a preset name, "cycle" or
-    (r, g, b, reflectivity)) overrides every sphere's. ``sun=`` and ``face_size=``
-    change the sky (a ValueError on a scene without one). Renderers are cached per scene
+    (r, g, b, reflectivity)) overrides every sphere's. ``sun_elevation=``,
+    ``sun_azimuth=``, ``sun=``, ``face_size=``, ``exposure=``, ``tone_map=`` and ``fov=``
+    change those keys of the scene (model/scene_keys.py SHORTCUTS; any key:
+    ``scene.with_(...)``), checked as the scene file checks them. Renderers are cached per scene
     and settings, so repeated calls only render. Safe to call from several threads
     (calls are serialised).
     """
     check_instance(scene, "scene", Scene)
-    if sky_changes:
-        scene = _with_sky_changes(scene, sky_changes)
+    if scene_changes:
+        scene = with_shortcuts(scene, scene_changes, "render()")
     settings = resolve_settings(settings, scene)
     device = get_device()  # the adapter chosen now (prefer_adapter, the environment)
     key = (id(device), scene, settings)

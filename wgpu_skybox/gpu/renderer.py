@@ -116,9 +116,13 @@ class SceneRenderer:
         for planned in self.plan.scene_passes():  # the usual pipelines, now
             self.resources.pipeline(planned)
         self._probe_list = [SceneProbe(self.resources, probe) for probe in self.plan.probes]
-        # An output pass: the scene is drawn into a float texture, then mapped.
-        output = self.plan.output_pass
-        self._tone_map = OutputPass(self.resources, output) if output is not None else None
+        # Output passes: the scene is drawn into a texture of its own (float for a tone
+        # map), then each pass reads what the one before wrote, the last into the target.
+        self._outputs = [
+            OutputPass(self.resources, planned, fmt or self.resources.target_format)
+            for planned, fmt in self.plan.output_chain
+        ]
+        self._output_views: list = []  # what each output pass draws into, but the last
         self._scene_view = None
         self._depth_view = self._msaa_view = None
         self._size = (0, 0)
@@ -226,18 +230,32 @@ class SceneRenderer:
             host_allocations(self.plan),
         )
         self._depth_view, self._msaa_view = self.resources.attachments(width, height, "frame")
-        if self._tone_map is not None:
-            import wgpu
-
-            texture = self.device.create_texture(
-                label="frame scene colour texture (float, before the tone map)",
-                size=(width, height, 1),
-                format=self.plan.scene_format,
-                usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING,
+        if self._outputs:
+            self._scene_view = self._colour_view(
+                "frame scene colour (before the output passes)",
+                (width, height),
+                self.plan.scene_format,
             )
-            self._scene_view = texture.create_view(label="frame scene colour view")
-            self._tone_map.bind(self._scene_view)
+            self._outputs[0].bind(self._scene_view)
+            # The tone map may average K x K samples itself: what it writes is smaller.
+            d = self.plan.output_downsample
+            self._output_views = []
+            for (planned, fmt), following in zip(self.plan.output_chain, self._outputs[1:]):
+                view = self._colour_view(f"{planned.name} output", (width // d, height // d), fmt)
+                following.bind(view)
+                self._output_views.append(view)
         self._size = (width, height)
+
+    def _colour_view(self, label: str, size: tuple, fmt: str):
+        import wgpu
+
+        texture = self.device.create_texture(
+            label=f"{label} texture",
+            size=(*size, 1),
+            format=fmt,
+            usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING,
+        )
+        return texture.create_view(label=f"{label} view")
 
     def update(self, camera: Camera, time: float = 0.0, material=None) -> None:
         """Write this frame's uniforms: the camera, and the materials when they change.
@@ -257,10 +275,10 @@ class SceneRenderer:
             self.stats.uniform_writes += 1
         if plan.spheres and (material is not None or "materials" in plan.per_frame):
             self._write_materials(time, material)
-        if self._tone_map is not None and self._tone_map.write_frame(
-            tone_map_bytes(time, plan.static)
-        ):
-            self.stats.uniform_writes += 1
+        frame_key = tone_map_bytes(time, plan.static)
+        for output in self._outputs:
+            if output.write_frame(frame_key):
+                self.stats.uniform_writes += 1
 
     def _write_materials(self, time: float, material=None) -> None:
         materials = sphere_materials(self.plan.spheres, time, material)
@@ -284,20 +302,20 @@ class SceneRenderer:
                 probe.encode(encoder, passes, self.environment_bind_group)
             self._probes_stale = False
             self.stats.probe_renders += 1
-        scene_view = target_view if self._tone_map is None else self._scene_view
+        scene_view = self._scene_view if self._outputs else target_view
         render_pass = self.resources.begin_pass(
             encoder, scene_view, self._depth_view, self._msaa_view, "scene pass", timestamp_writes
         )
         cull = "front" if self._eye_outside and self.cull_spheres else "none"
         render_pass.execute_bundles([self._bundle(passes, cull)])
         render_pass.end()
-        if self._tone_map is not None:
-            tone_pass = encoder.begin_render_pass(
-                label="tone map pass",
-                color_attachments=[{"view": target_view, "load_op": "clear", "store_op": "store"}],
+        for output, view in zip(self._outputs, [*self._output_views, target_view]):
+            output_pass = encoder.begin_render_pass(
+                label=f"{output.name} pass",
+                color_attachments=[{"view": view, "load_op": "clear", "store_op": "store"}],
             )
-            self._tone_map.draw(tone_pass)
-            tone_pass.end()
+            output.draw(output_pass)
+            output_pass.end()
 
     def _bundle(self, passes, cull: str):
         """The frame's draws, recorded once per variant (sphere culling, the skybox).

@@ -69,10 +69,16 @@ class OrbitControl:
         self.manual = False
         self.azimuth = self.elevation = self.radius = 0.0
         self.zoom = 1.0
+        self.fixed = None  # a camera set from code (look_from), in the script's place
+
+    def look_from(self, camera: Camera) -> None:
+        """Look from ``camera`` until reset: a drag then orbits its target."""
+        self.reset()
+        self.fixed = camera
 
     def camera(self, time: float) -> Camera:
         """The camera at ``time``, with the user's orbit and zoom applied."""
-        scripted = self.rig.at(time)
+        scripted = self.fixed or self.rig.at(time)
         if not self.manual and self.zoom == 1.0:
             return scripted  # the scene's own camera, as the snapshot has it
         target = np.array(scripted.target)

@@ -450,6 +450,19 @@ class Scene:
         spheres = tuple(s if s.diffuse else replace(s, material=material) for s in self.spheres)
         return replace(self, spheres=spheres)
 
+    def with_(self, changes: dict | None = None, /, **keys) -> Scene:
+        """The same scene with keys changed by the scene file's names, each checked as
+        the file checks it: ``scene.with_({"sky.sun_elevation": 10, "sphere.1.roughness":
+        0.3})``; as keywords, ``__`` for the dot (``scene.with_(camera__fov=50)``).
+        model/scene_keys.py lists the keys."""
+        from .scene_keys import with_keys
+
+        if changes is not None and not isinstance(changes, dict):
+            raise TypeError("changes must be a dict of key: value, such as {'camera.fov': 50}")
+        merged = dict(changes or {})
+        merged.update({name.replace("__", "."): value for name, value in keys.items()})
+        return with_keys(self, merged)
+
     def with_sky(self, **changes) -> Scene:
         """The same scene with sky fields replaced (no effect without a sky)."""
         return self if self.sky is None else replace(self, sky=replace(self.sky, **changes))

@@ -37,13 +37,23 @@ class FrameClock:
         self._start = self._now()
         self._paused_total = 0.0
         self._paused_at = None
+        self._offset = 0.0  # where seek() put the frames' count to start (exact at 0)
 
     def seconds(self) -> float:
         """The time the next frame shows."""
         if self.realtime:
             now = self._paused_at if self._paused_at is not None else self._now()
             return now - self._start - self._paused_total
-        return self.frames / FRAMES_PER_SECOND
+        return self._offset + self.frames / FRAMES_PER_SECOND
+
+    def seek(self, seconds: float) -> None:
+        """Show ``seconds`` next (paused or not), and run on from there."""
+        seconds = check_time(seconds)
+        if self.realtime:
+            now = self._paused_at if self._paused_at is not None else self._now()
+            self._start, self._paused_total = now - seconds, 0.0
+        else:
+            self._offset, self.frames = seconds, 0
 
     def advance(self) -> None:
         """Count one drawn frame (unless paused)."""

@@ -137,6 +137,9 @@ def frame_allocations(
     if plan.scene_format is not None:  # the scene colour the output pass reads
         texel = 8 if plan.scene_format == "rgba16float" else 4
         parts.append(Allocation("frame scene colour", w * h * texel))
+    if len(plan.output_chain) > 1:  # the tone map's 8-bit frame an -srgb target's pass reads
+        d = plan.output_downsample
+        parts.append(Allocation("frame output colour", (w // d) * (h // d) * 4))
     if readback:  # the frame's own size where the tone map downsamples it itself
         d = plan.output_downsample
         w, h = w // d, h // d

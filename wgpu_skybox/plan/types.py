@@ -192,8 +192,16 @@ class RenderPlan:
 
     @property
     def output_pass(self) -> PassPlan | None:
-        """The output pass (exposed, tone mapped and encoded into the target), if any."""
+        """The first output pass, which reads the scene's colour (the tone map's, else
+        an -srgb target's), if any."""
         return next((p for p in self.passes if p.output), None)
+
+    @property
+    def output_chain(self) -> tuple:
+        """(pass, the format it writes) of each output pass in order: the last writes the
+        target (None); one before it writes the plain 8-bit texture the next reads."""
+        outputs = [p for p in self.passes if p.output]
+        return tuple((p, None if p is outputs[-1] else "rgba8unorm") for p in outputs)
 
     def scene_passes(self, sky: bool = True) -> list:
         """The passes drawn into the scene's own colour, in order: all but the output

@@ -14,6 +14,7 @@ from . import (
     skybox,
     sphere_edges,
     spheres,
+    srgb_target,
     sun,
     tone_map,
 )
@@ -28,4 +29,5 @@ RENDER_PASSES = (
     floor_edges,
     sphere_edges,
     tone_map,
+    srgb_target,
 )

@@ -1,7 +1,5 @@
 """The output pass: the frame drawn in float colour (an HDR sky, or linear light),
-exposed, tone mapped and encoded into the target; and for an -srgb target, which
-encodes what it is given, the frame's bytes decoded to the light the target encodes
-back to them (the seed's frame too, drawn into a plain 8-bit texture first)."""
+exposed, tone mapped and encoded into the target."""
 
 from __future__ import annotations
 
@@ -14,23 +12,16 @@ NAME = "tone map"
 
 def plan(context) -> PassPlan | None:
     """The pass, or None when the frame is drawn straight into the target."""
-    if context.tone_map is None and not context.srgb_target:
+    if context.tone_map is None:
         return None
-    # No tone map: the scene's 8-bit values pass through as they are ("none").
-    operator, exposure = context.tone_map or ("none", 1.0)
+    operator, exposure = context.tone_map
     srgb = context.color == "srgb"
     encoding = "srgb out" if srgb else "linear out"
-    scene_format = "rgba16float" if context.tone_map is not None else "rgba8unorm"
     constants = (
         ("exposure", 1.0 if exposure == AUTO_EXPOSURE else exposure),
         ("tone_operator", TONE_MAPS.index(operator)),
         ("encode_srgb", int(srgb)),
     )
-    target = ()
-    if context.srgb_target:
-        constants += (("target_srgb", 1),)
-        target = ("decoded for an -srgb target",)
-        encoding += ", -srgb target"
     if exposure == AUTO_EXPOSURE:
         # Read from the sky's light on the GPU, each frame (skies/exposure.py).
         constants += (("auto_exposure", 1),)
@@ -51,7 +42,7 @@ def plan(context) -> PassPlan | None:
     return PassPlan(
         kind=NAME,
         pipeline=f"tone map ({operator}, {encoding})",
-        features=(operator, exposed, encoding, *dithered, *target, f"{scene_format} scene"),
+        features=(operator, exposed, encoding, *dithered, "rgba16float scene"),
         instances=1,
         per_frame=(),
         environment="flat",
