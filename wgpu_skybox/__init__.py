@@ -62,6 +62,7 @@ _EXPORTS = {
     "OrbitControl": "model.controls",
     "LiveView": "outputs.live_view",
     "show": "outputs.live_view",
+    "sky_cube": "outputs.sky_cube",
     "cycle_material": "model.materials",
     "material_at": "model.materials",
     "OffscreenRenderer": "gpu.offscreen",

@@ -290,8 +290,15 @@ from rendercanvas.glfw import loop
 check_display()
 app = SkyboxWindow(scene=load_scene({str(scene_file)!r}))
 seed = SkyboxWindow()
-loop.call_later(1.5, app.canvas.close)
-loop.call_later(1.5, seed.canvas.close)
+def close_later():
+    # 1.5 s from the seed's first frame: its start (a bake, pipelines) is not counted,
+    # which on a loaded machine had left room for one frame.
+    if seed.frames_drawn == 0:
+        loop.call_later(0.05, close_later)
+        return
+    loop.call_later(1.5, app.canvas.close)
+    loop.call_later(1.5, seed.canvas.close)
+loop.call_later(0.05, close_later)
 loop.run()
 print(app.update_mode, app.frames_drawn, seed.update_mode, seed.frames_drawn)
 """

@@ -53,6 +53,9 @@ class LiveView:
             material_at(material, 0.0)  # checked here, where it is given
         self.device = get_device()
         self.canvas = canvas
+        # What a snapshot draws where no frontend has laid the canvas out (it stays 1 x 1
+        # then): the size the canvas was made with.
+        self._size_asked = tuple(max(1, round(s)) for s in canvas.get_logical_size())
         self.context = canvas.get_context("wgpu")
         fmt = color_format or self.context.get_preferred_format(self.device.adapter)
         self.context.configure(device=self.device, format=fmt, usage=_surface_usage())
@@ -170,7 +173,7 @@ class LiveView:
         if size is None:
             size = self.canvas.get_physical_size()
             if min(size) < 2:  # a widget no frontend has laid out yet is 1 x 1
-                size = tuple(round(s) for s in self.canvas.get_logical_size())
+                size = self._size_asked
         width, height = check_size(size, self.device)
         if "save" not in self._pending:  # else the next frame does all, in order
             if self._pending:
@@ -274,10 +277,23 @@ class LiveView:
 
     # -- where it shows -------------------------------------------------------------
 
-    def _repr_mimebundle_(self, **kwargs):
-        """In a notebook, the view is its canvas's widget."""
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        """In a notebook, the view is its canvas's widget, with the frame as a PNG
+        beside it: what a notebook shows where no widget can run (a saved notebook on
+        a page, nbconvert, a headless kernel's output)."""
         show = getattr(self.canvas, "_repr_mimebundle_", None)
-        return show(**kwargs) if show is not None else None
+        shown = (show(include=include, exclude=exclude) if show else None) or {}
+        # IPython's protocol: a bundle, or (bundle, metadata) as ipywidgets return it.
+        bundle, metadata = shown if isinstance(shown, tuple) else (shown, {})
+        bundle = {**bundle, "image/png": self.snapshot()._repr_png_()}
+        bundle.setdefault("text/plain", repr(self))
+        return bundle, metadata
+
+    def __repr__(self) -> str:
+        width, height = self._size_asked
+        sun = f", sun {self.sun_elevation:g} deg" if self.renderer.atmosphere else ""
+        state = ", paused" if self.paused else ""
+        return f"<LiveView {width}x{height} at {self.time:.2f} s{sun}{state}>"
 
     def run(self) -> None:
         """Run the window's event loop until it is closed (a view ``show`` made in a
@@ -322,5 +338,5 @@ def show(scene: Scene | None = None, size=(640, 480), settings=None, material=No
             import rendercanvas.glfw as backend
     canvas = backend.RenderCanvas(size=(width, height), title="wgpu-skybox")
     view = LiveView(canvas, scene, settings, material)
-    view._loop = backend.loop
+    view._size_asked, view._loop = (width, height), backend.loop
     return view
