@@ -4,7 +4,8 @@
 const browser = [
   "window", "document", "navigator", "fetch", "performance", "atob", "btoa", "console",
   "requestAnimationFrame", "setTimeout", "clearTimeout", "ResizeObserver", "matchMedia",
-  "getComputedStyle", "Image", "ImageData", "OffscreenCanvas", "createImageBitmap",
+  "getComputedStyle", "Image", "ImageData", "OffscreenCanvas", "createImageBitmap", "URL",
+  "HTMLCanvasElement",
   "GPUBufferUsage", "GPUTextureUsage", "GPUShaderStage", "GPUMapMode",
 ];
 

@@ -8,7 +8,6 @@ import base64
 import io
 
 import numpy as np
-import pytest
 
 from helpers import REPO
 
@@ -16,7 +15,8 @@ NOTEBOOK = REPO / "docs" / "notebook.ipynb"
 
 
 def test_the_notebook_is_stored_without_outputs():
-    nbformat = pytest.importorskip("nbformat")  # the test extra has it (pyproject.toml)
+    import nbformat  # the test extra's (pyproject.toml)
+
     notebook = nbformat.read(NOTEBOOK, as_version=4)
     code = [cell for cell in notebook.cells if cell.cell_type == "code"]
     assert code and all(not cell.outputs and cell.execution_count is None for cell in code)
@@ -30,7 +30,7 @@ def _image(output) -> np.ndarray:
 
 
 def test_the_notebook_runs_in_a_kernel_and_every_cell_shows_a_picture(device):
-    nbformat = pytest.importorskip("nbformat")
+    import nbformat
     from nbclient import NotebookClient
 
     notebook = nbformat.read(NOTEBOOK, as_version=4)

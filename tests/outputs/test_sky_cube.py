@@ -64,7 +64,7 @@ def test_srgb_encoding_is_the_curve_extended_above_one(device):
 def _pygfx_background(cube: np.ndarray, camera: ws.Camera, size) -> np.ndarray:
     """pygfx drawing ``cube`` (encoded: pygfx decodes a background's texels itself) as
     the background, seen from ``camera``, at pixel scale 1 and no post antialiasing."""
-    gfx = pytest.importorskip("pygfx")  # the test extra has it (pyproject.toml)
+    import pygfx as gfx  # the test extra's (pyproject.toml)
     from rendercanvas.offscreen import RenderCanvas
 
     n = cube.shape[1]

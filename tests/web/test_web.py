@@ -99,6 +99,59 @@ def _compare(page_image, desktop_image, name, p99_levels=P99_LEVELS):
 # -- pixels -------------------------------------------------------------------------
 
 
+def test_the_scene_mounted_in_a_page_of_one_s_own_matches_the_desktop(browser, site):
+    """embed.html: mount(canvas, "scene.json") draws the scene into a canvas of the page's
+    own, sized by the page's layout (16:9 in its column, not the window), beside the
+    page's text; its snapshot is the desktop's frame; keys reach it only once it has the
+    focus, so the page's own input keeps its keys."""
+    server = site()
+    page, log = open_page(browser, server.url + "embed.html", width=800, height=700)
+    info = page.evaluate("window.embedded.then((sky) => ({ adapter: sky.adapter }))")
+    assert info["adapter"], info
+    assert "A sky in a page of your own" in page.inner_text("h1")
+    size = page.evaluate(
+        "() => { const c = document.getElementById('sky'); const r = c.getBoundingClientRect();"
+        " return [c.width, c.height, r.width, r.height, window.innerWidth]; }"
+    )
+    width, height, css_width, css_height, window_width = size
+    assert (width, height) == (round(css_width), round(css_height)) and css_width < window_width
+    assert abs(width / height - 16 / 9) < 0.01, size
+    snap = page.evaluate(
+        "(o) => window.embedded.then((sky) => sky.snapshot(o))",
+        {"frame": 60, "width": 320, "height": 240},
+    )
+    image = np.frombuffer(base64.b64decode(snap["rgba"]), np.uint8).reshape(240, 320, 4)
+    _compare(image, render(time=1.0, size=(320, 240), settings=SEED_SETTINGS), "embedded")
+    material = "window.embedded.then((sky) => sky.state().material)"
+    page.click("#notes")
+    page.keyboard.press("2")
+    assert page.evaluate(material) is None  # the page's input took it
+    assert page.input_value("#notes") == "2"
+    page.click("#sky")
+    page.keyboard.press("2")
+    assert page.evaluate(material) == "gold"
+    caption = page.inner_text("#caption")
+    assert caption.startswith("wgpu-skybox") and "gold" in caption  # its status line
+    _check_clean(log, server)
+
+
+def test_mount_says_what_is_wrong(browser, site):
+    """A scene that is not there, and something that is not a canvas: a PageError
+    saying what to do, and a TypeError naming what was given."""
+    server = site()
+    page, log = open_page(browser, server.url + "embed.html", width=400, height=300)
+    page.evaluate("window.embedded")
+    said = page.evaluate(
+        "() => import('./mount.js').then(async ({ mount }) => {"
+        " const c = document.createElement('canvas'); document.body.append(c);"
+        " const missing = await mount(c, 'elsewhere/scene.json').catch((e) => e.message);"
+        " const wrong = await mount(document.body).catch((e) => `${e.name}: ${e.message}`);"
+        " return [missing, wrong]; })"
+    )
+    assert said[0].startswith("scene.json could not be loaded (HTTP 404)"), said
+    assert said[1].startswith("TypeError: mount needs a <canvas> element"), said
+
+
 @pytest.mark.parametrize("frame", [0, 60, 634])
 def test_seed_frames_match_the_desktop(browser, site, frame):
     server = site()
@@ -392,11 +445,13 @@ def test_web_writes_a_site_and_replaces_only_its_own(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == [
         ".wgpu-skybox-site",  # the marker: what wgpu-skybox wrote there
         "compute.js",  # the page's ES modules, skybox.js the entry
+        "embed.html",  # an example page that embeds the scene (mount.js)
         "errors.js",
         "gpu.js",
         "index.html",
         "maths.js",
         "mirrors.js",
+        "mount.js",
         "packing.js",
         "page.js",
         "renderer.js",

@@ -42,7 +42,8 @@ from ..skies.texels import TEXEL_BYTES
 SITE_FORMAT = 1  # scene.json's layout; the page refuses others
 _PAGE_SOURCE = Path(__file__).resolve().parent / "page"
 # index.html and the page's ES modules (skybox.js is the entry), copied as they are.
-PAGE_FILES = ("index.html", *sorted(p.name for p in _PAGE_SOURCE.glob("*.js")))
+# The generated page, an example page that embeds the scene (mount.js), and the modules.
+PAGE_FILES = ("index.html", "embed.html", *sorted(p.name for p in _PAGE_SOURCE.glob("*.js")))
 _GENERATOR = "wgpu-skybox"
 
 

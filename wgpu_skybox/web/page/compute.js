@@ -92,7 +92,7 @@ export class SkyCube {
   // The site's texels (site.py: what skies.images.image_texels reads) into level 0.
   async upload(step) {
     const texels = this.data.sky_texels;
-    const bytes = new Uint8Array(await (await fetchSiteFile(texels.file)).arrayBuffer());
+    const bytes = new Uint8Array(await (await fetchSiteFile(texels.file, this.data.base)).arrayBuffer());
     const expected = texels.width * texels.height * texels.layers * this.data.texel_bytes[texels.format];
     if (bytes.length !== expected) throw new PageError(`${texels.file} holds ${bytes.length} bytes, not ${expected}: write the site again with 'wgpu-skybox web'`);
     const texture = this.made[step.target];

@@ -3,9 +3,10 @@
 
 export class PageError extends Error {}
 
-// A file of the site, or the error that says to serve the whole folder.
-export async function fetchSiteFile(name) {
-  const response = await fetch(name, { cache: "no-store" });
+// A file of the site (by its name in the site, from the folder of `base`: scene.json's
+// URL), or the error that says to serve the whole folder.
+export async function fetchSiteFile(name, base = document.baseURI) {
+  const response = await fetch(new URL(name, base), { cache: "no-store" });
   if (!response.ok) throw new PageError(`${name} could not be loaded (HTTP ${response.status}): serve the whole folder that 'wgpu-skybox web' wrote`);
   return response;
 }

@@ -1,6 +1,6 @@
-// What only a browser does: the page's API (window.skybox), failures shown on the page,
-// frames on the canvas (or copied into a 2D one), the clock and the status line, keys,
-// pointer and wheel, snapshots and the sky's faces read back.
+// What only a browser does: frames on the canvas (or copied into a 2D one), the clock
+// and the status line, keys, pointer and wheel, snapshots and the sky's faces read back.
+// A failure goes to the page's onError (mount.js): the generated page shows it.
 
 import { PageError, checkNumber } from "./errors.js";
 import { OrbitControl, cameraAt, cameraMatrices } from "./maths.js";
@@ -9,35 +9,16 @@ import { readTexture } from "./gpu.js";
 import { SceneRenderer } from "./renderer.js";
 import { animated, sphereMaterials } from "./scene.js";
 
-export const api = (window.skybox = {});
-let readyResolve, readyReject;
-api.ready = new Promise((resolve, reject) => {
-  readyResolve = resolve;
-  readyReject = reject;
-});
-api.ready.catch(() => {}); // a failure is shown on the page, not as an unhandled rejection
-export const resolveReady = (info) => readyResolve(info);
-
-let failed = false;
-export function fail(error) {
-  if (failed) return;
-  failed = true;
-  const text = error instanceof PageError ? error.message : `unexpected error: ${error?.message ?? error}`;
-  document.getElementById("message-text").textContent = text;
-  document.body.classList.add("failed");
-  readyReject(new Error(text));
-}
-
 // requestAnimationFrame, but a browser that never runs it (seen in headed Chromium
 // without a usable GPU compositor) gets a message instead of "starting…" for ever.
 // A hidden tab runs no frames either, rightly: the wait starts again while it is hidden.
 const FRAME_WAIT_MS = 10000;
-function nextFrame(callback) {
+function nextFrame(callback, onError) {
   let timer = null;
   const arm = () => {
     timer = setTimeout(() => {
       if (document.visibilityState !== "visible") return arm();
-      fail(
+      onError(
         new PageError(
           `the browser drew no frame in ${FRAME_WAIT_MS / 1000} s (requestAnimationFrame never ran): ` +
             "enable hardware acceleration (chrome://gpu says whether it is on), or try another browser",
@@ -100,7 +81,7 @@ class CopyPresenter {
 // Whether a WebGPU canvas can show frames here. Headless Chromium with SwiftShader loses
 // every device of the page once a canvas texture is taken (seen with Chromium 156), so a
 // throwaway device is asked first, before the page's own exists.
-export async function canvasPresents() {
+export async function canvasPresents(onError) {
   let device;
   try {
     device = await (await navigator.gpu.requestAdapter())?.requestDevice();
@@ -117,7 +98,7 @@ export async function canvasPresents() {
   encoder.beginRenderPass({ colorAttachments: [{ view, loadOp: "clear", storeOp: "store", clearValue: [0, 0, 0, 1] }] }).end();
   const buffer = device.createBuffer({ size: 4, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
   device.queue.submit([encoder.finish()]);
-  await new Promise((resolve) => nextFrame(resolve)); // let the frame be presented
+  await new Promise((resolve) => nextFrame(resolve, onError)); // let the frame be presented
   try {
     await buffer.mapAsync(GPUMapMode.READ);
     return true;
@@ -129,14 +110,17 @@ export async function canvasPresents() {
 }
 
 export class Page {
-  constructor(device, shared, presents) {
+  // options (mount.js): canvas, status, sunHelp, keys, onError, onHideStatus.
+  constructor(device, shared, presents, options) {
     this.device = device;
     this.shared = shared;
     this.data = shared.data;
-    this.canvas = document.getElementById("view");
-    this.status = document.getElementById("status");
+    this.options = options;
+    this.canvas = options.canvas;
+    this.status = options.status ?? null;
+    this.failed = false;
     // "," and "." only where they move a sun: the atmosphere's.
-    document.getElementById("sun-help").hidden = !shared.atmosphere;
+    if (options.sunHelp) options.sunHelp.hidden = !shared.atmosphere;
     this.presenter = presents ? new CanvasPresenter(device, this.canvas) : new CopyPresenter(device, this.canvas);
     this.format = this.presenter.format;
     this.renderer = new SceneRenderer(shared, this.format);
@@ -157,6 +141,20 @@ export class Page {
     return (frame ?? this.frames) / this.data.clock.frames_per_second;
   }
 
+  fail(error) {
+    if (this.failed) return;
+    this.failed = true;
+    this.options.onError(error);
+  }
+
+  // Stop drawing and listening, and release the device (the page around stays).
+  destroy() {
+    this.failed = true;
+    this.observer.disconnect();
+    this.keys.removeEventListener("keydown", this.onKey);
+    this.device.destroy();
+  }
+
   animated() {
     return animated(this.data, this.material, this.paused);
   }
@@ -164,7 +162,7 @@ export class Page {
   // Ask for a frame; an animated scene keeps asking, a still one draws on demand.
   // One frame is in flight at a time; a request during it draws once more after it.
   requestDraw() {
-    if (failed) return;
+    if (this.failed) return;
     if (this.pending) {
       this.again = true;
       return;
@@ -175,12 +173,12 @@ export class Page {
       try {
         await this.draw();
       } catch (error) {
-        fail(error);
+        this.fail(error);
         return;
       }
       this.pending = false;
       if (this.again || this.animated()) this.requestDraw();
-    });
+    }, (error) => this.fail(error));
   }
 
   async draw() {
@@ -211,7 +209,7 @@ export class Page {
     if (this.paused) rate = "paused";
     else if (!this.animated()) rate = "still (drawn on demand)";
     const sun = this.shared.atmosphere ? ` · sun ${this.shared.atmosphere.sun_elevation}°` : "";
-    this.status.textContent = `wgpu-skybox · ${rate} · ${metal}${sun} · ${this.canvas.width}×${this.canvas.height}`;
+    if (this.status) this.status.textContent = `wgpu-skybox · ${rate} · ${metal}${sun} · ${this.canvas.width}×${this.canvas.height}`;
   }
 
   listen() {
@@ -233,7 +231,8 @@ export class Page {
       this.canvas.height = Math.max(1, Math.min(limit, height));
       this.requestDraw();
     };
-    new ResizeObserver((entries) => fit(entries[entries.length - 1])).observe(this.canvas);
+    this.observer = new ResizeObserver((entries) => fit(entries[entries.length - 1]));
+    this.observer.observe(this.canvas);
     // A new pixel ratio with the same CSS size (zoom, another screen) resizes nothing.
     const watchRatio = () => {
       matchMedia(`(resolution: ${window.devicePixelRatio}dppx)`).addEventListener(
@@ -247,13 +246,17 @@ export class Page {
     };
     watchRatio();
 
-    window.addEventListener("keydown", (event) => {
+    // The keys: the whole window's on the generated page; an embedded canvas's own (it
+    // takes the focus when clicked), so the page around keeps its keys.
+    this.keys = this.options.keys ?? this.canvas;
+    if (this.keys === this.canvas && !this.canvas.hasAttribute("tabindex")) this.canvas.tabIndex = 0;
+    this.onKey = (event) => {
       // The key map is controls.py's, from scene.json.
       const action = this.data.controls.keys[event.key.length === 1 ? event.key.toLowerCase() : event.key] ?? "";
       if (action.startsWith("metal ")) this.material = action.slice("metal ".length);
       else if (action === "pause") this.paused = !this.paused;
       else if (action === "reset camera") this.control.reset();
-      else if (action === "hide status") document.body.classList.toggle("quiet");
+      else if (action === "hide status") this.options.onHideStatus?.();
       else if (action.startsWith("sun ") && this.shared.atmosphere) {
         // One move after another: each key's bake starts from the last one's sun.
         this.sunMoves = (this.sunMoves ?? Promise.resolve()).then(async () => {
@@ -262,17 +265,19 @@ export class Page {
           for (const renderer of [this.renderer, this.offscreen]) if (renderer) renderer.probesStale = true;
           this.showStatus();
           this.requestDraw();
-        }).catch(fail);
+        }).catch((error) => this.fail(error));
       } else return;
       event.preventDefault();
       this.showStatus();
       this.requestDraw();
-    });
+    };
+    this.keys.addEventListener("keydown", this.onKey);
 
     let dragFrom = null;
     this.canvas.addEventListener("pointerdown", (event) => {
       if (event.button !== 0) return;
       dragFrom = [event.clientX, event.clientY];
+      if (this.keys === this.canvas) this.canvas.focus({ preventScroll: true });
       this.canvas.setPointerCapture(event.pointerId);
       this.canvas.classList.add("dragging");
     });
