@@ -51,6 +51,7 @@ __version__ = "0.2.0"
 _EXPORTS = {
     "Atmosphere": "model.atmosphere",
     "bake_faces": "skies.bake",
+    "batch": "sweeps.local",
     "Camera": "model.camera",
     "look_at": "model.camera",
     "perspective": "model.camera",

@@ -211,3 +211,15 @@ def test_bench_atmosphere_reports_its_knobs_and_frontier(device, tmp_path):
     left_out = next(r for r in rows if r["value"] == "left out")
     assert left_out["error"] > 0.15  # without multiple scattering the sky is far too dark
     assert "Pareto frontier:" in result.stdout and plot.stat().st_size > 10_000
+
+
+def test_bench_batch_times_both_ways(device, tmp_path):
+    """A few jobs each way: both rates measured, the ratio theirs, the rows as JSON."""
+    result = run_cli("bench", "batch", "--jobs", "2", "--json", tmp_path / "batch.json")
+    assert result.returncode == 0, result.stderr
+    (row,) = json.loads((tmp_path / "batch.json").read_text())["rows"]
+    assert row["jobs"] == 2 and "2 rendered" in row["batch_said"]
+    assert row["batch_jobs_per_second"] > 0 and row["snapshot_processes_per_second"] > 0
+    ratio = row["batch_jobs_per_second"] / row["snapshot_processes_per_second"]
+    assert row["ratio"] == pytest.approx(ratio)
+    assert "ratio" in result.stdout

@@ -1,7 +1,7 @@
-"""The benchmarks: ``wgpu-skybox bench speed | scenes | accuracy``.
+"""The benchmarks: ``wgpu-skybox bench speed | scenes | accuracy | atmosphere | batch``.
 
 ``timers`` holds what they share; each benchmark is a module of its own.
 
 Layer rule: modules here may import ``runtime``, ``skies``, ``model``, ``plan``,
-``gpu``, ``outputs``, ``web``, ``checks``; never a folder above.
+``gpu``, ``outputs``, ``sweeps``, ``web``, ``checks``; never a folder above.
 """

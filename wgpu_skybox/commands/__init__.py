@@ -2,7 +2,7 @@
 and ``run(args)``. cli.py builds the parser from them and dispatches to ``run``.
 
 Layer rule: modules here may import ``runtime``, ``skies``, ``model``, ``plan``,
-``gpu``, ``outputs``, ``web``, ``checks``, ``bench``; never a folder above.
+``gpu``, ``outputs``, ``sweeps``, ``web``, ``checks``, ``bench``; never a folder above.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 import importlib
 
 # In the order --help lists them.
-MODULES = ("snapshot", "window", "video", "web", "serve", "export_sky", "plan", "bench")
+MODULES = ("snapshot", "window", "video", "web", "serve", "export_sky", "batch", "plan", "bench")
 COMMAND_NAMES = tuple(module.replace("_", "-") for module in MODULES)
 
 

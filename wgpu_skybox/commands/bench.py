@@ -1,5 +1,5 @@
-"""``wgpu-skybox bench speed | scenes | accuracy | atmosphere``: what the renderer costs,
-and what accuracy costs in time. Each is a sub-command with its own options."""
+"""``wgpu-skybox bench speed | scenes | accuracy | atmosphere | batch``: what the renderer
+costs, and what accuracy costs in time. Each is a sub-command with its own options."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ NAME = "bench"
 
 
 def add_parser(commands) -> None:
-    """bench and its four sub-commands."""
+    """bench and its five sub-commands."""
     bench = commands.add_parser(
         "bench",
         help="measure speed and accuracy",
@@ -46,6 +46,13 @@ def add_parser(commands) -> None:
         help="frame size (default 320x240; smaller for a smoke run)",
     )
     _add_atmosphere(which)
+    batch = which.add_parser(
+        "batch", help="a sweep's jobs a second by batch, against a snapshot process each"
+    )
+    batch.add_argument(
+        "--jobs", type=positive_count, default=100, help="frames each way (default 100)"
+    )
+    _add_common(batch, frames=False)
 
 
 def _add_atmosphere(which) -> None:
@@ -99,6 +106,10 @@ def run(args) -> None:
         from ..bench.scenes import run_scene_bench
 
         run_scene_bench(frames=args.frames, json_path=json_path)
+    elif which == "batch":
+        from ..bench.batch import run_batch_bench
+
+        run_batch_bench(jobs=args.jobs, json_path=json_path)
     elif which == "atmosphere":
         from ..bench.atmosphere_study import run_atmosphere_bench
 

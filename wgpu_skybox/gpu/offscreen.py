@@ -164,6 +164,27 @@ class OffscreenRenderer:
         self._targets: dict[tuple[int, int], OffscreenTarget] = {}
 
     @property
+    def scene(self) -> Scene:
+        """The scene it draws (changed by ``take``)."""
+        return self.scene_renderer.scene
+
+    @property
+    def settings(self) -> RenderSettings:
+        """The settings it draws at, resolved."""
+        return self.scene_renderer.settings
+
+    def take(self, scene: Scene) -> bool:
+        """Draw ``scene`` from now on where its plan differs from this one's only in the
+        atmosphere's sun (the sky's steps that read it run again, nothing is rebuilt);
+        False, changing nothing, where it needs a renderer of its own."""
+        try:
+            self.scene_renderer.replan(scene)
+        except ValueError:
+            return False
+        self.plan = self.scene_renderer.plan
+        return True
+
+    @property
     def stats(self) -> RenderStats:
         """The scene renderer's counters (pipelines, uniform writes, probe renders, ...)."""
         return self.scene_renderer.stats

@@ -1,0 +1,92 @@
+"""``wgpu-skybox bench batch``: a sweep's jobs a second, run by ``batch`` in one process
+against the same frames made by one ``snapshot`` process each, side by side in one run.
+
+The jobs are small frames of the seed's scene at different times (160x120, each a new
+frame to encode). The processes run in two halves, before and after the batch, so that a
+change of the machine's load in the run falls on both alike; each figure is jobs over
+wall-clock seconds, start-up included (the batch's one, each process's own).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from .speed import write_json
+
+SIZE = (160, 120)
+
+
+def _sweep_text(jobs: int) -> str:
+    times = ", ".join(f"{k / 60:.6f}" for k in range(jobs))
+    return (
+        f'size = [{SIZE[0]}, {SIZE[1]}]\n[settings]\nquality = "seed"\n'
+        f'[outputs]\nframe = "png"\n[list]\ntime = [{times}]\n'
+    )
+
+
+def _processes(folder: Path, frames) -> float:
+    start = time.perf_counter()
+    for k in frames:
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "wgpu_skybox",
+                "snapshot",
+                str(folder / f"frame-{k:04d}.png"),
+                "--frame",
+                str(k),
+                "--size",
+                f"{SIZE[0]}x{SIZE[1]}",
+                "--quality",
+                "seed",
+            ],
+            check=True,
+            capture_output=True,
+        )
+    return time.perf_counter() - start
+
+
+def run_batch_bench(jobs: int = 100, json_path=None) -> dict:
+    """Time ``jobs`` frames by batch and by as many snapshot processes; print and return
+    the rates and their ratio."""
+    with tempfile.TemporaryDirectory(prefix="wgpu-skybox-bench-") as temporary:
+        folder = Path(temporary)
+        (folder / "sweep.toml").write_text(_sweep_text(jobs))
+        half = jobs // 2
+        before = _processes(folder, range(half))
+        start = time.perf_counter()
+        result = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "wgpu_skybox",
+                "batch",
+                str(folder / "sweep.toml"),
+                str(folder / "out"),
+            ],
+            check=True,
+            capture_output=True,
+            text=True,
+        )
+        batch_seconds = time.perf_counter() - start
+        after = _processes(folder, range(half, jobs))
+    rows = {
+        "jobs": jobs,
+        "size": list(SIZE),
+        "batch_jobs_per_second": jobs / batch_seconds,
+        "snapshot_processes_per_second": jobs / (before + after),
+        "batch_said": result.stdout.strip(),
+    }
+    rows["ratio"] = rows["batch_jobs_per_second"] / rows["snapshot_processes_per_second"]
+    print(f"bench batch: {jobs} frames of {SIZE[0]}x{SIZE[1]}, the seed's scene")
+    print(f"  batch (one process)       {rows['batch_jobs_per_second']:8.1f} jobs/s")
+    print(f"  snapshot, a process each  {rows['snapshot_processes_per_second']:8.1f} jobs/s")
+    print(f"  ratio                     {rows['ratio']:8.1f} x")
+    if json_path is not None:
+        write_json(json_path, [rows])
+    return rows
