@@ -682,6 +682,29 @@ def test_hardware_adapters_come_before_software_ones():
     ]
 
 
+def test_an_adapter_by_its_number_is_the_nth_hardware_first():
+    """WGPU_SKYBOX_ADAPTER=#N (a Ray worker's GPU): the N-th adapter in the order the
+    ranking gives, from 0; past the last, an error that counts them."""
+    from wgpu_skybox.gpu.device import UnknownAdapterError, choose_adapter
+
+    class Adapter:
+        def __init__(self, kind, name):
+            self.info = {"adapter_type": kind, "backend_type": "Vulkan", "device": name}
+
+    adapters = [
+        Adapter("CPU", "llvmpipe"),
+        Adapter("DiscreteGPU", "a"),
+        Adapter("DiscreteGPU", "b"),
+    ]
+    assert [choose_adapter(adapters, f"#{n}").info["device"] for n in range(3)] == [
+        "a",
+        "b",
+        "llvmpipe",
+    ]
+    with pytest.raises(UnknownAdapterError, match="no adapter #3 here: there are 3"):
+        choose_adapter(adapters, "#3")
+
+
 def test_version_names_the_package_wgpu_and_the_adapter(device, capsys):
     import wgpu
 

@@ -201,7 +201,7 @@ def test_ctrl_c_leaves_whole_files_and_a_manifest_a_rerun_completes(device, tmp_
     assert b"Traceback" not in err
     done = manifest.read_rows(out)
     assert 3 <= len(done) < 40
-    assert [p.name for p in out.rglob(".*")] == []  # no temporary
+    assert [p.name for p in out.rglob(".*.tmp")] == []  # no temporary
     assert set(manifest.finished(out)) == {row["key"] for row in done}  # each intact
     result = run_cli("batch", path, out)
     assert result.returncode == 0, result.stderr

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import sys
 
-from .options import UsageError, add_device_options
+from .options import UsageError, add_device_options, positive_count
 
 NAME = "batch"
 
@@ -26,6 +26,18 @@ def add_parser(commands) -> None:
         "--dry-run",
         action="store_true",
         help="list the jobs (number, key, what is left to do, the values) and render nothing",
+    )
+    batch.add_argument(
+        "--ray",
+        metavar="ADDRESS",
+        help="run on a Ray cluster: auto (a local instance, started when none runs), "
+        "HOST:PORT or ray://...; needs the [ray] extra and a disk the workers share",
+    )
+    batch.add_argument(
+        "--workers",
+        type=positive_count,
+        metavar="N",
+        help="with --ray: how many workers (default one a GPU, else one a CPU)",
     )
     add_device_options(batch)
 
@@ -63,7 +75,9 @@ def run(args) -> None:
                 state = "to render: " + ", ".join(p.as_posix() for p in outputs_of(sweep, job))
             print(f"{job.index} {job.key} {values} [{state}]")
         return
-    counts = batch(sweep, args.out, _progress)
+    if args.workers is not None and args.ray is None:
+        raise UsageError("--workers is for --ray; without it the jobs run in this process")
+    counts = batch(sweep, args.out, _progress, ray=args.ray, workers=args.workers)
     print(
         f"batch: {counts['jobs']} jobs: {counts['rendered']} rendered, {counts['done']} "
         f"already done, {counts['failed']} refused (their reasons in manifest.jsonl)"

@@ -133,8 +133,9 @@ def add_device_options(parser) -> None:
     parser.add_argument(
         "--adapter",
         metavar="TEXT",
-        help="the GPU adapter to use: part of its name, backend or type, any case "
-        "(default: $WGPU_SKYBOX_ADAPTER, else discrete, then integrated, then CPU)",
+        help="the GPU adapter to use: part of its name, backend or type, any case, or "
+        "#N, the N-th from 0 in the default order (default: $WGPU_SKYBOX_ADAPTER, else "
+        "discrete, then integrated, then CPU)",
     )
     parser.add_argument(
         "--memory-budget",

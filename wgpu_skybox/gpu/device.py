@@ -104,12 +104,22 @@ def choose_adapter(adapters: list, wanted: str | None = None) -> wgpu.GPUAdapter
     """The adapter to use: the best match of ``wanted``, hardware before software.
 
     ``wanted`` is a case-insensitive part of the adapter's name, backend or type
-    ("vulkan", "llvmpipe", "discrete"); None or blank takes the best adapter.
-    Raises NoGPUError, listing the adapters there are, when none matches.
+    ("vulkan", "llvmpipe", "discrete"), or "#N": the N-th adapter (from 0) in that
+    order, hardware first (a Ray worker's GPU, sweeps/on_ray.py); None or blank takes
+    the best adapter. Raises NoGPUError, listing the adapters there are, when none
+    matches.
     """
     if not adapters:
         raise NoGPUError(f"no WebGPU adapter was found: {_INSTALL_HINT}")
     wanted = (wanted or "").strip()
+    if wanted.startswith("#") and wanted[1:].isdigit():
+        ordered = sorted(adapters, key=lambda a: adapter_rank(a.info))
+        if int(wanted[1:]) >= len(ordered):
+            names = "; ".join(adapter_name(a) for a in ordered)
+            raise UnknownAdapterError(
+                f"no adapter {wanted} here: there are {len(ordered)} ({names}), from #0"
+            )
+        return ordered[int(wanted[1:])]
     candidates = [a for a in adapters if _matches(a, wanted)] if wanted else list(adapters)
     if not candidates:
         names = "; ".join(adapter_name(a) for a in adapters)

@@ -9,6 +9,7 @@ not run again, nor are jobs refused for their values (their row says why).
 
 from __future__ import annotations
 
+import contextlib
 import time as wallclock
 from pathlib import Path
 
@@ -16,6 +17,7 @@ from . import manifest
 from .sweep import Sweep, read_sweep
 
 FRAMES, SKIES = "frames", "skies"
+LOCK = ".batch.lock"  # held by the run writing into the folder
 
 
 def outputs_of(sweep: Sweep, job) -> list[Path]:
@@ -96,12 +98,38 @@ def _row(job, status: str, **extra) -> dict:
     }
 
 
-def batch(sweep, folder, progress=None) -> dict:
+def _remove_temporaries(folder: Path) -> None:
+    """A job cut short where no clean-up ran (a killed process or worker) leaves its
+    temporary file: gone before a run and after one."""
+    from ..runtime.atomic_file import TEMPORARY_SUFFIX
+
+    for name in (FRAMES, SKIES):
+        for path in (folder / name).glob(f".*{TEMPORARY_SUFFIX}"):
+            path.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def _only_batch(folder: Path):
+    """Hold OUTDIR for this run: a second batch into it at once is refused, not mixed in."""
+    import fcntl
+
+    with open(folder / LOCK, "a") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ValueError(
+                f"another batch is writing into {folder}: wait for it, or use another folder"
+            ) from None
+        yield
+
+
+def batch(sweep, folder, progress=None, *, ray: str | None = None, workers=None) -> dict:
     """Run the jobs of ``sweep`` (a Sweep, or a sweep file's path) into ``folder`` (made
     if missing, its parent must exist); returns the counts: ``jobs``, ``rendered``,
     ``failed`` (refused for their values, now or before), ``done`` (already done) and
-    ``renderers`` (made). ``progress(done, total, seconds)`` is called after each job."""
-    from ..gpu.device import get_device
+    ``renderers`` (made here; 0 on Ray). ``progress(done, total, seconds)`` is called
+    after each job. ``ray``: run on a Ray cluster instead (its address, or "auto" for a
+    local instance; on_ray.py), on ``workers`` workers (None: one a GPU or CPU)."""
     from ..runtime.messages import quoted_path
 
     if not isinstance(sweep, Sweep):
@@ -113,31 +141,63 @@ def batch(sweep, folder, progress=None) -> dict:
         raise ValueError(f"the folder {quoted_path(folder.parent)} does not exist")
     for name in (FRAMES, SKIES):
         (folder / name).mkdir(parents=True, exist_ok=True)
-    device = get_device()
+    with _only_batch(folder):
+        _remove_temporaries(folder)
+        try:
+            return _run(sweep, folder, progress, ray, workers)
+        finally:
+            _remove_temporaries(folder)
+
+
+def _run(sweep, folder: Path, progress, ray, workers) -> dict:
     already = manifest.finished(folder)
-    renderers = _Renderers(device)
     counts = {"jobs": len(sweep.jobs), "rendered": 0, "failed": 0, "done": 0, "renderers": 0}
     start = wallclock.perf_counter()
-    for number, job in enumerate(sweep.jobs, 1):
-        row = already.get(job.key)
-        if row is not None:
-            counts["failed" if row.get("status") == "failed" else "done"] += 1
-        elif job.reason is not None:
-            row = _row(job, "failed", reason=job.reason)
-            manifest.append(folder, row)
-            counts["failed"] += 1
-        else:
-            try:
-                result = _run_job(folder, sweep, job, renderers, device)
-            except ValueError as exc:  # the scene asks what the device cannot: its reason
-                row = _row(job, "failed", reason=str(exc))
-                counts["failed"] += 1
-            else:
-                row = _row(job, "done", **result)
-                counts["rendered"] += 1
-            manifest.append(folder, row)
+    finished = 0
+
+    def record(job, row) -> None:
+        nonlocal finished
+        manifest.append(folder, row)
+        counts["rendered" if row["status"] == "done" else "failed"] += 1
         already[job.key] = row  # a sweep that names a job twice renders it once
+        finished += 1
         if progress is not None:
-            progress(number, len(sweep.jobs), wallclock.perf_counter() - start)
+            progress(finished, len(sweep.jobs), wallclock.perf_counter() - start)
+
+    pending, keys = [], set()
+    for job in sweep.jobs:
+        row = already.get(job.key)
+        if row is not None or job.key in keys:
+            counts["failed" if row and row.get("status") == "failed" else "done"] += 1
+            finished += 1
+        elif job.reason is not None:
+            record(job, _row(job, "failed", reason=job.reason))
+        else:
+            pending.append(job)
+            keys.add(job.key)
+    if ray is not None:
+        from .on_ray import connect, run_on_ray
+
+        connect(ray)
+        jobs = {job.index: job for job in pending}
+        run_on_ray(
+            sweep,
+            folder,
+            [job.index for job in pending],
+            workers,
+            lambda index, status, result: record(jobs[index], _row(jobs[index], status, **result)),
+        )
+        return counts
+    from ..gpu.device import get_device
+
+    device = get_device()
+    renderers = _Renderers(device)
+    for job in pending:
+        try:
+            result = _run_job(folder, sweep, job, renderers, device)
+        except ValueError as exc:  # the scene asks what the device cannot: its reason
+            record(job, _row(job, "failed", reason=str(exc)))
+        else:
+            record(job, _row(job, "done", **result))
     counts["renderers"] = renderers.made
     return counts
