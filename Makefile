@@ -94,7 +94,7 @@ bench: setup
 	$(VENV)/bin/wgpu-skybox bench scenes
 	$(VENV)/bin/wgpu-skybox bench accuracy --quick
 	$(VENV)/bin/wgpu-skybox bench atmosphere --quick
-	$(VENV)/bin/wgpu-skybox bench batch
+	$(VENV)/bin/wgpu-skybox bench batch --ray
 
 # The full accuracy study, as shown in the README: the table, the plot in docs/, and
 # the rows as JSON in bench-results/ (measurements of one machine, not committed).

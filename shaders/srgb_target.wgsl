@@ -3,16 +3,9 @@
 // output). So the frame is drawn into a plain 8-bit texture first, rounded there by the
 // device's own conversion, and this pass hands the target each byte's light,
 // srgb_to_linear(k / 255), which the target encodes back to k (for every k, exactly:
-// tests/gpu/test_srgb_targets.py). Joined after srgb.wgsl.
+// tests/gpu/test_srgb_targets.py). Joined after srgb.wgsl and fullscreen.wgsl.
 
 @group(0) @binding(0) var frame_bytes: texture_2d<f32>;
-
-@vertex
-fn vs_srgb_target(@builtin(vertex_index) index: u32) -> @builtin(position) vec4f {
-    // One triangle covering the whole target: (-1, -1), (3, -1), (-1, 3).
-    let corner = vec2f(f32((index << 1u) & 2u), f32(index & 2u));
-    return vec4f(corner * 2.0 - 1.0, 0.0, 1.0);
-}
 
 @fragment
 fn fs_srgb_target(@builtin(position) position: vec4f) -> @location(0) vec4f {

@@ -40,13 +40,6 @@ const LEVELS: f32 = 255.0;  // of an 8-bit target
 // drawn.
 @group(0) @binding(2) var<uniform> tone_frame: vec4u;
 
-@vertex
-fn vs_tone_map(@builtin(vertex_index) index: u32) -> @builtin(position) vec4f {
-    // One triangle covering the whole target: (-1, -1), (3, -1), (-1, 3).
-    let corner = vec2f(f32((index << 1u) & 2u), f32(index & 2u));
-    return vec4f(corner * 2.0 - 1.0, 0.0, 1.0);
-}
-
 fn saturate3(x: vec3f) -> vec3f {
     return clamp(x, vec3f(0.0), vec3f(1.0));
 }

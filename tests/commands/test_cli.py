@@ -155,7 +155,7 @@ def test_every_float_option_of_every_command_reads_every_float_spelling(monkeypa
     options = [o for o in _parsers_and_options(build_parser()) if o[3] in (finite, vector)]
     commands = {path[0] for path, *_ in options}
     assert commands == {
-        "snapshot", "window", "video", "web", "serve", "export-sky", "plan", "bench"
+        "snapshot", "window", "video", "web", "serve", "export-sky", "batch", "plan", "bench"
     }  # fmt: skip
     assert len(options) >= 30, options
     for path, needed, option, kind in options:

@@ -31,12 +31,6 @@ SIZE = (160, 120)
 SRGB_FORMATS = ("rgba8unorm-srgb", "bgra8unorm-srgb")
 
 _LEVELS = """
-@vertex
-fn vs(@builtin(vertex_index) index: u32) -> @builtin(position) vec4f {
-    let corner = vec2f(f32((index << 1u) & 2u), f32(index & 2u));
-    return vec4f(corner * 2.0 - 1.0, 0.0, 1.0);
-}
-
 @fragment
 fn fs(@builtin(position) position: vec4f) -> @location(0) vec4f {
     return vec4f(srgb_to_linear(vec3f(floor(position.x) / 255.0)), 1.0);
@@ -74,10 +68,10 @@ def _frame(device, renderer, fmt: str, time: float = 1.0) -> np.ndarray:
 def test_each_level_s_light_is_stored_as_that_level(device, fmt):
     """The pass's premise: srgb.wgsl's srgb_to_linear(k / 255), written to an -srgb
     target, is stored as k, for every k from 0 to 255."""
-    module = device.create_shader_module(code=shader_source("srgb") + _LEVELS)
+    module = device.create_shader_module(code=shader_source("srgb", "fullscreen") + _LEVELS)
     pipeline = device.create_render_pipeline(
         layout="auto",
-        vertex={"module": module, "entry_point": "vs"},
+        vertex={"module": module, "entry_point": "vs_fullscreen"},
         primitive={"topology": "triangle-list"},
         fragment={"module": module, "entry_point": "fs", "targets": [{"format": fmt}]},
     )

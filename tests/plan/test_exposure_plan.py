@@ -52,7 +52,7 @@ def test_auto_builds_the_irradiance_and_reads_it_in_the_tone_map():
     assert auto.cubemap.build.step("irradiance total").again == "sun"  # a moved sun
     tone = auto.output_pass
     assert tone.state.constant("auto_exposure") == 1
-    assert tone.shader == ("sky_light", "irradiance_sh", "srgb", "tonemap")
+    assert tone.shader == ("sky_light", "irradiance_sh", "srgb", "fullscreen", "tonemap")
     feature = "exposure auto (EV100 of the sky's mean luminance)"
     assert feature in tone.features
     assert auto.to_json()["tone_map"] == ["aces", "auto"]
@@ -62,7 +62,7 @@ def test_auto_builds_the_irradiance_and_reads_it_in_the_tone_map():
     assert not fixed.cubemap.irradiance
     assert fixed.output_pass.state.constant("auto_exposure") is None
     assert fixed.output_pass.state.constant("exposure") == 10.0
-    assert fixed.output_pass.shader == ("irradiance_none", "srgb", "tonemap")
+    assert fixed.output_pass.shader == ("irradiance_none", "srgb", "fullscreen", "tonemap")
     assert "exposure 10" in fixed.output_pass.features
 
 

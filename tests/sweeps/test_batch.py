@@ -135,7 +135,7 @@ def test_each_frame_is_the_frame_render_gives_and_a_rerun_renders_nothing(device
         assert written.read_bytes() == encode_png(np.asarray(frame), SNAPSHOT_LEVEL)
         assert row["outputs"][0]["sha256"] == manifest.sha256_of(written)
     assert ws.batch(sweep, out)["rendered"] == 0
-    victim = out / rows[0]["outputs"][0]["path"]
+    victim = out / next(r for r in rows if r["status"] == "done")["outputs"][0]["path"]
     victim.write_bytes(b"damaged")
     lines = (out / manifest.NAME).read_text().splitlines(keepends=True)
     last = next(i for i in range(len(lines) - 1, -1, -1) if '"done"' in lines[i])

@@ -1,5 +1,6 @@
 """``wgpu-skybox bench batch``: a sweep's jobs a second, run by ``batch`` in one process
-against the same frames made by one ``snapshot`` process each, side by side in one run.
+against the same frames made by one ``snapshot`` process each, side by side in one run;
+``--ray``: also on a two-node local Ray cluster, on one worker and on two.
 
 The jobs are small frames of the seed's scene at different times (160x120, each a new
 frame to encode). The processes run in two halves, before and after the batch, so that a
@@ -51,9 +52,49 @@ def _processes(folder: Path, frames) -> float:
     return time.perf_counter() - start
 
 
-def run_batch_bench(jobs: int = 100, json_path=None) -> dict:
-    """Time ``jobs`` frames by batch and by as many snapshot processes; print and return
-    the rates and their ratio."""
+def _on_ray(folder: Path, jobs: int) -> dict:
+    """The same sweep on a two-node local Ray cluster (one CPU a node, lavapipe held to
+    one thread a worker: one core each, a stand-in for a GPU each), on one worker and on
+    two, into folders of their own; the cluster's start is not timed."""
+    import os
+
+    from ..sweeps.local import batch
+    from ..sweeps.on_ray import ray_module
+
+    ray_module()  # or the error that says how to install Ray
+    from ray.cluster_utils import Cluster
+
+    os.environ["LP_NUM_THREADS"] = "1"  # the workers' environment, inherited
+    cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1})
+    cluster.add_node(num_cpus=1)
+    cluster.wait_for_nodes()
+    rates = {}
+    try:
+        for workers in (1, 2):
+            start = time.perf_counter()
+            batch(
+                folder / "sweep.toml",
+                folder / f"ray-{workers}",
+                ray=cluster.address,
+                workers=workers,
+            )
+            rates[workers] = jobs / (time.perf_counter() - start)
+    finally:
+        import ray
+
+        ray.shutdown()
+        cluster.shutdown()
+    return {
+        "ray_1_worker_jobs_per_second": rates[1],
+        "ray_2_workers_jobs_per_second": rates[2],
+        "ray_2_over_1": rates[2] / rates[1],
+    }
+
+
+def run_batch_bench(jobs: int = 100, json_path=None, ray: bool = False) -> dict:
+    """Time ``jobs`` frames by batch and by as many snapshot processes (and with ``ray``,
+    on a two-node local Ray cluster on one worker and on two); print and return the
+    rates and their ratios."""
     with tempfile.TemporaryDirectory(prefix="wgpu-skybox-bench-") as temporary:
         folder = Path(temporary)
         (folder / "sweep.toml").write_text(_sweep_text(jobs))
@@ -75,6 +116,7 @@ def run_batch_bench(jobs: int = 100, json_path=None) -> dict:
         )
         batch_seconds = time.perf_counter() - start
         after = _processes(folder, range(half, jobs))
+        on_ray = _on_ray(folder, jobs) if ray else {}
     rows = {
         "jobs": jobs,
         "size": list(SIZE),
@@ -83,10 +125,16 @@ def run_batch_bench(jobs: int = 100, json_path=None) -> dict:
         "batch_said": result.stdout.strip(),
     }
     rows["ratio"] = rows["batch_jobs_per_second"] / rows["snapshot_processes_per_second"]
+    rows |= on_ray
     print(f"bench batch: {jobs} frames of {SIZE[0]}x{SIZE[1]}, the seed's scene")
     print(f"  batch (one process)       {rows['batch_jobs_per_second']:8.1f} jobs/s")
     print(f"  snapshot, a process each  {rows['snapshot_processes_per_second']:8.1f} jobs/s")
     print(f"  ratio                     {rows['ratio']:8.1f} x")
+    if on_ray:
+        print("  on a two-node local Ray cluster, one core a worker:")
+        print(f"    one worker              {rows['ray_1_worker_jobs_per_second']:8.1f} jobs/s")
+        print(f"    two workers             {rows['ray_2_workers_jobs_per_second']:8.1f} jobs/s")
+        print(f"    two over one            {rows['ray_2_over_1']:8.2f} x")
     if json_path is not None:
         write_json(json_path, [rows])
     return rows

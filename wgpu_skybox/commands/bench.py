@@ -52,6 +52,11 @@ def add_parser(commands) -> None:
     batch.add_argument(
         "--jobs", type=positive_count, default=100, help="frames each way (default 100)"
     )
+    batch.add_argument(
+        "--ray",
+        action="store_true",
+        help="also on a two-node local Ray cluster, on one worker and on two (the [ray] extra)",
+    )
     _add_common(batch, frames=False)
 
 
@@ -109,7 +114,7 @@ def run(args) -> None:
     elif which == "batch":
         from ..bench.batch import run_batch_bench
 
-        run_batch_bench(jobs=args.jobs, json_path=json_path)
+        run_batch_bench(jobs=args.jobs, json_path=json_path, ray=args.ray)
     elif which == "atmosphere":
         from ..bench.atmosphere_study import run_atmosphere_bench
 

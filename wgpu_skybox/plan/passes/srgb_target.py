@@ -21,8 +21,8 @@ def plan(context) -> PassPlan | None:
         instances=1,
         per_frame=(),
         environment="flat",
-        shader=("srgb", "srgb_target"),
-        state=PipelineSpec("vs_srgb_target", "fs_srgb_target"),
+        shader=("srgb", "fullscreen", "srgb_target"),
+        state=PipelineSpec("vs_fullscreen", "fs_srgb_target"),
         draws=(DrawPlan("fullscreen", 0, 1, None, "output"),),
         triangles=1,
     )

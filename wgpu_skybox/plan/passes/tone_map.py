@@ -38,7 +38,7 @@ def plan(context) -> PassPlan | None:
         if k > 1:  # the K x K samples averaged here, in float, before the dither
             constants += (("downsample", k),)
             dithered = (f"dither after a {k}x{k} box downsample",)
-    state = PipelineSpec("vs_tone_map", "fs_tone_map", constants=constants)
+    state = PipelineSpec("vs_fullscreen", "fs_tone_map", constants=constants)
     return PassPlan(
         kind=NAME,
         pipeline=f"tone map ({operator}, {encoding})",
@@ -46,7 +46,7 @@ def plan(context) -> PassPlan | None:
         instances=1,
         per_frame=(),
         environment="flat",
-        shader=(*light, "srgb", "tonemap"),
+        shader=(*light, "srgb", "fullscreen", "tonemap"),
         state=state,
         draws=(DrawPlan("fullscreen", 0, 1, None, "output"),),
         triangles=1,
