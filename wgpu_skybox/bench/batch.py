@@ -52,9 +52,28 @@ def _processes(folder: Path, frames) -> float:
     return time.perf_counter() - start
 
 
-def _on_ray(folder: Path, jobs: int) -> dict:
-    """The same sweep on a two-node local Ray cluster (one CPU a node, lavapipe held to
-    one thread a worker: one core each, a stand-in for a GPU each), on one worker and on
+# The physical sky's frames at 640x480, some 0.15 s a core each: enough work that each
+# worker's start (its device, the sky's LUTs and bake: about 1.5 s) and the driver's share
+# (a row, a file's hash) are small beside it.
+RAY_JOBS = 120
+RAY_SIZE = (640, 480)
+
+
+def _ray_sweep_text() -> str:
+    """Frames that keep a worker's core busy (the sunrise scene at its default quality,
+    RAY_SIZE, the camera's field of view changing: one renderer a worker), so that the
+    driver's share (a row and its hashes a job) does not decide the rate."""
+    scene = Path(__file__).resolve().parents[2] / "docs" / "scenes" / "sunrise.toml"
+    fovs = ", ".join(f"{40 + k * 0.1:.1f}" for k in range(RAY_JOBS))
+    return (
+        f'scene = "{scene}"\nsize = [{RAY_SIZE[0]}, {RAY_SIZE[1]}]\n[outputs]\nframe = "png"\n'
+        f'[list]\n"camera.fov" = [{fovs}]\n'
+    )
+
+
+def _on_ray(folder: Path) -> dict:
+    """A sweep on a two-node local Ray cluster (one CPU a node, lavapipe held to one
+    thread a worker: one core each, a stand-in for a GPU each), on one worker and on
     two, into folders of their own; the cluster's start is not timed."""
     import os
 
@@ -68,17 +87,14 @@ def _on_ray(folder: Path, jobs: int) -> dict:
     cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1})
     cluster.add_node(num_cpus=1)
     cluster.wait_for_nodes()
+    (folder / "ray-sweep.toml").write_text(_ray_sweep_text())
     rates = {}
     try:
         for workers in (1, 2):
             start = time.perf_counter()
-            batch(
-                folder / "sweep.toml",
-                folder / f"ray-{workers}",
-                ray=cluster.address,
-                workers=workers,
-            )
-            rates[workers] = jobs / (time.perf_counter() - start)
+            out = folder / f"ray-{workers}"
+            batch(folder / "ray-sweep.toml", out, ray=cluster.address, workers=workers)
+            rates[workers] = RAY_JOBS / (time.perf_counter() - start)
     finally:
         import ray
 
@@ -116,7 +132,7 @@ def run_batch_bench(jobs: int = 100, json_path=None, ray: bool = False) -> dict:
         )
         batch_seconds = time.perf_counter() - start
         after = _processes(folder, range(half, jobs))
-        on_ray = _on_ray(folder, jobs) if ray else {}
+        on_ray = _on_ray(folder) if ray else {}
     rows = {
         "jobs": jobs,
         "size": list(SIZE),
@@ -131,7 +147,10 @@ def run_batch_bench(jobs: int = 100, json_path=None, ray: bool = False) -> dict:
     print(f"  snapshot, a process each  {rows['snapshot_processes_per_second']:8.1f} jobs/s")
     print(f"  ratio                     {rows['ratio']:8.1f} x")
     if on_ray:
-        print("  on a two-node local Ray cluster, one core a worker:")
+        print(
+            f"  {RAY_JOBS} sunrise frames, {RAY_SIZE[0]}x{RAY_SIZE[1]}, two-node local Ray "
+            "cluster, a core a worker:"
+        )
         print(f"    one worker              {rows['ray_1_worker_jobs_per_second']:8.1f} jobs/s")
         print(f"    two workers             {rows['ray_2_workers_jobs_per_second']:8.1f} jobs/s")
         print(f"    two over one            {rows['ray_2_over_1']:8.2f} x")
