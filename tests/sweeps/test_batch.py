@@ -244,3 +244,18 @@ def test_the_manifest_s_rows(device, tmp_path):
     (output,) = row["outputs"]
     assert set(output) == {"path", "sha256", "bytes"}
     assert os.path.getsize(tmp_path / "out" / output["path"]) == output["bytes"]
+
+
+def test_a_second_batch_into_the_same_folder_at_once_is_refused(tmp_path):
+    """The lock a run holds on OUTDIR (flock): a second run meanwhile is a ValueError
+    naming the folder, and writes nothing."""
+    import fcntl
+
+    path = _sweep(tmp_path, f'scene = "{SUNRISE}"\nsize = [32, 24]\n[outputs]\nframe = "png"\n')
+    out = tmp_path / "out"
+    out.mkdir()
+    with open(out / ".batch.lock", "a") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with pytest.raises(ValueError, match="another batch is writing into"):
+            ws.batch(path, out)
+    assert manifest.read_rows(out) == []
