@@ -259,3 +259,19 @@ def test_a_second_batch_into_the_same_folder_at_once_is_refused(tmp_path):
         with pytest.raises(ValueError, match="another batch is writing into"):
             ws.batch(path, out)
     assert manifest.read_rows(out) == []
+
+
+def test_a_settings_axis_starts_from_the_scene_s_own_quality(tmp_path):
+    """``settings.msaa`` on the seed's scene: the seed's preset with that knob changed (the
+    scene's default, as render() takes it); a knob that is not one is the job's reason."""
+    from dataclasses import replace
+
+    path = _sweep(tmp_path, '[outputs]\nframe = "png"\n[list]\n"settings.msaa" = [4, 1]\n')
+    jobs = read_sweep(path).jobs
+    assert [job.settings for job in jobs] == [
+        replace(ws.SEED_SETTINGS, msaa=4),
+        replace(ws.SEED_SETTINGS, msaa=1),
+    ]
+    path = _sweep(tmp_path, '[outputs]\nframe = "png"\n[list]\n"settings.shininess" = [4]\n')
+    (job,) = read_sweep(path).jobs
+    assert job.reason == "settings.shininess: no such knob"

@@ -41,7 +41,7 @@ import numpy as np
 from ..model.choices import EXPORT_LAYOUTS
 from ..model.scene import SEED_SCENE, Scene
 from ..model.scene_file import SceneFileError, load_scene, parse_settings
-from ..model.settings import QUALITY_PRESETS, RenderSettings
+from ..model.settings import QUALITY_PRESETS, RenderSettings, resolve_settings
 from ..model.timeline import check_time
 from ..runtime.arguments import check_size, excerpt
 
@@ -179,7 +179,8 @@ def _resolved(base: Scene, settings, frame: dict, values: tuple):
             frame[key] = value
         elif key.startswith("settings."):
             name = key.removeprefix("settings.")
-            start = settings if settings is not None else QUALITY_PRESETS["fine"]
+            # Left out of the sweep, the settings are the base scene's default quality.
+            start = settings if settings is not None else resolve_settings(None, base)
             try:
                 settings = replace(start, **{name: value})
             except TypeError:
