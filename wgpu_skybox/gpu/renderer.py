@@ -275,10 +275,11 @@ class SceneRenderer:
             self.stats.uniform_writes += 1
         if plan.spheres and (material is not None or "materials" in plan.per_frame):
             self._write_materials(time, material)
-        frame_key = tone_map_bytes(time, plan.static)
-        for output in self._outputs:
-            if output.write_frame(frame_key):
-                self.stats.uniform_writes += 1
+        if self._outputs:
+            frame_key = tone_map_bytes(time, plan.static)
+            for output in self._outputs:
+                if output.write_frame(frame_key):
+                    self.stats.uniform_writes += 1
 
     def _write_materials(self, time: float, material=None) -> None:
         materials = sphere_materials(self.plan.spheres, time, material)

@@ -74,6 +74,7 @@ class LiveView:
         self._pending: list = []
         self._drag_from = None
         self._loop = None  # the event loop show() made the canvas in
+        self._snapshot_target = None  # snapshot()'s texture and read-back, of one size
         self._update_mode()
         canvas.add_event_handler(self._on_key, "key_down")
         canvas.add_event_handler(self._on_pointer, "pointer_down", "pointer_move", "pointer_up")
@@ -179,7 +180,10 @@ class LiveView:
             if self._pending:
                 self._move_sun(self._pending[-1])
             self._pending = []
-        target = OffscreenTarget(self.device, width, height, self.renderer.color_format)
+        target = self._snapshot_target
+        if target is None or target.size != (width, height):  # kept while the size stays
+            target = OffscreenTarget(self.device, width, height, self.renderer.color_format)
+            self._snapshot_target = target
         self._prepare(width, height)
         encoder = self.device.create_command_encoder(label="snapshot encoder")
         self.renderer.encode(encoder, target.view)

@@ -53,6 +53,7 @@ class _Renderers:
 
 
 def _run_job(folder: Path, sweep: Sweep, job, renderers, device) -> dict:
+    from ..gpu.device import adapter_name
     from ..outputs.png import write_png
     from ..outputs.sky_export import export_sky
 
@@ -78,14 +79,9 @@ def _run_job(folder: Path, sweep: Sweep, job, renderers, device) -> dict:
     ]
     return {
         "outputs": outputs,
-        "adapter": _adapter_name(device),
+        "adapter": adapter_name(device.adapter),
         "seconds": round(wallclock.perf_counter() - start, 4),
     }
-
-
-def _adapter_name(device) -> str:
-    info = device.adapter.info
-    return " ".join(str(info.get(k, "")) for k in ("device", "backend_type")).strip()
 
 
 def _row(job, status: str, **extra) -> dict:
