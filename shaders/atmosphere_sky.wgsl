@@ -1,16 +1,11 @@
-// The atmosphere's sky baked into the cube's faces: each texel's view ray marched in
-// view_steps quadratically spaced segments (atmosphere_march), lit by the sun through
-// the transmittance LUT, plus the multiple-scattering term where it is built, the ground
-// where the ray meets it (lit by the sun and the sky), and the sun's disc. Joined after
-// cube_grid, storage_out, atmosphere, atmosphere_multiple or atmosphere_single,
-// atmosphere_ground_lit or atmosphere_ground_black, and atmosphere_march.
+// The atmosphere's sky baked into the cube's faces: each texel's view ray marched
+// (atmosphere_view), and the sun's disc where the settings bake it. Joined after
+// cube_grid, storage_out and atmosphere_view with what it is joined after.
 
-override view_steps: u32 = 32u;
-override sun_disc: bool = true;  // the model has a sun: its light is written
 // true: the disc is baked into the texels too; false: the cube holds the sky alone and the
 // scene's passes draw the disc per pixel (sun.wgsl).
 override disc_in_cube: bool = true;
-override largest: f32 = 65504.0;  // what the cube's format holds (half floats: 65504)
+
 // Subsamples a texel side when counting the disc's share on the texel: enough that its
 // radius spans 16 of them; a smaller disc is counted on its own points (DISC_POINTS).
 const DISC_SAMPLES_PER_RADIUS: f32 = 16.0;
@@ -18,50 +13,6 @@ const DISC_SAMPLES_PER_RADIUS: f32 = 16.0;
 // iterations in all (256 x 256 lost a quarter of a disc), and six faces' marches of up
 // to 4096 steps share that budget; a smaller disc is counted on its own points anyway.
 const MAX_DISC_SUBSAMPLES: u32 = 64u;
-
-struct ViewRay {
-    light: vec3f,    // radiance towards the eye, per unit sun irradiance
-    through: vec3f,  // the transmittance from the eye to the ray's end
-    ground: bool,    // true: the ray ends on the ground
-};
-
-fn view_ray(d: vec3f) -> ViewRay {
-    let a = atmosphere;
-    let sun = a.sun_direction;
-    var h = a.altitude;
-    var mu = d.y;
-    var start = vec3f(0.0, a.planet_radius + h, 0.0);
-    if h > a.atmosphere_height {
-        // From space: the ray enters the top of the atmosphere, or passes it by.
-        let r = a.planet_radius + h;
-        let c = -below_top(h);  // r^2 - top^2, from the difference
-        let disc = (r * mu) * (r * mu) - c;
-        if mu >= 0.0 || disc < 0.0 {
-            return ViewRay(vec3f(0.0), vec3f(1.0), false);
-        }
-        let t_in = c / (-r * mu + sqrt(disc));
-        let top = a.planet_radius + a.atmosphere_height;
-        mu = clamp((r * mu + t_in) / top, -1.0, 1.0);
-        start = start + t_in * d;
-        h = a.atmosphere_height;
-    }
-    let ground = hits_ground(h, mu);
-    var t_max = distance_to_top(h, mu);
-    if ground {
-        t_max = distance_to_ground(h, mu);
-    }
-    let march = march_ray(h, mu, start, d, sun, t_max, view_steps);
-    var light = march.light;
-    let through = march.through;
-    if ground && a.ground_albedo > 0.0 {
-        // The ground lit by the sun and by the sky (Bruneton's and Hillaire's ground):
-        // albedo / pi (T_sun(mu_g) max(mu_g, 0) + E_sky(mu_g)), seen through the air.
-        let mu_ground = clamp(dot(normalize(start + t_max * d), sun), -1.0, 1.0);
-        let sun_lit = transmittance_to_top(0.0, mu_ground) * max(mu_ground, 0.0);
-        light += through * (sun_lit + sky_irradiance(mu_ground)) * a.ground_albedo / PI;
-    }
-    return ViewRay(light, through, ground);
-}
 
 // The sine of the angle between two unit vectors, from their cross product: near the
 // sun the cosine is within float32's rounding of 1 (0.99998907 at its rim).
@@ -192,22 +143,6 @@ fn texel_radiance(grid: TexelGrid, face: u32, id: vec2u) -> vec3f {
         }
     }
     return min(light, vec3f(largest));
-}
-
-// The sun as a light of its own, for the irradiance (irradiance.wgsl takes the disc out
-// of its harmonics and adds this back exactly): its direction, and its irradiance through
-// the air towards it where its disc is drawn and seen (else 0).
-@group(0) @binding(10) var<storage, read_write> sun_light: array<vec4f, 2>;
-
-fn write_sun_light() {
-    let a = atmosphere;
-    var light = vec3f(0.0);
-    if sun_disc {
-        let ray = view_ray(a.sun_direction);
-        light = select(ray.through * a.sun_irradiance, vec3f(0.0), ray.ground);
-    }
-    sun_light[0] = vec4f(a.sun_direction, 0.0);
-    sun_light[1] = vec4f(light, 0.0);
 }
 
 @compute @workgroup_size(8, 8, 1)

@@ -76,19 +76,22 @@ def test_what_code_sets_shows_in_the_next_frame(device):
 
 def test_a_sun_set_from_code_is_one_bake_and_the_moved_scene_s_frame(device):
     """Three values set before a frame (a slider dragged): one bake, to the last; the
-    frame is that of the scene with its sun there, as ``render`` draws it."""
+    frame is that of the scene with its sun there, as ``render`` draws it with the
+    sky-view LUT (what a view whose sun moves takes: settings sky_march "auto")."""
     scene = ws.load_scene(REPO / "docs" / "scenes" / "sunrise.toml")
     view = _view(scene)
+    assert view.renderer.plan.cubemap.atmosphere.march == "lut"
+    lut = replace(view.renderer.settings, sky_march="lut")
     for elevation in (12.0, 18.0, 25.0):
         view.sun_elevation = elevation
     shown = _shown(view)
     assert view.sky_bakes == 1 and view.sun_elevation == 25.0
     moved = scene.with_sky(atmosphere=replace(scene.sky.atmosphere, sun_elevation=25.0))
-    expected = np.asarray(ws.render(scene=moved, time=0.0, size=SIZE))
+    expected = np.asarray(ws.render(scene=moved, time=0.0, size=SIZE, settings=lut))
     np.testing.assert_array_equal(shown, expected)
     view.sun_elevation = 40.0  # a snapshot takes what was asked, as a frame would
     moved = scene.with_sky(atmosphere=replace(scene.sky.atmosphere, sun_elevation=40.0))
-    expected = np.asarray(ws.render(scene=moved, time=1 / 60, size=SIZE))
+    expected = np.asarray(ws.render(scene=moved, time=1 / 60, size=SIZE, settings=lut))
     np.testing.assert_array_equal(np.asarray(view.snapshot()), expected)
     assert view.sky_bakes == 2
     with pytest.raises(ValueError):
@@ -143,3 +146,20 @@ def test_show_without_a_display_or_a_notebook_draws_offscreen(device, monkeypatc
         ws.show(size=(0, 10))
     with pytest.raises(TypeError):
         ws.show(scene="sunset")
+
+
+def test_a_sun_on_its_path_moves_with_the_view_s_time_until_a_key_moves_it(device):
+    """A scene's sun path moves the sun each frame with the view's clock; a sun key
+    then takes it off the path, a step from where the path had it, and it stays."""
+    path = {"sun_path_to": (30.0, 0.0), "sun_path_seconds": 1.0}
+    sky = ws.Sky(atmosphere=ws.Atmosphere(sun_elevation=0.0, **path), face_size=32)
+    view = _view(ws.Scene(sky=sky, spheres=(), floor=None))
+    assert view.animated()  # the sun moves: frames are drawn continuously
+    for frame in range(3):
+        _shown(view)
+        assert view.sun_elevation == pytest.approx(30.0 * frame / 60)
+    view._ask_sun("sun up")
+    _shown(view)
+    assert view.sun_elevation == pytest.approx(30.0 * 2 / 60 + 1.0)
+    _shown(view)
+    assert view.sun_elevation == pytest.approx(30.0 * 2 / 60 + 1.0)  # off its path

@@ -12,6 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..model.atmosphere import sun_on_path
 from ..model.camera import Camera
 from ..model.materials import sphere_materials
 from ..model.scene import SEED_SCENE, Scene
@@ -67,6 +68,7 @@ class SceneRenderer:
         faces: np.ndarray | None = None,
         use_cache: bool = True,
         plan: RenderPlan | None = None,
+        moving_sun: bool = False,
     ):
         self.device = device
         self.color_format = check_choice(color_format, "color_format", COLOR_FORMATS)
@@ -75,7 +77,13 @@ class SceneRenderer:
         srgb_target = self.color_format.endswith("-srgb")
         if plan is None:
             check_instance(scene, "scene", Scene)
-            plan = make_plan(scene, settings, clamped_in(scene.sky), srgb_target=srgb_target)
+            plan = make_plan(
+                scene,
+                settings,
+                clamped_in(scene.sky),
+                srgb_target=srgb_target,
+                moving_sun=moving_sun,
+            )
         else:
             check_instance(plan, "plan", RenderPlan)
             if plan.srgb_target != srgb_target:
@@ -87,6 +95,10 @@ class SceneRenderer:
         self.scene = scene
         self.settings = resolve_settings(settings, scene)
         self.plan = plan
+        self._moving_sun = moving_sun
+        # The path a frame's time moves the atmosphere's sun along (the plan's), or None:
+        # the sun stays where it is put (move_sun).
+        self.sun_path = plan.sun_path
         self.stats = RenderStats()
         self.draw_skybox = True
         self.cull_spheres = True
@@ -169,7 +181,11 @@ class SceneRenderer:
         frame's constants are the new plan's. Anything else needs a new renderer."""
         check_instance(scene, "scene", Scene)
         plan = make_plan(
-            scene, self.settings, clamped_in(scene.sky), srgb_target=self.plan.srgb_target
+            scene,
+            self.settings,
+            clamped_in(scene.sky),
+            srgb_target=self.plan.srgb_target,
+            moving_sun=self._moving_sun,
         )
         again = passes_to_run_again(self.plan, plan)
         self.scene, self.plan = scene, plan
@@ -262,6 +278,11 @@ class SceneRenderer:
 
         ``material`` (a preset name, "cycle" or 4 numbers) overrides every sphere's.
         """
+        if self.sun_path is not None:  # the sun where its path has it at ``time``
+            elevation, azimuth = sun_on_path(self.sun_path, time)
+            model = self.scene.sky.atmosphere
+            if (elevation, azimuth) != (model.sun_elevation, model.sun_azimuth):
+                self.move_sun(elevation, azimuth)
         width, height = self._size
         # Only a mesh sphere culls (the ray-cast proxy is one polygon): the test, and a
         # second bundle, are the mesh's alone.

@@ -36,6 +36,15 @@ def sun_direction(elevation: float, azimuth: float) -> tuple:
     return (math.sin(a) * math.cos(e), math.sin(e), -math.cos(a) * math.cos(e))
 
 
+def sun_on_path(path, time: float) -> tuple:
+    """The sun's (elevation, azimuth) at ``time`` seconds on ``path`` (Atmosphere.sun_path):
+    each angle linear from its start to its end over the path's seconds, held before and
+    after."""
+    (e0, a0), (e1, a1), seconds = path
+    f = min(max(float(time) / seconds, 0.0), 1.0)
+    return (e0 + (e1 - e0) * f, a0 + (a1 - a0) * f)
+
+
 def _non_negative(value, name: str, high: float = 1.0):
     return check_number(value, name, 0.0, high)
 
@@ -50,6 +59,10 @@ class Atmosphere:
     ``ground_albedo`` the ground's Lambertian albedo (Bevy's Earth: 0.3), lit by the sun
     and the sky, 0 a black ground.
     ``effects``: any subset of EFFECTS; each one left out is not built.
+    ``sun_path_to`` (elevation, azimuth) and ``sun_path_seconds``: the sun moves from
+    ``sun_path_from`` (by default the model's sun_elevation and sun_azimuth as it is made)
+    there over so many seconds of the scene's time, each angle linearly, and stays
+    (``sun_path``, ``sun_on_path``); moving the sun by its angles leaves the path.
     """
 
     sun_elevation: float = 30.0
@@ -68,6 +81,9 @@ class Atmosphere:
     sun_irradiance: float = 1.0
     sun_angular_radius: float = 0.004675
     effects: tuple = field(default=EFFECTS)
+    sun_path_to: tuple | None = None
+    sun_path_seconds: float = 0.0
+    sun_path_from: tuple | None = None
 
     def __post_init__(self):
         number = check_number
@@ -119,11 +135,41 @@ class Atmosphere:
         if len(set(effects)) != len(effects):
             raise ValueError("effects names an effect twice")
         set_(self, "effects", tuple(e for e in EFFECTS if e in effects))  # in one order
+        self._check_sun_path()
+
+    def _check_sun_path(self):
+        set_ = object.__setattr__
+        seconds = check_number(self.sun_path_seconds, "sun_path_seconds", 0.0, 1e7)
+        set_(self, "sun_path_seconds", seconds)
+        if self.sun_path_to is None:
+            if seconds or self.sun_path_from is not None:
+                raise ValueError(
+                    "sun_path_seconds and sun_path_from move the sun to sun_path_to: give it"
+                )
+            return
+        start = self.sun_path_from or (self.sun_elevation, self.sun_azimuth)
+        for name, angles in (("sun_path_from", start), ("sun_path_to", self.sun_path_to)):
+            angles = check_vector(angles, f"{name} (elevation, azimuth)", 2)
+            check_number(angles[0], f"{name}'s elevation", -90.0, 90.0)
+            check_number(angles[1], f"{name}'s azimuth", -360.0, 360.0)
+            set_(self, name, angles)
+        if not seconds:
+            raise ValueError(
+                "sun_path_to needs sun_path_seconds, the seconds the sun takes to get there"
+            )
 
     @property
     def sun(self) -> tuple:
         """The unit direction towards the sun."""
         return sun_direction(self.sun_elevation, self.sun_azimuth)
+
+    @property
+    def sun_path(self) -> tuple | None:
+        """((elevation, azimuth) at time 0, (elevation, azimuth) at the end, seconds), or
+        None for a sun that stays."""
+        if self.sun_path_to is None:
+            return None
+        return (self.sun_path_from, self.sun_path_to, self.sun_path_seconds)
 
     def has(self, effect: str) -> bool:
         """True when the scene asks for ``effect``."""

@@ -170,8 +170,10 @@ _SCHEMA = {
                 "ground_albedo",
                 "sun_irradiance",
                 "sun_angular_radius",
+                "sun_path_seconds",
             )
         },
+        "sun_path_to": (_check_vector(2), "sun_path_to"),
         "rayleigh_scattering": (_check_vector(3), "rayleigh_scattering"),
         "ozone_absorption": (_check_vector(3), "ozone_absorption"),
         "effects": (_check_effects, "effects"),

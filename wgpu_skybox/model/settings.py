@@ -32,6 +32,10 @@ REFLECTION_MODES = ("sharp", "footprint")  # footprint: the sky's mips at the pi
 METAL_FRESNEL_MODES = ("schlick", "split-sum")  # split-sum: Karis's DFG table, rough metals
 SPECULAR_AA_MODES = ("off", "variance")  # variance: roughness widened by the normal's spread
 DEPTH_FORMATS = ("depth24plus", "depth32float")
+# The atmosphere's sky in its cube: each texel's ray marched ("exact"), or the sky-view
+# LUT marched and the cube filled from it ("lut"); "auto" takes the LUT where the sun
+# moves (make_plan's moving_sun: a scene's sun path, a live view) and exact elsewhere.
+SKY_MARCH_MODES = ("auto", "exact", "lut")
 MAX_SUPERSAMPLE = 8
 # What one GPU invocation can loop over on lavapipe (65,535 iterations in all).
 MAX_PREFILTER_SAMPLES = 65000
@@ -220,6 +224,32 @@ class RenderSettings:
         study=(8, 16, 24, 32, 48, 64, 96, 128),
         quick=(8, 16, 32, 48, 64),
     )
+    sky_march: str = knob(
+        "auto",
+        "the atmosphere's sky: each cube texel's ray marched (exact), or a sky-view LUT "
+        "marched and the cube filled from it (lut: fast where the sun moves); auto takes "
+        "the LUT where the sun moves (a sun path, the window, the page, a live view)",
+        group="atmosphere",
+        choices=SKY_MARCH_MODES,
+        study=(),  # its rows are the sky-view LUT's (bench atmosphere)
+    )
+    sky_view_size: int = knob(
+        256,
+        "the sky-view LUT's width, its azimuths (its height half, rounded to even)",
+        group="atmosphere",
+        metavar="W",
+        study=(64, 128, 192, 256, 400),  # its rows take sky_march "lut" (bench/)
+        quick=(64, 256),
+        label="{n}x{half}",
+    )
+    sky_view_steps: int = knob(
+        32,
+        "the atmosphere's steps along each view ray of the sky-view LUT",
+        group="atmosphere",
+        metavar="N",
+        study=(8, 16, 32, 48),
+        quick=(8, 32),
+    )
     transmittance_size: int = knob(
         256,
         "the atmosphere's transmittance LUT width (its height a quarter)",
@@ -261,6 +291,7 @@ class RenderSettings:
             ("checker", CHECKER_MODES),
             ("sun_edge", SUN_EDGE_MODES),
             ("sun_disc", SUN_DISC_MODES),
+            ("sky_march", SKY_MARCH_MODES),
             ("reflections", REFLECTION_MODES),
             ("metal_fresnel", METAL_FRESNEL_MODES),
             ("specular_aa", SPECULAR_AA_MODES),
@@ -284,6 +315,8 @@ class RenderSettings:
             # the numbers would be short, not slow.
             ("prefilter_samples", 1, MAX_PREFILTER_SAMPLES),
             ("atmosphere_steps", 1, 4096),
+            ("sky_view_size", 4, 4096),
+            ("sky_view_steps", 1, 4096),
             ("transmittance_size", 4, 4096),
             ("transmittance_steps", 1, 4096),
             ("multiscatter_size", 2, 1024),
@@ -381,7 +414,9 @@ def study_row(name: str) -> str:
 def study_label(name: str, value) -> str:
     """How the study's rows write ``value`` of knob ``name`` ("256x64", "16 samples")."""
     label = _knob(name).metadata["label"]
-    return label.format(n=value, quarter=value // 4 if isinstance(value, int) else value)
+    whole = isinstance(value, int)
+    half = max(2, 2 * (value // 4)) if whole else value  # an even half (the sky-view LUT)
+    return label.format(n=value, quarter=value // 4 if whole else value, half=half)
 
 
 # Which sky each knob that belongs to a sky applies to, by kind (sky_kind). A kind listed

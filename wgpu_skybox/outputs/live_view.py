@@ -59,7 +59,8 @@ class LiveView:
         self.context = canvas.get_context("wgpu")
         fmt = color_format or self.context.get_preferred_format(self.device.adapter)
         self.context.configure(device=self.device, format=fmt, usage=_surface_usage())
-        self.renderer = SceneRenderer(self.device, fmt, scene, settings)
+        # Its sun moves (keys, setters): the plan takes the sky-view LUT where it may.
+        self.renderer = SceneRenderer(self.device, fmt, scene, settings, moving_sun=True)
         self._material = material
         self.clock = FrameClock(realtime)
         self.frames_drawn = 0
@@ -160,6 +161,9 @@ class LiveView:
                 self._save(texture, view)
             elif i + 1 == len(pending) or pending[i + 1] == "save":  # the last of a run
                 self._move_sun(step)
+        if any(step != "save" for step in pending):  # the sky is there: the title says so
+            self._note = f"sun {self.sun_elevation:g} deg"
+            self._update_mode()
         self.renderer.render(view)
         self.frames_drawn += 1
         self.clock.advance()
@@ -214,6 +218,8 @@ class LiveView:
         if self.renderer.atmosphere is None:
             self._note = 'no sun to move: only an atmosphere\'s ([sky] model = "atmosphere")'
             return
+        if self.renderer.sun_path is not None:  # from where its path has it now
+            self._sun_asked = self.sun_elevation
         elevation = stepped_elevation(self._sun_asked, action)
         if elevation == self._sun_asked:
             self._note = f"sun {elevation:g} deg, its {'highest' if elevation > 0 else 'lowest'}"
@@ -221,9 +227,11 @@ class LiveView:
         self._ask_sun_at(elevation)
 
     def _ask_sun_at(self, elevation: float) -> None:
+        # A sun moved by hand leaves its path (a scene's sun_path_to): it stays put.
+        self.renderer.sun_path = None
         self._sun_asked = elevation
         self._pending.append(elevation)
-        self._note = f"sun {elevation:g} deg"
+        self._note = f"sun {elevation:g} deg · sky: updating"
         self._changed()
 
     def animated(self) -> bool:
@@ -234,7 +242,7 @@ class LiveView:
         scene = self.renderer.scene
         if self._material is not None:
             scene = scene.with_material(self._material)
-        moving = not make_plan(scene, self.renderer.settings).static
+        moving = not make_plan(scene, self.renderer.settings, moving_sun=True).static
         return moving and not self.clock.paused
 
     def _update_mode(self) -> None:

@@ -28,6 +28,9 @@ class AtmospherePlan:
     # True: the sun's disc is baked into the cube (settings.sun_disc "baked"); else the
     # cube holds the sky alone and the scene's passes draw the disc.
     disc_in_cube: bool = False
+    # "exact": each cube texel's ray marched; "lut": the sky-view LUT marched, the cube
+    # filled from it (settings.sky_march, resolved by make_plan).
+    march: str = "exact"
 
     @property
     def luts(self) -> tuple:
@@ -43,8 +46,22 @@ _PARAMETERS = BindingPlan(1, "atmosphere parameters", "uniform")
 _TILED = {"tile_origin": "atmosphere parameters", "storage_format": "rgba16float"}
 
 
-def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: str, cube_bytes: int):
-    """The compute passes that build ``model``'s sky into a cube of ``face_size``."""
+def sky_view_size(width: int) -> tuple:
+    """The sky-view LUT's (width, height): its height half its width, rounded to even so
+    that the horizon falls between two rows (shaders/atmosphere_sky_view.wgsl)."""
+    return (width, max(2, 2 * (width // 4)))
+
+
+def atmosphere_plan(
+    model: Atmosphere,
+    settings,
+    face_size: int,
+    cube_format: str,
+    cube_bytes: int,
+    march: str = "exact",
+):
+    """The compute passes that build ``model``'s sky into a cube of ``face_size``;
+    ``march`` "lut" marches the sky-view LUT and fills the cube from it."""
     flags = (
         ("use_rayleigh", int(model.has("rayleigh"))),
         ("use_mie", int(model.has("mie"))),
@@ -129,50 +146,97 @@ def atmosphere_plan(model: Atmosphere, settings, face_size: int, cube_format: st
             )
         )
     ground = "atmosphere_ground_lit" if lit_ground else "atmosphere_ground_black"
-    passes.append(
-        ComputePassPlan(
-            name="sky bake",
-            shader=(
-                "cube_grid",
-                "storage_out",
-                "atmosphere",
-                scattering,
-                ground,
-                "atmosphere_march",
-                "atmosphere_sky",
-            ),
-            entry="cs_atmosphere",
-            constants=(
-                *flags,
-                ("sun_disc", int(model.has("sun_disc"))),
-                ("disc_in_cube", int(disc_in_cube)),
-                ("view_steps", settings.atmosphere_steps),
-                ("largest", LARGEST[cube_format]),
-            ),
-            target="cube",
-            size=(face_size, face_size),
-            steps=f"{settings.atmosphere_steps} steps a texel",
-            memory_bytes=cube_bytes,
-            bindings=(
-                BindingPlan(0, "cube grid", "uniform"),
-                _PARAMETERS,
-                *_READS_TRANSMITTANCE,
-                *reads_multiple,
-                *((BindingPlan(6, "ground irradiance LUT", "texture"),) if lit_ground else ()),
-                BindingPlan(9, "sky cube map", "storage", 0),
-                BindingPlan(10, "sun light", "buffer out"),
-            ),
-            again="sun",
-            steps_per_texel=6 * settings.atmosphere_steps,
-            tile_origin="atmosphere parameters",
-            storage_format=cube_format,
-        )
+    view = (scattering, ground, "atmosphere_march", "atmosphere_view")
+    reads_luts = (
+        *_READS_TRANSMITTANCE,
+        *reads_multiple,
+        *((BindingPlan(6, "ground irradiance LUT", "texture"),) if lit_ground else ()),
     )
+    writes_cube = (
+        BindingPlan(9, "sky cube map", "storage", 0),
+        BindingPlan(10, "sun light", "buffer out"),
+    )
+    sun_constants = (("sun_disc", int(model.has("sun_disc"))), ("largest", LARGEST[cube_format]))
+    if march == "lut":
+        size = sky_view_size(settings.sky_view_size)
+        passes += [
+            ComputePassPlan(
+                name="sky-view LUT",
+                shader=("atmosphere", *view, "atmosphere_sky_view"),
+                entry="cs_sky_view",
+                constants=(*flags, *sun_constants, ("view_steps", settings.sky_view_steps)),
+                target="sky view",
+                size=size,
+                steps=f"{settings.sky_view_steps} steps a texel",
+                memory_bytes=size[0] * size[1] * LUT_TEXEL_BYTES,
+                bindings=(_PARAMETERS, BindingPlan(2, "sky-view LUT", "storage"), *reads_luts),
+                again="sun",
+                steps_per_texel=settings.sky_view_steps,
+                **_TILED,
+            ),
+            ComputePassPlan(
+                name="sky fill",
+                shader=(
+                    "cube_grid",
+                    "storage_out",
+                    "atmosphere",
+                    *view,
+                    "atmosphere_sky_view",
+                    "atmosphere_sky_fill",
+                ),
+                entry="cs_sky_fill",
+                # view_steps: the one march it makes, along the sun (its light)
+                constants=(*flags, *sun_constants, ("view_steps", settings.atmosphere_steps)),
+                target="cube",
+                size=(face_size, face_size),
+                steps="a lookup a texel",
+                memory_bytes=cube_bytes,
+                bindings=(
+                    BindingPlan(0, "cube grid", "uniform"),
+                    _PARAMETERS,
+                    *reads_luts,
+                    BindingPlan(7, "sky-view LUT", "texture"),
+                    *writes_cube,
+                ),
+                again="sun",
+                steps_per_texel=6,
+                tile_origin="atmosphere parameters",
+                storage_format=cube_format,
+            ),
+        ]
+    else:
+        passes.append(
+            ComputePassPlan(
+                name="sky bake",
+                shader=("cube_grid", "storage_out", "atmosphere", *view, "atmosphere_sky"),
+                entry="cs_atmosphere",
+                constants=(
+                    *flags,
+                    *sun_constants,
+                    ("disc_in_cube", int(disc_in_cube)),
+                    ("view_steps", settings.atmosphere_steps),
+                ),
+                target="cube",
+                size=(face_size, face_size),
+                steps=f"{settings.atmosphere_steps} steps a texel",
+                memory_bytes=cube_bytes,
+                bindings=(
+                    BindingPlan(0, "cube grid", "uniform"),
+                    _PARAMETERS,
+                    *reads_luts,
+                    *writes_cube,
+                ),
+                again="sun",
+                steps_per_texel=6 * settings.atmosphere_steps,
+                tile_origin="atmosphere parameters",
+                storage_format=cube_format,
+            )
+        )
     luts = tuple(
         ResourcePlan(p.name, "texture", p.size, LUT_FORMAT) for p in passes if p.target != "cube"
     )
     return AtmospherePlan(
-        model=model, passes=tuple(passes), resources=luts, disc_in_cube=disc_in_cube
+        model=model, passes=tuple(passes), resources=luts, disc_in_cube=disc_in_cube, march=march
     )
 
 

@@ -412,9 +412,15 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
         sun_light = "sun light" if cube.layout == "atmosphere" else "no sun light"
         if sun_light == "no sun light":  # the sun light of a sky without one: nothing
             resources.append(ResourcePlan("no sun light", "buffer", bytes=SUN_LIGHT_BYTES))
-        groups = -(-size // WORKGROUP)
+        # From level 0, or from a coarser level of the radiance chain where the plan
+        # asks (a moving sun's: order-2 harmonics do not see the texels' size).
+        source, level, n, grid_name = sampled, 0, size, "cube grid"
+        if cube.irradiance_level:
+            level, n = cube.irradiance_level, mip_size(size, cube.irradiance_level)
+            source, grid_name = RADIANCE_MIPS, f"radiance {level} grid"
+        groups = -(-n // WORKGROUP)
         resources += [
-            ResourcePlan("irradiance partial sums", "buffer", bytes=partial_sum_bytes(size)),
+            ResourcePlan("irradiance partial sums", "buffer", bytes=partial_sum_bytes(n)),
             ResourcePlan("irradiance", "buffer", bytes=IRRADIANCE_BYTES, given=True),
         ]
         steps += [
@@ -423,11 +429,11 @@ def sky_build(cube, atmosphere=None, parameters=None) -> SkyBuild:
                 shader=("cube_grid", "irradiance"),
                 entry="cs_irradiance_partials",
                 bindings=(
-                    BindingPlan(0, "cube grid", "uniform"),
-                    BindingPlan(4, sampled, "layers", 0),
+                    BindingPlan(0, grid_name, "uniform"),
+                    BindingPlan(4, source, "layers", level),
                     BindingPlan(5, "irradiance partial sums", "buffer out"),
                 ),
-                size=(size, size),
+                size=(n, n),
             ),
             ComputePassPlan(
                 name="irradiance total",

@@ -35,13 +35,17 @@ def make_plan(
     clamped: int = 0,
     *,
     srgb_target: bool = False,
+    moving_sun: bool = False,
 ) -> RenderPlan:
     """Derive the render plan of ``scene`` under ``settings`` (None: the scene's default,
     settings.default_quality). ``clamped``: how many
     negative values the sky's HDR images hold (skies.images.clamped_values, read by
     whoever decodes them), said in the plan; the plan itself never decodes an image.
     ``srgb_target``: the frame is drawn into an -srgb format (a canvas's preferred one),
-    which gets the same bytes as a plain target through the output pass."""
+    which gets the same bytes as a plain target through the output pass.
+    ``moving_sun``: whoever draws it moves the atmosphere's sun (a window, the page, a
+    live view): settings.sky_march "auto" then takes the sky-view LUT, as it does for a
+    scene whose sun follows a path."""
     check_instance(scene, "scene", Scene)
     settings = resolve_settings(settings, scene)
     check_knobs_apply(scene.sky, settings)  # each knob does what it says for this sky
@@ -114,7 +118,10 @@ def make_plan(
     if environment == "cube":  # a sky sampled from a cube: the skybox pass needs it
         light = bool(lit) or sun is not None or auto_exposure
         reflections = (footprint, rough and settings.metal_fresnel == "split-sum")
-        cubemap = _cubemap(scene.sky, settings, mip_levels, color, light, clamped, reflections)
+        march = _sky_march(scene.sky, settings, moving_sun)
+        cubemap = _cubemap(
+            scene.sky, settings, mip_levels, color, light, clamped, reflections, march
+        )
         cubemap = replace(cubemap, sun_drawn=sun is not None)
 
     raycast = settings.sphere == "analytic"
@@ -150,6 +157,13 @@ def make_plan(
 
     animated = any(s.animated for s in scene.spheres)
     per_frame = context.camera_per_frame + (("materials",) if animated else ())
+    # A sun on a path moves with the frame's time: each frame puts it where the path has
+    # it (the sky's steps that read the sun run again when it moved).
+    sun_path = None
+    if cubemap is not None and cubemap.atmosphere is not None:
+        sun_path = cubemap.atmosphere.model.sun_path
+    if sun_path is not None:
+        per_frame += ("sun",)
     if any("re-render" in p.per_frame for p in passes):
         per_frame += ("probes",)
     first_probe = len(sky_spheres)
@@ -188,6 +202,7 @@ def make_plan(
         passes=passes,
         per_frame=per_frame,
         static=not per_frame,
+        sun_path=sun_path,
         probe_sizes=tuple(s.probe_size for s in probe_spheres),
         sphere_mesh=sphere_mesh,
         triangles_per_frame=sum(p.triangles for p in passes),
@@ -209,13 +224,42 @@ def _horizon_cos(model) -> float:
     return -math.sqrt(height * (2.0 * radius + height)) / (radius + height)
 
 
+# The face size a moving sun's irradiance is projected from (CubemapPlan.irradiance_level).
+MOVING_IRRADIANCE_FACE = 32
+
 # The split sum's DFG table: texels a side (n.v by roughness; both smooth, so a small
 # table holds them to half-float precision under bilinear lookup).
 DFG_SIZE = 64
 
 
+def _sky_march(sky, settings, moving_sun: bool) -> str:
+    """How the atmosphere's sky is made ("exact" or "lut", settings.sky_march): "auto"
+    takes the sky-view LUT where the sun moves (the LUT draws the disc per pixel, so a
+    disc baked into the cube is marched exactly)."""
+    if sky.layout != "atmosphere":
+        return "exact"
+    march = settings.sky_march
+    baked = sky.atmosphere.has("sun_disc") and settings.sun_disc == "baked"
+    if march == "lut" and baked:
+        raise ValueError(
+            'sky_march "lut" leaves the sun\'s disc to be drawn per pixel: leave out '
+            'sun_disc "baked", or take sky_march "exact"'
+        )
+    if march == "auto":
+        moves = moving_sun or sky.atmosphere.sun_path is not None
+        march = "lut" if moves and not baked else "exact"
+    return march
+
+
 def _cubemap(
-    sky, settings, mip_levels: int, color: str, irradiance: bool, clamped: int, reflections
+    sky,
+    settings,
+    mip_levels: int,
+    color: str,
+    irradiance: bool,
+    clamped: int,
+    reflections,
+    march: str = "exact",
 ):
     """The sky's cube map: its format, and how it is made (baked, cut from images,
     converted from a panorama, or computed from the atmosphere). ``reflections``:
@@ -233,7 +277,7 @@ def _cubemap(
 
         cube_bytes = 6 * cube_texels(sky.face_size, mip_levels) * TEXEL_BYTES[texel_format]
         atmosphere = atmosphere_plan(
-            sky.atmosphere, settings, sky.face_size, texel_format, cube_bytes
+            sky.atmosphere, settings, sky.face_size, texel_format, cube_bytes, march
         )
         images = False
     cube = CubemapPlan(
@@ -259,6 +303,11 @@ def _cubemap(
         footprint=footprint,
         dfg_size=DFG_SIZE if dfg else 0,
     )
+    if march == "lut" and irradiance and cube.radiance_levels:
+        # A moving sun's irradiance, each time it moves, from a level of MOVING_IRRADIANCE_FACE
+        # texels a side: 1/64 of face 256's texels, E(n) within 0.2 % (tests/gpu/test_sky_view.py).
+        level = max(0, sky.face_size.bit_length() - MOVING_IRRADIANCE_FACE.bit_length())
+        cube = replace(cube, irradiance_level=level)
     parameters = None
     if atmosphere is not None:
         parameters = tuple(float(v) for v in parameter_block(atmosphere.model))

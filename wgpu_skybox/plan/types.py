@@ -12,7 +12,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 from ..model.settings import knobs_for
-from ..skies.texels import TEXEL_BYTES, cube_texels
+from ..skies.texels import TEXEL_BYTES, cube_texels, mip_size
 from .pipeline_state import PipelineSpec
 
 
@@ -36,6 +36,9 @@ class CubemapPlan:
     # footprint (``footprint``: the scene's passes bind it).
     radiance_levels: int = 0
     footprint: bool = False
+    # Above 0: the irradiance projected from this level of the radiance chain (a moving
+    # sun's, MOVING_IRRADIANCE_FACE texels a side), else from the cube's level 0.
+    irradiance_level: int = 0
     # Above 0: the split sum's DFG table of rough metals, dfg_size x dfg_size texels.
     dfg_size: int = 0
     # True: the texels are display (sRGB-encoded) values, decoded to linear light when
@@ -131,6 +134,9 @@ class RenderPlan:
     passes: tuple
     per_frame: tuple  # what a frame writes before it draws
     static: bool  # True: nothing changes with time, draw on demand
+    # The atmosphere's sun path (model.atmosphere.Atmosphere.sun_path) a frame's time
+    # moves the sun along ("sun" in per_frame), or None.
+    sun_path: tuple | None = None
     probe_sizes: tuple = ()  # the face size of each sphere's own cube map
     sphere_mesh: tuple | None = None  # (vertices, triangles) of the one sphere mesh
     triangles_per_frame: int = 0  # the probes' six faces included
@@ -237,6 +243,9 @@ class RenderPlan:
             "passes": passes,
             "per_frame": list(self.per_frame),
             "static": self.static,
+            "sun_path": [list(self.sun_path[0]), list(self.sun_path[1]), self.sun_path[2]]
+            if self.sun_path
+            else None,
             "triangles_per_frame": self.triangles_per_frame,
             "tone_map": list(self.tone_map) if self.tone_map else None,
             "dither": self.dither,
@@ -310,7 +319,11 @@ class RenderPlan:
             if c.dfg_size:
                 made += f", a {c.dfg_size}x{c.dfg_size} DFG table"
             if c.irradiance:
-                made += ", irradiance as order-2 spherical harmonics (on the GPU)"
+                made += ", irradiance as order-2 spherical harmonics (on the GPU"
+                if c.irradiance_level:
+                    n = mip_size(c.size, c.irradiance_level)
+                    made += f", from the radiance chain's {n}x{n} level: the sun moves"
+                made += ")"
             lines.append(
                 f"cubemap: 6 x {c.size}x{c.size} {c.format}, {made}, "
                 f"{c.memory_bytes / 2**20:.2f} MiB"
@@ -337,6 +350,7 @@ class RenderPlan:
                         f"  atmosphere pass {p.name}: {where}{width}x{height}, {p.steps}, "
                         f"{p.memory_bytes / 2**20:.2f} MiB, {again}"
                     )
+                lines.append("  " + _march_line(c.atmosphere))
                 if c.atmosphere.model.has("sun_disc"):
                     model = c.atmosphere.model
                     line = _sun_disc_line(model, c.size, c.format, c.sun_drawn)
@@ -448,3 +462,25 @@ def _without_negative_zero(value):
     if isinstance(value, (list, tuple)):
         return [_without_negative_zero(item) for item in value]
     return value
+
+
+def _march_line(atmosphere) -> str:
+    """What the plan says of how the atmosphere's sky is made, and why."""
+    path = atmosphere.model.sun_path
+    moves = ""
+    if path is not None:
+        (e0, a0), (e1, a1), seconds = path
+        moves = (
+            f"; the sun moves from ({e0:g}, {a0:g}) to ({e1:g}, {a1:g}) deg over "
+            f"{seconds:g} s, each frame where its time has it"
+        )
+    if atmosphere.march == "lut":
+        return (
+            "sky: the sky-view LUT marched, the cube filled from it by lookup (the sun "
+            f"moves: a sky-view LUT is far fewer rays than the cube; sky_march exact "
+            f"marches every texel){moves}"
+        )
+    return (
+        "sky: every cube texel's ray marched (exact; where the sun moves, sky_march auto "
+        f"takes the sky-view LUT){moves}"
+    )

@@ -85,7 +85,7 @@ def web_settings(settings: RenderSettings | None, scene: Scene = SEED_SCENE) -> 
 def site_data(scene: Scene = SEED_SCENE, settings: RenderSettings | None = None) -> dict:
     """The contents of scene.json: everything the page builds and animates from."""
     settings = web_settings(settings, scene)
-    plan = make_plan(scene, settings)
+    plan = make_plan(scene, settings, moving_sun=True)  # its keys move the sun
     plan_json = plan.to_json()
     for entry, planned in zip(plan_json["passes"], plan.passes):
         state = planned.state
