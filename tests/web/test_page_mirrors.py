@@ -23,7 +23,7 @@ from wgpu_skybox.gpu.compute import uniform_words
 from wgpu_skybox.gpu.executor import drawn
 from wgpu_skybox.gpu.frame_bindings import outside_spheres
 from wgpu_skybox.model import controls
-from wgpu_skybox.model.atmosphere import EFFECTS, Atmosphere, sun_direction
+from wgpu_skybox.model.atmosphere import EFFECTS, Atmosphere, sun_direction, sun_on_path
 from wgpu_skybox.model.camera import Camera, _cross, _unit, look_at, orbit_eye, perspective
 from wgpu_skybox.model.materials import PRESETS, cycle_material, material_at, sphere_materials
 from wgpu_skybox.model.scene import CameraRig, Floor, Scene, Sky, Sphere
@@ -256,6 +256,13 @@ def _sun_direction(rng):
     return [elevation, azimuth], list(sun_direction(elevation, azimuth))
 
 
+def _sun_on_path(rng):
+    path = [[float(rng.uniform(-90, 90)), float(rng.uniform(-360, 360))] for _ in range(2)]
+    path.append(float(rng.choice([rng.uniform(0.01, 100), 1e-3, 1e7])))
+    time = float(rng.choice([rng.uniform(-10, 200), 0.0, path[2]]))
+    return [path, time], list(sun_on_path(path, time))
+
+
 def _mip_size(rng):
     size, level = int(rng.integers(1, 4097)), int(rng.integers(0, 15))
     return [size, level], mip_size(size, level)
@@ -439,6 +446,7 @@ CASES = {
     "OrbitControl": _orbit_control,
     "steppedElevation": _stepped_elevation,
     "sunDirection": _sun_direction,
+    "sunOnPath": _sun_on_path,
     "mipSize": _mip_size,
     "cycleMaterial": _cycle_material,
     "materialAt": _material_at,

@@ -800,6 +800,49 @@ def test_the_atmosphere_on_the_page_is_the_desktop_s_and_its_sun_keys_move_it(br
     _check_clean(log, server)
 
 
+def test_a_sun_path_moves_the_page_s_sun_and_quick_keys_merge_into_one_move(browser, site):
+    """The page follows a scene's sun path with its clock; a sun key takes the sun off
+    it, and presses that come while the sky is made again merge into one move to the last
+    sun asked, the status saying "sky: updating" meanwhile."""
+    from wgpu_skybox import Scene, Sky
+    from wgpu_skybox.model.atmosphere import Atmosphere
+
+    path = {"sun_path_to": (20.0, 0.0), "sun_path_seconds": 2.0}
+    sky = Sky(atmosphere=Atmosphere(sun_elevation=0.0, **path), face_size=64)
+    scene = Scene(sky=sky, spheres=(), floor=None)
+    assert site_data(scene)["plan"]["sun_path"] == [[0.0, 0.0], [20.0, 0.0], 2.0]
+    server = site(scene)
+    page, log = _page(browser, server)
+    assert _state(page)["animated"]  # the sun moves: frames are drawn continuously
+    _wait(page, lambda s: s["sunElevation"] > 0.0, "the sun on its path", timeout=60)
+    page.keyboard.press(" ")  # paused: the clock, and so the path, hold
+    page.evaluate(
+        """() => {
+        window.statuses = [];
+        const status = document.getElementById("status");
+        new MutationObserver(() => window.statuses.push(status.textContent)).observe(
+          status, { childList: true, characterData: true, subtree: true });
+      }"""
+    )
+    before = _wait(page, lambda s: not s["skyUpdating"], "the path's last move")
+    for _ in range(5):
+        page.keyboard.press(".")
+    after = _wait(
+        page,
+        lambda s: (
+            abs(s["sunElevation"] - before["sunElevation"] - 5) < 1e-9 and not s["skyUpdating"]
+        ),
+        "five degrees up",
+        timeout=90,
+    )
+    assert 1 <= after["skyMoves"] - before["skyMoves"] < 5  # merged: fewer moves than keys
+    assert any("sky: updating" in text for text in page.evaluate("() => window.statuses"))
+    page.keyboard.press(" ")  # running again: off its path, the sun stays
+    time.sleep(0.5)
+    assert _state(page)["sunElevation"] == after["sunElevation"]
+    _check_clean(log, server)
+
+
 def test_auto_exposure_on_the_page_is_the_desktop_s_and_follows_the_sun(browser, site):
     """exposure = "auto" with no surface lit by the sky (a mirror, no floor): the
     irradiance is built for the tone map alone, which reads it on the browser's GPU from

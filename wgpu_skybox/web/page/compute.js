@@ -3,7 +3,7 @@
 // passes, copies into the sRGB format. Nothing here knows which sky it builds.
 
 import { fetchSiteFile, PageError } from "./errors.js";
-import { mipSize, steppedElevation, sunDirection } from "./maths.js";
+import { mipSize, sunDirection } from "./maths.js";
 import { stepsReading, uniformWords } from "./packing.js";
 import { checkedModule } from "./gpu.js";
 
@@ -100,16 +100,14 @@ export class SkyCube {
     this.device.queue.writeTexture({ texture }, bytes, { bytesPerRow: row, rowsPerImage: texels.height }, [texels.width, texels.height, texels.layers]);
   }
 
-  // "sun up" or "sun down": the plan's sun moved, the atmosphere's parameters written
-  // again, and the steps that read them (and what those rewrite) run again, into the
-  // same textures. False where the sun is at its limit already.
-  async moveSun(action) {
+  // The sun moved to ``elevation`` and ``azimuth`` (degrees): the plan's sun moved, the
+  // atmosphere's parameters written again, and the steps that read them (and what those
+  // rewrite) run again, into the same textures.
+  async moveSunTo(elevation, azimuth = this.atmosphere.sun_azimuth) {
     const model = this.atmosphere;
-    const elevation = steppedElevation(model.sun_elevation, action, this.data.controls.sun_step);
-    if (elevation === model.sun_elevation) return false;
     const name = "atmosphere parameters";
     const parameters = this.resource(name);
-    const sun = sunDirection(elevation, model.sun_azimuth);
+    const sun = sunDirection(elevation, azimuth);
     const floats = [...parameters.floats];
     floats.splice(this.data.atmosphere.sun_offset, 3, ...sun);
     parameters.floats = floats;
@@ -119,7 +117,7 @@ export class SkyCube {
     // The sky is there: the plan's data now says the new sun, the model's and the
     // frame's (scene.sun), in the task that shows it.
     model.sun_elevation = elevation;
+    model.sun_azimuth = azimuth;
     this.data.scene.sun = sun;
-    return true;
   }
 }

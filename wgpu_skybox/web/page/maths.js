@@ -149,6 +149,14 @@ export function steppedElevation(elevation, action, step) {
   return Math.min(90, Math.max(-90, elevation + (action === "sun up" ? step : -step)));
 }
 
+// The sun's [elevation, azimuth] at `time` seconds on its path [start, end, seconds]:
+// each angle linear from start to end, held before and after.
+export function sunOnPath(path, time) {
+  const [[e0, a0], [e1, a1], seconds] = path;
+  const f = Math.min(Math.max(time / seconds, 0), 1);
+  return [e0 + (e1 - e0) * f, a0 + (a1 - a0) * f];
+}
+
 // The unit direction towards the sun from its angles in degrees (azimuth 0 along -Z).
 export function sunDirection(elevation, azimuth) {
   const [e, a] = [(elevation * Math.PI) / 180, (azimuth * Math.PI) / 180];

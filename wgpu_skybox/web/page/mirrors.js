@@ -24,6 +24,7 @@ export const MIRRORS = {
   OrbitControl: "wgpu_skybox.model.controls.OrbitControl",
   steppedElevation: "wgpu_skybox.model.controls.stepped_elevation",
   sunDirection: "wgpu_skybox.model.atmosphere.sun_direction",
+  sunOnPath: "wgpu_skybox.model.atmosphere.sun_on_path",
   mipSize: "wgpu_skybox.skies.texels.mip_size",
   // scene.js: the metals, what moves, the spheres, which draws a drawing holds
   cycleMaterial: "wgpu_skybox.model.materials.cycle_material",

@@ -3,7 +3,7 @@
 // A failure goes to the page's onError (mount.js): the generated page shows it.
 
 import { PageError, checkNumber } from "./errors.js";
-import { OrbitControl, cameraAt, cameraMatrices } from "./maths.js";
+import { OrbitControl, cameraAt, cameraMatrices, steppedElevation, sunOnPath } from "./maths.js";
 import { toBase64 } from "./packing.js";
 import { readTexture } from "./gpu.js";
 import { SceneRenderer } from "./renderer.js";
@@ -185,6 +185,7 @@ export class Page {
     const [width, height] = [this.canvas.width, this.canvas.height];
     if (width < 1 || height < 1) return;
     const time = this.time();
+    await this.followSun(time);
     const camera = this.control.camera(time);
     this.renderer.resize(width, height);
     this.renderer.update(camera, sphereMaterials(this.data, time, this.material), time);
@@ -208,8 +209,55 @@ export class Page {
     let rate = this.fps.value === null ? "…" : `${this.fps.value.toFixed(0)} fps`;
     if (this.paused) rate = "paused";
     else if (!this.animated()) rate = "still (drawn on demand)";
-    const sun = this.shared.atmosphere ? ` · sun ${this.shared.atmosphere.sun_elevation}°` : "";
+    let sun = this.shared.atmosphere ? ` · sun ${this.shared.atmosphere.sun_elevation}°` : "";
+    if (this.sunMoving) sun += ` · sky: updating to ${this.sunAsked}°`;
     if (this.status) this.status.textContent = `wgpu-skybox · ${rate} · ${metal}${sun} · ${this.canvas.width}×${this.canvas.height}`;
+  }
+
+  // A sun on its path (plan.sun_path) put where it is at `time`, until a key moves it.
+  followSun(time) {
+    const path = this.data.plan.sun_path;
+    if (!path || this.sunByHand) return Promise.resolve();
+    return this.moveSky(...sunOnPath(path, time));
+  }
+
+  // The sky made again for a moved sun (its steps that read the sun, compute.js), one
+  // move after another: a snapshot's frame draws with its own sun, whatever the live
+  // frames ask in between.
+  moveSky(elevation, azimuth) {
+    const move = (this.skyQueue ?? Promise.resolve()).then(async () => {
+      const model = this.shared.atmosphere;
+      if (elevation === model.sun_elevation && (azimuth ?? model.sun_azimuth) === model.sun_azimuth) return;
+      await this.shared.moveSunTo(elevation, azimuth);
+      this.skyMoves = (this.skyMoves ?? 0) + 1;
+      // What the probes see has changed: each renderer draws its probes' faces again.
+      for (const renderer of [this.renderer, this.offscreen]) if (renderer) renderer.probesStale = true;
+    });
+    this.skyQueue = move.catch(() => {}); // a failed move is its caller's to report
+    return move;
+  }
+
+  // A sun key: the sun asked a step further from the last asked (the first from where
+  // it is, off its path if it had one). Presses that come while the sky is updating
+  // merge: when it is done, one move to the last sun asked.
+  askSun(action) {
+    const model = this.shared.atmosphere;
+    const from = this.sunByHand ? this.sunAsked : model.sun_elevation;
+    this.sunByHand = true;
+    this.sunAsked = steppedElevation(from, action, this.data.controls.sun_step);
+    if (this.sunMoving) return;
+    this.sunMoving = (async () => {
+      while (this.sunAsked !== model.sun_elevation) {
+        this.showStatus();
+        await this.moveSky(this.sunAsked);
+        this.requestDraw();
+      }
+    })()
+      .catch((error) => this.fail(error))
+      .finally(() => {
+        this.sunMoving = null;
+        this.showStatus();
+      });
   }
 
   listen() {
@@ -257,16 +305,8 @@ export class Page {
       else if (action === "pause") this.paused = !this.paused;
       else if (action === "reset camera") this.control.reset();
       else if (action === "hide status") this.options.onHideStatus?.();
-      else if (action.startsWith("sun ") && this.shared.atmosphere) {
-        // One move after another: each key's bake starts from the last one's sun.
-        this.sunMoves = (this.sunMoves ?? Promise.resolve()).then(async () => {
-          if (!(await this.shared.moveSun(action))) return;
-          // What the probes see has changed: each renderer draws its probes' faces again.
-          for (const renderer of [this.renderer, this.offscreen]) if (renderer) renderer.probesStale = true;
-          this.showStatus();
-          this.requestDraw();
-        }).catch((error) => this.fail(error));
-      } else return;
+      else if (action.startsWith("sun ") && this.shared.atmosphere) this.askSun(action);
+      else return;
       event.preventDefault();
       this.showStatus();
       this.requestDraw();
@@ -326,6 +366,8 @@ export class Page {
       drawn: this.drawn,
       canvas: [this.canvas.width, this.canvas.height],
       sunElevation: this.shared.atmosphere?.sun_elevation ?? null,
+      skyMoves: this.skyMoves ?? 0, // the sky made again for a moved sun, however many asks
+      skyUpdating: Boolean(this.sunMoving),
     };
   }
 
@@ -337,6 +379,7 @@ export class Page {
     checkNumber(height, "height", 1, limit);
     this.offscreen ??= new SceneRenderer(this.shared, "rgba8unorm");
     const texture = this.device.createTexture({ label: "snapshot colour", size: [width, height], format: "rgba8unorm", usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+    await this.followSun(time);
     this.offscreen.resize(width, height);
     this.offscreen.update(cameraAt(this.data.scene.camera, time), sphereMaterials(this.data, time), time);
     const encoder = this.device.createCommandEncoder({ label: "snapshot encoder" });

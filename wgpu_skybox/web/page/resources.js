@@ -91,10 +91,10 @@ export class Shared {
     this.skyEnvironment = this.environmentBindGroup(this.cube.createView({ dimension: "cube", arrayLayerCount: 6 }), "sky environment");
   }
 
-  // "sun up" or "sun down" on the atmosphere's sky: its steps that read the sun run
-  // again into the same textures (the bind groups stay); false where it cannot go further.
-  moveSun(action) {
-    return this.sky.moveSun(action);
+  // The atmosphere's sun moved to ``elevation`` and ``azimuth`` degrees: its steps that
+  // read the sun run again (compute.js).
+  moveSunTo(elevation, azimuth) {
+    return this.sky.moveSunTo(elevation, azimuth);
   }
 
   // A probe's cube (own) binds itself in the radiance chain's place: its shaders read none.

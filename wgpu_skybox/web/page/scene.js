@@ -37,6 +37,7 @@ export function animated(data, override, paused) {
   const metals = data.scene.spheres.filter((s) => !s.albedo);
   const moving =
     data.plan.per_frame.includes("camera") ||
+    data.plan.per_frame.includes("sun") ||
     (metals.length > 0 && (override ?? null) === "cycle") ||
     (override === null && metals.some((s) => s.material === "cycle"));
   return moving && !paused;
