@@ -208,6 +208,14 @@ def test_bench_atmosphere_reports_its_knobs_and_frontier(device, tmp_path):
     # More steps along the view ray: less error (the integral converges), more time.
     assert steps["8"]["error"] > steps["16"]["error"] > steps["48"]["error"]
     assert steps["48"]["default"] and steps["48"]["error"] < 0.01
+    # The sky-view LUT's rows (sky_march "lut"): a finer LUT comes closer to the integral,
+    # and the default's is within 1 % of it, as the exact march's is.
+    views = {r["value"]: r for r in rows if r["knob"] == "sky_view_size"}
+    assert (
+        views["64x32"]["error"] > views["256x128"]["error"] and views["256x128"]["default"] is False
+    )
+    assert views["256x128"]["error"] < 0.01
+    assert {r["value"] for r in rows if r["knob"] == "sky_view_steps"} == {"8", "32"}
     left_out = next(r for r in rows if r["value"] == "left out")
     assert left_out["error"] > 0.15  # without multiple scattering the sky is far too dark
     assert "Pareto frontier:" in result.stdout and plot.stat().st_size > 10_000

@@ -149,8 +149,10 @@ def sweep(quick: bool):
     others = [n for n in knob_names(("atmosphere", "multiple scattering")) if n not in first]
     for name in (*first, *others):
         effects = with_multiple if name in multiple else SINGLE
+        # The sky-view LUT's knobs are its own: their rows march it (sky_march "lut").
+        lut = {"sky_march": "lut"} if name.startswith("sky_view") else {}
         for n in study_values(name, quick):
-            settings = replace(base, **{name: n})
+            settings = replace(base, **lut, **{name: n})
             rows.append((name, study_label(name, n), settings, effects, None))
     # What leaving multiple scattering out costs in error: single against the full sky.
     rows.append(("multiple", "left out", base, SINGLE, with_multiple))

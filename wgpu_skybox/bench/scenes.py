@@ -9,6 +9,7 @@ from ..gpu.device import adapter_summary, get_device
 from ..gpu.offscreen import OffscreenRenderer
 from ..model.atmosphere import EFFECTS, Atmosphere
 from ..model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sky, Sphere
+from ..model.settings import resolve_settings
 from .speed import load_average, write_json
 from .timers import frame_seconds, gpu_frame_ms
 
@@ -40,8 +41,28 @@ def scene_variants() -> dict:
     sunless = replace(
         sunlit, sky=Sky(atmosphere=replace(model, effects=EFFECTS[:-1]), face_size=64)
     )
+    # The sun moving every frame (a path of 0.01 degrees a frame at 60 frames/s) at
+    # face 256, sunrise's: each frame marches the sky again, by the sky-view LUT (what a
+    # moving sun takes by default) and by every texel's ray, with all that follows it.
+    sunrise = Scene(
+        camera=CameraRig(eye=(0.0, 1.4, 5.6), target=(0.0, 1.6, -1.0)),
+        sky=Sky(
+            atmosphere=Atmosphere(
+                sun_elevation=2.0, sun_path_to=(12.0, 0.0), sun_path_seconds=1000.0 / 60.0
+            ),
+            face_size=256,
+        ),
+        floor=Floor(lit="sky"),
+        spheres=(
+            Sphere(center=(-1.2, 1.0, 0.0), material="chrome"),
+            Sphere(center=(1.3, 0.9, 0.4), radius=0.9, material="gold", roughness=0.25),
+        ),
+    )
+    exact = replace(resolve_settings(None, sunrise), sky_march="exact")
     return {
         "full (the seed)": seed,
+        "sunrise, the sun moving every frame (sky-view LUT)": sunrise,
+        "sunrise, the sun moving every frame (every texel marched)": (sunrise, exact),
         "physical sky: sun, its light, shadows": sunlit,
         # The tone map's dither (on under srgb), timed beside the frame without it.
         "physical sky: the same, undithered": replace(sunlit, dither=False),
