@@ -130,7 +130,8 @@ def test_a_sun_path_keeps_its_start_when_the_sun_is_moved():
 @pytest.mark.parametrize(
     "keys, message",
     [
-        ({"sun_path_seconds": 5.0}, "give it"),
+        ({"sun_path_seconds": 5.0}, "sun_path_seconds needs sun_path_to"),
+        ({"sun_path_from": (1.0, 2.0)}, "sun_path_from needs sun_path_to"),
         ({"sun_path_to": (20.0, 0.0)}, "sun_path_seconds"),
         ({"sun_path_to": (95.0, 0.0), "sun_path_seconds": 5.0}, "elevation"),
         ({"sun_path_to": (20.0, 0.0), "sun_path_seconds": -1.0}, "sun_path_seconds"),
@@ -214,3 +215,14 @@ def test_a_moving_sun_s_irradiance_from_the_32_texel_level_is_level_0_s(device, 
         irradiance.append(_irradiance_basis(normals) @ harmonics[:9, :3].astype(np.float64))
     coarse, fine = irradiance
     assert np.max(np.abs(coarse - fine) / np.abs(fine).max(axis=0)) < 0.003
+
+
+def test_the_sun_s_angles_set_as_a_file_sets_them_move_a_path_s_start():
+    """scene.with_ and --sun-elevation set the angles as the file does (the path starts
+    there); a frame moving the sun along its path keeps the start (dataclasses.replace)."""
+    text = """[sky]\nmodel = "atmosphere"\nsun_elevation = -2\nsun_path_to = [30, 45]
+sun_path_seconds = 12\n"""
+    scene = parse_scene(text)
+    assert scene.with_({"sky.sun_elevation": 5}).sky.atmosphere.sun_path[0] == (5.0, 0.0)
+    moved = replace(scene.sky.atmosphere, sun_elevation=5.0)
+    assert moved.sun_path[0] == (-2.0, 0.0)

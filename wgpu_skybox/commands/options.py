@@ -392,7 +392,7 @@ def with_atmosphere_options(scene, args):
                 f"{option} moves the atmosphere's sun: add --sky-model atmosphere, or use a "
                 'scene whose [sky] has model = "atmosphere"'
             )
-        scene = scene.with_sky(atmosphere=replace(scene.sky.atmosphere, **sun))
+        scene = scene.with_sky(atmosphere=scene.sky.atmosphere.with_sun_at(**sun))
     return scene
 
 

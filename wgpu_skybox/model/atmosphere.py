@@ -142,10 +142,14 @@ class Atmosphere:
         seconds = check_number(self.sun_path_seconds, "sun_path_seconds", 0.0, 1e7)
         set_(self, "sun_path_seconds", seconds)
         if self.sun_path_to is None:
-            if seconds or self.sun_path_from is not None:
-                raise ValueError(
-                    "sun_path_seconds and sun_path_from move the sun to sun_path_to: give it"
-                )
+            for name, value in (
+                ("sun_path_seconds", seconds),
+                ("sun_path_from", self.sun_path_from),
+            ):
+                if value:
+                    raise ValueError(
+                        f"{name} needs sun_path_to, the [elevation, azimuth] the sun moves to"
+                    )
             return
         start = self.sun_path_from or (self.sun_elevation, self.sun_azimuth)
         for name, angles in (("sun_path_from", start), ("sun_path_to", self.sun_path_to)):
@@ -162,6 +166,14 @@ class Atmosphere:
     def sun(self) -> tuple:
         """The unit direction towards the sun."""
         return sun_direction(self.sun_elevation, self.sun_azimuth)
+
+    def with_sun_at(self, **angles) -> Atmosphere:
+        """The model with ``sun_elevation`` and/or ``sun_azimuth`` set as the scene file
+        sets them: a sun path then starts there (``dataclasses.replace`` keeps the path's
+        start, as a frame moving the sun along it does)."""
+        from dataclasses import replace
+
+        return replace(self, **angles, sun_path_from=None)
 
     @property
     def sun_path(self) -> tuple | None:

@@ -102,7 +102,10 @@ def _with_key(scene: Scene, key: str, value) -> Scene:
             if scene.sky.atmosphere is None:
                 raise ValueError(f'{key}: a key of model = "atmosphere"; this sky is not one')
             field, value = _checked(key, "atmosphere", name, value)
-            return scene.with_sky(atmosphere=replace(scene.sky.atmosphere, **{field: value}))
+            model = scene.sky.atmosphere
+            if field in ("sun_elevation", "sun_azimuth"):  # a path starts there, as in a file
+                return scene.with_sky(atmosphere=model.with_sun_at(**{field: value}))
+            return scene.with_sky(atmosphere=replace(model, **{field: value}))
         field, value = _checked(key, "sky", name, value)
         return scene.with_sky(**{field: value})
     if section == "output":
