@@ -9,7 +9,7 @@ from ..gpu.device import adapter_summary, get_device
 from ..gpu.offscreen import OffscreenRenderer
 from ..model.atmosphere import EFFECTS, Atmosphere
 from ..model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sky, Sphere
-from ..model.settings import resolve_settings
+from ..model.settings import SEED_SETTINGS, resolve_settings
 from .speed import load_average, write_json
 from .timers import frame_seconds, gpu_frame_ms
 
@@ -183,13 +183,16 @@ def atmosphere_pass_rows(device) -> list[dict]:
     rows = []
     # Each effect set at the default ground (albedo 0.3: its irradiance LUT built), and
     # every effect over a black ground (albedo 0), which builds no ground LUT.
-    cases = [(effects, None) for effects in ATMOSPHERE_EFFECTS]
-    cases.append((ATMOSPHERE_EFFECTS[0], 0.0))
-    for effects, albedo in cases:
+    # Then every effect with the sky-view LUT (what a moving sun takes): its LUT and the
+    # fill in place of the bake.
+    cases = [(effects, None, "exact") for effects in ATMOSPHERE_EFFECTS]
+    cases += [(ATMOSPHERE_EFFECTS[0], 0.0, "exact"), (ATMOSPHERE_EFFECTS[0], None, "lut")]
+    for effects, albedo, march in cases:
         ground = {} if albedo is None else {"ground_albedo": albedo}
         scene = atmosphere_scene(Atmosphere(effects=effects, **ground), face_size=256)
-        times = pass_gpu_ms(device, scene)
+        times = pass_gpu_ms(device, scene, replace(SEED_SETTINGS, sky_march=march))
         named = " + ".join(effects) + ("" if albedo is None else f", ground_albedo {albedo:g}")
+        named += ", sky-view LUT" if march == "lut" else ""
         rows.append(
             {
                 "effects": named,
