@@ -139,6 +139,12 @@ def test_bench_scenes_reports_every_variant(device, tmp_path):
     for name, pipelines in expected_pipelines.items():
         columns = lines[name].split()
         assert int(columns[-3]) == pipelines, name
+    # The sun moving every frame, both ways; what a moved sun runs again is its LUT and
+    # fill, the radiance chain, the prefilter and the irradiance.
+    for way in ("sky-view LUT", "every texel marched"):
+        assert rows[f"sunrise, the sun moving every frame ({way})"]["frame_ms"] > 0
+    moved = json.loads(out.read_text())["moved_sun_steps"]
+    assert list(moved)[:2] == ["sky-view LUT", "sky fill"] and "prefilter mip" in moved
     # The atmosphere's passes, each effect set's: only what the plan builds is timed.
     atmosphere = {r["effects"]: r["passes"] for r in json.loads(out.read_text())["atmosphere"]}
     everything = atmosphere["rayleigh + mie + ozone + multiple + sun_disc"]

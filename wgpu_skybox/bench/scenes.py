@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import statistics
+import time
 from dataclasses import replace
 
 from ..gpu.device import adapter_summary, get_device
@@ -12,6 +13,31 @@ from ..model.scene import SEED_SCENE, CameraRig, Floor, Scene, Sky, Sphere
 from ..model.settings import SEED_SETTINGS, resolve_settings
 from .speed import load_average, write_json
 from .timers import frame_seconds, gpu_frame_ms
+
+MOVING_SUN = "sunrise, the sun moving every frame (sky-view LUT)"
+
+
+def moved_sun_steps(renderer, repeats: int = 5) -> dict:
+    """The wall ms of each kind of step a moved sun runs again (the radiance chain's and
+    the prefilter's levels together), each run alone and waited for: median of
+    ``repeats``."""
+    scene_renderer = renderer.scene_renderer
+    builder, device = scene_renderer.sky_cube.builder, renderer.device
+    kinds = {}
+    for step in scene_renderer.plan.cubemap.build.steps:
+        if step.again == "sun":
+            kind = step.name.rsplit(" ", 1)[0] if " mip " in step.name else step.name
+            kinds.setdefault(kind, []).append(step.name)
+    times = {}
+    for kind, names in kinds.items():
+        samples = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            builder.run(tuple(names))
+            device.queue.on_submitted_work_done_sync()
+            samples.append(1000 * (time.perf_counter() - start))
+        times[kind] = statistics.median(samples)
+    return times
 
 
 def scene_variants() -> dict:
@@ -61,7 +87,7 @@ def scene_variants() -> dict:
     exact = replace(resolve_settings(None, sunrise), sky_march="exact")
     return {
         "full (the seed)": seed,
-        "sunrise, the sun moving every frame (sky-view LUT)": sunrise,
+        MOVING_SUN: sunrise,
         "sunrise, the sun moving every frame (every texel marched)": (sunrise, exact),
         "physical sky: sun, its light, shadows": sunlit,
         # The tone map's dither (on under srgb), timed beside the frame without it.
@@ -120,6 +146,7 @@ def run_scene_bench(frames: int = 100, size=(640, 480), json_path=None) -> list[
         for name, renderer in renderers.items()
     }
     spreads = {name: [min(walls[name]), max(walls[name])] for name in renderers}
+    moved = moved_sun_steps(renderers[MOVING_SUN])
     base_wall, base_gpu = rows["full (the seed)"][:2]
     records = [
         {
@@ -160,8 +187,10 @@ def run_scene_bench(frames: int = 100, size=(640, 480), json_path=None) -> list[
     for row in atmosphere:
         passes = ", ".join(f"{name} {ms:.2f}" for name, ms in row["passes"].items())
         print(f"  {row['effects']:<62} {row['total_ms']:8.2f}  ({passes})")
+    steps = ", ".join(f"{name} {ms:.1f}" for name, ms in moved.items())
+    print(f"a moved sun's steps ({MOVING_SUN}; wall ms, each waited for, median of 5): {steps}")
     if json_path is not None:
-        write_json(json_path, records, atmosphere=atmosphere)
+        write_json(json_path, records, atmosphere=atmosphere, moved_sun_steps=moved)
     return records
 
 
