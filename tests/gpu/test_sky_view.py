@@ -17,7 +17,7 @@ from wgpu_skybox.model.atmosphere import Atmosphere, sun_on_path
 from wgpu_skybox.model.scene import Scene, Sky
 from wgpu_skybox.model.scene_file import SceneFileError, parse_scene
 from wgpu_skybox.model.settings import RenderSettings
-from wgpu_skybox.outputs.sky_export import sky_layers
+from wgpu_skybox.outputs.sky_export import export_plan, sky_layers
 from wgpu_skybox.plan.atmosphere_passes import sky_view_size
 from wgpu_skybox.plan.make import make_plan
 from wgpu_skybox.skies.cube_faces import cube_directions
@@ -99,6 +99,9 @@ def test_the_plan_takes_the_lut_where_the_sun_moves_and_the_exact_march_elsewher
     assert _march(still, RenderSettings(sun_disc="baked"), moving_sun=True) == "exact"
     with pytest.raises(ValueError, match="sun_disc"):
         make_plan(still, RenderSettings(sky_march="lut", sun_disc="baked"))
+    # An export is of one sun: marched exactly, on a path or not, unless asked.
+    assert export_plan(moving, None).cubemap.atmosphere.march == "exact"
+    assert export_plan(moving, RenderSettings(sky_march="lut")).cubemap.atmosphere.march == "lut"
     text = make_plan(moving).describe()
     assert "sky-view LUT marched" in text and "over 10 s" in text
     assert "every cube texel's ray marched (exact" in make_plan(still).describe()

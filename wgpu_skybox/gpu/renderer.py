@@ -95,7 +95,6 @@ class SceneRenderer:
         self.scene = scene
         self.settings = resolve_settings(settings, scene)
         self.plan = plan
-        self._moving_sun = moving_sun
         # The path a frame's time moves the atmosphere's sun along (the plan's), or None:
         # the sun stays where it is put (move_sun).
         self.sun_path = plan.sun_path
@@ -180,13 +179,11 @@ class SceneRenderer:
         sun (plan.changes): the compute passes whose input changed run again, and the
         frame's constants are the new plan's. Anything else needs a new renderer."""
         check_instance(scene, "scene", Scene)
-        plan = make_plan(
-            scene,
-            self.settings,
-            clamped_in(scene.sky),
-            srgb_target=self.plan.srgb_target,
-            moving_sun=self._moving_sun,
-        )
+        settings = self.settings
+        cube = self.plan.cubemap
+        if cube is not None and cube.atmosphere is not None:  # its sky made as before
+            settings = replace(settings, sky_march=cube.atmosphere.march)
+        plan = make_plan(scene, settings, clamped_in(scene.sky), srgb_target=self.plan.srgb_target)
         again = passes_to_run_again(self.plan, plan)
         self.scene, self.plan = scene, plan
         self.resources.plan = plan

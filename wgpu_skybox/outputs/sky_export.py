@@ -53,6 +53,8 @@ def export_plan(scene, settings):
 
     check_instance(scene, "scene", Scene)
     settings = resolve_settings(settings, scene)  # the scene's default, as render()'s
+    if settings.sky_march == "auto":  # one sun is exported: marched exactly, path or not
+        settings = replace(settings, sky_march="exact")
     if scene.sky is None:
         raise ValueError("this scene has no sky to export")
     plan = make_plan(scene, settings)
