@@ -220,7 +220,9 @@ def test_bench_atmosphere_reports_its_knobs_and_frontier(device, tmp_path):
     assert (
         views["64x32"]["error"] > views["256x128"]["error"] and views["256x128"]["default"] is False
     )
-    assert views["256x128"]["error"] < 0.01
+    assert views["256x128"]["error"] < 0.01 and views["256x128"]["against_exact"] < 0.01
+    assert views["64x32"]["against_exact"] > views["256x128"]["against_exact"]
+    assert steps["48"]["against_exact"] is None  # the exact march's own rows
     assert {r["value"] for r in rows if r["knob"] == "sky_view_steps"} == {"8", "32"}
     left_out = next(r for r in rows if r["value"] == "left out")
     assert left_out["error"] > 0.15  # without multiple scattering the sky is far too dark

@@ -4,7 +4,8 @@ against the float64 reference (checks/atmosphere_reference.py), with its frontie
 A row changes one knob from the defaults; its error is the relative RMS of the baked
 cube's linear radiance against the reference, over SAMPLES texels above the horizon at
 each of ELEVATIONS (the worst of them is the row's error), its time the GPU time of the
-passes that build the sky (timestamp queries, median of repeats).
+passes that build the sky (timestamp queries, median of repeats). The sky-view LUT's
+rows (sky_march "lut") give their worst error against the exact march too.
 """
 
 from __future__ import annotations
@@ -72,6 +73,9 @@ class AtmosphereRow:
     gpu_ms: float  # every pass that builds the sky, the LUTs included
     error: float  # the worst relative RMS over ELEVATIONS
     errors: dict  # by elevation
+    # The sky-view LUT's rows: the worst relative RMS against the exact march at the
+    # default settings (the mode it stands in for), else None.
+    against_exact: float | None = None
 
 
 def _directions(altitude: float, radius: float):
@@ -121,12 +125,16 @@ class Study:
         of ``held_to`` effects (default: the same ones)."""
         from ..outputs.sky_export import sky_layers
 
-        errors = {}
+        errors, against_exact = {}, []
         for elevation in ELEVATIONS:
             model = Atmosphere(sun_elevation=elevation, effects=effects)
             layers = sky_layers(atmosphere_scene(model), settings, self.device)
             gpu = layers.reshape(-1, 3)[self.samples[elevation]].astype(np.float64)
             errors[elevation] = relative_rms(gpu, self.references[held_to or effects, elevation])
+            if settings.sky_march == "lut":
+                exact = sky_layers(atmosphere_scene(model), STUDY, self.device)
+                exact = exact.reshape(-1, 3)[self.samples[elevation]].astype(np.float64)
+                against_exact.append(relative_rms(gpu, exact))
         times = pass_gpu_ms(self.device, atmosphere_scene(Atmosphere(effects=effects)), settings)
         return AtmosphereRow(
             knob=knob,
@@ -135,6 +143,7 @@ class Study:
             gpu_ms=sum(times.values()),
             error=max(errors.values()),
             errors=errors,
+            against_exact=max(against_exact) if against_exact else None,
         )
 
 
@@ -180,8 +189,11 @@ def format_rows(rows) -> str:
     for r in rows:
         mark = "*" if r.default else " "
         per = " ".join(f"{100 * r.errors[e]:8.2f}%" for e in ELEVATIONS)
+        exact = (
+            "" if r.against_exact is None else f"  (the exact march: {100 * r.against_exact:.2f}%)"
+        )
         lines.append(
-            f"{r.knob:<20} {r.value + mark:<14} {r.gpu_ms:8.2f} {100 * r.error:6.2f}%  {per}"
+            f"{r.knob:<20} {r.value + mark:<14} {r.gpu_ms:8.2f} {100 * r.error:6.2f}%  {per}{exact}"
         )
     return "\n".join(lines)
 
