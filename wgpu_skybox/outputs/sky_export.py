@@ -53,10 +53,11 @@ def export_plan(scene, settings):
 
     check_instance(scene, "scene", Scene)
     settings = resolve_settings(settings, scene)  # the scene's default, as render()'s
-    if settings.sky_march == "auto":  # one sun is exported: marched exactly, path or not
-        settings = replace(settings, sky_march="exact")
     if scene.sky is None:
         raise ValueError("this scene has no sky to export")
+    if scene.sky.layout == "atmosphere" and settings.sky_march == "auto":
+        # One sun is exported: marched exactly, on a path or not.
+        settings = replace(settings, sky_march="exact")
     plan = make_plan(scene, settings)
     if plan.cubemap is None:
         raise ValueError("the sky is analytic here: export the cube map (leave out --sky analytic)")
