@@ -275,3 +275,16 @@ def test_a_settings_axis_starts_from_the_scene_s_own_quality(tmp_path):
     path = _sweep(tmp_path, '[outputs]\nframe = "png"\n[list]\n"settings.shininess" = [4]\n')
     (job,) = read_sweep(path).jobs
     assert job.reason == "settings.shininess: no such knob"
+
+
+def test_the_example_sweeps_read_whole_and_every_job_is_good():
+    """docs/sweeps: the dawn frames and the 1,000-sky dataset (docs/scale.md), each job
+    with a key of its own and no value out of range."""
+    from wgpu_skybox.sweeps.sweep import read_sweep
+
+    for name, count in (("dawn.toml", 6), ("skies.toml", 1000)):
+        sweep = read_sweep(REPO / "docs" / "sweeps" / name)
+        assert len(sweep.jobs) == count, name
+        assert len({job.key for job in sweep.jobs}) == count
+        assert all(job.reason is None for job in sweep.jobs), name
+    assert sweep.sky == ("equirect", "exr") and sweep.frame is None
