@@ -260,8 +260,9 @@ def test_page_maths_match_python_over_100_frames(browser, site, path):
     worst = 0.0
     for frame, state in zip(frames, states):
         expected = _python_state(scene, frame, 16 / 9)
-        for key in ("eye", "materials"):
-            worst = max(worst, np.abs(np.array(state[key]) - expected[key]).max())
+        for key in ("eye", "materials"):  # no materials in a scene without spheres
+            difference = np.abs(np.array(state[key]) - np.array(expected[key]))
+            worst = max(worst, difference.max(initial=0.0))
         for key in ("viewProj", "skyViewProj"):
             got = np.array(state[key]).reshape(4, 4)
             worst = max(worst, np.abs(got - expected[key]).max())
