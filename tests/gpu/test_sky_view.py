@@ -13,12 +13,11 @@ import numpy as np
 import pytest
 
 import wgpu_skybox as ws
-from wgpu_skybox.model.atmosphere import Atmosphere, sun_on_path
+from wgpu_skybox.model.atmosphere import Atmosphere, sky_view_height, sun_on_path
 from wgpu_skybox.model.scene import Scene, Sky
 from wgpu_skybox.model.scene_file import SceneFileError, parse_scene
 from wgpu_skybox.model.settings import RenderSettings
 from wgpu_skybox.outputs.sky_export import export_plan, sky_layers
-from wgpu_skybox.plan.atmosphere_passes import sky_view_size
 from wgpu_skybox.plan.make import make_plan
 from wgpu_skybox.skies.cube_faces import cube_directions
 
@@ -76,8 +75,10 @@ def test_the_lut_keeps_the_horizon_where_a_linear_one_blurs_it(device):
 
 
 def test_the_sky_view_lut_is_an_even_number_of_rows_half_its_width():
-    for width, expected in ((256, (256, 128)), (192, (192, 96)), (6, (6, 2)), (4, (4, 2))):
-        assert sky_view_size(width) == expected
+    for width, height in ((256, 128), (192, 96), (6, 2), (4, 2)):
+        assert sky_view_height(width) == height
+    lut = make_plan(_sky_scene(), replace(LUT, sky_view_size=192)).cubemap.atmosphere.passes
+    assert next(p.size for p in lut if p.name == "sky-view LUT") == (192, 96)
 
 
 # -- the plan's choice -----------------------------------------------------------------------

@@ -109,6 +109,7 @@ class Study:
         self.directions, index = _directions(earth.altitude, earth.planet_radius)
         self.samples = {e: _sample(e, index, self.directions) for e in ELEVATIONS}
         self.references = {}
+        self.exact = {}  # the exact march's samples by (effects, elevation): _exact
         grid = GRIDS["quick" if quick else "full"]
         multiple = AtmosphereReference(Atmosphere())
         multiple.solve_multiple(orders=4, grid=grid)
@@ -119,6 +120,17 @@ class Study:
                 reference.adopt_multiple(multiple)
                 d = self.directions[self.samples[elevation]]
                 self.references[effects, elevation] = reference.sky(d, model.sun)[0]
+
+    def _exact(self, model: Atmosphere, elevation: float):
+        """The exact march's sky at the defaults on this elevation's samples (the mode the
+        sky-view LUT's rows are held to), baked once for all of them."""
+        from ..outputs.sky_export import sky_layers
+
+        key = (model.effects, elevation)
+        if key not in self.exact:
+            layers = sky_layers(atmosphere_scene(model), STUDY, self.device)
+            self.exact[key] = layers.reshape(-1, 3)[self.samples[elevation]].astype(np.float64)
+        return self.exact[key]
 
     def row(self, knob: str, value: str, settings, effects=SINGLE, held_to=None) -> AtmosphereRow:
         """Bake at every elevation under ``settings``; the error against the reference
@@ -132,9 +144,7 @@ class Study:
             gpu = layers.reshape(-1, 3)[self.samples[elevation]].astype(np.float64)
             errors[elevation] = relative_rms(gpu, self.references[held_to or effects, elevation])
             if settings.sky_march == "lut":
-                exact = sky_layers(atmosphere_scene(model), STUDY, self.device)
-                exact = exact.reshape(-1, 3)[self.samples[elevation]].astype(np.float64)
-                against_exact.append(relative_rms(gpu, exact))
+                against_exact.append(relative_rms(gpu, self._exact(model, elevation)))
         times = pass_gpu_ms(self.device, atmosphere_scene(Atmosphere(effects=effects)), settings)
         return AtmosphereRow(
             knob=knob,

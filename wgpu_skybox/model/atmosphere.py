@@ -36,6 +36,12 @@ def sun_direction(elevation: float, azimuth: float) -> tuple:
     return (math.sin(a) * math.cos(e), math.sin(e), -math.cos(a) * math.cos(e))
 
 
+def sky_view_height(width: int) -> int:
+    """The sky-view LUT's height for ``width`` azimuths: half of it, rounded to even so
+    that the horizon falls between two rows (shaders/atmosphere_sky_view.wgsl)."""
+    return max(2, 2 * (width // 4))
+
+
 def sun_on_path(path, time: float) -> tuple:
     """The sun's (elevation, azimuth) at ``time`` seconds on ``path`` (Atmosphere.sun_path):
     each angle linear from its start to its end over the path's seconds, held before and

@@ -14,6 +14,7 @@ from ..skies.texels import (
     SUN_EDGE_MODES,
     TEXEL_FORMATS,
 )
+from .atmosphere import sky_view_height
 from .choices import SPHERE_BANDS, SPHERE_SEGMENTS
 
 BAKE_MODES = ("cpu", "gpu")
@@ -415,7 +416,7 @@ def study_label(name: str, value) -> str:
     """How the study's rows write ``value`` of knob ``name`` ("256x64", "16 samples")."""
     label = _knob(name).metadata["label"]
     whole = isinstance(value, int)
-    half = max(2, 2 * (value // 4)) if whole else value  # an even half (the sky-view LUT)
+    half = sky_view_height(value) if whole else value
     return label.format(n=value, quarter=value // 4 if whole else value, half=half)
 
 

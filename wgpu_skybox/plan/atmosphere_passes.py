@@ -14,6 +14,7 @@ from ..model.atmosphere import (
     LUT_TEXEL_BYTES,
     MULTISCATTER_DIRECTIONS,
     Atmosphere,
+    sky_view_height,
 )
 from .compute import BindingPlan, ComputePassPlan, ResourcePlan
 
@@ -44,12 +45,6 @@ _READS_TRANSMITTANCE = (
 )
 _PARAMETERS = BindingPlan(1, "atmosphere parameters", "uniform")
 _TILED = {"tile_origin": "atmosphere parameters", "storage_format": "rgba16float"}
-
-
-def sky_view_size(width: int) -> tuple:
-    """The sky-view LUT's (width, height): its height half its width, rounded to even so
-    that the horizon falls between two rows (shaders/atmosphere_sky_view.wgsl)."""
-    return (width, max(2, 2 * (width // 4)))
 
 
 def atmosphere_plan(
@@ -158,7 +153,7 @@ def atmosphere_plan(
     )
     sun_constants = (("sun_disc", int(model.has("sun_disc"))), ("largest", LARGEST[cube_format]))
     if march == "lut":
-        size = sky_view_size(settings.sky_view_size)
+        size = (settings.sky_view_size, sky_view_height(settings.sky_view_size))
         passes += [
             ComputePassPlan(
                 name="sky-view LUT",
