@@ -188,3 +188,27 @@ def test_each_picture_is_what_its_caption_writes(device, tmp_path, monkeypatch, 
     committed = np.asarray(Image.open(REPO / picture)).astype(int)
     assert ours.shape == committed.shape
     assert np.array_equal(ours, committed), np.abs(ours - committed).max()
+
+
+def test_the_notebook_block_runs_as_written_from_the_repository_s_folder(device, tmp_path):
+    """The README's notebook lines, pasted as they are into Python run from the
+    repository's folder with no display (ws.show then draws offscreen): the sun set from
+    code is the view's at its next frame."""
+    block = re.search(r"## In a notebook.*?```python\n(.*?)```", README, re.S)
+    assert block, "the README's notebook block is missing"
+    check = (
+        "\nview.snapshot()\nassert view.sun_elevation == 12, view.sun_elevation\nprint('shown')\n"
+    )
+    (tmp_path / "docs").symlink_to(REPO / "docs")
+    (tmp_path / "notebook_lines.py").write_text(block[1] + check)
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    result = subprocess.run(
+        [sys.executable, "notebook_lines.py"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+        env=env,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "shown" in result.stdout
